@@ -1,0 +1,36 @@
+# Thin wrapper: every target first installs missing Debian packages, then configures and builds with CMake.
+# The real build lives in CMakeLists.txt / CMakePresets.json.
+JOBS ?= 2
+PRESET ?= release
+BUILD_DIR = build/$(PRESET)
+
+.PHONY: all deps configure build test test-asan demo bench format clean
+
+all: build
+
+deps:
+	@./scripts/install-deps
+
+configure: deps
+	@cmake --preset $(PRESET) >/dev/null
+
+build: configure
+	@cmake --build $(BUILD_DIR) -j$(JOBS)
+
+test: build
+	@cd $(BUILD_DIR) && ctest --output-on-failure -j$(JOBS) $(CTEST_ARGS)
+
+test-asan:
+	@$(MAKE) --no-print-directory test PRESET=asan
+
+demo: build
+	@$(BUILD_DIR)/apps/snnpilot/snnpilot demo $(DEMO_ARGS)
+
+bench: build
+	@$(BUILD_DIR)/bench/snnpilot_bench $(BENCH_ARGS)
+
+format:
+	@git ls-files '*.cpp' '*.hpp' '*.h' '*.c' | xargs clang-format -i
+
+clean:
+	rm -rf build
