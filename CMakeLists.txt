@@ -32,6 +32,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(CTest)
+include(SnnpilotHelpers)
 
 # Where tests and apps find repo files (configs, pipelines, recipes).
 set(SNNPILOT_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
