@@ -39,6 +39,7 @@ set(SNNPILOT_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 # Modules, lowest layer first. Arrows point one way (DESIGN.md): snn_runtime knows nothing of DDS.
 set(SNNPILOT_MODULES
+  common
   idl
   snn_runtime
   bridge_crazyflie

@@ -1,0 +1,107 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "snnpilot/common/params.hpp"
+#include "snnpilot/common/xml.hpp"
+
+using namespace snnpilot;
+using ::testing::HasSubstr;
+
+namespace {
+const ParamTable kTable = {
+    param_double("mass_kg", 0.035, "kg", 0.01, 0.2, "take-off mass"),
+    param_int("steps", 10, "", 1, 1000, "how many"),
+    param_bool("verbose", false, "say more"),
+    param_string("mode", "lockstep", "pacing", {"lockstep", "realtime"}),
+    param_required("model", ParamType::String, "the .snnw file"),
+};
+
+RawParams raw(std::initializer_list<std::pair<std::string, std::string>> kv) {
+  RawParams r;
+  int line = 1;
+  for (auto& [k, v] : kv) r[k] = RawParam{v, {"p.xml", line++}};
+  return r;
+}
+}  // namespace
+
+TEST(Params, DefaultsAndGivenValuesAreTyped) {
+  // GIVEN only the required parameter and one override
+  auto set = resolve_params(kTable, raw({{"model", "m.snnw"}, {"steps", "42"}}), "test");
+  // THEN defaults fill the rest and types are kept
+  EXPECT_DOUBLE_EQ(set.get_double("mass_kg"), 0.035);
+  EXPECT_EQ(set.get_int("steps"), 42);
+  EXPECT_FALSE(set.get_bool("verbose"));
+  EXPECT_EQ(set.get_string("mode"), "lockstep");
+  EXPECT_TRUE(set.given("steps"));
+  EXPECT_FALSE(set.given("mass_kg"));
+  EXPECT_EQ(set.where("steps").line, 2);
+}
+
+TEST(Params, OutOfRangeNamesFileLineAndRange) {
+  try {
+    resolve_params(kTable, raw({{"model", "m"}, {"mass_kg", "5"}}), "component `bridge`");
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("p.xml:2"));
+    EXPECT_THAT(e.what(), HasSubstr("mass_kg"));
+    EXPECT_THAT(e.what(), HasSubstr("[0.01, 0.2] kg"));
+  }
+}
+
+TEST(Params, WrongTypeUnknownAndMissingAreErrors) {
+  EXPECT_THAT(
+      [] {
+        resolve_params(kTable, raw({{"model", "m"}, {"steps", "ten"}}), "c");
+      },
+      ::testing::ThrowsMessage<Error>(HasSubstr("expected an integer")));
+  EXPECT_THAT(
+      [] {
+        resolve_params(kTable, raw({{"model", "m"}, {"stepz", "1"}}), "c");
+      },
+      ::testing::ThrowsMessage<Error>(HasSubstr("unknown parameter `stepz`")));
+  EXPECT_THAT([] { resolve_params(kTable, raw({}), "c"); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("missing required parameter `model`")));
+  EXPECT_THAT(
+      [] {
+        resolve_params(kTable, raw({{"model", "m"}, {"mode", "fast"}}), "c");
+      },
+      ::testing::ThrowsMessage<Error>(HasSubstr("expected one of: lockstep, realtime")));
+  EXPECT_THAT(
+      [] {
+        resolve_params(kTable, raw({{"model", "m"}, {"mass_kg", "nan"}}), "c");
+      },
+      ::testing::ThrowsMessage<Error>(HasSubstr("mass_kg")));
+}
+
+TEST(Params, KeyValueFromCommandLine) {
+  auto [k, v] = parse_key_value("steps=7", "command line");
+  EXPECT_EQ(k, "steps");
+  EXPECT_EQ(v.text, "7");
+  EXPECT_THROW(parse_key_value("steps", "command line"), Error);
+}
+
+TEST(Xml, MalformedFileNamesLine) {
+  const auto path = std::filesystem::temp_directory_path() / "snnpilot_bad.xml";
+  std::ofstream(path) << "<a>\n<b>\n</a>\n";
+  try {
+    xml::load(path.string());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where().file, path.string());
+    EXPECT_GT(e.where().line, 0);
+    EXPECT_THAT(e.what(), HasSubstr("malformed XML"));
+  }
+  EXPECT_THAT([] { xml::load("/nonexistent/x.xml"); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("no such file")));
+}
+
+TEST(Xml, ReadParamsRejectsDuplicates) {
+  const auto path = std::filesystem::temp_directory_path() / "snnpilot_dup.xml";
+  std::ofstream(path) << "<c>\n<param name=\"a\" value=\"1\"/>\n<param name=\"a\" value=\"2\"/>\n</c>\n";
+  auto d = xml::load(path.string(), "c");
+  EXPECT_THAT([&] { xml::read_params(d, d.root()); },
+              ::testing::ThrowsMessage<Error>(HasSubstr(":3: parameter `a` given twice")));
+}
