@@ -24,7 +24,7 @@ test-asan:
 	@$(MAKE) --no-print-directory test PRESET=asan
 
 demo: build
-	@$(BUILD_DIR)/apps/snnpilot/snnpilot demo $(DEMO_ARGS)
+	@$(BUILD_DIR)/bin/snnpilot demo $(DEMO_ARGS)
 
 bench: build
 	@$(BUILD_DIR)/bench/snnpilot_bench $(BENCH_ARGS)

@@ -18,3 +18,13 @@ function(snnpilot_add_gtest)
                                                SNNPILOT_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}")
 endfunction()
+
+# snnpilot_add_component(NAME lib SOURCES a.cpp [LIBS l1 l2])
+# A component library: an OBJECT library (so SNNPILOT_REGISTER_COMPONENT's static registration is never
+# dropped by the linker) linked into the `snnpilot` command and available to tests.
+function(snnpilot_add_component)
+  cmake_parse_arguments(C "" "NAME" "SOURCES;LIBS" ${ARGN})
+  add_library(${C_NAME} OBJECT ${C_SOURCES})
+  target_link_libraries(${C_NAME} PUBLIC snnpilot::framework ${C_LIBS})
+  set_property(GLOBAL APPEND PROPERTY SNNPILOT_COMPONENT_LIBS ${C_NAME})
+endfunction()

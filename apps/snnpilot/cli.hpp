@@ -29,6 +29,6 @@ int exit_code();
 #define SNNPILOT_CLI_CONCAT2(a, b) a##b
 #define SNNPILOT_CLI_CONCAT(a, b) SNNPILOT_CLI_CONCAT2(a, b)
 /// SNNPILOT_CLI_COMMANDS(order, "name", [](CLI::App& root) { ... });
-#define SNNPILOT_CLI_COMMANDS(order, name, ...)                                                    \
-  static const int SNNPILOT_CLI_CONCAT(snnpilot_cli_registered_, __LINE__) =                    \
+#define SNNPILOT_CLI_COMMANDS(order, name, ...)                              \
+  static const int SNNPILOT_CLI_CONCAT(snnpilot_cli_registered_, __LINE__) = \
       ::snnpilot::cli::register_commands(order, name, __VA_ARGS__)

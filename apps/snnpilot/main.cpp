@@ -19,8 +19,12 @@ int register_commands(int order, std::string name, CommandAdder add) {
   groups().push_back({order, std::move(name), std::move(add)});
   return static_cast<int>(groups().size());
 }
-void set_exit_code(int code) { g_exit_code = code; }
-int exit_code() { return g_exit_code; }
+void set_exit_code(int code) {
+  g_exit_code = code;
+}
+int exit_code() {
+  return g_exit_code;
+}
 
 }  // namespace snnpilot::cli
 
@@ -28,7 +32,8 @@ int main(int argc, char** argv) {
   using namespace snnpilot::cli;
   CLI::App app{
       "snnpilot: spiking neural networks that estimate attitude and control a Crazyflie at 500 Hz.\n"
-      "Record flights, train, merge and prune networks, fly them in simulation or on the drone, over Fast DDS."};
+      "Record flights, train, merge and prune networks, fly them in simulation or on the drone, over Fast "
+      "DDS."};
   app.require_subcommand(1);
   app.fallthrough(false);
   auto all = groups();

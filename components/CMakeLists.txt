@@ -1,0 +1,6 @@
+# The component framework first, then the components that wrap the libraries for DDS.
+foreach(dir IN ITEMS framework expert commander recorder estimator_snn controller_snn merged_snn)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,280 @@
+// The component base: a lifecycle, typed publish/subscribe over the generated types, timers, status.
+//
+// Lifecycle (like rclcpp_lifecycle):
+//
+//   UNCONFIGURED --configure--> INACTIVE --activate--> ACTIVE
+//        ^  (failure: stays, error      ^ <--deactivate--'
+//        |   reported)                   |
+//        '------------- shutdown (from any state) --> FINALIZED
+//
+// configure creates the DDS entities and loads what the component needs (weights, files); a failure
+// returns an error and never crashes. Only an ACTIVE component's subscriptions call back, its timers fire
+// and its publishers write. Every component publishes ComponentStatus on `status` at 1 Hz and on change.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "snnpilot/common/params.hpp"
+#include "snnpilot/framework/executor.hpp"
+#include "snnpilot/framework/log.hpp"
+#include "snnpilot/framework/participant.hpp"
+#include "snnpilot/framework/qos.hpp"
+#include "snnpilot/framework/type_support.hpp"
+#include "snnpilot/msg/ComponentStatus.h"
+
+namespace snnpilot::framework {
+
+using LifecycleState = snnpilot::msg::LifecycleState;
+const char* to_string(LifecycleState s);
+
+/// What a component is built from: its place in the pipeline and its validated parameters.
+struct ComponentContext {
+  std::shared_ptr<Participant> participant;
+  std::string name;  // instance name, unique in the pipeline
+  std::string type;  // registered type name
+  std::string vehicle = "cf1";
+  std::map<std::string, std::string> remaps;  // local topic name -> new name
+  ParamSet params;
+  /// Called when the component asks the whole process to stop (exit code).
+  std::function<void(int)> request_shutdown;
+};
+
+/// "rt/<vehicle>/<topic>" (ROS 2 naming); a topic starting with '/' is absolute: "rt<topic>".
+std::string dds_topic_name(const std::string& vehicle, const std::string& topic);
+
+/// Result of a lifecycle transition.
+struct Transition {
+  bool ok = true;
+  std::string error;
+  static Transition success() { return {}; }
+  static Transition failure(std::string why) { return {false, std::move(why)}; }
+};
+
+class Component;
+
+/// A typed writer owned by a component. publish() writes only while the component is ACTIVE.
+template <class T>
+class Publisher {
+ public:
+  Publisher() = default;
+  /// False when the component is not active or the write failed (counted as an error).
+  bool publish(const T& msg);
+  /// Subscribers currently matched.
+  int matched() const;
+  /// Waits until at least `n` subscribers match (for tests and start-up); false on timeout.
+  bool wait_for_matched(int n, std::chrono::milliseconds timeout) const;
+  explicit operator bool() const { return writer_ != nullptr; }
+  const std::string& topic() const { return topic_; }
+
+ private:
+  friend class Component;
+  Component* owner_ = nullptr;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+  std::string topic_;
+};
+
+struct SubscribeOptions {
+  QosProfile qos = QosProfile::Sensor;
+  /// When > 0: a DDS deadline; `on_deadline_missed` runs (on the executor) whenever a period passes
+  /// without a sample, while the component is active.
+  std::chrono::nanoseconds deadline{0};
+  std::function<void()> on_deadline_missed;
+};
+
+class Component {
+ public:
+  Component();
+  virtual ~Component();
+  Component(const Component&) = delete;
+  Component& operator=(const Component&) = delete;
+
+  // Lifecycle transitions. Each is valid only from the states drawn above; otherwise it fails.
+  Transition configure(ComponentContext context);
+  Transition activate();
+  Transition deactivate();
+  void shutdown();
+
+  LifecycleState state() const { return state_.load(); }
+  bool active() const { return state_.load() == snnpilot::msg::ACTIVE; }
+  const std::string& name() const { return context_.name; }
+  const std::string& type() const { return context_.type; }
+  const ParamSet& params() const { return context_.params; }
+
+  /// A snapshot of the status message (what is published on `status`).
+  snnpilot::msg::ComponentStatus status() const;
+  std::uint64_t received_count() const { return received_.load(); }
+  std::uint64_t published_count() const { return published_.load(); }
+  std::uint64_t error_count() const { return errors_.load(); }
+
+ protected:
+  // What a concrete component implements. Throwing Error (or any std::exception) from on_configure
+  // fails the transition with its message.
+  virtual void on_configure() {}
+  virtual void on_activate() {}
+  virtual void on_deactivate() {}
+  virtual void on_shutdown() {}
+
+  /// The full DDS name of a local topic after remapping.
+  std::string resolve_topic(const std::string& topic) const;
+
+  template <class T>
+  Publisher<T> create_publisher(const std::string& topic, QosProfile qos);
+
+  template <class T>
+  void create_subscription(const std::string& topic, std::function<void(const T&)> callback,
+                           SubscribeOptions options = {});
+  template <class T>
+  void create_subscription(const std::string& topic, QosProfile qos, std::function<void(const T&)> callback) {
+    SubscribeOptions o;
+    o.qos = qos;
+    create_subscription<T>(topic, std::move(callback), std::move(o));
+  }
+
+  /// A periodic callback on the component's thread, firing only while active.
+  void create_timer(std::chrono::nanoseconds period, std::function<void()> callback);
+  /// Runs work on the component's thread (e.g. from a helper thread).
+  bool post(std::function<void()> work) { return executor_.post(std::move(work)); }
+
+  /// Records an error: counted, shown as last_error on status (published at once) and logged.
+  void report_error(const std::string& message);
+  /// A component-specific figure on status (at most 32 names).
+  void set_status_value(const std::string& name, double value);
+  /// Publishes status now (state, counters and values changed in a way worth telling at once).
+  void publish_status_now();
+  /// Asks the process to stop (e.g. a finite run is complete).
+  void request_shutdown(int exit_code = 0);
+  void info(const std::string& message) const { log(LogLevel::Info, context_.name, message); }
+  void warn(const std::string& message) const { log(LogLevel::Warn, context_.name, message); }
+
+  const ComponentContext& context() const { return context_; }
+  Participant& participant() { return *context_.participant; }
+
+ private:
+  template <class T>
+  friend class Publisher;
+  struct ReaderEntry;
+
+  eprosima::fastdds::dds::DataWriter* make_writer(const std::string& dds_name, QosProfile qos,
+                                                  eprosima::fastdds::dds::Topic* topic);
+  void add_reader(std::unique_ptr<ReaderEntry> entry, eprosima::fastdds::dds::Topic* topic, QosProfile qos,
+                  std::chrono::nanoseconds deadline);
+  void set_state(LifecycleState s);
+  void publish_status();
+  void destroy_entities();
+
+  ComponentContext context_;
+  std::atomic<LifecycleState> state_{snnpilot::msg::UNCONFIGURED};
+  Executor executor_;
+  std::vector<eprosima::fastdds::dds::DataWriter*> writers_;
+  std::vector<std::unique_ptr<ReaderEntry>> readers_;
+  eprosima::fastdds::dds::DataWriter* status_writer_ = nullptr;
+
+  std::atomic<std::uint64_t> received_{0};
+  std::atomic<std::uint64_t> published_{0};
+  std::atomic<std::uint64_t> errors_{0};
+  mutable std::mutex status_mutex_;
+  std::string last_error_;
+  std::vector<std::pair<std::string, double>> values_;
+  std::uint64_t status_seq_ = 0;
+};
+
+// ----------------------------------------------------------------------------------------------------
+// Template implementations.
+
+/// Listener for one reader: takes every sample and hands it to the component's executor.
+struct Component::ReaderEntry : public eprosima::fastdds::dds::DataReaderListener {
+  Component* owner = nullptr;
+  eprosima::fastdds::dds::DataReader* reader = nullptr;
+  std::string topic;
+  std::function<void(eprosima::fastdds::dds::DataReader*)> drain;  // typed take loop
+  std::function<void()> on_deadline_missed;
+
+  void on_data_available(eprosima::fastdds::dds::DataReader* r) override { drain(r); }
+  void on_requested_deadline_missed(eprosima::fastdds::dds::DataReader*,
+                                    const eprosima::fastdds::dds::RequestedDeadlineMissedStatus&) override {
+    if (on_deadline_missed && owner->active()) {
+      owner->executor_.post([o = owner, cb = on_deadline_missed] {
+        if (o->active()) cb();
+      });
+    }
+  }
+};
+
+template <class T>
+bool Publisher<T>::publish(const T& msg) {
+  if (!writer_ || !owner_->active()) return false;
+  if (!writer_->write(const_cast<T*>(&msg))) {
+    owner_->errors_.fetch_add(1);
+    return false;
+  }
+  owner_->published_.fetch_add(1);
+  return true;
+}
+
+template <class T>
+int Publisher<T>::matched() const {
+  if (!writer_) return 0;
+  eprosima::fastdds::dds::PublicationMatchedStatus s;
+  writer_->get_publication_matched_status(s);
+  return s.current_count;
+}
+
+template <class T>
+bool Publisher<T>::wait_for_matched(int n, std::chrono::milliseconds timeout) const {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (matched() < n) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return true;
+}
+
+template <class T>
+Publisher<T> Component::create_publisher(const std::string& topic, QosProfile qos) {
+  using PST = typename PubSubTypeOf<T>::type;
+  const std::string dds_name = resolve_topic(topic);
+  Publisher<T> p;
+  p.owner_ = this;
+  p.topic_ = dds_name;
+  p.writer_ = make_writer(dds_name, qos, participant().topic<PST>(dds_name));
+  return p;
+}
+
+template <class T>
+void Component::create_subscription(const std::string& topic, std::function<void(const T&)> callback,
+                                    SubscribeOptions options) {
+  using PST = typename PubSubTypeOf<T>::type;
+  const std::string dds_name = resolve_topic(topic);
+  auto entry = std::make_unique<ReaderEntry>();
+  entry->owner = this;
+  entry->topic = dds_name;
+  entry->on_deadline_missed = std::move(options.on_deadline_missed);
+  entry->drain = [this, cb = std::move(callback)](eprosima::fastdds::dds::DataReader* r) {
+    eprosima::fastdds::dds::SampleInfo info;
+    for (;;) {
+      auto sample = std::make_shared<T>();
+      if (r->take_next_sample(sample.get(), &info) != ReturnCode_t::RETCODE_OK) break;
+      if (!info.valid_data) continue;
+      received_.fetch_add(1);
+      if (!active()) continue;  // an inactive component does not react
+      executor_.post([this, &cb, sample] {
+        if (active()) cb(*sample);
+      });
+    }
+  };
+  add_reader(std::move(entry), participant().topic<PST>(dds_name), options.qos, options.deadline);
+}
+
+}  // namespace snnpilot::framework

@@ -1,0 +1,31 @@
+// Named QoS profiles: every topic of the project uses one of these, never ad-hoc QoS.
+#pragma once
+
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <string>
+
+namespace snnpilot::framework {
+
+enum class QosProfile {
+  Sensor,   // 500 Hz streams (imu, pose): best-effort, keep-last 1 — a late sample is worth nothing
+  Command,  // setpoints, torques, samples: reliable, keep-last `kCommandDepth`, volatile
+  Weights,  // parameter blobs: reliable, TRANSIENT_LOCAL, keep-last 1 — late joiners get the newest
+  Status,   // ComponentStatus: reliable, TRANSIENT_LOCAL, keep-last 1 per component
+};
+
+constexpr int kCommandDepth = 16;
+
+const char* to_string(QosProfile p);
+/// Parses "sensor", "command", "weights", "status"; throws Error otherwise.
+QosProfile qos_from_string(const std::string& s);
+
+/// The code defaults of each profile. A Fast DDS XML profile file may override them with
+/// <data_writer profile_name="snnpilot.sensor"> / <data_reader profile_name="snnpilot.sensor"> etc.
+eprosima::fastdds::dds::DataWriterQos default_writer_qos(QosProfile p);
+eprosima::fastdds::dds::DataReaderQos default_reader_qos(QosProfile p);
+
+/// Name of the XML profile that overrides `p` ("snnpilot.sensor").
+std::string xml_profile_name(QosProfile p);
+
+}  // namespace snnpilot::framework

@@ -1,0 +1,236 @@
+#include "snnpilot/framework/component.hpp"
+
+#include <algorithm>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+
+#include "snnpilot/common/error.hpp"
+
+namespace snnpilot::framework {
+
+using namespace eprosima::fastdds::dds;
+
+namespace {
+constexpr std::size_t kMaxStatusValues = 32;  // bound of ComponentStatus.values
+constexpr std::size_t kMaxErrorText = 255;    // bound of ComponentStatus.last_error
+constexpr auto kStatusPeriod = std::chrono::seconds(1);
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+}  // namespace
+
+const char* to_string(LifecycleState s) {
+  switch (s) {
+    case snnpilot::msg::UNCONFIGURED:
+      return "unconfigured";
+    case snnpilot::msg::INACTIVE:
+      return "inactive";
+    case snnpilot::msg::ACTIVE:
+      return "active";
+    case snnpilot::msg::FINALIZED:
+      return "finalized";
+    case snnpilot::msg::FAILED:
+      return "failed";
+  }
+  return "?";
+}
+
+std::string dds_topic_name(const std::string& vehicle, const std::string& topic) {
+  if (!topic.empty() && topic.front() == '/') return "rt" + topic;
+  return "rt/" + vehicle + "/" + topic;
+}
+
+Component::Component() = default;
+
+Component::~Component() {
+  shutdown();
+}
+
+std::string Component::resolve_topic(const std::string& topic) const {
+  auto it = context_.remaps.find(topic);
+  return dds_topic_name(context_.vehicle, it == context_.remaps.end() ? topic : it->second);
+}
+
+Transition Component::configure(ComponentContext context) {
+  if (state() != snnpilot::msg::UNCONFIGURED)
+    return Transition::failure(std::string("configure: component is ") + to_string(state()) +
+                               ", not unconfigured");
+  context_ = std::move(context);
+  if (!context_.participant) return Transition::failure("configure: no DDS participant");
+  try {
+    status_writer_ =
+        make_writer(resolve_topic("status"), QosProfile::Status,
+                    participant().topic<snnpilot::msg::ComponentStatusPubSubType>(resolve_topic("status")));
+    executor_.start();
+    executor_.add_timer(kStatusPeriod, [this] { publish_status(); });
+    on_configure();
+  } catch (const std::exception& e) {
+    // Undo what was made so a later configure starts clean; say why on status and in the log.
+    report_error(std::string("configure failed: ") + e.what());
+    destroy_entities();
+    executor_.stop();
+    return Transition::failure(e.what());
+  }
+  set_state(snnpilot::msg::INACTIVE);
+  return Transition::success();
+}
+
+Transition Component::activate() {
+  if (state() != snnpilot::msg::INACTIVE)
+    return Transition::failure(std::string("activate: component is ") + to_string(state()) +
+                               ", not inactive");
+  try {
+    on_activate();
+  } catch (const std::exception& e) {
+    report_error(std::string("activate failed: ") + e.what());
+    return Transition::failure(e.what());
+  }
+  set_state(snnpilot::msg::ACTIVE);
+  return Transition::success();
+}
+
+Transition Component::deactivate() {
+  if (state() != snnpilot::msg::ACTIVE)
+    return Transition::failure(std::string("deactivate: component is ") + to_string(state()) +
+                               ", not active");
+  set_state(snnpilot::msg::INACTIVE);
+  // Let a callback that is running finish before on_deactivate sees the state.
+  executor_.run_sync([] {});
+  try {
+    on_deactivate();
+  } catch (const std::exception& e) {
+    report_error(std::string("deactivate: ") + e.what());
+  }
+  return Transition::success();
+}
+
+void Component::shutdown() {
+  const auto s = state();
+  if (s == snnpilot::msg::FINALIZED) return;
+  if (s == snnpilot::msg::ACTIVE) deactivate();
+  if (s != snnpilot::msg::UNCONFIGURED) {
+    try {
+      on_shutdown();
+    } catch (const std::exception& e) {
+      log(LogLevel::Warn, context_.name, std::string("shutdown: ") + e.what());
+    }
+  }
+  state_.store(snnpilot::msg::FINALIZED);
+  if (status_writer_) publish_status();
+  executor_.stop();
+  destroy_entities();
+}
+
+void Component::destroy_entities() {
+  if (!context_.participant) return;
+  for (auto& r : readers_) {
+    r->reader->set_listener(nullptr);
+    participant().subscriber()->delete_datareader(r->reader);
+  }
+  readers_.clear();
+  for (auto* w : writers_) participant().publisher()->delete_datawriter(w);
+  writers_.clear();
+  if (status_writer_) participant().publisher()->delete_datawriter(status_writer_);
+  status_writer_ = nullptr;
+}
+
+DataWriter* Component::make_writer(const std::string& dds_name, QosProfile qos, Topic* topic) {
+  DataWriter* w = participant().publisher()->create_datawriter(topic, participant().writer_qos(qos));
+  if (!w) throw Error("cannot create a writer on " + dds_name + " with QoS profile " + to_string(qos));
+  if (status_writer_) writers_.push_back(w);  // the status writer itself is kept apart
+  return w;
+}
+
+void Component::add_reader(std::unique_ptr<ReaderEntry> entry, Topic* topic, QosProfile qos,
+                           std::chrono::nanoseconds deadline) {
+  DataReaderQos rq = participant().reader_qos(qos);
+  if (deadline.count() > 0) {
+    rq.deadline().period = eprosima::fastrtps::Duration_t(static_cast<double>(deadline.count()) * 1e-9);
+  }
+  StatusMask mask = StatusMask::data_available();
+  if (deadline.count() > 0) mask << StatusMask::requested_deadline_missed();
+  DataReader* r = participant().subscriber()->create_datareader(topic, rq, entry.get(), mask);
+  if (!r) throw Error("cannot create a reader on " + entry->topic + " with QoS profile " + to_string(qos));
+  entry->reader = r;
+  readers_.push_back(std::move(entry));
+}
+
+void Component::create_timer(std::chrono::nanoseconds period, std::function<void()> callback) {
+  executor_.add_timer(period, [this, cb = std::move(callback)] {
+    if (active()) cb();
+  });
+}
+
+void Component::set_state(LifecycleState s) {
+  const auto old = state_.exchange(s);
+  if (old != s) {
+    log(LogLevel::Debug, context_.name, std::string("state ") + to_string(old) + " -> " + to_string(s));
+    publish_status();
+  }
+}
+
+void Component::report_error(const std::string& message) {
+  errors_.fetch_add(1);
+  {
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    last_error_ = message;
+  }
+  log(LogLevel::Error, context_.name.empty() ? "component" : context_.name, message);
+  publish_status();
+}
+
+void Component::set_status_value(const std::string& name, double value) {
+  std::lock_guard<std::mutex> lock(status_mutex_);
+  for (auto& [n, v] : values_) {
+    if (n == name) {
+      v = value;
+      return;
+    }
+  }
+  if (values_.size() < kMaxStatusValues) values_.emplace_back(name, value);
+}
+
+void Component::publish_status_now() {
+  publish_status();
+}
+
+void Component::request_shutdown(int exit_code) {
+  if (context_.request_shutdown) context_.request_shutdown(exit_code);
+}
+
+snnpilot::msg::ComponentStatus Component::status() const {
+  snnpilot::msg::ComponentStatus s;
+  s.stamp_ns(now_ns());
+  s.name(context_.name.substr(0, 64));
+  s.type(context_.type.substr(0, 64));
+  s.state(state());
+  s.received(received_.load());
+  s.published(published_.load());
+  s.errors(errors_.load());
+  std::lock_guard<std::mutex> lock(status_mutex_);
+  s.seq(status_seq_);
+  s.last_error(last_error_.substr(0, kMaxErrorText));
+  for (const auto& [n, v] : values_) {
+    snnpilot::msg::StatusValue sv;
+    sv.name(n.substr(0, 48));
+    sv.value(v);
+    s.values().push_back(sv);
+  }
+  return s;
+}
+
+void Component::publish_status() {
+  if (!status_writer_) return;
+  auto s = status();
+  {
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    s.seq(++status_seq_);
+  }
+  // Status goes out in every state (it is how a pipeline is watched), so it bypasses Publisher's gate.
+  status_writer_->write(&s);
+}
+
+}  // namespace snnpilot::framework

@@ -1,0 +1,112 @@
+// hello_talker / hello_listener: the smallest pipeline (pipelines/hello.xml). The talker publishes Imu
+// messages on `chatter`; the listener prints what it received and ends the run after `expect` messages.
+#include <cmath>
+#include <cstdio>
+
+#include "snnpilot/framework/registry.hpp"
+#include "snnpilot/msg/Imu.h"
+
+namespace snnpilot::framework {
+namespace {
+
+class HelloTalker : public Component {
+ public:
+  static ParamTable parameters() {
+    return {
+        param_double("rate_hz", 10.0, "Hz", 0.1, 10000.0, "how often to publish"),
+        param_int("count", 0, "", 0, 1e9, "messages to publish, then stop publishing (0: until stopped)"),
+        param_string("topic", "chatter", "topic to publish on"),
+    };
+  }
+
+ protected:
+  void on_configure() override {
+    pub_ = create_publisher<msg::Imu>(params().get_string("topic"), QosProfile::Command);
+    const auto period =
+        std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / params().get_double("rate_hz")));
+    create_timer(period, [this] { tick(); });
+  }
+
+  void on_shutdown() override {
+    std::printf("%s: published %llu messages\n", name().c_str(), static_cast<unsigned long long>(seq_));
+    std::fflush(stdout);
+  }
+
+ private:
+  void tick() {
+    const auto count = static_cast<std::uint64_t>(params().get_int("count"));
+    if (count != 0 && seq_ >= count) return;
+    msg::Imu m;
+    m.seq(seq_);
+    m.stamp_ns(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                   std::chrono::system_clock::now().time_since_epoch())
+                   .count());
+    // A slow rotation about x and gravity on z: recognisable numbers in the listener's output.
+    m.gyro_x_dps(static_cast<float>(10.0 * std::sin(0.1 * static_cast<double>(seq_))));
+    m.acc_z_g(1.0f);
+    if (pub_.publish(m)) ++seq_;
+    set_status_value("sent", static_cast<double>(seq_));
+  }
+
+  Publisher<msg::Imu> pub_;
+  std::uint64_t seq_ = 0;
+};
+
+class HelloListener : public Component {
+ public:
+  static ParamTable parameters() {
+    return {
+        param_int("expect", 10, "", 0, 1e9, "messages to receive, then end the run (0: never)"),
+        param_double("timeout_s", 0.0, "s", 0.0, 1e6,
+                     "end the run with exit code 3 if not done by then (0: never)"),
+        param_bool("quiet", false, "do not print each message"),
+        param_string("topic", "chatter", "topic to listen on"),
+    };
+  }
+
+ protected:
+  void on_configure() override {
+    create_subscription<msg::Imu>(params().get_string("topic"), QosProfile::Command,
+                                  [this](const msg::Imu& m) { on_message(m); });
+    const double timeout = params().get_double("timeout_s");
+    if (timeout > 0) {
+      create_timer(std::chrono::nanoseconds(static_cast<std::int64_t>(timeout * 1e9)), [this] {
+        if (!done_) {
+          report_error("timed out after " + std::to_string(got_) + " of " +
+                       std::to_string(params().get_int("expect")) + " messages");
+          request_shutdown(3);
+        }
+      });
+    }
+  }
+
+ private:
+  void on_message(const msg::Imu& m) {
+    ++got_;
+    set_status_value("received", static_cast<double>(got_));
+    if (!params().get_bool("quiet")) {
+      std::printf("%s: received seq=%llu gyro.x=%.3f deg/s acc.z=%.2f g\n", name().c_str(),
+                  static_cast<unsigned long long>(m.seq()), m.gyro_x_dps(), m.acc_z_g());
+      std::fflush(stdout);
+    }
+    const auto expect = static_cast<std::uint64_t>(params().get_int("expect"));
+    if (!done_ && expect != 0 && got_ >= expect) {
+      done_ = true;
+      std::printf("%s: received %llu messages, done\n", name().c_str(),
+                  static_cast<unsigned long long>(got_));
+      std::fflush(stdout);
+      request_shutdown(0);
+    }
+  }
+
+  std::uint64_t got_ = 0;
+  bool done_ = false;
+};
+
+}  // namespace
+
+SNNPILOT_REGISTER_COMPONENT(HelloTalker, "hello_talker", "publishes Imu messages on `chatter` at rate_hz");
+SNNPILOT_REGISTER_COMPONENT(HelloListener, "hello_listener",
+                            "prints the Imu messages on `chatter`; ends the run after `expect` of them");
+
+}  // namespace snnpilot::framework

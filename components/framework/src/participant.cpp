@@ -1,0 +1,126 @@
+#include "snnpilot/framework/participant.hpp"
+
+#include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/qos/PublisherQos.hpp>
+#include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
+#include <fastdds/dds/topic/qos/TopicQos.hpp>
+#include <set>
+
+#include "snnpilot/common/error.hpp"
+#include "snnpilot/common/xml.hpp"
+
+namespace snnpilot::framework {
+
+using namespace eprosima::fastdds::dds;
+
+int domain_from_env(int fallback) {
+  const char* e = std::getenv("SNNPILOT_DOMAIN_ID");
+  if (!e || !*e) return fallback;
+  char* end = nullptr;
+  const long v = std::strtol(e, &end, 10);
+  if (*end != '\0' || v < 0 || v > 232)
+    throw Error("SNNPILOT_DOMAIN_ID=\"" + std::string(e) + "\": expected an integer in [0, 232]");
+  return static_cast<int>(v);
+}
+
+std::string first_participant_profile(const std::string& profiles_file) {
+  auto doc = xml::load(profiles_file);
+  // Fast DDS accepts <dds><profiles>...</profiles></dds> or <profiles> as the root.
+  const tinyxml2::XMLElement* profiles = doc.root();
+  if (std::string(profiles->Name()) == "dds") profiles = profiles->FirstChildElement("profiles");
+  if (!profiles || std::string(profiles->Name()) != "profiles")
+    throw Error(doc.at(doc.root()), "not a Fast DDS profiles file (expected <dds><profiles> or <profiles>)");
+  const auto* p = profiles->FirstChildElement("participant");
+  if (!p) throw Error(doc.at(profiles), "no <participant profile_name=\"...\"> profile in the file");
+  return xml::required_attr(doc, p, "profile_name");
+}
+
+namespace {
+// Fast DDS keeps loaded profiles for the life of the process; loading the same file twice is an error
+// there, so remember what was loaded.
+void load_profiles_once(const std::string& file) {
+  static std::mutex mutex;
+  static std::set<std::string> loaded;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (loaded.count(file)) return;
+  if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK)
+    throw Error({file, 0},
+                "Fast DDS rejected this profiles file (see the Fast DDS log above for the element)");
+  loaded.insert(file);
+}
+}  // namespace
+
+Participant::Participant(const DdsConfig& config) : config_(config) {
+  auto* factory = DomainParticipantFactory::get_instance();
+  if (config_.domain_id < 0 || config_.domain_id > 232)
+    throw Error("DDS domain " + std::to_string(config_.domain_id) + " is out of range [0, 232]");
+  if (!config_.profiles_file.empty()) {
+    if (config_.participant_profile.empty())
+      config_.participant_profile = first_participant_profile(config_.profiles_file);
+    load_profiles_once(config_.profiles_file);
+    participant_ = factory->create_participant_with_profile(config_.domain_id, config_.participant_profile);
+    if (!participant_)
+      throw Error({config_.profiles_file, 0},
+                  "cannot create a DDS participant with profile `" + config_.participant_profile +
+                      "` on domain " + std::to_string(config_.domain_id) +
+                      " (is the profile name right? with security on: are the certificates valid?)");
+  } else {
+    participant_ = factory->create_participant(config_.domain_id, PARTICIPANT_QOS_DEFAULT);
+    if (!participant_)
+      throw Error("cannot create a DDS participant on domain " + std::to_string(config_.domain_id));
+  }
+  publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+  if (!publisher_ || !subscriber_) {
+    factory->delete_participant(participant_);
+    throw Error("cannot create the DDS publisher/subscriber");
+  }
+}
+
+Participant::~Participant() {
+  if (!participant_) return;
+  participant_->delete_contained_entities();
+  DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+Topic* Participant::topic_impl(const std::string& name, TopicDataType* (*make)()) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = topics_.find(name);
+  if (it != topics_.end()) return it->second;
+  TypeSupport type(make());
+  const std::string type_name = type.get_type_name();
+  if (!participant_->find_type(type_name).empty()) {
+    // already registered by another topic of the same type
+  } else if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    throw Error("cannot register DDS type " + type_name);
+  }
+  Topic* t = participant_->create_topic(name, type_name, TOPIC_QOS_DEFAULT);
+  if (!t) throw Error("cannot create topic " + name + " of type " + type_name);
+  topics_[name] = t;
+  return t;
+}
+
+DataWriterQos Participant::writer_qos(QosProfile p) {
+  DataWriterQos q = default_writer_qos(p);
+  if (!config_.profiles_file.empty()) {
+    DataWriterQos from_xml;
+    if (publisher_->get_datawriter_qos_from_profile(xml_profile_name(p), from_xml) ==
+        ReturnCode_t::RETCODE_OK)
+      q = from_xml;
+  }
+  return q;
+}
+
+DataReaderQos Participant::reader_qos(QosProfile p) {
+  DataReaderQos q = default_reader_qos(p);
+  if (!config_.profiles_file.empty()) {
+    DataReaderQos from_xml;
+    if (subscriber_->get_datareader_qos_from_profile(xml_profile_name(p), from_xml) ==
+        ReturnCode_t::RETCODE_OK)
+      q = from_xml;
+  }
+  return q;
+}
+
+}  // namespace snnpilot::framework

@@ -1,0 +1,77 @@
+#include "snnpilot/framework/qos.hpp"
+
+#include "snnpilot/common/error.hpp"
+
+namespace snnpilot::framework {
+
+using namespace eprosima::fastdds::dds;
+
+const char* to_string(QosProfile p) {
+  switch (p) {
+    case QosProfile::Sensor:
+      return "sensor";
+    case QosProfile::Command:
+      return "command";
+    case QosProfile::Weights:
+      return "weights";
+    case QosProfile::Status:
+      return "status";
+  }
+  return "?";
+}
+
+QosProfile qos_from_string(const std::string& s) {
+  for (auto p : {QosProfile::Sensor, QosProfile::Command, QosProfile::Weights, QosProfile::Status})
+    if (s == to_string(p)) return p;
+  throw Error("unknown QoS profile `" + s + "` (known: sensor, command, weights, status)");
+}
+
+std::string xml_profile_name(QosProfile p) {
+  return std::string("snnpilot.") + to_string(p);
+}
+
+namespace {
+template <class Qos>
+void fill(Qos& q, QosProfile p) {
+  switch (p) {
+    case QosProfile::Sensor:
+      q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
+      q.durability().kind = VOLATILE_DURABILITY_QOS;
+      q.history().kind = KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 1;
+      break;
+    case QosProfile::Command:
+      q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+      q.durability().kind = VOLATILE_DURABILITY_QOS;
+      q.history().kind = KEEP_LAST_HISTORY_QOS;
+      q.history().depth = kCommandDepth;
+      break;
+    case QosProfile::Weights:
+    case QosProfile::Status:
+      q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+      q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+      q.history().kind = KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 1;
+      break;
+  }
+}
+}  // namespace
+
+DataWriterQos default_writer_qos(QosProfile p) {
+  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+  fill(q, p);
+  if (p == QosProfile::Weights) {
+    // A blob is large and rare: let it go out from a background thread (the XML profile of a real link
+    // adds a flow controller) so it never holds up a 500 Hz writer.
+    q.publish_mode().kind = ASYNCHRONOUS_PUBLISH_MODE;
+  }
+  return q;
+}
+
+DataReaderQos default_reader_qos(QosProfile p) {
+  DataReaderQos q = DATAREADER_QOS_DEFAULT;
+  fill(q, p);
+  return q;
+}
+
+}  // namespace snnpilot::framework
