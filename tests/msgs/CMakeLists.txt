@@ -1,0 +1,1 @@
+snnpilot_add_gtest(NAME msgs_tests SOURCES msgs_test.cpp LIBS snnpilot::framework)
