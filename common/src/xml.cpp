@@ -9,9 +9,12 @@ Document load(const std::string& path, const std::string& expected_root) {
   if (!std::filesystem::exists(path)) throw Error({path, 0}, "no such file");
   const tinyxml2::XMLError rc = d.doc->LoadFile(path.c_str());
   if (rc != tinyxml2::XML_SUCCESS) {
-    const char* s = d.doc->ErrorStr();
+    // ErrorStr() is "Error=NAME ErrorID=N (0x..) Line number=L: detail"; keep the name and the detail.
+    std::string detail = d.doc->ErrorStr() ? d.doc->ErrorStr() : "";
+    const auto colon = detail.find(": ");
+    detail = colon == std::string::npos ? std::string() : ": " + detail.substr(colon + 2);
     throw Error({path, d.doc->ErrorLineNum()},
-                std::string("malformed XML: ") + (s ? s : tinyxml2::XMLDocument::ErrorIDToName(rc)));
+                std::string("malformed XML: ") + tinyxml2::XMLDocument::ErrorIDToName(rc) + detail);
   }
   if (!d.root()) throw Error({path, 1}, "empty XML document");
   if (!expected_root.empty() && expected_root != d.root()->Name())

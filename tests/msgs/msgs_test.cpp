@@ -26,7 +26,9 @@ T roundtrip(const T& in, std::uint32_t* wire_size = nullptr) {
 }
 
 // Distinct values per field so a swapped or dropped field shows.
-float f(int i) { return 0.25f * static_cast<float>(i) - 3.0f; }
+float f(int i) {
+  return 0.25f * static_cast<float>(i) - 3.0f;
+}
 
 }  // namespace
 

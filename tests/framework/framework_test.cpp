@@ -1,0 +1,308 @@
+// Components exchanging messages over real Fast DDS in one process; QoS profiles; lifecycle; status.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <mutex>
+#include <vector>
+
+#include "snnpilot/framework/component.hpp"
+#include "snnpilot/msg/AttitudeSetpoint.h"
+#include "snnpilot/msg/WeightBlob.h"
+#include "test_util.hpp"
+
+using namespace snnpilot;
+using namespace snnpilot::framework;
+using namespace std::chrono_literals;
+using snnpilot::test::eventually;
+
+namespace {
+
+/// Publishes T on `topic` when asked.
+template <class T>
+class Sender : public Component {
+ public:
+  explicit Sender(QosProfile qos) : qos_(qos) {}
+  bool send(const T& m) { return pub.publish(m); }
+  Publisher<T> pub;
+
+ protected:
+  void on_configure() override { pub = create_publisher<T>("topic", qos_); }
+
+ private:
+  QosProfile qos_;
+};
+
+/// Collects every T on `topic`.
+template <class T>
+class Collector : public Component {
+ public:
+  explicit Collector(QosProfile qos) : qos_(qos) {}
+  std::vector<T> got() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return got_;
+  }
+  std::size_t count() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return got_.size();
+  }
+
+ protected:
+  void on_configure() override {
+    create_subscription<T>("topic", qos_, [this](const T& m) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      got_.push_back(m);
+    });
+  }
+
+ private:
+  QosProfile qos_;
+  mutable std::mutex mutex_;
+  std::vector<T> got_;
+};
+
+class FailingComponent : public Component {
+ protected:
+  void on_configure() override { throw Error("weights file `x.snnw` is truncated at byte 12"); }
+};
+
+class StatusWatcher : public Component {
+ public:
+  std::vector<msg::ComponentStatus> got() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return got_;
+  }
+
+ protected:
+  void on_configure() override {
+    create_subscription<msg::ComponentStatus>("status", QosProfile::Status,
+                                              [this](const msg::ComponentStatus& s) {
+                                                std::lock_guard<std::mutex> lock(mutex_);
+                                                got_.push_back(s);
+                                              });
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<msg::ComponentStatus> got_;
+};
+
+class FrameworkTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    participant_ = std::make_shared<Participant>(DdsConfig{});
+    vehicle_ = test::unique_vehicle();
+  }
+  ComponentContext ctx(const std::string& name) {
+    ComponentContext c;
+    c.participant = participant_;
+    c.name = name;
+    c.type = "test";
+    c.vehicle = vehicle_;
+    return c;
+  }
+  msg::AttitudeSetpoint setpoint(std::uint64_t seq) {
+    msg::AttitudeSetpoint m;
+    m.seq(seq);
+    m.roll_deg(static_cast<float>(seq) * 0.5f);
+    return m;
+  }
+  std::shared_ptr<Participant> participant_;
+  std::string vehicle_;
+};
+
+}  // namespace
+
+TEST(TopicNames, FollowRos2Naming) {
+  EXPECT_EQ(dds_topic_name("cf1", "imu"), "rt/cf1/imu");
+  EXPECT_EQ(dds_topic_name("cf2", "torque"), "rt/cf2/torque");
+  EXPECT_EQ(dds_topic_name("cf1", "/clock"), "rt/clock");
+}
+
+TEST_F(FrameworkTest, TwoComponentsExchangeInOrderOverDds) {
+  // GIVEN a sender and a collector on the same topic with the command profile (reliable)
+  Sender<msg::AttitudeSetpoint> tx(QosProfile::Command);
+  Collector<msg::AttitudeSetpoint> rx(QosProfile::Command);
+  ASSERT_TRUE(tx.configure(ctx("tx")).ok);
+  ASSERT_TRUE(rx.configure(ctx("rx")).ok);
+  ASSERT_TRUE(tx.activate().ok);
+  ASSERT_TRUE(rx.activate().ok);
+  ASSERT_TRUE(tx.pub.wait_for_matched(1, 5s));
+  EXPECT_EQ(tx.pub.topic(), "rt/" + vehicle_ + "/topic");
+  // WHEN 200 setpoints are published
+  for (std::uint64_t i = 0; i < 200; ++i) ASSERT_TRUE(tx.send(setpoint(i)));
+  // THEN all arrive, in order, unchanged
+  ASSERT_TRUE(eventually([&] { return rx.count() == 200; })) << rx.count();
+  const auto got = rx.got();
+  for (std::uint64_t i = 0; i < 200; ++i) {
+    EXPECT_EQ(got[i].seq(), i);
+    EXPECT_FLOAT_EQ(got[i].roll_deg(), static_cast<float>(i) * 0.5f);
+  }
+  EXPECT_EQ(tx.published_count(), 200u);
+  EXPECT_EQ(rx.received_count(), 200u);
+  rx.shutdown();
+  tx.shutdown();
+}
+
+TEST_F(FrameworkTest, LateJoinerGetsOnlyTheNewestWeightBlob) {
+  // GIVEN three blob versions published before anyone listens (weights: reliable, TRANSIENT_LOCAL, depth 1)
+  Sender<msg::WeightBlob> tx(QosProfile::Weights);
+  ASSERT_TRUE(tx.configure(ctx("trainer")).ok);
+  ASSERT_TRUE(tx.activate().ok);
+  for (std::uint64_t v = 1; v <= 3; ++v) {
+    msg::WeightBlob b;
+    b.version(v);
+    b.model_name("merged");
+    b.data(std::vector<std::uint8_t>(100000 + v, static_cast<std::uint8_t>(v)));
+    ASSERT_TRUE(tx.send(b));
+  }
+  // WHEN a subscriber joins afterwards
+  std::this_thread::sleep_for(100ms);
+  Collector<msg::WeightBlob> late(QosProfile::Weights);
+  ASSERT_TRUE(late.configure(ctx("snn")).ok);
+  ASSERT_TRUE(late.activate().ok);
+  // THEN it receives the newest blob, whole, and nothing older
+  ASSERT_TRUE(eventually([&] { return late.count() >= 1; }));
+  std::this_thread::sleep_for(200ms);
+  const auto got = late.got();
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].version(), 3u);
+  EXPECT_EQ(got[0].data().size(), 100003u);
+  EXPECT_EQ(got[0].data()[500], 3);
+  late.shutdown();
+  tx.shutdown();
+}
+
+TEST_F(FrameworkTest, SensorProfileIsBestEffortKeepLastOne) {
+  // The named profiles carry the QoS of the design; a wrong edit here would silently change every topic.
+  const auto sensor = default_writer_qos(QosProfile::Sensor);
+  EXPECT_EQ(sensor.reliability().kind, eprosima::fastdds::dds::BEST_EFFORT_RELIABILITY_QOS);
+  EXPECT_EQ(sensor.history().depth, 1);
+  const auto cmd = default_reader_qos(QosProfile::Command);
+  EXPECT_EQ(cmd.reliability().kind, eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(cmd.durability().kind, eprosima::fastdds::dds::VOLATILE_DURABILITY_QOS);
+  const auto w = default_writer_qos(QosProfile::Weights);
+  EXPECT_EQ(w.durability().kind, eprosima::fastdds::dds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(w.history().kind, eprosima::fastdds::dds::KEEP_LAST_HISTORY_QOS);
+  EXPECT_EQ(w.history().depth, 1);
+  EXPECT_EQ(qos_from_string("weights"), QosProfile::Weights);
+  EXPECT_THROW(qos_from_string("fast"), Error);
+}
+
+TEST_F(FrameworkTest, DeactivatedComponentsNeitherPublishNorReact) {
+  Sender<msg::AttitudeSetpoint> tx(QosProfile::Command);
+  Collector<msg::AttitudeSetpoint> rx(QosProfile::Command);
+  ASSERT_TRUE(tx.configure(ctx("tx")).ok);
+  ASSERT_TRUE(rx.configure(ctx("rx")).ok);
+  // GIVEN both configured but not active: the sender cannot publish
+  EXPECT_EQ(tx.state(), msg::INACTIVE);
+  EXPECT_FALSE(tx.send(setpoint(0)));
+  ASSERT_TRUE(tx.activate().ok);
+  ASSERT_TRUE(tx.pub.wait_for_matched(1, 5s));
+  // WHEN the active sender publishes to the inactive collector
+  for (int i = 0; i < 20; ++i) ASSERT_TRUE(tx.send(setpoint(i)));
+  std::this_thread::sleep_for(200ms);
+  // THEN the collector did not react
+  EXPECT_EQ(rx.count(), 0u);
+  // WHEN the collector is activated, it reacts to what comes next
+  ASSERT_TRUE(rx.activate().ok);
+  ASSERT_TRUE(tx.send(setpoint(100)));
+  ASSERT_TRUE(eventually([&] { return rx.count() == 1; }));
+  EXPECT_EQ(rx.got()[0].seq(), 100u);
+  // WHEN the sender is deactivated THEN it publishes nothing more
+  ASSERT_TRUE(tx.deactivate().ok);
+  EXPECT_FALSE(tx.send(setpoint(101)));
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(rx.count(), 1u);
+  // AND a deactivated collector stops reacting again
+  ASSERT_TRUE(tx.activate().ok);
+  ASSERT_TRUE(rx.deactivate().ok);
+  ASSERT_TRUE(tx.send(setpoint(102)));
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(rx.count(), 1u);
+  rx.shutdown();
+  tx.shutdown();
+  EXPECT_EQ(tx.state(), msg::FINALIZED);
+}
+
+TEST_F(FrameworkTest, InvalidTransitionsFailWithTheState) {
+  Sender<msg::AttitudeSetpoint> c(QosProfile::Command);
+  auto t = c.activate();
+  EXPECT_FALSE(t.ok);
+  EXPECT_THAT(t.error, ::testing::HasSubstr("unconfigured"));
+  ASSERT_TRUE(c.configure(ctx("c")).ok);
+  EXPECT_FALSE(c.configure(ctx("c")).ok);
+  EXPECT_FALSE(c.deactivate().ok);
+  ASSERT_TRUE(c.activate().ok);
+  EXPECT_FALSE(c.activate().ok);
+  c.shutdown();
+  EXPECT_FALSE(c.activate().ok);
+}
+
+TEST_F(FrameworkTest, FailingConfigureReportsWhyAndStaysUnconfigured) {
+  // GIVEN a watcher of status and a component whose configure throws
+  StatusWatcher watcher;
+  ASSERT_TRUE(watcher.configure(ctx("watcher")).ok);
+  ASSERT_TRUE(watcher.activate().ok);
+  FailingComponent bad;
+  // WHEN it is configured
+  auto t = bad.configure(ctx("bad"));
+  // THEN the transition fails with the reason, the component is not configured, and status says why
+  EXPECT_FALSE(t.ok);
+  EXPECT_THAT(t.error, ::testing::HasSubstr("truncated at byte 12"));
+  EXPECT_EQ(bad.state(), msg::UNCONFIGURED);
+  EXPECT_EQ(bad.error_count(), 1u);
+  EXPECT_THAT(std::string(bad.status().last_error().c_str()), ::testing::HasSubstr("truncated at byte 12"));
+  ASSERT_TRUE(eventually([&] {
+    for (const auto& s : watcher.got())
+      if (std::string(s.name().c_str()) == "bad" &&
+          std::string(s.last_error().c_str()).find("truncated") != std::string::npos)
+        return true;
+    return false;
+  }));
+  bad.shutdown();
+  watcher.shutdown();
+}
+
+TEST_F(FrameworkTest, StatusIsPublishedOnChangeAndEverySecond) {
+  StatusWatcher watcher;
+  ASSERT_TRUE(watcher.configure(ctx("watcher")).ok);
+  ASSERT_TRUE(watcher.activate().ok);
+  Sender<msg::AttitudeSetpoint> c(QosProfile::Command);
+  ASSERT_TRUE(c.configure(ctx("worker")).ok);
+  ASSERT_TRUE(c.activate().ok);
+  auto states_of_worker = [&] {
+    std::vector<msg::ComponentStatus> out;
+    for (const auto& s : watcher.got())
+      if (std::string(s.name().c_str()) == "worker") out.push_back(s);
+    return out;
+  };
+  // THEN the activation shows at once (on change)
+  ASSERT_TRUE(eventually(
+      [&] {
+        auto w = states_of_worker();
+        return !w.empty() && w.back().state() == msg::ACTIVE;
+      },
+      900ms));
+  // AND the periodic status follows within a little over a second, with a newer seq
+  const auto first = states_of_worker().back().seq();
+  ASSERT_TRUE(eventually([&] { return states_of_worker().back().seq() > first; }, 1500ms));
+  c.shutdown();
+  watcher.shutdown();
+}
+
+TEST_F(FrameworkTest, RemapChangesTheDdsTopic) {
+  Sender<msg::AttitudeSetpoint> tx(QosProfile::Command);
+  Collector<msg::AttitudeSetpoint> rx(QosProfile::Command);
+  auto c = ctx("tx");
+  c.remaps["topic"] = "elsewhere";
+  ASSERT_TRUE(tx.configure(c).ok);
+  ASSERT_TRUE(rx.configure(ctx("rx")).ok);
+  EXPECT_EQ(tx.pub.topic(), "rt/" + vehicle_ + "/elsewhere");
+  ASSERT_TRUE(tx.activate().ok);
+  ASSERT_TRUE(rx.activate().ok);
+  // THEN a collector on the original name does not match
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(tx.pub.matched(), 0);
+  rx.shutdown();
+  tx.shutdown();
+}
