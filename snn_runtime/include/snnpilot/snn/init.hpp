@@ -1,0 +1,58 @@
+// Random parameters and synthetic input sequences. All randomness comes from a Rng passed in, seeded
+// by the caller; the same seed gives the same bytes on every platform (no std:: distributions).
+#pragma once
+
+#include <cstdint>
+#include <random>
+
+#include "snnpilot/snn/network.hpp"
+
+namespace snnpilot::snn {
+
+/// Seeded generator (std::mt19937_64, whose output sequence the standard fixes) with portable
+/// uniform and normal draws.
+class Rng {
+ public:
+  explicit Rng(std::uint64_t seed) : engine_(seed) {}
+  /// Uniform in [0, 1), 53 random bits.
+  double uniform();
+  double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
+  /// Standard normal (Box–Muller).
+  double normal();
+  double normal(double mean, double stddev) { return mean + stddev * normal(); }
+  std::uint64_t next() { return engine_(); }
+
+ private:
+  std::mt19937_64 engine_;
+  bool has_spare_ = false;
+  double spare_ = 0.0;
+};
+
+struct InitOptions {
+  /// Multiplies every Kaiming-uniform weight bound (1/sqrt(fan_in), PyTorch's nn.Linear default).
+  float weight_gain = 1.0f;
+  /// Integrator neurons of the controller layer (the last ones); -1: the paper's 10.
+  int integrators = -1;
+};
+
+/// Parameters of a fresh network of `kind` at the paper's sizes (REFERENCE §1): raw leaks ~ N(2, std)
+/// with std 0.5 (estimator layers) or 1 (controller layer), raw thresholds 1, weights Kaiming-uniform,
+/// readout Kaiming-uniform, scalings of REFERENCE §2.
+NetworkParams init_params(NetworkKind kind, Rng& rng, const InitOptions& options = {});
+
+/// A synthetic sequence in Crazyflie units (n_inputs × steps, one column per 2 ms step): per column a
+/// sum of three sinusoids (0.2–5 Hz) plus noise, with amplitudes of manual flight (gyro ±150 deg/s,
+/// acc.x/y ±0.3 g, acc.z 1 ± 0.2 g, roll/pitch setpoints ±15°, yaw rate ±90 deg/s, attitude ±20°).
+Matrix synthetic_inputs(NetworkKind kind, int steps, Rng& rng);
+
+/// Runs `params` over `inputs` (n_inputs × steps) from a zero state; returns the outputs (n_outputs ×
+/// steps, Crazyflie units) and optionally the mean activity of each layer.
+Matrix run_sequence(const CompiledNetwork& net, const Matrix& inputs,
+                    std::vector<double>* layer_activity = nullptr, StepMode mode = StepMode::event);
+
+/// Random weights do not spike like a trained network. This scales the incoming weights (w_ff, w_in,
+/// w_rec) of each layer in turn by one factor, found by bisection, so that the layer's mean activity over
+/// `inputs` is `target` (a trained network of the paper spikes ≈15 %). Returns the factors.
+std::vector<float> tune_activity(NetworkParams& params, const Matrix& inputs, double target);
+
+}  // namespace snnpilot::snn

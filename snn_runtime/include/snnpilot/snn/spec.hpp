@@ -1,0 +1,56 @@
+// The three networks of the paper: their layers, input/output columns (Crazyflie log names) and the
+// default scalings of REFERENCE.md §2. Data loaders map CSV columns with these names; the runtime
+// multiplies inputs by `input_scale` and divides outputs by `output_scale`, so callers use Crazyflie units.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace snnpilot::snn {
+
+enum class NetworkKind : std::uint16_t { estimator = 1, controller = 2, merged = 3 };
+
+std::string_view to_string(NetworkKind kind);
+/// "estimator" | "controller" | "merged"; std::nullopt otherwise.
+std::optional<NetworkKind> parse_network_kind(std::string_view text);
+
+/// One hidden layer as the network defines it (sizes are defaults: pruning changes them).
+struct LayerSpec {
+  std::string name;         ///< tensor prefix, e.g. "est.l2"
+  int default_size;         ///< neurons as trained in the paper
+  bool recurrent;           ///< has w_rec
+  bool direct_input;        ///< has w_in (analog network input straight into this layer)
+  int default_integrators;  ///< integrator neurons at init (the last ones of the layer)
+  float leak_init_std;      ///< raw leaks ~ N(2, std) at init (REFERENCE §1)
+};
+
+/// One input or output column.
+struct ColumnSpec {
+  std::string name;  ///< Crazyflie log variable name, e.g. "gyro.x"
+  std::string unit;  ///< "deg/s", "g", "deg", "cmd" (PID-output units)
+  float scale;       ///< network value = column value × scale (REFERENCE §2)
+};
+
+struct NetworkSpec {
+  NetworkKind kind;
+  std::vector<ColumnSpec> inputs;
+  std::vector<ColumnSpec> outputs;
+  /// Training target of output k is outputs[k] minus the column target_subtract[k] (empty: nothing).
+  /// Controller: the rate-PID integral `pid_rate.*_outI` (REFERENCE §2).
+  std::vector<std::string> target_subtract;
+  std::vector<LayerSpec> layers;
+
+  std::vector<std::string> input_names() const;
+  std::vector<std::string> output_names() const;
+  /// Index of an input column by name, or -1.
+  int input_index(std::string_view name) const;
+  int output_index(std::string_view name) const;
+};
+
+/// The specification of a kind. Static data; never throws.
+const NetworkSpec& network_spec(NetworkKind kind);
+
+}  // namespace snnpilot::snn
