@@ -1,0 +1,8 @@
+# The commander as a plain library: setpoint profiles, the position/altitude outer loops, disturbance
+# injection. The DDS component wrapper comes later.
+add_library(snnpilot_commander STATIC src/commander.cpp)
+add_library(snnpilot::commander ALIAS snnpilot_commander)
+target_include_directories(snnpilot_commander PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(snnpilot_commander PUBLIC snnpilot::types snnpilot::common snnpilot::expert
+                                         PRIVATE snnpilot::recorder)
+snnpilot_expose(snnpilot_commander)

@@ -1,0 +1,140 @@
+// The commander: attitude setpoint profiles for the 500 Hz loop, with the outer loops a pilot or the
+// Crazyflie's position controller would close on the (simulated or motion-capture) pose.
+//
+// Profiles: `step` (the paper's roll step test), `hover` (position hold at (0, 0, z)), `manual` (a pilot
+// flying: smoothly varying roll/pitch up to ±20° with varying bandwidth, yaw rate, short holds, kept in
+// the room), `position` (hover at (0, 0, 1), 1 m in x, back), or a CSV file (`t,roll,pitch,yaw_rate`
+// [`,thrust`], held from each row's t to the next). Thrust comes from the altitude hold unless the file
+// gives it. Position and altitude loops are the Crazyflie's position_controller_pid cascade at 100 Hz.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "snnpilot/common/params.hpp"
+#include "snnpilot/expert/pid.hpp"
+#include "snnpilot/types/messages.hpp"
+#include "snnpilot/types/rng.hpp"
+
+namespace snnpilot::commander {
+
+struct CommanderParams {
+  // position controller (CF defaults): position P(I) → velocity setpoint, velocity PI → roll/pitch, thrust
+  expert::PidGains pos_xy, pos_z, vel_xy, vel_z;
+  double vxy_max_mps, vz_max_mps;
+  double rp_limit_deg;
+  double thrust_base;  // 0: the hover command the simulator reports
+  double thrust_scale, thrust_min;
+  int position_divider;  // control steps per position update (5: 100 Hz)
+  double hover_z_m;
+  // step test (REFERENCE §6)
+  double step_amplitude_deg, step_t0_s, step_t1_s, step_t2_s, step_t3_s;
+  // position step
+  double pos_step_x_m, pos_hold_s, pos_out_s, pos_back_s;
+  // manual flight
+  double manual_max_angle_deg, manual_max_yaw_rate_dps, manual_min_bw_radps, manual_max_bw_radps;
+  double manual_hold_probability, manual_room_kp_deg_per_m, manual_room_kd_deg_per_mps;
+  double manual_z_min_m, manual_z_max_m;
+  double manual_seconds, hover_seconds;
+};
+
+const ParamTable& commander_param_table();
+CommanderParams commander_params_from(const ParamSet& set);
+CommanderParams default_commander_params();
+
+enum class ProfileKind { Step, Hover, Manual, Position, File };
+
+/// A setpoint profile from a CSV file.
+struct FileProfile {
+  std::string path;
+  std::vector<double> t_s;
+  std::vector<float> roll_deg, pitch_deg, yaw_rate_dps, thrust;
+  bool has_thrust = false;
+};
+
+/// Reads `t,roll,pitch,yaw_rate[,thrust]` (s, deg, deg, deg/s, 0..65535); t must increase. Errors name
+/// the file, line and column.
+FileProfile load_profile_csv(const std::string& path);
+
+struct Profile {
+  ProfileKind kind = ProfileKind::Hover;
+  FileProfile file;      // kind == File
+  double duration_s = 0; // natural length (step 7.5 s, position ...; hover/manual: from params)
+};
+
+/// "step", "hover", "manual", "position", or a path to a CSV file.
+Profile make_profile(const std::string& name_or_file, const CommanderParams& p);
+
+/// The pilot's excitation generator (manual profile).
+struct ManualState {
+  double seg_left_s = 0;      // time left in the current segment
+  double dwell_left_s = 0;    // time until new targets inside the segment
+  bool hold = false;
+  double bw_radps = 2;
+  double target[3] = {0, 0, 0};  // roll, pitch, yaw rate
+  double value[3] = {0, 0, 0};
+  double rate[3] = {0, 0, 0};
+  double z_target_m = 1.0;
+};
+
+struct CommanderState {
+  Rng rng;
+  expert::PidState px, py, pz, pvx, pvy, pvz;
+  float roll_deg = 0, pitch_deg = 0, thrust = 0;  // held between 100 Hz position updates
+  ManualState manual;
+  std::size_t file_row = 0;
+};
+
+class Commander {
+ public:
+  /// `hover_thrust`: the motor command that carries the weight (Simulator::hover_command()).
+  Commander(const CommanderParams& params, Profile profile, double hover_thrust);
+
+  CommanderState initial_state(std::uint64_t seed) const;
+  /// The setpoint for control step `seq` (t = seq · 2 ms) given the pose of that step.
+  AttitudeSetpoint step(CommanderState& s, std::uint64_t seq, const Pose& pose) const;
+
+  double duration_s() const { return profile_.duration_s; }
+  const Profile& profile() const { return profile_; }
+  double thrust_base() const { return thrust_base_; }
+
+ private:
+  void position_hold(CommanderState& s, const Pose& pose, double x, double y, double z, bool hold_xy) const;
+  void manual_excitation(CommanderState& s, double dt) const;
+
+  CommanderParams p_;
+  Profile profile_;
+  double thrust_base_;
+};
+
+/// Disturbance injection for augmentation (REFERENCE §6). Paper: per axis, 1 % chance per step to start
+/// a 0.2 s disturbance of U(0, 50) % of the maximum command, random sign. Firmware fork: 0.75 % chance,
+/// one event on all axes, U(±7500) roll/pitch and U(±375) yaw for 101 steps.
+enum class DisturbanceMode { Off, Paper, Firmware };
+
+struct DisturbanceParams {
+  DisturbanceMode mode = DisturbanceMode::Off;
+  double probability_per_step = 0.01;
+  int duration_steps = 100;
+  double max_fraction = 0.5;                    // paper: of max_command
+  double max_command[3] = {32767, 32767, 32767};  // roll, pitch, yaw
+  double firmware_amplitude[3] = {7500, 7500, 375};
+};
+
+const ParamTable& disturbance_param_table();
+/// `mode` "off" | "paper" | "firmware"; the firmware mode takes its own probability and duration defaults.
+DisturbanceParams disturbance_params_from(const ParamSet& set);
+DisturbanceParams disturbance_defaults(DisturbanceMode mode);
+
+struct DisturbanceState {
+  Rng rng;
+  int left[3] = {0, 0, 0};
+  float value[3] = {0, 0, 0};
+};
+
+DisturbanceState disturbance_initial_state(std::uint64_t seed);
+/// Advances one control step and writes the offsets to add to roll, pitch, yaw (mixer units).
+void disturbance_step(const DisturbanceParams& p, DisturbanceState& s, float out[3]);
+
+}  // namespace snnpilot::commander

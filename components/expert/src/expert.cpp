@@ -1,0 +1,184 @@
+#include "snnpilot/expert/expert.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace snnpilot::expert {
+
+namespace {
+float cap_angle(float a) {
+  while (a > 180.0f) a -= 360.0f;
+  while (a < -180.0f) a += 360.0f;
+  return a;
+}
+
+// The firmware's saturateSignedInt16 (clamp to ±32767, truncate toward zero); true when it clamped.
+float saturate_int16(float v, bool& saturated) {
+  if (!std::isfinite(v)) {
+    saturated = true;
+    return 0.0f;
+  }
+  if (v > 32767.0f) {
+    saturated = true;
+    return 32767.0f;
+  }
+  if (v < -32767.0f) {
+    saturated = true;
+    return -32767.0f;
+  }
+  return std::trunc(v);
+}
+
+struct AxisDefaults {
+  const char* axis;
+  double kp, ki, kd, ilimit;
+};
+}  // namespace
+
+const ParamTable& expert_param_table() {
+  static const ParamTable table = [] {
+    ParamTable t;
+    const AxisDefaults rate[] = {{"roll", 250, 500, 2.5, 33.3}, {"pitch", 250, 500, 2.5, 33.3}, {"yaw", 120, 16.7, 0, 166.7}};
+    const AxisDefaults att[] = {{"roll", 6, 3, 0, 20}, {"pitch", 6, 3, 0, 20}, {"yaw", 6, 1, 0.35, 360}};
+    for (const auto& a : rate) {
+      const std::string n = std::string("rate.") + a.axis;
+      t.push_back(param_double(n + "_kp", a.kp, "1/(deg/s)", 0, 1e5, std::string(a.axis) + " rate P gain (mixer units per deg/s)"));
+      t.push_back(param_double(n + "_ki", a.ki, "1/deg", 0, 1e5, std::string(a.axis) + " rate I gain"));
+      t.push_back(param_double(n + "_kd", a.kd, "s/(deg/s)", 0, 1e3, std::string(a.axis) + " rate D gain (on the measurement)"));
+      t.push_back(param_double(n + "_ilimit", a.ilimit, "deg", 0, 1e5, std::string(a.axis) + " rate integral bound"));
+    }
+    for (const auto& a : att) {
+      const std::string n = std::string("attitude.") + a.axis;
+      t.push_back(param_double(n + "_kp", a.kp, "1/s", 0, 1e3, std::string(a.axis) + " attitude P gain (deg/s per deg)"));
+      t.push_back(param_double(n + "_ki", a.ki, "1/s^2", 0, 1e3, std::string(a.axis) + " attitude I gain"));
+      t.push_back(param_double(n + "_kd", a.kd, "", 0, 1e3, std::string(a.axis) + " attitude D gain (on the measurement)"));
+      t.push_back(param_double(n + "_ilimit", a.ilimit, "deg*s", 0, 1e5, std::string(a.axis) + " attitude integral bound"));
+    }
+    t.push_back(param_double("mahony.two_kp", 0.8, "1/s", 0, 100, "complementary filter proportional gain (2·Kp)"));
+    t.push_back(param_double("mahony.two_ki", 0.002, "1/s^2", 0, 100, "complementary filter integral gain (2·Ki)"));
+    return t;
+  }();
+  return table;
+}
+
+ExpertParams expert_params_from(const ParamSet& s) {
+  auto gains = [&](const std::string& prefix) {
+    PidGains g;
+    g.kp = float(s.get_double(prefix + "_kp"));
+    g.ki = float(s.get_double(prefix + "_ki"));
+    g.kd = float(s.get_double(prefix + "_kd"));
+    g.i_limit = float(s.get_double(prefix + "_ilimit"));
+    return g;
+  };
+  ExpertParams p;
+  p.roll_rate = gains("rate.roll");
+  p.pitch_rate = gains("rate.pitch");
+  p.yaw_rate = gains("rate.yaw");
+  p.roll = gains("attitude.roll");
+  p.pitch = gains("attitude.pitch");
+  p.yaw = gains("attitude.yaw");
+  p.mahony.two_kp = float(s.get_double("mahony.two_kp"));
+  p.mahony.two_ki = float(s.get_double("mahony.two_ki"));
+  return p;
+}
+
+ExpertParams default_expert_params() {
+  return expert_params_from(resolve_params(expert_param_table(), {}, "expert"));
+}
+
+TorqueCommand expert_step(const ExpertParams& p, ExpertState& s, const Imu& imu, const AttitudeSetpoint& sp) {
+  const float dt = p.control_dt_s;
+  // Estimator first (the firmware's stabilizer loop order), on the newest IMU sample, at 250 Hz.
+  if (imu.seq % static_cast<std::uint64_t>(p.estimator_divider) == 0) {
+    mahony_update(p.mahony, s.mahony, imu.gyro_x_dps, imu.gyro_y_dps, imu.gyro_z_dps, imu.acc_x_g, imu.acc_y_g,
+                  imu.acc_z_g, dt * float(p.estimator_divider));
+    mahony_euler_deg(s.mahony, s.estimate.roll_deg, s.estimate.pitch_deg, s.estimate.yaw_deg);
+    s.estimate.seq = imu.seq;
+    s.estimate.stamp_ns = imu.stamp_ns;
+  }
+  s.last_imu = imu;
+  s.last_setpoint = sp;
+
+  TorqueCommand cmd;
+  cmd.seq = imu.seq;
+  cmd.stamp_ns = imu.stamp_ns;
+  cmd.thrust = sp.thrust;
+
+  if (!(sp.thrust > 0.0f)) {
+    // Motors off: zero commands, every integrator reset, yaw setpoint follows the estimate.
+    s.roll = s.pitch = s.yaw = s.roll_rate = s.pitch_rate = s.yaw_rate = PidState{};
+    s.rate_desired_roll = s.rate_desired_pitch = s.rate_desired_yaw = 0;
+    s.yaw_desired_deg = s.estimate.yaw_deg;
+    s.running = false;
+    s.last_command = cmd;
+    return cmd;
+  }
+  if (!s.running) {
+    s.yaw_desired_deg = s.estimate.yaw_deg;
+    s.running = true;
+  }
+
+  // Attitude loop (yaw as a rate setpoint integrated into an angle).
+  s.yaw_desired_deg = cap_angle(s.yaw_desired_deg + sp.yaw_rate_dps * dt);
+  s.rate_desired_roll = pid_update(p.roll, s.roll, sp.roll_deg, s.estimate.roll_deg, dt, false);
+  s.rate_desired_pitch = pid_update(p.pitch, s.pitch, sp.pitch_deg, s.estimate.pitch_deg, dt, false);
+  s.rate_desired_yaw = pid_update(p.yaw, s.yaw, s.yaw_desired_deg, s.estimate.yaw_deg, dt, true);
+
+  // Rate loop on (gyro.x, -gyro.y, gyro.z): the legacy pitch sign.
+  bool sat = false;
+  cmd.roll = saturate_int16(pid_update(p.roll_rate, s.roll_rate, s.rate_desired_roll, imu.gyro_x_dps, dt, false), sat);
+  cmd.pitch =
+      saturate_int16(pid_update(p.pitch_rate, s.pitch_rate, s.rate_desired_pitch, -imu.gyro_y_dps, dt, false), sat);
+  cmd.yaw = saturate_int16(pid_update(p.yaw_rate, s.yaw_rate, s.rate_desired_yaw, imu.gyro_z_dps, dt, false), sat);
+  // The firmware then negates yaw (control->yaw = -control->yaw); TorqueCommand carries the PID output
+  // and the Crazyflie side (simulator power stage) applies the negation.
+  cmd.integral_roll = s.roll_rate.out_i;
+  cmd.integral_pitch = s.pitch_rate.out_i;
+  if (sat) cmd.flags |= kTorqueSaturated;
+  s.last_command = cmd;
+  return cmd;
+}
+
+TrainingSample expert_sample(const ExpertState& s) {
+  TrainingSample r;
+  const Imu& m = s.last_imu;
+  r.seq = m.seq;
+  r.stamp_ns = m.stamp_ns;
+  r.timestamp = static_cast<float>(m.seq * 2);
+  r.gyro_x = m.gyro_x_dps;
+  r.gyro_y = m.gyro_y_dps;
+  r.gyro_z = m.gyro_z_dps;
+  r.acc_x = m.acc_x_g;
+  r.acc_y = m.acc_y_g;
+  r.acc_z = m.acc_z_g;
+  r.controller_roll = s.last_setpoint.roll_deg;
+  r.controller_pitch = s.last_setpoint.pitch_deg;
+  r.controller_rollRate = s.rate_desired_roll;
+  r.controller_pitchRate = s.rate_desired_pitch;
+  r.controller_yawRate = s.rate_desired_yaw;
+  r.controller_actuatorThrust = s.last_setpoint.thrust;
+  r.stateEstimate_roll = s.estimate.roll_deg;
+  r.stateEstimate_pitch = s.estimate.pitch_deg;
+  r.stateEstimate_yaw = s.estimate.yaw_deg;
+  r.pid_attitude_roll_output = s.roll.output;
+  r.pid_attitude_pitch_output = s.pitch.output;
+  r.pid_attitude_yaw_output = s.yaw.output;
+  r.pid_attitude_roll_outI = s.roll.out_i;
+  r.pid_attitude_pitch_outI = s.pitch.out_i;
+  r.pid_attitude_yaw_outI = s.yaw.out_i;
+  r.pid_rate_roll_output = s.last_command.roll;
+  r.pid_rate_pitch_output = s.last_command.pitch;
+  r.pid_rate_yaw_output = s.last_command.yaw;
+  r.pid_rate_roll_outP = s.roll_rate.out_p;
+  r.pid_rate_pitch_outP = s.pitch_rate.out_p;
+  r.pid_rate_yaw_outP = s.yaw_rate.out_p;
+  r.pid_rate_roll_outI = s.roll_rate.out_i;
+  r.pid_rate_pitch_outI = s.pitch_rate.out_i;
+  r.pid_rate_yaw_outI = s.yaw_rate.out_i;
+  r.pid_rate_roll_outD = s.roll_rate.out_d;
+  r.pid_rate_pitch_outD = s.pitch_rate.out_d;
+  r.pid_rate_yaw_outD = s.yaw_rate.out_d;
+  return r;
+}
+
+}  // namespace snnpilot::expert
