@@ -27,6 +27,9 @@ const ParamTable& sim_param_table() {
       param_double("motor.fit_a1", 0.0677, "", 0.0, 1.0, "Bitcraze thrust fit, u coefficient (shape)"),
       param_double("env.gravity_mps2", 9.81, "m/s^2", 0.0, 20.0, "gravitational acceleration"),
       param_bool("env.ground_enabled", true, "a floor at z = 0 the drone cannot fall through"),
+      param_double("env.turbulence_torque_sd_nm", 2e-5, "N*m", 0.0, 1e-2,
+                   "SD of a slowly varying random body torque (air, prop imbalance); spreads repeated runs"),
+      param_double("env.turbulence_tau_s", 0.3, "s", 0.001, 100.0, "correlation time of that torque"),
       param_int("sim.rk4_substeps", 1, "", 1, 100, "RK4 steps per 1 kHz tick (1 = integrate at 1 kHz)"),
       param_double("imu.gyro_noise_density_dps_rthz", 0.01, "deg/s/sqrt(Hz)", 0.0, 10.0, "gyro white noise density"),
       param_double("imu.acc_noise_density_g_rthz", 300e-6, "g/sqrt(Hz)", 0.0, 1.0, "accelerometer white noise density"),
@@ -72,6 +75,8 @@ SimParams sim_params_from(const ParamSet& s) {
   p.motor_fit_a1 = s.get_double("motor.fit_a1");
   p.gravity_mps2 = s.get_double("env.gravity_mps2");
   p.ground_enabled = s.get_bool("env.ground_enabled");
+  p.turbulence_torque_sd_nm = s.get_double("env.turbulence_torque_sd_nm");
+  p.turbulence_tau_s = s.get_double("env.turbulence_tau_s");
   p.rk4_substeps = static_cast<int>(s.get_int("sim.rk4_substeps"));
   p.gyro_noise_density_dps_rthz = s.get_double("imu.gyro_noise_density_dps_rthz");
   p.acc_noise_density_g_rthz = s.get_double("imu.acc_noise_density_g_rthz");

@@ -17,6 +17,7 @@ BodyState axpy(const BodyState& x, double h, const BodyState& dx) {
   y.v_mps = x.v_mps + h * dx.v_mps;
   y.q.coeffs() = x.q.coeffs() + h * dx.q.coeffs();
   y.w_radps = x.w_radps + h * dx.w_radps;
+  y.disturbance_torque_nm = x.disturbance_torque_nm;
   for (int i = 0; i < 4; ++i) y.motor_u[i] = x.motor_u[i] + h * dx.motor_u[i];
   return y;
 }
@@ -88,6 +89,7 @@ void Simulator::derivative(const BodyState& x, const std::array<double, 4>& u_cm
   Eigen::Vector3d torque(L * (-f[0] - f[1] + f[2] + f[3]), L * (-f[0] + f[1] + f[2] - f[3]),
                          p_.yaw_torque_per_thrust_m * (-f[0] + f[1] - f[2] + f[3]));
   torque -= p_.rot_drag_nms_per_rad * x.w_radps;
+  torque += x.disturbance_torque_nm;
   const Eigen::Vector3d& w = x.w_radps;
   dx.w_radps = (torque - w.cross(inertia_.cwiseProduct(w))).cwiseQuotient(inertia_);
   const Eigen::Quaterniond wq(0.0, w.x(), w.y(), w.z());
@@ -112,6 +114,12 @@ void Simulator::tick(State& s, const TorqueCommand& applied) const {
   BodyState& x = s.body;
   if (p_.motor_tau_s <= 0) x.motor_u = u_cmd;
 
+  if (p_.turbulence_torque_sd_nm > 0) {
+    // Ornstein–Uhlenbeck: stationary SD turbulence_torque_sd_nm, correlation time turbulence_tau_s.
+    const double a = std::exp(-dt_s_ / p_.turbulence_tau_s);
+    const double b = p_.turbulence_torque_sd_nm * std::sqrt(1.0 - a * a);
+    for (int i = 0; i < 3; ++i) x.disturbance_torque_nm[i] = a * x.disturbance_torque_nm[i] + b * s.rng.normal();
+  }
   const double h = dt_s_ / p_.rk4_substeps;
   for (int k = 0; k < p_.rk4_substeps; ++k) {
     BodyState k1, k2, k3, k4;
@@ -195,6 +203,7 @@ State Simulator::initial_state(std::uint64_t seed) const {
     s.imu.gyro_bias_dps[i] = s.rng.normal() * p_.gyro_bias_sd_dps;
     s.imu.acc_bias_g[i] = s.rng.normal() * p_.acc_bias_sd_g;
   }
+  for (int i = 0; i < 3; ++i) s.body.disturbance_torque_nm[i] = s.rng.normal() * p_.turbulence_torque_sd_nm;
   BodyState dx;
   derivative(s.body, s.body.motor_u, dx, &s.specific_force_body_mps2);
   if (!airborne) {
@@ -213,6 +222,11 @@ State Simulator::initial_state(std::uint64_t seed) const {
 }
 
 void Simulator::step(State& s, const TorqueCommand& command) const {
+  apply_command(s, command);
+  for (int k = 0; k < kTicksPerControlStep; ++k) tick(s, s.applied);
+}
+
+void Simulator::apply_command(State& s, const TorqueCommand& command) const {
   TorqueCommand applied = command;
   const int d = p_.torque_delay_steps;
   if (d > 0) {
@@ -224,7 +238,6 @@ void Simulator::step(State& s, const TorqueCommand& command) const {
     s.delay.head = (s.delay.head + 1) % d;
   }
   s.applied = applied;
-  for (int k = 0; k < kTicksPerControlStep; ++k) tick(s, applied);
 }
 
 Pose Simulator::pose(const State& s) const {

@@ -28,6 +28,8 @@ struct SimParams {
   // environment
   double gravity_mps2;
   bool ground_enabled;
+  double turbulence_torque_sd_nm;  // stationary SD of a random body torque (air, prop imbalance)
+  double turbulence_tau_s;         // its correlation time (Ornstein–Uhlenbeck)
   // integration
   int rk4_substeps;  // RK4 steps per 1 kHz tick (1 = 1 kHz)
   // IMU

@@ -37,6 +37,7 @@ struct BodyState {
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  // body to world
   Eigen::Vector3d w_radps = Eigen::Vector3d::Zero();      // body frame
   std::array<double, 4> motor_u{};  // lagged normalised motor commands (0..1)
+  Eigen::Vector3d disturbance_torque_nm = Eigen::Vector3d::Zero();  // turbulence, held over a tick
 };
 
 struct ImuState {
@@ -81,8 +82,13 @@ class Simulator {
   Pose pose(const State& s) const;
   std::uint64_t control_step(const State& s) const { return s.tick / kTicksPerControlStep; }
 
-  /// Applies TorqueCommand_t (after the configured delay) and integrates to step t+1.
+  /// Applies TorqueCommand_t (after the configured delay) and integrates to step t+1:
+  /// apply_command() then two tick()s.
   void step(State& s, const TorqueCommand& command) const;
+
+  /// Hands TorqueCommand_t to the link: s.applied becomes the command of step t - delay (with the thrust
+  /// of step t). A base-tick loop calls this on control ticks and tick(s, s.applied) on every tick.
+  void apply_command(State& s, const TorqueCommand& command) const;
 
   /// One 1 kHz tick with `applied` going into the mixer (no delay). step() calls it twice.
   void tick(State& s, const TorqueCommand& applied) const;

@@ -1,0 +1,356 @@
+// Flight commands on the in-process simulator (no DDS): fly, steptest, record.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+#include "snnpilot/commander/commander.hpp"
+#include "snnpilot/common/error.hpp"
+#include "snnpilot/expert/expert.hpp"
+#include "snnpilot/flight/json.hpp"
+#include "snnpilot/flight/metrics.hpp"
+#include "snnpilot/flight/sim_loop.hpp"
+#include "snnpilot/flight/svg_plot.hpp"
+#include "snnpilot/recorder/dataset.hpp"
+#include "snnpilot/sim/params.hpp"
+#include "snnpilot/sim/simulator.hpp"
+
+namespace {
+
+using namespace snnpilot;
+
+struct FlightOptions {
+  std::string controller = "expert";
+  std::string model;
+  std::uint64_t seed = 1;
+  bool seed_given = false;
+  std::vector<std::string> sim_configs;
+  std::string json;
+  std::string disturbance = "off";
+};
+
+void add_flight_options(CLI::App* cmd, FlightOptions& o, const std::string& default_disturbance) {
+  o.disturbance = default_disturbance;
+  cmd->add_option("--controller", o.controller, "who flies: expert (complementary filter + cascaded PID), snn, split")
+      ->check(CLI::IsMember({"expert", "snn", "split"}));
+  cmd->add_option("--model", o.model, "network weights (.snnw) for --controller snn|split");
+  cmd->add_option("--seed", o.seed, "seed of sensor noise, biases, pilot and disturbances")
+      ->each([&o](const std::string&) { o.seed_given = true; });
+  cmd->add_option("--sim-config", o.sim_configs,
+                  "XML file overriding simulator parameters (<simulator><param name=.. value=../>); repeatable");
+  cmd->add_option("--json", o.json, "write the figures to this JSON file");
+  cmd->add_option("--disturbance", o.disturbance, "disturbance injection: off, paper, firmware (REFERENCE §6)")
+      ->check(CLI::IsMember({"off", "paper", "firmware"}));
+}
+
+std::unique_ptr<Controller> make_controller(const FlightOptions& o) {
+  if (o.controller == "expert") return std::make_unique<expert::ExpertController>();
+  throw Error("--controller " + o.controller +
+              " is not available yet: the SNN runtime (snn_runtime/) and its controllers have not landed; fly with "
+              "--controller expert for now" +
+              (o.model.empty() ? std::string() : " (--model " + o.model + " was not loaded)"));
+}
+
+sim::SimParams load_sim(const FlightOptions& o, std::uint64_t seed_offset = 0) {
+  std::vector<std::string> files;
+  const std::string repo_config = std::string(SNNPILOT_SOURCE_DIR) + "/config/crazyflie_teensy.xml";
+  if (std::filesystem::exists(repo_config)) files.push_back(repo_config);
+  for (const auto& f : o.sim_configs) files.push_back(f);
+  RawParams overrides;
+  if (o.seed_given) overrides["seed"] = RawParam{std::to_string(o.seed + seed_offset), {"--seed", 0}};
+  return sim::load_sim_params(files, overrides);
+}
+
+commander::DisturbanceParams disturbance_from(const std::string& mode) {
+  return commander::disturbance_defaults(mode == "paper"      ? commander::DisturbanceMode::Paper
+                                         : mode == "firmware" ? commander::DisturbanceMode::Firmware
+                                                              : commander::DisturbanceMode::Off);
+}
+
+double wall_s(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// ---- fly ------------------------------------------------------------------------------------------------
+
+struct FlyOptions {
+  FlightOptions f;
+  std::string profile = "hover";
+  double seconds = 0;
+  std::string log;
+};
+
+void run_fly(const FlyOptions& o) {
+  auto controller = make_controller(o.f);
+  const sim::SimParams sp = load_sim(o.f);
+  const sim::Simulator sim(sp);
+  const auto cp = commander::default_commander_params();
+  commander::Commander cmd(cp, commander::make_profile(o.profile, cp), sim.hover_command());
+  const double seconds = o.seconds > 0 ? o.seconds : cmd.duration_s();
+  flight::SimLoopOptions lo;
+  lo.disturbance = disturbance_from(o.f.disturbance);
+  flight::SimLoop loop(sim, cmd, *controller, sp.seed, lo);
+  recorder::FlightCsvWriter log;
+  if (!o.log.empty()) log.open(o.log);
+
+  const auto steps = static_cast<std::uint64_t>(std::llround(seconds / 0.002));
+  const auto settle = static_cast<std::uint64_t>(1.0 / 0.002);
+  double max_roll = 0, max_pitch = 0, sum_att2 = 0, max_dist = 0, sum_dz2 = 0, max_err_roll = 0;
+  std::uint64_t n_settled = 0, ground_steps = 0;
+  flight::StepRun run;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::uint64_t k = 0; k < steps; ++k) {
+    const auto& r = loop.step();
+    if (log.is_open() && r.has_target) log.write(r.target);
+    if (loop.sim_state().on_ground) ++ground_steps;
+    run.t_s.push_back(r.t_s);
+    run.setpoint_deg.push_back(r.setpoint.roll_deg);
+    run.true_deg.push_back(r.pose.roll_deg);
+    run.est_deg.push_back(r.target.stateEstimate_roll);
+    if (k < settle) continue;
+    ++n_settled;
+    max_roll = std::max(max_roll, double(std::fabs(r.pose.roll_deg)));
+    max_pitch = std::max(max_pitch, double(std::fabs(r.pose.pitch_deg)));
+    max_err_roll = std::max(max_err_roll, double(std::fabs(r.pose.roll_deg - r.setpoint.roll_deg)));
+    sum_att2 += double(r.pose.roll_deg) * r.pose.roll_deg + double(r.pose.pitch_deg) * r.pose.pitch_deg;
+    max_dist = std::max(max_dist, std::hypot(r.pose.x_m, r.pose.y_m));
+    sum_dz2 += (r.pose.z_m - cp.hover_z_m) * (r.pose.z_m - cp.hover_z_m);
+  }
+  const double wall = wall_s(t0);
+  log.close();
+  const auto& last = loop.last().pose;
+  const double rms_att = n_settled ? std::sqrt(sum_att2 / double(n_settled)) : 0.0;
+  const double rms_dz = n_settled ? std::sqrt(sum_dz2 / double(n_settled)) : 0.0;
+  std::printf("fly: controller %s, profile %s, %.1f s simulated in %.2f s wall (%.0fx real time), seed %llu\n",
+              std::string(controller->name()).c_str(), o.profile.c_str(), seconds, wall, seconds / wall,
+              static_cast<unsigned long long>(sp.seed));
+  std::printf("  after the first second: max |roll| %.2f deg, max |pitch| %.2f deg, rms tilt %.2f deg\n", max_roll,
+              max_pitch, rms_att);
+  std::printf("  max |roll - setpoint| %.2f deg, max horizontal distance from start %.3f m, rms height error %.3f m\n",
+              max_err_roll, max_dist, rms_dz);
+  std::printf("  final pose: x %.3f m, y %.3f m, z %.3f m, yaw %.1f deg; steps on the ground %llu\n", last.x_m,
+              last.y_m, last.z_m, last.yaw_deg, static_cast<unsigned long long>(ground_steps));
+  if (!o.log.empty()) std::printf("  log: %s (%zu rows)\n", o.log.c_str(), static_cast<std::size_t>(steps));
+  if (!o.f.json.empty()) {
+    flight::JsonObject j;
+    j.set("command", "fly").set("controller", std::string(controller->name())).set("profile", o.profile);
+    j.set("seed", static_cast<long long>(sp.seed)).set("seconds", seconds).set("wall_s", wall);
+    j.set("max_abs_roll_deg", max_roll).set("max_abs_pitch_deg", max_pitch).set("rms_tilt_deg", rms_att);
+    j.set("max_abs_roll_error_deg", max_err_roll).set("max_horizontal_distance_m", max_dist);
+    j.set("rms_height_error_m", rms_dz).set("final_x_m", last.x_m).set("final_y_m", last.y_m);
+    j.set("final_z_m", last.z_m).set("ground_steps", static_cast<long long>(ground_steps));
+    j.write(o.f.json);
+  }
+}
+
+// ---- steptest -------------------------------------------------------------------------------------------
+
+struct StepTestOptions {
+  FlightOptions f;
+  int runs = 10;
+  std::string svg = "steptest.svg";
+};
+
+void run_steptest(const StepTestOptions& o) {
+  auto controller = make_controller(o.f);
+  const auto cp = commander::default_commander_params();
+  std::vector<flight::StepRun> runs;
+  std::uint64_t first_seed = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < o.runs; ++i) {
+    FlightOptions fo = o.f;
+    const sim::SimParams base = load_sim(fo);
+    fo.seed = base.seed;  // runs differ by seed: base, base + 1, ...
+    fo.seed_given = true;
+    const sim::SimParams sp = load_sim(fo, static_cast<std::uint64_t>(i));
+    if (i == 0) first_seed = sp.seed;
+    const sim::Simulator sim(sp);
+    commander::Commander cmd(cp, commander::make_profile("step", cp), sim.hover_command());
+    flight::SimLoopOptions lo;
+    lo.disturbance = disturbance_from(o.f.disturbance);
+    flight::SimLoop loop(sim, cmd, *controller, sp.seed, lo);
+    const auto steps = static_cast<std::uint64_t>(std::llround(cmd.duration_s() / 0.002));
+    flight::StepRun run;
+    for (std::uint64_t k = 0; k < steps; ++k) {
+      const auto& r = loop.step();
+      run.t_s.push_back(r.t_s);
+      run.setpoint_deg.push_back(r.setpoint.roll_deg);
+      run.true_deg.push_back(r.pose.roll_deg);
+      run.est_deg.push_back(r.target.stateEstimate_roll);
+    }
+    runs.push_back(std::move(run));
+  }
+  const double wall = wall_s(t0);
+  const auto m = flight::step_test_metrics(runs);
+  std::printf("steptest: controller %s, %d runs (seeds %llu..%llu), roll 0 / +10 / -10 / 0 deg, %.2f s wall\n",
+              std::string(controller->name()).c_str(), o.runs, static_cast<unsigned long long>(first_seed),
+              static_cast<unsigned long long>(first_seed + o.runs - 1), wall);
+  std::printf("  %-16s %10s %10s %14s %12s %12s\n", "roll", "RMSE[deg]", "avg SD", "rise 10-90[ms]", "t50 [ms]",
+              "overshoot[%]");
+  auto row = [](const char* name, const flight::SignalMetrics& s) {
+    std::printf("  %-16s %10.2f %10.2f %14.0f %12.0f %12.1f\n", name, s.rmse_deg, s.avg_sd_deg, 1000 * s.rise_time_s,
+                1000 * s.time_to_half_s, s.overshoot_pct);
+  };
+  row("estimated", m.est_roll);
+  row("true", m.true_roll);
+  std::printf("  paper, PID on the real drone (estimated roll): RMSE 2.67, avg SD 0.23, rise 125 ms\n");
+  std::printf("  per run RMSE (estimated):");
+  for (double v : m.est_roll.rmse_per_run) std::printf(" %.2f", v);
+  std::printf("\n");
+
+  // Fig. 4 style: every run thin, the mean bold, the setpoint grey.
+  std::vector<flight::Series> series;
+  std::vector<std::vector<double>> est;
+  for (const auto& r : runs) {
+    series.push_back({"", r.t_s, r.est_deg, "#d7191c", 1.0, 0.3});
+    est.push_back(r.est_deg);
+  }
+  series.push_back({"mean (estimated roll)", runs[0].t_s, flight::mean_response(est), "#d7191c", 2.5, 1.0});
+  std::vector<std::vector<double>> tru;
+  for (const auto& r : runs) tru.push_back(r.true_deg);
+  series.push_back({"mean (true roll)", runs[0].t_s, flight::mean_response(tru), "#2c7bb6", 1.5, 1.0, true});
+  series.push_back({"setpoint", runs[0].t_s, runs[0].setpoint_deg, "#777777", 1.5, 1.0});
+  flight::PlotOptions po;
+  po.title = "Roll step response, " + std::string(controller->name()) + ", " + std::to_string(o.runs) + " runs";
+  po.x_label = "time [s]";
+  po.y_label = "roll [deg]";
+  po.y_min = -18;
+  po.y_max = 18;
+  flight::write_svg_line_plot(o.svg, series, po);
+  std::printf("  plot: %s\n", o.svg.c_str());
+
+  if (!o.f.json.empty()) {
+    auto sig = [](const flight::SignalMetrics& s) {
+      flight::JsonObject j;
+      j.set("rmse_deg", s.rmse_deg).set("avg_sd_deg", s.avg_sd_deg).set("rise_time_s", s.rise_time_s);
+      j.set("time_to_half_s", s.time_to_half_s).set("overshoot_pct", s.overshoot_pct);
+      j.set("rmse_per_run", s.rmse_per_run).set("sd_per_run", s.sd_per_run).set("rise_per_run", s.rise_per_run);
+      return j;
+    };
+    flight::JsonObject j;
+    j.set("command", "steptest").set("controller", std::string(controller->name())).set("runs", o.runs);
+    j.set("first_seed", static_cast<long long>(first_seed)).set("transitions", m.transitions);
+    j.set("estimated_roll", sig(m.est_roll)).set("true_roll", sig(m.true_roll)).set("svg", o.svg).set("wall_s", wall);
+    j.write(o.f.json);
+  }
+}
+
+// ---- record ---------------------------------------------------------------------------------------------
+
+struct RecordOptions {
+  FlightOptions f;
+  double minutes = 20;
+  double flight_minutes = 2.5;
+  std::string out = "data";
+};
+
+void run_record(const RecordOptions& o) {
+  auto controller = make_controller(o.f);
+  const auto cp = commander::default_commander_params();
+  const int flights = std::max(1, static_cast<int>(std::ceil(o.minutes / o.flight_minutes - 1e-9)));
+  const double total_s = o.minutes * 60.0;
+  const double flight_s = total_s / flights;
+  const auto t0 = std::chrono::steady_clock::now();
+  double done_s = 0;
+  std::uint64_t rows = 0, ground_steps = 0, disturbed_steps = 0;
+  int counts[3] = {0, 0, 0};
+  std::uint64_t base_seed = 0;
+  std::vector<std::string> files;
+  for (int k = 0; k < flights; ++k) {
+    const sim::SimParams sp = load_sim(o.f, static_cast<std::uint64_t>(k));
+    if (k == 0) base_seed = sp.seed;
+    const sim::Simulator sim(sp);
+    auto fcp = cp;
+    fcp.manual_seconds = flight_s;
+    commander::Commander cmd(fcp, commander::make_profile("manual", fcp), sim.hover_command());
+    flight::SimLoopOptions lo;
+    lo.disturbance = disturbance_from(o.f.disturbance);
+    flight::SimLoop loop(sim, cmd, *controller, sp.seed, lo);
+    const auto split = recorder::split_for_flight(k, flights);
+    ++counts[static_cast<int>(split)];
+    char name[64];
+    std::snprintf(name, sizeof name, "flight_%03d.csv", k);
+    const std::string path = (std::filesystem::path(o.out) / recorder::split_folder(split) / name).string();
+    recorder::FlightCsvWriter w;
+    w.open(path);
+    const auto steps = static_cast<std::uint64_t>(std::llround(flight_s / 0.002));
+    for (std::uint64_t i = 0; i < steps; ++i) {
+      const auto& r = loop.step();
+      TrainingSample s = r.target;
+      s.flight_id = static_cast<std::uint32_t>(k);
+      w.write(s);
+      if (loop.sim_state().on_ground) ++ground_steps;
+      if (r.disturbance[0] != 0 || r.disturbance[1] != 0 || r.disturbance[2] != 0) ++disturbed_steps;
+      if (i % 5000 == 0 || i + 1 == steps) {
+        const double sim_done = done_s + double(i + 1) * 0.002;
+        const double wall = wall_s(t0);
+        const double rate = sim_done / std::max(wall, 1e-9);
+        const double eta = (total_s - sim_done) / std::max(rate, 1e-9);
+        std::fprintf(stderr, "\rrecord: %5.1f / %.1f simulated min, %6.1fx real time, ETA %3.0f s, flight %d/%d   ",
+                     sim_done / 60.0, total_s / 60.0, rate, eta, k + 1, flights);
+        std::fflush(stderr);
+      }
+    }
+    rows += w.rows();
+    w.close();
+    files.push_back(path);
+    done_s += flight_s;
+  }
+  std::fprintf(stderr, "\n");
+  const double wall = wall_s(t0);
+  std::printf("record: %.1f simulated min (%d flights of %.1f s, seeds %llu..%llu) in %.1f s wall (%.0fx real time)\n",
+              o.minutes, flights, flight_s, static_cast<unsigned long long>(base_seed),
+              static_cast<unsigned long long>(base_seed + flights - 1), wall, total_s / wall);
+  std::printf("  %llu rows at 500 Hz into %s: Train %d, Validation %d, Test %d flights; disturbance %s (%.1f %% of steps)\n",
+              static_cast<unsigned long long>(rows), o.out.c_str(), counts[0], counts[1], counts[2],
+              o.f.disturbance.c_str(), 100.0 * double(disturbed_steps) / double(std::max<std::uint64_t>(rows, 1)));
+  std::printf("  steps on the ground (crashes): %llu\n", static_cast<unsigned long long>(ground_steps));
+  if (!o.f.json.empty()) {
+    flight::JsonObject j;
+    j.set("command", "record").set("controller", std::string(controller->name())).set("minutes", o.minutes);
+    j.set("flights", flights).set("rows", static_cast<long long>(rows)).set("wall_s", wall);
+    j.set("real_time_factor", total_s / wall).set("train", counts[0]).set("validation", counts[1]);
+    j.set("test", counts[2]).set("disturbance", o.f.disturbance).set("disturbed_fraction", double(disturbed_steps) / double(std::max<std::uint64_t>(rows, 1)));
+    j.set("ground_steps", static_cast<long long>(ground_steps)).set("out", o.out);
+    j.write(o.f.json);
+  }
+}
+
+SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
+  {
+    auto o = std::make_shared<FlyOptions>();
+    auto* c = root.add_subcommand("fly", "fly a setpoint profile in the simulator (no DDS)");
+    add_flight_options(c, o->f, "off");
+    c->add_option("--profile", o->profile, "step, hover, manual, position, or a CSV file t,roll,pitch,yaw_rate[,thrust]");
+    c->add_option("--seconds", o->seconds, "simulated seconds (default: the profile's length)");
+    c->add_option("--log", o->log, "write the flight as a training log (Crazyflie column names)");
+    c->callback([o] { run_fly(*o); });
+  }
+  {
+    auto o = std::make_shared<StepTestOptions>();
+    auto* c = root.add_subcommand("steptest", "the paper's roll step test: RMSE, avg SD, rise time, overshoot; SVG");
+    add_flight_options(c, o->f, "off");
+    c->add_option("--runs", o->runs, "runs (seeds seed, seed+1, ...)")->check(CLI::Range(1, 1000));
+    c->add_option("--svg", o->svg, "step-response plot (all runs, the mean bold)");
+    c->callback([o] { run_steptest(*o); });
+  }
+  {
+    auto o = std::make_shared<RecordOptions>();
+    auto* c = root.add_subcommand("record", "the expert flies the manual profile; write a Train/Validation/Test dataset");
+    add_flight_options(c, o->f, "paper");
+    c->add_option("--minutes", o->minutes, "simulated minutes in total")->check(CLI::Range(0.01, 10000.0));
+    c->add_option("--flight-minutes", o->flight_minutes, "length of one flight (one file)")->check(CLI::Range(0.01, 1000.0));
+    c->add_option("--out", o->out, "dataset folder (Train/, Validation/, Test/ inside)");
+    c->callback([o] { run_record(*o); });
+  }
+});
+
+}  // namespace

@@ -1,0 +1,83 @@
+// The closed loop in one process, no DDS: simulator, commander and a Controller called directly, from
+// one 1 kHz base tick with sub-rate gating (STYLE.md §9): the simulator every tick, control (commander,
+// controller, shadow expert, disturbance) on every 2nd tick (500 Hz), the expert's estimator on every
+// 4th (250 Hz, gated inside the expert on imu.seq).
+//
+// Step boundary, identical to the DDS lockstep loop: at control step t the simulator gives (Imu_t,
+// Pose_t); the commander maps Pose_t to Setpoint_t; the controller maps (Imu_t, Setpoint_t) to
+// TorqueCommand_t; the simulator's link delays it (link.torque_delay_steps) and integrates to t+1.
+// Deterministic for a seed: every random stream is seeded from it and lives in an explicit state.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+
+#include "snnpilot/commander/commander.hpp"
+#include "snnpilot/expert/expert.hpp"
+#include "snnpilot/sim/simulator.hpp"
+#include "snnpilot/types/controller.hpp"
+
+namespace snnpilot::flight {
+
+struct SimLoopOptions {
+  /// Run an expert beside a flying controller that is not the expert; its would-be torques become the
+  /// training targets (the DAgger collection). Implied by `fallback`.
+  bool shadow_expert = false;
+  /// Fly the shadow expert's command on any step where its rate error (rate setpoint minus measured
+  /// gyro, legacy pitch sign) exceeds `fallback_rate_error_dps` on an axis (the firmware fork's switch).
+  bool fallback = false;
+  float fallback_rate_error_dps = 35.0f;
+  commander::DisturbanceParams disturbance;  // added to the flown command (augmentation)
+};
+
+/// Everything about one control step.
+struct StepRecord {
+  std::uint64_t seq = 0;
+  double t_s = 0;
+  Imu imu;
+  Pose pose;  // true pose at step t
+  AttitudeSetpoint setpoint;
+  TorqueCommand controller;  // what the flying controller asked for
+  TorqueCommand flown;       // what went to the link (fallback and disturbance applied)
+  float disturbance[3] = {0, 0, 0};
+  bool fell_back = false;
+  bool has_target = false;
+  TrainingSample target;  // the expert's row: the flying expert's, or the shadow's
+};
+
+class SimLoop {
+ public:
+  /// The loop keeps references to `sim`, `commander` and `flying`; they must outlive it.
+  SimLoop(const sim::Simulator& sim, const commander::Commander& commander, Controller& flying, std::uint64_t seed,
+          SimLoopOptions options = {}, const expert::ExpertParams& shadow_params = expert::default_expert_params());
+
+  /// Power-on state for `seed` (controllers reset).
+  void reset(std::uint64_t seed);
+  /// One 1 kHz base tick; returns true when it was a control tick (the record is then new).
+  bool run_tick();
+  /// Runs base ticks up to and including the next control step's integration; returns its record.
+  const StepRecord& step();
+
+  const StepRecord& last() const { return rec_; }
+  const sim::State& sim_state() const { return sim_state_; }
+  std::uint64_t control_steps() const { return sim_state_.tick / sim::kTicksPerControlStep; }
+  std::uint64_t fallback_steps() const { return fallback_steps_; }
+  const expert::ExpertController* shadow() const { return shadow_ ? &*shadow_ : nullptr; }
+
+ private:
+  void control_step();
+
+  const sim::Simulator& sim_;
+  const commander::Commander& commander_;
+  Controller& flying_;
+  expert::ExpertController* flying_expert_ = nullptr;  // set when the flying controller is the expert
+  std::optional<expert::ExpertController> shadow_;
+  SimLoopOptions opt_;
+  sim::State sim_state_;
+  commander::CommanderState commander_state_;
+  commander::DisturbanceState disturbance_state_;
+  StepRecord rec_;
+  std::uint64_t fallback_steps_ = 0;
+};
+
+}  // namespace snnpilot::flight

@@ -1,0 +1,73 @@
+#include "snnpilot/flight/sim_loop.hpp"
+
+#include <cmath>
+
+namespace snnpilot::flight {
+
+SimLoop::SimLoop(const sim::Simulator& sim, const commander::Commander& commander, Controller& flying,
+                 std::uint64_t seed, SimLoopOptions options, const expert::ExpertParams& shadow_params)
+    : sim_(sim), commander_(commander), flying_(flying), opt_(options) {
+  flying_expert_ = dynamic_cast<expert::ExpertController*>(&flying_);
+  if (!flying_expert_ && (opt_.shadow_expert || opt_.fallback)) shadow_.emplace(shadow_params);
+  reset(seed);
+}
+
+void SimLoop::reset(std::uint64_t seed) {
+  sim_state_ = sim_.initial_state(seed);
+  commander_state_ = commander_.initial_state(seed);
+  disturbance_state_ = commander::disturbance_initial_state(seed);
+  flying_.reset();
+  if (shadow_) shadow_->reset();
+  rec_ = StepRecord{};
+  fallback_steps_ = 0;
+}
+
+void SimLoop::control_step() {
+  StepRecord& r = rec_;
+  r.seq = sim_.control_step(sim_state_);
+  r.t_s = static_cast<double>(r.seq) * 0.002;
+  r.imu = sim_.imu(sim_state_);
+  r.pose = sim_.pose(sim_state_);
+  r.setpoint = commander_.step(commander_state_, r.seq, r.pose);
+  r.controller = flying_.step(r.imu, r.setpoint);
+  r.flown = r.controller;
+  r.fell_back = false;
+  if (shadow_) {
+    const TorqueCommand expert_cmd = shadow_->step(r.imu, r.setpoint);
+    if (opt_.fallback) {
+      const auto& es = shadow_->state();
+      const float lim = opt_.fallback_rate_error_dps;
+      if (std::fabs(es.rate_desired_roll - r.imu.gyro_x_dps) > lim ||
+          std::fabs(es.rate_desired_pitch + r.imu.gyro_y_dps) > lim ||
+          std::fabs(es.rate_desired_yaw - r.imu.gyro_z_dps) > lim) {
+        r.flown = expert_cmd;
+        r.flown.flags |= kTorqueExpertFallback;
+        r.fell_back = true;
+        ++fallback_steps_;
+      }
+    }
+  }
+  commander::disturbance_step(opt_.disturbance, disturbance_state_, r.disturbance);
+  r.flown.roll += r.disturbance[0];
+  r.flown.pitch += r.disturbance[1];
+  r.flown.yaw += r.disturbance[2];
+  r.has_target = flying_expert_ != nullptr || shadow_.has_value();
+  if (flying_expert_) r.target = flying_expert_->sample();
+  else if (shadow_) r.target = shadow_->sample();
+  sim_.apply_command(sim_state_, r.flown);
+}
+
+bool SimLoop::run_tick() {
+  const bool control = sim_state_.tick % sim::kTicksPerControlStep == 0;
+  if (control) control_step();
+  sim_.tick(sim_state_, sim_state_.applied);
+  return control;
+}
+
+const StepRecord& SimLoop::step() {
+  run_tick();  // the control tick
+  while (sim_state_.tick % sim::kTicksPerControlStep != 0) run_tick();
+  return rec_;
+}
+
+}  // namespace snnpilot::flight

@@ -1,0 +1,156 @@
+#include "snnpilot/flight/svg_plot.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "snnpilot/common/error.hpp"
+
+namespace snnpilot::flight {
+
+namespace {
+std::string escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '&': o += "&amp;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+}  // namespace
+
+std::vector<double> nice_ticks(double lo, double hi, int target) {
+  if (!(hi > lo)) return {lo};
+  const double raw = (hi - lo) / std::max(target, 1);
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = mag;
+  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0}) {
+    step = m * mag;
+    if (step >= raw) break;
+  }
+  std::vector<double> t;
+  for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) t.push_back(std::fabs(v) < 1e-12 * step ? 0.0 : v);
+  return t;
+}
+
+std::string svg_line_plot(const std::vector<Series>& series, const PlotOptions& o) {
+  const double W = o.width_px, H = o.height_px;
+  const double ml = 70, mr = 20, mt = o.title.empty() ? 20 : 40, mb = 55;
+  auto ty = [&](double y) { return o.log_y ? std::log10(y) : y; };
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  for (const auto& s : series) {
+    for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || (o.log_y && s.y[i] <= 0)) continue;
+      x0 = std::min(x0, s.x[i]);
+      x1 = std::max(x1, s.x[i]);
+      y0 = std::min(y0, ty(s.y[i]));
+      y1 = std::max(y1, ty(s.y[i]));
+    }
+  }
+  if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+  if (o.x_min) x0 = *o.x_min;
+  if (o.x_max) x1 = *o.x_max;
+  if (o.y_min) y0 = ty(*o.y_min);
+  if (o.y_max) y1 = ty(*o.y_max);
+  if (x1 <= x0) x1 = x0 + 1;
+  if (y1 <= y0) {
+    y0 -= 0.5;
+    y1 += 0.5;
+  } else if (!o.y_min && !o.y_max) {
+    const double pad = 0.05 * (y1 - y0);
+    y0 -= pad;
+    y1 += pad;
+  }
+  const double pw = W - ml - mr, ph = H - mt - mb;
+  auto px = [&](double x) { return ml + (x - x0) / (x1 - x0) * pw; };
+  auto py = [&](double y) { return mt + (1.0 - (y - y0) / (y1 - y0)) * ph; };
+
+  std::ostringstream os;
+  os << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" viewBox=\"0 0 " << W
+     << " " << H << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
+  os << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  os << "<rect x=\"" << ml << "\" y=\"" << mt << "\" width=\"" << pw << "\" height=\"" << ph
+     << "\" fill=\"#EBEBEB\" stroke=\"none\"/>\n";
+  for (double t : nice_ticks(x0, x1)) {
+    os << "<line x1=\"" << num(px(t)) << "\" y1=\"" << mt << "\" x2=\"" << num(px(t)) << "\" y2=\"" << mt + ph
+       << "\" stroke=\"white\"/>\n";
+    os << "<text x=\"" << num(px(t)) << "\" y=\"" << mt + ph + 16 << "\" text-anchor=\"middle\">" << num(t) << "</text>\n";
+  }
+  for (double t : nice_ticks(y0, y1)) {
+    os << "<line x1=\"" << ml << "\" y1=\"" << num(py(t)) << "\" x2=\"" << ml + pw << "\" y2=\"" << num(py(t))
+       << "\" stroke=\"white\"/>\n";
+    const double label = o.log_y ? std::pow(10.0, t) : t;
+    os << "<text x=\"" << ml - 6 << "\" y=\"" << num(py(t) + 4) << "\" text-anchor=\"end\">" << num(label) << "</text>\n";
+  }
+  os << "<defs><clipPath id=\"plot\"><rect x=\"" << ml << "\" y=\"" << mt << "\" width=\"" << pw << "\" height=\"" << ph
+     << "\"/></clipPath></defs>\n<g clip-path=\"url(#plot)\">\n";
+  for (const auto& s : series) {
+    std::ostringstream pts;
+    auto flush = [&]() {
+      const std::string p = pts.str();
+      if (!p.empty()) {
+        os << "<polyline fill=\"none\" stroke=\"" << escape(s.color) << "\" stroke-width=\"" << s.width
+           << "\" stroke-opacity=\"" << s.opacity << "\"" << (s.dashed ? " stroke-dasharray=\"6,4\"" : "")
+           << " points=\"" << p << "\"/>\n";
+      }
+      pts.str("");
+    };
+    for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || (o.log_y && s.y[i] <= 0)) {
+        flush();
+        continue;
+      }
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.2f,%.2f ", px(s.x[i]), py(ty(s.y[i])));
+      pts << buf;
+    }
+    flush();
+  }
+  os << "</g>\n<rect x=\"" << ml << "\" y=\"" << mt << "\" width=\"" << pw << "\" height=\"" << ph
+     << "\" fill=\"none\" stroke=\"#444\"/>\n";
+  if (!o.title.empty())
+    os << "<text x=\"" << W / 2 << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">" << escape(o.title) << "</text>\n";
+  os << "<text x=\"" << ml + pw / 2 << "\" y=\"" << H - 12 << "\" text-anchor=\"middle\">" << escape(o.x_label)
+     << "</text>\n";
+  os << "<text transform=\"translate(18," << mt + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
+     << escape(o.y_label) << "</text>\n";
+  double ly = mt + 14;
+  for (const auto& s : series) {
+    if (s.label.empty()) continue;
+    const double lx = ml + pw - 150;
+    os << "<line x1=\"" << lx << "\" y1=\"" << ly - 4 << "\" x2=\"" << lx + 24 << "\" y2=\"" << ly - 4 << "\" stroke=\""
+       << escape(s.color) << "\" stroke-width=\"" << std::max(s.width, 2.0) << "\""
+       << (s.dashed ? " stroke-dasharray=\"6,4\"" : "") << "/>\n";
+    os << "<text x=\"" << lx + 30 << "\" y=\"" << ly << "\">" << escape(s.label) << "</text>\n";
+    ly += 16;
+  }
+  os << "</svg>\n";
+  return os.str();
+}
+
+void write_svg_line_plot(const std::string& path, const std::vector<Series>& series, const PlotOptions& options) {
+  const std::filesystem::path p(path);
+  std::error_code ec;
+  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path(), ec);
+  std::ofstream out(path);
+  if (!out) throw Error(SourceLocation{path, 0}, "cannot write the SVG file");
+  out << svg_line_plot(series, options);
+  if (!out) throw Error(SourceLocation{path, 0}, "writing the SVG file failed");
+}
+
+}  // namespace snnpilot::flight
