@@ -264,6 +264,7 @@ void run_record(const RecordOptions& o) {
   int counts[3] = {0, 0, 0};
   std::uint64_t base_seed = 0;
   std::vector<std::string> files;
+  double last_progress = -1.0;
   for (int k = 0; k < flights; ++k) {
     const sim::SimParams sp = load_sim(o.f, static_cast<std::uint64_t>(k));
     if (k == 0) base_seed = sp.seed;
@@ -289,9 +290,10 @@ void run_record(const RecordOptions& o) {
       w.write(s);
       if (loop.sim_state().on_ground) ++ground_steps;
       if (r.disturbance[0] != 0 || r.disturbance[1] != 0 || r.disturbance[2] != 0) ++disturbed_steps;
-      if (i % 5000 == 0 || i + 1 == steps) {
+      const double wall = (i % 500 == 0 || i + 1 == steps) ? wall_s(t0) : 0.0;
+      if ((i % 500 == 0 && wall - last_progress > 0.25) || (k + 1 == flights && i + 1 == steps)) {
+        last_progress = wall;
         const double sim_done = done_s + double(i + 1) * 0.002;
-        const double wall = wall_s(t0);
         const double rate = sim_done / std::max(wall, 1e-9);
         const double eta = (total_s - sim_done) / std::max(rate, 1e-9);
         std::fprintf(stderr, "\rrecord: %5.1f / %.1f simulated min, %6.1fx real time, ETA %3.0f s, flight %d/%d   ",
@@ -324,7 +326,27 @@ void run_record(const RecordOptions& o) {
   }
 }
 
+void run_sim_config() {
+  std::printf("<?xml version=\"1.0\"?>\n");
+  std::printf("<!-- The simulated Crazyflie (35 g Teensy-deck airframe), REFERENCE.md section 4. Every parameter of\n"
+              "     bridge_crazyflie/sim/src/params.cpp, with its default; a file given to the sim-config option may list any subset.\n"
+              "     Regenerate with: snnpilot sim-config > config/crazyflie_teensy.xml -->\n");
+  std::printf("<simulator name=\"crazyflie_teensy\">\n");
+  for (const auto& spec : sim::sim_param_table()) {
+    std::string range;
+    if (spec.min && spec.max) range = " [" + format_value(*spec.min) + ", " + format_value(*spec.max) + "]";
+    const std::string unit = spec.unit.empty() ? "" : " " + spec.unit;
+    std::printf("  <param name=\"%s\" value=\"%s\"/>  <!--%s%s: %s -->\n", spec.name.c_str(),
+                format_value(spec.default_value).c_str(), unit.c_str(), range.c_str(), spec.description.c_str());
+  }
+  std::printf("</simulator>\n");
+}
+
 SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
+  {
+    auto* c = root.add_subcommand("sim-config", "print every simulator parameter with its default, unit and range, as XML");
+    c->callback([] { run_sim_config(); });
+  }
   {
     auto o = std::make_shared<FlyOptions>();
     auto* c = root.add_subcommand("fly", "fly a setpoint profile in the simulator (no DDS)");
