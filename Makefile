@@ -20,8 +20,11 @@ build: configure
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j$(JOBS) $(CTEST_ARGS)
 
+# libfastrtps 2.9 itself trips new-delete-type-mismatch (its statistics writer, inside the library, not
+# our code): that one check is off; everything else ASan and UBSan find fails the run.
 test-asan:
-	@$(MAKE) --no-print-directory test PRESET=asan
+	@ASAN_OPTIONS=new_delete_type_mismatch=0:$(ASAN_OPTIONS) UBSAN_OPTIONS=print_stacktrace=1 \
+	  $(MAKE) --no-print-directory test PRESET=asan
 
 demo: build
 	@$(BUILD_DIR)/bin/snnpilot demo $(DEMO_ARGS)
