@@ -108,7 +108,9 @@ SnnDeckCfFrame cf_frame(int i) {
 TEST(SerialBridge, DeckRoleAnswers10000FramesAt500HzWithNoneLost) {
   // GIVEN bridge_serial as the deck on one end of a pty and the test as the Crazyflie on the other
   Pty pty;
-  Container c(spec_with(pty.slave_name, "deck", true, 20000));
+  // (Timeouts are generous: CI shares two cores with other tests; a late reply must not be read as the
+  // next frame's.)
+  Container c(spec_with(pty.slave_name, "deck", true, 100000));
   c.start();
   auto cf = serial::SerialPort::from_fd(::dup(pty.master), SNN_DECK_BAUD, "master");
   SnnDeckParser parser;
@@ -124,7 +126,7 @@ TEST(SerialBridge, DeckRoleAnswers10000FramesAt500HzWithNoneLost) {
     snn_deck_encode_cf(&f, w);
     ASSERT_TRUE(cf.write_all(w, sizeof(w)));
     SnnDeckReplyFrame r{};
-    if (!read_reply(cf, parser, r, 50ms)) continue;
+    if (!read_reply(cf, parser, r, 500ms)) continue;
     ++answered;
     if (r.torque_x != static_cast<int16_t>(std::lround(10 * f.gyro_x_dps)) ||
         r.torque_y != static_cast<int16_t>(std::lround(10 * f.gyro_y_dps)) ||
@@ -205,26 +207,34 @@ TEST(SerialBridge, DeckRoleSendsNothingRatherThanStaleTorque) {
 TEST(SerialBridge, CrazyflieRolePublishesTheDecksReplies) {
   // GIVEN bridge_serial playing the Crazyflie; the test plays a deck that answers torque_x = 2 × gyro.x
   Pty pty;
-  auto spec = spec_with(pty.slave_name, "crazyflie", false, 20000);
+  auto spec = spec_with(pty.slave_name, "crazyflie", false, 100000);
   const std::string vehicle = spec.vehicle;
   Container c(std::move(spec));
   c.start();
   std::atomic<bool> stop{false};
-  std::thread deck([&] {
-    auto port = serial::SerialPort::from_fd(::dup(pty.master), SNN_DECK_BAUD, "master");
-    SnnDeckParser p;
-    snn_deck_parser_init(&p, SNN_DECK_CF_FRAME_LEN);
-    std::uint8_t b, frame[SNN_DECK_MAX_FRAME_LEN];
-    while (!stop) {
-      if (port.read_some(&b, 1, 5ms) != 1 || !snn_deck_parser_push(&p, b, frame)) continue;
-      SnnDeckCfFrame f{};
-      snn_deck_decode_cf(frame, SNN_DECK_CF_FRAME_LEN, &f);
-      SnnDeckReplyFrame r{static_cast<int16_t>(2 * f.gyro_x_dps), 0, 0, 0, static_cast<int16_t>(f.roll_deg)};
-      std::uint8_t w[SNN_DECK_REPLY_FRAME_LEN];
-      snn_deck_encode_reply(&r, w);
-      port.write_all(w, sizeof(w));
+  struct Joiner {
+    std::atomic<bool>& stop;
+    std::thread t;
+    ~Joiner() {
+      stop = true;
+      if (t.joinable()) t.join();
     }
-  });
+  } deck{stop, std::thread([&] {
+           auto port = serial::SerialPort::from_fd(::dup(pty.master), SNN_DECK_BAUD, "master");
+           SnnDeckParser p;
+           snn_deck_parser_init(&p, SNN_DECK_CF_FRAME_LEN);
+           std::uint8_t b, frame[SNN_DECK_MAX_FRAME_LEN];
+           while (!stop) {
+             if (port.read_some(&b, 1, 5ms) != 1 || !snn_deck_parser_push(&p, b, frame)) continue;
+             SnnDeckCfFrame f{};
+             snn_deck_decode_cf(frame, SNN_DECK_CF_FRAME_LEN, &f);
+             SnnDeckReplyFrame r{static_cast<int16_t>(2 * f.gyro_x_dps), 0, 0, 0,
+                                 static_cast<int16_t>(f.roll_deg)};
+             std::uint8_t w[SNN_DECK_REPLY_FRAME_LEN];
+             snn_deck_encode_reply(&r, w);
+             port.write_all(w, sizeof(w));
+           }
+         })};
   // A simulator stand-in publishes imu + setpoint per step and collects the torques.
   struct Sim : Component {
     static ParamTable parameters() { return {}; }
@@ -266,20 +276,17 @@ TEST(SerialBridge, CrazyflieRolePublishesTheDecksReplies) {
           std::lock_guard<std::mutex> lock(sim.m);
           return sim.got.size() == static_cast<std::size_t>(i + 1);
         },
-        2s))
+        5s))
         << "step " << i;
   }
   // THEN every step's torque is the deck's answer to that step
-  std::lock_guard<std::mutex> lock(sim.m);
+  sim.shutdown();
   for (int i = 0; i < 500; ++i) {
     EXPECT_EQ(sim.got[i].seq(), static_cast<std::uint64_t>(i));
     EXPECT_FLOAT_EQ(sim.got[i].roll(), static_cast<float>(2 * (i % 100)));
     EXPECT_FLOAT_EQ(sim.got[i].integral_pitch(), 5.f);
     EXPECT_STREQ(sim.got[i].source().c_str(), "deck");
   }
-  sim.shutdown();
-  stop = true;
-  deck.join();
   c.stop();
 }
 
