@@ -1,7 +1,8 @@
 # The component framework: lifecycle, typed pub/sub over the generated types, QoS profiles, registry,
 # the pipeline container.
 add_library(snnpilot_framework STATIC src/component.cpp src/container.cpp src/executor.cpp src/log.cpp
-                                      src/participant.cpp src/qos.cpp src/registry.cpp)
+                                      src/participant.cpp src/qos.cpp src/registry.cpp
+                                      src/security.cpp)
 add_library(snnpilot::framework ALIAS snnpilot_framework)
 target_include_directories(snnpilot_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(snnpilot_framework PUBLIC snnpilot::msgs snnpilot::common fastrtps fastcdr Threads::Threads)

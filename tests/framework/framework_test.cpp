@@ -8,57 +8,17 @@
 #include "snnpilot/framework/component.hpp"
 #include "snnpilot/msg/AttitudeSetpoint.h"
 #include "snnpilot/msg/WeightBlob.h"
+#include "test_components.hpp"
 #include "test_util.hpp"
 
 using namespace snnpilot;
 using namespace snnpilot::framework;
 using namespace std::chrono_literals;
+using snnpilot::test::Collector;
 using snnpilot::test::eventually;
+using snnpilot::test::Sender;
 
 namespace {
-
-/// Publishes T on `topic` when asked.
-template <class T>
-class Sender : public Component {
- public:
-  explicit Sender(QosProfile qos) : qos_(qos) {}
-  bool send(const T& m) { return pub.publish(m); }
-  Publisher<T> pub;
-
- protected:
-  void on_configure() override { pub = create_publisher<T>("topic", qos_); }
-
- private:
-  QosProfile qos_;
-};
-
-/// Collects every T on `topic`.
-template <class T>
-class Collector : public Component {
- public:
-  explicit Collector(QosProfile qos) : qos_(qos) {}
-  std::vector<T> got() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return got_;
-  }
-  std::size_t count() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return got_.size();
-  }
-
- protected:
-  void on_configure() override {
-    create_subscription<T>("topic", qos_, [this](const T& m) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      got_.push_back(m);
-    });
-  }
-
- private:
-  QosProfile qos_;
-  mutable std::mutex mutex_;
-  std::vector<T> got_;
-};
 
 class FailingComponent : public Component {
  protected:

@@ -25,11 +25,11 @@ void exchange_between_processes(const std::string& profile) {
   // GIVEN a listener and a talker in two processes, on a private vehicle namespace
   const std::string vehicle = unique_vehicle("mp");
   const std::string dds = source_path("config/" + profile);
-  Process listener({snnpilot_binary(), "component", "hello_listener", "--dds", dds, "--vehicle", vehicle, "--param",
-                    "expect=50", "--param", "timeout_s=30", "--param", "quiet=true"},
+  Process listener({snnpilot_binary(), "component", "hello_listener", "--dds", dds, "--vehicle", vehicle,
+                    "--param", "expect=50", "--param", "timeout_s=30", "--param", "quiet=true"},
                    log_prefix("listener_" + profile));
-  Process talker({snnpilot_binary(), "component", "hello_talker", "--dds", dds, "--vehicle", vehicle, "--param",
-                  "rate_hz=200"},
+  Process talker({snnpilot_binary(), "component", "hello_talker", "--dds", dds, "--vehicle", vehicle,
+                  "--param", "rate_hz=200"},
                  log_prefix("talker_" + profile));
   // WHEN the listener has heard 50 messages it ends its run with exit code 0
   const auto code = listener.wait_for(40s);
@@ -47,9 +47,13 @@ void exchange_between_processes(const std::string& profile) {
 
 }  // namespace
 
-TEST(MultiProcess, ExchangeWithDefaultProfile) { exchange_between_processes("dds_default.xml"); }
+TEST(MultiProcess, ExchangeWithDefaultProfile) {
+  exchange_between_processes("dds_default.xml");
+}
 
-TEST(MultiProcess, ExchangeWithUdpOnlyProfile) { exchange_between_processes("dds_udp.xml"); }
+TEST(MultiProcess, ExchangeWithUdpOnlyProfile) {
+  exchange_between_processes("dds_udp.xml");
+}
 
 TEST(MultiProcess, BadPipelineFailsBeforeStartingAnything) {
   const auto path = log_prefix("bad_pipeline") + ".xml";
@@ -65,8 +69,9 @@ TEST(MultiProcess, BadPipelineFailsBeforeStartingAnything) {
 }
 
 TEST(MultiProcess, HelloPipelinePrintsWhatItExchanged) {
-  Process p({snnpilot_binary(), "run", source_path("pipelines/hello.xml"), "--vehicle", unique_vehicle("hello")},
-            log_prefix("hello"));
+  Process p(
+      {snnpilot_binary(), "run", source_path("pipelines/hello.xml"), "--vehicle", unique_vehicle("hello")},
+      log_prefix("hello"));
   const auto code = p.wait_for(30s);
   ASSERT_TRUE(code.has_value());
   EXPECT_EQ(*code, 0) << p.err();

@@ -80,15 +80,21 @@ class Process {
     return ss.str();
   }
   void record(int status) {
-    if (WIFEXITED(status)) exit_code_ = WEXITSTATUS(status);
-    else if (WIFSIGNALED(status)) exit_code_ = 128 + WTERMSIG(status);
+    if (WIFEXITED(status))
+      exit_code_ = WEXITSTATUS(status);
+    else if (WIFSIGNALED(status))
+      exit_code_ = 128 + WTERMSIG(status);
   }
   pid_t pid_ = -1;
   std::optional<int> exit_code_;
   std::string out_path_, err_path_;
 };
 
-inline std::string snnpilot_binary() { return std::string(SNNPILOT_BINARY_DIR) + "/bin/snnpilot"; }
-inline std::string source_path(const std::string& rel) { return std::string(SNNPILOT_SOURCE_DIR) + "/" + rel; }
+inline std::string snnpilot_binary() {
+  return std::string(SNNPILOT_BINARY_DIR) + "/bin/snnpilot";
+}
+inline std::string source_path(const std::string& rel) {
+  return std::string(SNNPILOT_SOURCE_DIR) + "/" + rel;
+}
 
 }  // namespace snnpilot::test

@@ -139,7 +139,9 @@ void Component::destroy_entities() {
 
 DataWriter* Component::make_writer(const std::string& dds_name, QosProfile qos, Topic* topic) {
   DataWriter* w = participant().publisher()->create_datawriter(topic, participant().writer_qos(qos));
-  if (!w) throw Error("cannot create a writer on " + dds_name + " with QoS profile " + to_string(qos));
+  if (!w)
+    throw Error("cannot create a writer on " + dds_name + " with QoS profile " + to_string(qos) +
+                " (with DDS Security on: the permissions may not let this participant publish it)");
   if (status_writer_) writers_.push_back(w);  // the status writer itself is kept apart
   return w;
 }
@@ -153,7 +155,9 @@ void Component::add_reader(std::unique_ptr<ReaderEntry> entry, Topic* topic, Qos
   StatusMask mask = StatusMask::data_available();
   if (deadline.count() > 0) mask << StatusMask::requested_deadline_missed();
   DataReader* r = participant().subscriber()->create_datareader(topic, rq, entry.get(), mask);
-  if (!r) throw Error("cannot create a reader on " + entry->topic + " with QoS profile " + to_string(qos));
+  if (!r)
+    throw Error("cannot create a reader on " + entry->topic + " with QoS profile " + to_string(qos) +
+                " (with DDS Security on: the permissions may not let this participant subscribe to it)");
   entry->reader = r;
   readers_.push_back(std::move(entry));
 }

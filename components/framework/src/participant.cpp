@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/publisher/qos/PublisherQos.hpp>
 #include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/topic/qos/TopicQos.hpp>
@@ -51,7 +52,23 @@ void load_profiles_once(const std::string& file) {
 }
 }  // namespace
 
+namespace {
+// $SNNPILOT_DDS_LOG=info|warning|error sets Fast DDS's own log verbosity (default: errors only).
+void apply_dds_log_level() {
+  const char* e = std::getenv("SNNPILOT_DDS_LOG");
+  const std::string v = e ? e : "error";
+  using eprosima::fastdds::dds::Log;
+  if (v == "info")
+    Log::SetVerbosity(Log::Kind::Info);
+  else if (v == "warning")
+    Log::SetVerbosity(Log::Kind::Warning);
+  else
+    Log::SetVerbosity(Log::Kind::Error);
+}
+}  // namespace
+
 Participant::Participant(const DdsConfig& config) : config_(config) {
+  apply_dds_log_level();
   auto* factory = DomainParticipantFactory::get_instance();
   if (config_.domain_id < 0 || config_.domain_id > 232)
     throw Error("DDS domain " + std::to_string(config_.domain_id) + " is out of range [0, 232]");
