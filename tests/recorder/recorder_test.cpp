@@ -1,0 +1,124 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "snnpilot/common/error.hpp"
+#include "snnpilot/recorder/csv.hpp"
+#include "snnpilot/recorder/dataset.hpp"
+
+using namespace snnpilot;
+using namespace snnpilot::recorder;
+using ::testing::HasSubstr;
+
+namespace {
+std::string tmp(const std::string& name) {
+  const auto dir = std::filesystem::path(SNNPILOT_BINARY_DIR) / "recorder_test";
+  std::filesystem::create_directories(dir);
+  return (dir / name).string();
+}
+void write_file(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+}  // namespace
+
+TEST(Recorder, ColumnsAreTheCrazyflieLogNames) {
+  const auto& c = training_columns();
+  ASSERT_EQ(c.size(), 34u);
+  EXPECT_STREQ(c[0].name, "timestamp");
+  EXPECT_STREQ(c[1].name, "gyro.x");
+  EXPECT_STREQ(c[7].name, "controller.roll");
+  EXPECT_STREQ(c[13].name, "stateEstimate.roll");
+  EXPECT_STREQ(c[16].name, "pid_attitude.roll_output");
+  EXPECT_STREQ(c[22].name, "pid_rate.roll_output");
+  EXPECT_STREQ(c[28].name, "pid_rate.roll_outI");
+  EXPECT_STREQ(c[33].name, "pid_rate.yaw_outD");
+}
+
+TEST(Recorder, CsvRoundTripIsExact) {
+  // GIVEN rows with awkward floats in every column
+  std::vector<TrainingSample> rows(200);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    float v = 0.1f + float(i) * 1.0e-3f;
+    for (const auto& c : training_columns()) {
+      rows[i].*c.field = v;
+      v = -v * 1.37f + 1e-7f;
+    }
+  }
+  // WHEN written and read back
+  const std::string path = tmp("roundtrip.csv");
+  {
+    FlightCsvWriter w;
+    w.open(path);
+    for (const auto& r : rows) w.write(r);
+    EXPECT_EQ(w.rows(), rows.size());
+  }  // destructor flushes and closes
+  ReadReport rep;
+  const auto back = read_flight_csv(path, &rep);
+  // THEN every value is bit-identical and nothing is missing or extra
+  ASSERT_EQ(back.size(), rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    for (const auto& c : training_columns()) EXPECT_EQ(back[i].*c.field, rows[i].*c.field) << c.name << " row " << i;
+  EXPECT_TRUE(rep.missing.empty());
+  EXPECT_TRUE(rep.extra.empty());
+}
+
+TEST(Recorder, MalformedValueNamesFileLineAndColumn) {
+  // GIVEN a log whose 3rd data row (line 4) has text in column 3 (gyro.y)
+  const std::string path = tmp("bad_value.csv");
+  write_file(path, "timestamp,gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.z\n0,1,2,3,0,0,1\n2,1,2,3,0,0,1\n4,1,abc,3,0,0,1\n");
+  // THEN the error says bad_value.csv:4, column 3 (`gyro.y`) and the offending text
+  try {
+    read_flight_csv(path);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("bad_value.csv:4"));
+    EXPECT_THAT(e.what(), HasSubstr("column 3 (`gyro.y`)"));
+    EXPECT_THAT(e.what(), HasSubstr("\"abc\""));
+  }
+}
+
+TEST(Recorder, WrongFieldCountAndMissingColumnsAreClear) {
+  const std::string short_row = tmp("short_row.csv");
+  write_file(short_row, "timestamp,gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.z\n0,1,2,3,0,0,1\n2,1,2,3\n");
+  EXPECT_THAT([&] { read_flight_csv(short_row); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("short_row.csv:3: expected 7 fields (as in the header), found 4")));
+  const std::string no_gyro = tmp("no_gyro.csv");
+  write_file(no_gyro, "timestamp,acc.x,acc.y,acc.z\n0,0,0,1\n");
+  EXPECT_THAT([&] { read_flight_csv(no_gyro); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("missing required column `gyro.x`")));
+  EXPECT_THAT([&] { read_flight_csv(tmp("does_not_exist.csv")); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("cannot open")));
+}
+
+TEST(Recorder, ReadsRealLogsWithExtraAndLegacyColumns) {
+  // GIVEN an older real log: controller.cmd_* instead of pid_rate.*_output, plus columns we do not use
+  const std::string path = tmp("legacy.csv");
+  write_file(path,
+             "timestamp,gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.z,controller.cmd_roll,controller.cmd_pitch,"
+             "controller.cmd_yaw,pm.vbat\n10,1,2,3,0.1,0.2,0.9,100,-200,300,3.9\r\n");
+  ReadReport rep;
+  const auto rows = read_flight_csv(path, &rep);
+  ASSERT_EQ(rows.size(), 1u);
+  // THEN cmd_roll/pitch become the rate PID outputs; cmd_yaw was negated by the firmware, so it is undone
+  EXPECT_EQ(rows[0].pid_rate_roll_output, 100.0f);
+  EXPECT_EQ(rows[0].pid_rate_pitch_output, -200.0f);
+  EXPECT_EQ(rows[0].pid_rate_yaw_output, -300.0f);
+  EXPECT_EQ(rows[0].acc_z, 0.9f);
+  EXPECT_EQ(rows[0].stamp_ns, 10'000'000);
+  EXPECT_THAT(rep.extra, ::testing::ElementsAre("pm.vbat"));
+  EXPECT_THAT(rep.mapped, ::testing::Contains("controller.cmd_roll -> pid_rate.roll_output"));
+  EXPECT_THAT(rep.missing, ::testing::Contains("pid_rate.roll_outI"));
+  EXPECT_THAT(rep.missing, ::testing::Not(::testing::Contains("pid_rate.roll_output")));
+}
+
+TEST(Recorder, FlightsSplitIntoTrainValidationTest) {
+  // GIVEN 8 flights: 6 train, then 1 validation, then 1 test
+  int n[3] = {0, 0, 0};
+  for (int k = 0; k < 8; ++k) ++n[static_cast<int>(split_for_flight(k, 8))];
+  EXPECT_EQ(n[0], 6);
+  EXPECT_EQ(n[1], 1);
+  EXPECT_EQ(n[2], 1);
+  EXPECT_EQ(split_for_flight(7, 8), Split::Test);
+  EXPECT_STREQ(split_folder(Split::Validation), "Validation");
+  EXPECT_EQ(split_for_flight(0, 1), Split::Train);
+}
