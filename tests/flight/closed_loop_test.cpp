@@ -1,0 +1,175 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "snnpilot/flight/metrics.hpp"
+#include "snnpilot/flight/sim_loop.hpp"
+
+using namespace snnpilot;
+using namespace snnpilot::flight;
+
+namespace {
+struct Rig {
+  sim::Simulator sim;
+  commander::CommanderParams cp = commander::default_commander_params();
+  commander::Commander cmd;
+  explicit Rig(const std::string& profile, sim::SimParams p = sim::default_sim_params())
+      : sim(p), cmd(cp, commander::make_profile(profile, cp), sim.hover_command()) {}
+};
+
+// A controller that ignores the IMU: holds torque 0 (the drone is open-loop unstable).
+class NullController final : public Controller {
+ public:
+  void reset() override {}
+  TorqueCommand step(const Imu& imu, const AttitudeSetpoint& sp) override {
+    TorqueCommand c;
+    c.seq = imu.seq;
+    c.thrust = sp.thrust;
+    c.roll = 2000;  // and a steady roll torque: it tips over without help
+    return c;
+  }
+  std::string_view name() const override { return "null"; }
+};
+}  // namespace
+
+TEST(ClosedLoop, ExpertHovers60sWithinTwoDegrees) {
+  // GIVEN the expert holding position at (0, 0, 1) on the default airframe with all sensor noise
+  Rig rig("hover");
+  expert::ExpertController expert;
+  SimLoop loop(rig.sim, rig.cmd, expert, 11);
+  double max_tilt = 0, max_dist = 0;
+  // WHEN it flies 60 s
+  for (int k = 0; k < 30000; ++k) {
+    const auto& r = loop.step();
+    if (k < 500) continue;  // the first second: filters and integrators settle
+    max_tilt = std::max({max_tilt, double(std::fabs(r.pose.roll_deg)), double(std::fabs(r.pose.pitch_deg))});
+    max_dist = std::max(max_dist, std::hypot(r.pose.x_m, r.pose.y_m));
+  }
+  // THEN the attitude stays within ±2° and it does not drift off
+  EXPECT_LT(max_tilt, 2.0);
+  EXPECT_LT(max_dist, 0.2);
+  EXPECT_NEAR(loop.last().pose.z_m, 1.0, 0.05);
+  EXPECT_FALSE(loop.sim_state().on_ground);
+}
+
+TEST(ClosedLoop, ExpertStepTestMatchesTheRealDrone) {
+  // GIVEN three runs of the paper's roll step test with different seeds
+  std::vector<StepRun> runs;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    Rig rig("step");
+    expert::ExpertController expert;
+    SimLoop loop(rig.sim, rig.cmd, expert, seed);
+    StepRun run;
+    for (int k = 0; k < 3750; ++k) {
+      const auto& r = loop.step();
+      run.t_s.push_back(r.t_s);
+      run.setpoint_deg.push_back(r.setpoint.roll_deg);
+      run.true_deg.push_back(r.pose.roll_deg);
+      run.est_deg.push_back(r.target.stateEstimate_roll);
+    }
+    runs.push_back(run);
+  }
+  const auto m = step_test_metrics(runs);
+  // THEN the RMSE (setpoint vs estimated roll, as the paper measures) is the real drone's 2.67° ± 0.5
+  EXPECT_EQ(m.transitions, 3);
+  EXPECT_NEAR(m.est_roll.rmse_deg, 2.67, 0.5);
+  // AND the response is well damped and as fast as CF2 gains allow: half-way in < 200 ms (paper: 125 ms),
+  // 10–90 % in < 450 ms (a first-order attitude loop with kp 6 gives 2.2/6 s ≈ 370 ms)
+  EXPECT_LT(m.est_roll.time_to_half_s, 0.2);
+  EXPECT_LT(m.est_roll.rise_time_s, 0.45);
+  EXPECT_LT(m.est_roll.overshoot_pct, 10.0);
+  // AND runs differ by seed, a little
+  EXPECT_GT(m.est_roll.avg_sd_deg, 0.0);
+  EXPECT_LT(m.est_roll.avg_sd_deg, 1.0);
+}
+
+TEST(ClosedLoop, ExpertFliesThePositionStep) {
+  Rig rig("position");
+  expert::ExpertController expert;
+  SimLoop loop(rig.sim, rig.cmd, expert, 2);
+  double x_at_out_end = 0;
+  const int out_end = int((rig.cp.pos_hold_s + rig.cp.pos_out_s) / 0.002) - 1;
+  const int total = int(rig.cmd.duration_s() / 0.002);
+  for (int k = 0; k < total; ++k) {
+    const auto& r = loop.step();
+    if (k == out_end) x_at_out_end = r.pose.x_m;
+  }
+  EXPECT_NEAR(x_at_out_end, 1.0, 0.1);
+  EXPECT_NEAR(loop.last().pose.x_m, 0.0, 0.1);
+}
+
+TEST(ClosedLoop, SameSeedGivesBitIdenticalFlightsAndTheLockstepPathAgrees) {
+  // GIVEN the in-process loop twice, and a hand-written lockstep loop (what the DDS bridge will do:
+  // publish Imu/Pose of step t, take the command of step t, Simulator::step to t+1)
+  Rig rig("manual");
+  expert::ExpertController e1, e2, e3;
+  SimLoopOptions opt;
+  opt.disturbance = commander::disturbance_defaults(commander::DisturbanceMode::Paper);
+  SimLoop a(rig.sim, rig.cmd, e1, 42, opt), b(rig.sim, rig.cmd, e2, 42, opt);
+  sim::State s = rig.sim.initial_state(42);
+  auto cs = rig.cmd.initial_state(42);
+  auto ds = commander::disturbance_initial_state(42);
+  for (int k = 0; k < 2500; ++k) {
+    const StepRecord ra = a.step();
+    const StepRecord& rb = b.step();
+    // lockstep
+    const Imu imu = rig.sim.imu(s);
+    const Pose pose = rig.sim.pose(s);
+    const AttitudeSetpoint sp = rig.cmd.step(cs, rig.sim.control_step(s), pose);
+    TorqueCommand c = e3.step(imu, sp);
+    float d[3];
+    commander::disturbance_step(opt.disturbance, ds, d);
+    c.roll += d[0];
+    c.pitch += d[1];
+    c.yaw += d[2];
+    rig.sim.step(s, c);
+    // THEN everything is equal, bit for bit
+    ASSERT_EQ(ra.imu.gyro_x_dps, rb.imu.gyro_x_dps) << k;
+    ASSERT_EQ(ra.flown.roll, rb.flown.roll) << k;
+    ASSERT_EQ(ra.imu.gyro_x_dps, imu.gyro_x_dps) << k;
+    ASSERT_EQ(ra.imu.acc_y_g, imu.acc_y_g) << k;
+    ASSERT_EQ(ra.flown.pitch, c.pitch) << k;
+    ASSERT_EQ(ra.pose.x_m, pose.x_m) << k;
+  }
+  EXPECT_EQ(a.sim_state().body.p_m, s.body.p_m);
+}
+
+TEST(ClosedLoop, ShadowExpertLabelsAndFallbackRescues) {
+  // GIVEN a controller that cannot fly, with a shadow expert
+  Rig rig("hover");
+  NullController bad;
+  SimLoopOptions shadow_only;
+  shadow_only.shadow_expert = true;
+  SimLoop no_fallback(rig.sim, rig.cmd, bad, 1, shadow_only);
+  double tilt = 0;
+  for (int k = 0; k < 1000; ++k) tilt = std::max(tilt, double(std::fabs(no_fallback.step().pose.roll_deg)));
+  // THEN without fallback it tips over, but every step has the expert's would-be torques as targets
+  EXPECT_GT(tilt, 45.0);
+  EXPECT_TRUE(no_fallback.last().has_target);
+  EXPECT_NE(no_fallback.last().target.pid_rate_roll_output, no_fallback.last().flown.roll);
+  // WHEN the fallback switch is on
+  SimLoopOptions fb;
+  fb.fallback = true;
+  SimLoop with_fallback(rig.sim, rig.cmd, bad, 1, fb);
+  double max_tilt = 0;
+  for (int k = 0; k < 2500; ++k) max_tilt = std::max(max_tilt, double(std::fabs(with_fallback.step().pose.roll_deg)));
+  // THEN the expert takes over whenever a rate error passes 35 deg/s and the drone stays up
+  EXPECT_GT(with_fallback.fallback_steps(), 0u);
+  EXPECT_LT(max_tilt, 30.0);
+  EXPECT_FALSE(with_fallback.sim_state().on_ground);
+}
+
+TEST(ClosedLoop, ExpertSurvivesThePapersDisturbances) {
+  Rig rig("manual");
+  expert::ExpertController expert;
+  SimLoopOptions opt;
+  opt.disturbance = commander::disturbance_defaults(commander::DisturbanceMode::Paper);
+  SimLoop loop(rig.sim, rig.cmd, expert, 9, opt);
+  int disturbed = 0;
+  for (int k = 0; k < 10000; ++k) {
+    const auto& r = loop.step();
+    disturbed += r.disturbance[0] != 0;
+    ASSERT_FALSE(loop.sim_state().on_ground) << "crashed at step " << k;
+  }
+  EXPECT_GT(disturbed, 1000);
+}

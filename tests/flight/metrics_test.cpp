@@ -1,0 +1,91 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "snnpilot/flight/json.hpp"
+#include "snnpilot/flight/metrics.hpp"
+#include "snnpilot/flight/svg_plot.hpp"
+
+using namespace snnpilot::flight;
+using ::testing::HasSubstr;
+
+namespace {
+// The step sequence with an exact first-order response of time constant tau.
+StepRun first_order_run(double tau, double offset = 0) {
+  StepRun r;
+  double y = 0;
+  for (int k = 0; k < 3750; ++k) {
+    const double t = k * 0.002;
+    const double sp = t < 2.0 ? 0 : t < 3.5 ? 10 : t < 5.0 ? -10 : 0;
+    y = sp + (y - sp) * std::exp(-0.002 / tau);
+    r.t_s.push_back(t);
+    r.setpoint_deg.push_back(sp);
+    r.true_deg.push_back(y + offset);
+    r.est_deg.push_back(y + offset);
+  }
+  return r;
+}
+}  // namespace
+
+TEST(Metrics, FirstOrderResponseHasTheAnalyticFigures) {
+  // GIVEN a first-order response with tau = 0.1 s to the 0 / +10 / -10 / 0 sequence
+  const auto m = step_test_metrics({first_order_run(0.1)});
+  // THEN rise 10–90 % = tau·ln 9, half-way at tau·ln 2 (to the 2 ms sample), no overshoot,
+  // RMSE = sqrt(tau/2 · (10² + 20² + 10²) / 7.5 s) = sqrt(40·tau)
+  EXPECT_EQ(m.transitions, 3);
+  EXPECT_NEAR(m.est_roll.rise_time_s, 0.1 * std::log(9.0), 0.0025);
+  EXPECT_NEAR(m.est_roll.time_to_half_s, 0.1 * std::log(2.0), 0.0025);
+  EXPECT_NEAR(m.est_roll.overshoot_pct, 0.0, 1e-9);
+  EXPECT_NEAR(m.est_roll.rmse_deg, std::sqrt(40.0 * 0.1), 0.03);
+}
+
+TEST(Metrics, AverageSdIgnoresConstantOffsetsButSeesShapes) {
+  // GIVEN two runs that differ only by a constant offset: as in the paper (np.std of run - mean), SD 0
+  auto m = step_test_metrics({first_order_run(0.1, 0.5), first_order_run(0.1, -0.5)});
+  EXPECT_NEAR(m.est_roll.avg_sd_deg, 0.0, 1e-9);
+  // GIVEN two runs of different speed: SD > 0
+  m = step_test_metrics({first_order_run(0.08), first_order_run(0.12)});
+  EXPECT_GT(m.est_roll.avg_sd_deg, 0.1);
+}
+
+TEST(Metrics, OvershootIsMeasuredBeyondTheNewSetpoint) {
+  StepRun r;
+  for (int k = 0; k < 100; ++k) {
+    r.t_s.push_back(k * 0.002);
+    r.setpoint_deg.push_back(k < 10 ? 0 : 10);
+    r.true_deg.push_back(k < 20 ? 0 : k < 30 ? 12 : 10);
+  }
+  const auto tr = find_transitions(r.setpoint_deg);
+  ASSERT_EQ(tr.size(), 1u);
+  EXPECT_NEAR(overshoot_pct(r.true_deg, tr[0]), 20.0, 1e-9);
+}
+
+TEST(SvgPlot, WritesEverySeriesAndNiceTicks) {
+  EXPECT_THAT(nice_ticks(0, 7.5), ::testing::ElementsAre(0, 1, 2, 3, 4, 5, 6, 7));
+  EXPECT_THAT(nice_ticks(-18, 18), ::testing::ElementsAre(-15, -10, -5, 0, 5, 10, 15));
+  std::vector<Series> s = {{"run", {0, 1, 2}, {0, 1, 4}, "#f00", 1.0, 0.3},
+                           {"mean & co", {0, 1, 2}, {0, NAN, 3}, "#00f", 2.5, 1.0}};
+  PlotOptions o;
+  o.title = "Roll <step>";
+  const std::string svg = svg_line_plot(s, o);
+  EXPECT_THAT(svg, HasSubstr("<svg xmlns=\"http://www.w3.org/2000/svg\""));
+  EXPECT_THAT(svg, HasSubstr("Roll &lt;step&gt;"));
+  EXPECT_THAT(svg, HasSubstr("mean &amp; co"));
+  // the NaN splits the second series into two polylines: three in all
+  std::size_t n = 0;
+  for (std::size_t p = svg.find("<polyline"); p != std::string::npos; p = svg.find("<polyline", p + 1)) ++n;
+  EXPECT_EQ(n, 3u);
+  EXPECT_THAT(svg, HasSubstr("</svg>"));
+}
+
+TEST(Json, WritesNestedObjectsAndNullForNonFinite) {
+  JsonObject inner;
+  inner.set("rmse_deg", 2.5).set("per_run", std::vector<double>{1, NAN});
+  JsonObject j;
+  j.set("command", "steptest").set("runs", 10).set("ok", true).set("est", inner);
+  const std::string s = j.str();
+  EXPECT_THAT(s, HasSubstr("\"command\": \"steptest\""));
+  EXPECT_THAT(s, HasSubstr("\"runs\": 10"));
+  EXPECT_THAT(s, HasSubstr("\"per_run\": [1, null]"));
+}
