@@ -1,7 +1,7 @@
-# The sensor bridge and its backends. Each backend is a library usable without DDS; the DDS bridge
-# component wraps them later. protocol/, serial/ and replay/ slot in beside sim/.
-foreach(sub types sim protocol serial replay)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-    add_subdirectory(${sub})
+# The sensor bridge and its backends: types (plain message mirrors), protocol (UART frames), sim
+# (simulated Crazyflie), serial, replay. Each backend is a library usable without DDS.
+foreach(dir IN ITEMS types protocol sim serial replay)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
   endif()
 endforeach()

@@ -1,7 +1,6 @@
-# Components: each folder builds a library usable without DDS (and, later, its DDS component). The
-# lead's component framework lives in framework/ and slots in when present.
-foreach(sub framework expert commander recorder flight)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-    add_subdirectory(${sub})
+# The component framework first, then the libraries and the components that wrap them for DDS.
+foreach(dir IN ITEMS framework expert commander recorder flight estimator_snn controller_snn merged_snn)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
   endif()
 endforeach()
