@@ -39,24 +39,28 @@ struct FlightOptions {
 
 void add_flight_options(CLI::App* cmd, FlightOptions& o, const std::string& default_disturbance) {
   o.disturbance = default_disturbance;
-  cmd->add_option("--controller", o.controller, "who flies: expert (complementary filter + cascaded PID), snn, split")
+  cmd->add_option("--controller", o.controller,
+                  "who flies: expert (complementary filter + cascaded PID), snn, split")
       ->check(CLI::IsMember({"expert", "snn", "split"}));
   cmd->add_option("--model", o.model, "network weights (.snnw) for --controller snn|split");
   cmd->add_option("--seed", o.seed, "seed of sensor noise, biases, pilot and disturbances")
       ->each([&o](const std::string&) { o.seed_given = true; });
-  cmd->add_option("--sim-config", o.sim_configs,
-                  "XML file overriding simulator parameters (<simulator><param name=.. value=../>); repeatable");
+  cmd->add_option(
+      "--sim-config", o.sim_configs,
+      "XML file overriding simulator parameters (<simulator><param name=.. value=../>); repeatable");
   cmd->add_option("--json", o.json, "write the figures to this JSON file");
-  cmd->add_option("--disturbance", o.disturbance, "disturbance injection: off, paper, firmware (REFERENCE §6)")
+  cmd->add_option("--disturbance", o.disturbance,
+                  "disturbance injection: off, paper, firmware (REFERENCE §6)")
       ->check(CLI::IsMember({"off", "paper", "firmware"}));
 }
 
 std::unique_ptr<Controller> make_controller(const FlightOptions& o) {
   if (o.controller == "expert") return std::make_unique<expert::ExpertController>();
-  throw Error("--controller " + o.controller +
-              " is not available yet: the SNN runtime (snn_runtime/) and its controllers have not landed; fly with "
-              "--controller expert for now" +
-              (o.model.empty() ? std::string() : " (--model " + o.model + " was not loaded)"));
+  throw Error(
+      "--controller " + o.controller +
+      " is not available yet: the SNN runtime (snn_runtime/) and its controllers have not landed; fly with "
+      "--controller expert for now" +
+      (o.model.empty() ? std::string() : " (--model " + o.model + " was not loaded)"));
 }
 
 sim::SimParams load_sim(const FlightOptions& o, std::uint64_t seed_offset = 0) {
@@ -129,15 +133,18 @@ void run_fly(const FlyOptions& o) {
   const auto& last = loop.last().pose;
   const double rms_att = n_settled ? std::sqrt(sum_att2 / double(n_settled)) : 0.0;
   const double rms_dz = n_settled ? std::sqrt(sum_dz2 / double(n_settled)) : 0.0;
-  std::printf("fly: controller %s, profile %s, %.1f s simulated in %.2f s wall (%.0fx real time), seed %llu\n",
-              std::string(controller->name()).c_str(), o.profile.c_str(), seconds, wall, seconds / wall,
-              static_cast<unsigned long long>(sp.seed));
-  std::printf("  after the first second: max |roll| %.2f deg, max |pitch| %.2f deg, rms tilt %.2f deg\n", max_roll,
-              max_pitch, rms_att);
-  std::printf("  max |roll - setpoint| %.2f deg, max horizontal distance from start %.3f m, rms height error %.3f m\n",
-              max_err_roll, max_dist, rms_dz);
-  std::printf("  final pose: x %.3f m, y %.3f m, z %.3f m, yaw %.1f deg; steps on the ground %llu\n", last.x_m,
-              last.y_m, last.z_m, last.yaw_deg, static_cast<unsigned long long>(ground_steps));
+  std::printf(
+      "fly: controller %s, profile %s, %.1f s simulated in %.2f s wall (%.0fx real time), seed %llu\n",
+      std::string(controller->name()).c_str(), o.profile.c_str(), seconds, wall, seconds / wall,
+      static_cast<unsigned long long>(sp.seed));
+  std::printf("  after the first second: max |roll| %.2f deg, max |pitch| %.2f deg, rms tilt %.2f deg\n",
+              max_roll, max_pitch, rms_att);
+  std::printf(
+      "  max |roll - setpoint| %.2f deg, max horizontal distance from start %.3f m, rms height error %.3f "
+      "m\n",
+      max_err_roll, max_dist, rms_dz);
+  std::printf("  final pose: x %.3f m, y %.3f m, z %.3f m, yaw %.1f deg; steps on the ground %llu\n",
+              last.x_m, last.y_m, last.z_m, last.yaw_deg, static_cast<unsigned long long>(ground_steps));
   if (!o.log.empty()) std::printf("  log: %s (%zu rows)\n", o.log.c_str(), static_cast<std::size_t>(steps));
   if (!o.f.json.empty()) {
     flight::JsonObject j;
@@ -190,14 +197,15 @@ void run_steptest(const StepTestOptions& o) {
   }
   const double wall = wall_s(t0);
   const auto m = flight::step_test_metrics(runs);
-  std::printf("steptest: controller %s, %d runs (seeds %llu..%llu), roll 0 / +10 / -10 / 0 deg, %.2f s wall\n",
-              std::string(controller->name()).c_str(), o.runs, static_cast<unsigned long long>(first_seed),
-              static_cast<unsigned long long>(first_seed + o.runs - 1), wall);
-  std::printf("  %-16s %10s %10s %14s %12s %12s\n", "roll", "RMSE[deg]", "avg SD", "rise 10-90[ms]", "t50 [ms]",
-              "overshoot[%]");
+  std::printf(
+      "steptest: controller %s, %d runs (seeds %llu..%llu), roll 0 / +10 / -10 / 0 deg, %.2f s wall\n",
+      std::string(controller->name()).c_str(), o.runs, static_cast<unsigned long long>(first_seed),
+      static_cast<unsigned long long>(first_seed + o.runs - 1), wall);
+  std::printf("  %-16s %10s %10s %14s %12s %12s\n", "roll", "RMSE[deg]", "avg SD", "rise 10-90[ms]",
+              "t50 [ms]", "overshoot[%]");
   auto row = [](const char* name, const flight::SignalMetrics& s) {
-    std::printf("  %-16s %10.2f %10.2f %14.0f %12.0f %12.1f\n", name, s.rmse_deg, s.avg_sd_deg, 1000 * s.rise_time_s,
-                1000 * s.time_to_half_s, s.overshoot_pct);
+    std::printf("  %-16s %10.2f %10.2f %14.0f %12.0f %12.1f\n", name, s.rmse_deg, s.avg_sd_deg,
+                1000 * s.rise_time_s, 1000 * s.time_to_half_s, s.overshoot_pct);
   };
   row("estimated", m.est_roll);
   row("true", m.true_roll);
@@ -219,7 +227,8 @@ void run_steptest(const StepTestOptions& o) {
   series.push_back({"mean (true roll)", runs[0].t_s, flight::mean_response(tru), "#2c7bb6", 1.5, 1.0, true});
   series.push_back({"setpoint", runs[0].t_s, runs[0].setpoint_deg, "#777777", 1.5, 1.0});
   flight::PlotOptions po;
-  po.title = "Roll step response, " + std::string(controller->name()) + ", " + std::to_string(o.runs) + " runs";
+  po.title =
+      "Roll step response, " + std::string(controller->name()) + ", " + std::to_string(o.runs) + " runs";
   po.x_label = "time [s]";
   po.y_label = "roll [deg]";
   po.y_min = -18;
@@ -232,13 +241,18 @@ void run_steptest(const StepTestOptions& o) {
       flight::JsonObject j;
       j.set("rmse_deg", s.rmse_deg).set("avg_sd_deg", s.avg_sd_deg).set("rise_time_s", s.rise_time_s);
       j.set("time_to_half_s", s.time_to_half_s).set("overshoot_pct", s.overshoot_pct);
-      j.set("rmse_per_run", s.rmse_per_run).set("sd_per_run", s.sd_per_run).set("rise_per_run", s.rise_per_run);
+      j.set("rmse_per_run", s.rmse_per_run)
+          .set("sd_per_run", s.sd_per_run)
+          .set("rise_per_run", s.rise_per_run);
       return j;
     };
     flight::JsonObject j;
     j.set("command", "steptest").set("controller", std::string(controller->name())).set("runs", o.runs);
     j.set("first_seed", static_cast<long long>(first_seed)).set("transitions", m.transitions);
-    j.set("estimated_roll", sig(m.est_roll)).set("true_roll", sig(m.true_roll)).set("svg", o.svg).set("wall_s", wall);
+    j.set("estimated_roll", sig(m.est_roll))
+        .set("true_roll", sig(m.true_roll))
+        .set("svg", o.svg)
+        .set("wall_s", wall);
     j.write(o.f.json);
   }
 }
@@ -296,7 +310,8 @@ void run_record(const RecordOptions& o) {
         const double sim_done = done_s + double(i + 1) * 0.002;
         const double rate = sim_done / std::max(wall, 1e-9);
         const double eta = (total_s - sim_done) / std::max(rate, 1e-9);
-        std::fprintf(stderr, "\rrecord: %5.1f / %.1f simulated min, %6.1fx real time, ETA %3.0f s, flight %d/%d   ",
+        std::fprintf(stderr,
+                     "\rrecord: %5.1f / %.1f simulated min, %6.1fx real time, ETA %3.0f s, flight %d/%d   ",
                      sim_done / 60.0, total_s / 60.0, rate, eta, k + 1, flights);
         std::fflush(stderr);
       }
@@ -308,19 +323,25 @@ void run_record(const RecordOptions& o) {
   }
   std::fprintf(stderr, "\n");
   const double wall = wall_s(t0);
-  std::printf("record: %.1f simulated min (%d flights of %.1f s, seeds %llu..%llu) in %.1f s wall (%.0fx real time)\n",
-              o.minutes, flights, flight_s, static_cast<unsigned long long>(base_seed),
-              static_cast<unsigned long long>(base_seed + flights - 1), wall, total_s / wall);
-  std::printf("  %llu rows at 500 Hz into %s: Train %d, Validation %d, Test %d flights; disturbance %s (%.1f %% of steps)\n",
-              static_cast<unsigned long long>(rows), o.out.c_str(), counts[0], counts[1], counts[2],
-              o.f.disturbance.c_str(), 100.0 * double(disturbed_steps) / double(std::max<std::uint64_t>(rows, 1)));
+  std::printf(
+      "record: %.1f simulated min (%d flights of %.1f s, seeds %llu..%llu) in %.1f s wall (%.0fx real "
+      "time)\n",
+      o.minutes, flights, flight_s, static_cast<unsigned long long>(base_seed),
+      static_cast<unsigned long long>(base_seed + flights - 1), wall, total_s / wall);
+  std::printf(
+      "  %llu rows at 500 Hz into %s: Train %d, Validation %d, Test %d flights; disturbance %s (%.1f %% of "
+      "steps)\n",
+      static_cast<unsigned long long>(rows), o.out.c_str(), counts[0], counts[1], counts[2],
+      o.f.disturbance.c_str(), 100.0 * double(disturbed_steps) / double(std::max<std::uint64_t>(rows, 1)));
   std::printf("  steps on the ground (crashes): %llu\n", static_cast<unsigned long long>(ground_steps));
   if (!o.f.json.empty()) {
     flight::JsonObject j;
     j.set("command", "record").set("controller", std::string(controller->name())).set("minutes", o.minutes);
     j.set("flights", flights).set("rows", static_cast<long long>(rows)).set("wall_s", wall);
     j.set("real_time_factor", total_s / wall).set("train", counts[0]).set("validation", counts[1]);
-    j.set("test", counts[2]).set("disturbance", o.f.disturbance).set("disturbed_fraction", double(disturbed_steps) / double(std::max<std::uint64_t>(rows, 1)));
+    j.set("test", counts[2])
+        .set("disturbance", o.f.disturbance)
+        .set("disturbed_fraction", double(disturbed_steps) / double(std::max<std::uint64_t>(rows, 1)));
     j.set("ground_steps", static_cast<long long>(ground_steps)).set("out", o.out);
     j.write(o.f.json);
   }
@@ -328,37 +349,43 @@ void run_record(const RecordOptions& o) {
 
 void run_sim_config() {
   std::printf("<?xml version=\"1.0\"?>\n");
-  std::printf("<!-- The simulated Crazyflie (35 g Teensy-deck airframe), REFERENCE.md section 4. Every parameter of\n"
-              "     bridge_crazyflie/sim/src/params.cpp, with its default; a file given to the sim-config option may list any subset.\n"
-              "     Regenerate with: snnpilot sim-config > config/crazyflie_teensy.xml -->\n");
+  std::printf(
+      "<!-- The simulated Crazyflie (35 g Teensy-deck airframe), REFERENCE.md section 4. Every parameter of\n"
+      "     bridge_crazyflie/sim/src/params.cpp, with its default; a file given to the sim-config option may "
+      "list any subset.\n"
+      "     Regenerate with: snnpilot sim-config > config/crazyflie_teensy.xml -->\n");
   std::printf("<simulator name=\"crazyflie_teensy\">\n");
   for (const auto& spec : sim::sim_param_table()) {
     std::string range;
     if (spec.min && spec.max) range = " [" + format_value(*spec.min) + ", " + format_value(*spec.max) + "]";
     const std::string unit = spec.unit.empty() ? "" : " " + spec.unit;
     std::printf("  <param name=\"%s\" value=\"%s\"/>  <!--%s%s: %s -->\n", spec.name.c_str(),
-                format_value(spec.default_value).c_str(), unit.c_str(), range.c_str(), spec.description.c_str());
+                format_value(spec.default_value).c_str(), unit.c_str(), range.c_str(),
+                spec.description.c_str());
   }
   std::printf("</simulator>\n");
 }
 
 SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
   {
-    auto* c = root.add_subcommand("sim-config", "print every simulator parameter with its default, unit and range, as XML");
+    auto* c = root.add_subcommand("sim-config",
+                                  "print every simulator parameter with its default, unit and range, as XML");
     c->callback([] { run_sim_config(); });
   }
   {
     auto o = std::make_shared<FlyOptions>();
     auto* c = root.add_subcommand("fly", "fly a setpoint profile in the simulator (no DDS)");
     add_flight_options(c, o->f, "off");
-    c->add_option("--profile", o->profile, "step, hover, manual, position, or a CSV file t,roll,pitch,yaw_rate[,thrust]");
+    c->add_option("--profile", o->profile,
+                  "step, hover, manual, position, or a CSV file t,roll,pitch,yaw_rate[,thrust]");
     c->add_option("--seconds", o->seconds, "simulated seconds (default: the profile's length)");
     c->add_option("--log", o->log, "write the flight as a training log (Crazyflie column names)");
     c->callback([o] { run_fly(*o); });
   }
   {
     auto o = std::make_shared<StepTestOptions>();
-    auto* c = root.add_subcommand("steptest", "the paper's roll step test: RMSE, avg SD, rise time, overshoot; SVG");
+    auto* c = root.add_subcommand("steptest",
+                                  "the paper's roll step test: RMSE, avg SD, rise time, overshoot; SVG");
     add_flight_options(c, o->f, "off");
     c->add_option("--runs", o->runs, "runs (seeds seed, seed+1, ...)")->check(CLI::Range(1, 1000));
     c->add_option("--svg", o->svg, "step-response plot (all runs, the mean bold)");
@@ -366,10 +393,12 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
   }
   {
     auto o = std::make_shared<RecordOptions>();
-    auto* c = root.add_subcommand("record", "the expert flies the manual profile; write a Train/Validation/Test dataset");
+    auto* c = root.add_subcommand(
+        "record", "the expert flies the manual profile; write a Train/Validation/Test dataset");
     add_flight_options(c, o->f, "paper");
     c->add_option("--minutes", o->minutes, "simulated minutes in total")->check(CLI::Range(0.01, 10000.0));
-    c->add_option("--flight-minutes", o->flight_minutes, "length of one flight (one file)")->check(CLI::Range(0.01, 1000.0));
+    c->add_option("--flight-minutes", o->flight_minutes, "length of one flight (one file)")
+        ->check(CLI::Range(0.01, 1000.0));
     c->add_option("--out", o->out, "dataset folder (Train/, Validation/, Test/ inside)");
     c->callback([o] { run_record(*o); });
   }

@@ -30,7 +30,9 @@ TEST(Commander, StepProfileIsThePapersRollSequence) {
   const Commander c(cp, make_profile("step", cp), 40000);
   auto s = c.initial_state(1);
   EXPECT_DOUBLE_EQ(c.duration_s(), 7.5);
-  auto roll_at = [&](double t) { return c.step(s, std::uint64_t(std::llround(t / 0.002)), hover_pose()).roll_deg; };
+  auto roll_at = [&](double t) {
+    return c.step(s, std::uint64_t(std::llround(t / 0.002)), hover_pose()).roll_deg;
+  };
   EXPECT_EQ(roll_at(0.0), 0.0f);
   EXPECT_EQ(roll_at(1.998), 0.0f);
   EXPECT_EQ(roll_at(2.0), 10.0f);
@@ -101,11 +103,13 @@ TEST(Commander, BadProfileFilesNameFileLineAndColumn) {
   const auto cp = default_commander_params();
   const std::string no_col = tmp("profile_nocol.csv");
   std::ofstream(no_col) << "t,roll,pitch\n0,0,0\n";
-  EXPECT_THAT([&] { make_profile(no_col, cp); }, ::testing::ThrowsMessage<Error>(HasSubstr("needs the column `yaw_rate`")));
+  EXPECT_THAT([&] { make_profile(no_col, cp); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("needs the column `yaw_rate`")));
   const std::string back = tmp("profile_back.csv");
   std::ofstream(back) << "t,roll,pitch,yaw_rate\n0,0,0,0\n1,0,0,0\n0.5,0,0,0\n";
-  EXPECT_THAT([&] { make_profile(back, cp); },
-              ::testing::ThrowsMessage<Error>(HasSubstr("profile_back.csv:4: column 1 (`t`): time must increase")));
+  EXPECT_THAT(
+      [&] { make_profile(back, cp); },
+      ::testing::ThrowsMessage<Error>(HasSubstr("profile_back.csv:4: column 1 (`t`): time must increase")));
   const std::string bad = tmp("profile_bad.csv");
   std::ofstream(bad) << "t,roll,pitch,yaw_rate\n0,0,x,0\n";
   EXPECT_THAT([&] { make_profile(bad, cp); },

@@ -152,7 +152,8 @@ TEST(ClosedLoop, ShadowExpertLabelsAndFallbackRescues) {
   fb.fallback = true;
   SimLoop with_fallback(rig.sim, rig.cmd, bad, 1, fb);
   double max_tilt = 0;
-  for (int k = 0; k < 2500; ++k) max_tilt = std::max(max_tilt, double(std::fabs(with_fallback.step().pose.roll_deg)));
+  for (int k = 0; k < 2500; ++k)
+    max_tilt = std::max(max_tilt, double(std::fabs(with_fallback.step().pose.roll_deg)));
   // THEN the expert takes over whenever a rate error passes 35 deg/s and the drone stays up
   EXPECT_GT(with_fallback.fallback_steps(), 0u);
   EXPECT_LT(max_tilt, 30.0);

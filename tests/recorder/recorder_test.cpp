@@ -18,7 +18,9 @@ std::string tmp(const std::string& name) {
   std::filesystem::create_directories(dir);
   return (dir / name).string();
 }
-void write_file(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+void write_file(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
 }  // namespace
 
 TEST(Recorder, ColumnsAreTheCrazyflieLogNames) {
@@ -57,7 +59,8 @@ TEST(Recorder, CsvRoundTripIsExact) {
   // THEN every value is bit-identical and nothing is missing or extra
   ASSERT_EQ(back.size(), rows.size());
   for (std::size_t i = 0; i < rows.size(); ++i)
-    for (const auto& c : training_columns()) EXPECT_EQ(back[i].*c.field, rows[i].*c.field) << c.name << " row " << i;
+    for (const auto& c : training_columns())
+      EXPECT_EQ(back[i].*c.field, rows[i].*c.field) << c.name << " row " << i;
   EXPECT_TRUE(rep.missing.empty());
   EXPECT_TRUE(rep.extra.empty());
 }
@@ -65,7 +68,9 @@ TEST(Recorder, CsvRoundTripIsExact) {
 TEST(Recorder, MalformedValueNamesFileLineAndColumn) {
   // GIVEN a log whose 3rd data row (line 4) has text in column 3 (gyro.y)
   const std::string path = tmp("bad_value.csv");
-  write_file(path, "timestamp,gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.z\n0,1,2,3,0,0,1\n2,1,2,3,0,0,1\n4,1,abc,3,0,0,1\n");
+  write_file(
+      path,
+      "timestamp,gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.z\n0,1,2,3,0,0,1\n2,1,2,3,0,0,1\n4,1,abc,3,0,0,1\n");
   // THEN the error says bad_value.csv:4, column 3 (`gyro.y`) and the offending text
   try {
     read_flight_csv(path);
@@ -81,7 +86,8 @@ TEST(Recorder, WrongFieldCountAndMissingColumnsAreClear) {
   const std::string short_row = tmp("short_row.csv");
   write_file(short_row, "timestamp,gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.z\n0,1,2,3,0,0,1\n2,1,2,3\n");
   EXPECT_THAT([&] { read_flight_csv(short_row); },
-              ::testing::ThrowsMessage<Error>(HasSubstr("short_row.csv:3: expected 7 fields (as in the header), found 4")));
+              ::testing::ThrowsMessage<Error>(
+                  HasSubstr("short_row.csv:3: expected 7 fields (as in the header), found 4")));
   const std::string no_gyro = tmp("no_gyro.csv");
   write_file(no_gyro, "timestamp,acc.x,acc.y,acc.z\n0,0,0,1\n");
   EXPECT_THAT([&] { read_flight_csv(no_gyro); },

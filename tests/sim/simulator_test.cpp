@@ -62,9 +62,11 @@ TEST(Simulator, HoverCommandIsTheAnalyticHoverThrust) {
   const Simulator sim(p);
   const double u = sim.hover_command() / 65535.0;
   EXPECT_NEAR(4.0 * sim.motor_thrust_n(u), p.mass_kg * p.gravity_mps2, 1e-9);
-  // hand-computed: c = 0.035·9.81/4·0.1592/0.18 = 0.075919; u = (-0.0677 + sqrt(0.0677² + 4·0.0915·c))/0.183 = 0.61320
+  // hand-computed: c = 0.035·9.81/4·0.1592/0.18 = 0.075919; u = (-0.0677 + sqrt(0.0677² + 4·0.0915·c))/0.183
+  // = 0.61320
   EXPECT_NEAR(u, 0.61320, 2e-4);
-  // AND the stock 27 g Crazyflie with the legacy props (0.159 N max) needs ≈ 36000, the firmware's base thrust
+  // AND the stock 27 g Crazyflie with the legacy props (0.159 N max) needs ≈ 36000, the firmware's base
+  // thrust
   SimParams stock = p;
   stock.mass_kg = 0.027;
   stock.motor_max_thrust_n = 0.0915 + 0.0677;

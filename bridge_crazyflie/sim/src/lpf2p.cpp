@@ -11,7 +11,7 @@ Lpf2pCoeffs lpf2p_design(float sample_hz, float cutoff_hz) {
   if (cutoff_hz <= 0.0f || sample_hz <= 0.0f) return c;  // pass-through
   const float pi = std::numbers::pi_v<float>;
   const float fr = sample_hz / cutoff_hz;
-  const float ohm = std::tan(pi / fr);  // pre-warped analogue cutoff
+  const float ohm = std::tan(pi / fr);         // pre-warped analogue cutoff
   const float k = 2.0f * std::cos(pi / 4.0f);  // sqrt(2): Butterworth damping
   const float denom = 1.0f + k * ohm + ohm * ohm;
   c.b0 = ohm * ohm / denom;

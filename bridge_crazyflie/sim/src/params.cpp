@@ -7,11 +7,14 @@ namespace snnpilot::sim {
 const ParamTable& sim_param_table() {
   // REFERENCE.md §4. The 35 g airframe: Teensy 4.0 deck and 20 mm motors (paper).
   static const ParamTable table = {
-      param_double("airframe.mass_kg", 0.035, "kg", 0.01, 0.2, "take-off mass (35 g: Teensy deck, 20 mm motors)"),
+      param_double("airframe.mass_kg", 0.035, "kg", 0.01, 0.2,
+                   "take-off mass (35 g: Teensy deck, 20 mm motors)"),
       param_double("airframe.inertia_ref_xx", 16.57e-6, "kg*m^2", 1e-7, 1e-3,
                    "roll inertia measured at inertia_ref_mass_kg (Förster 2015)"),
-      param_double("airframe.inertia_ref_yy", 16.66e-6, "kg*m^2", 1e-7, 1e-3, "pitch inertia at the reference mass"),
-      param_double("airframe.inertia_ref_zz", 29.26e-6, "kg*m^2", 1e-7, 1e-3, "yaw inertia at the reference mass"),
+      param_double("airframe.inertia_ref_yy", 16.66e-6, "kg*m^2", 1e-7, 1e-3,
+                   "pitch inertia at the reference mass"),
+      param_double("airframe.inertia_ref_zz", 29.26e-6, "kg*m^2", 1e-7, 1e-3,
+                   "yaw inertia at the reference mass"),
       param_double("airframe.inertia_ref_mass_kg", 0.029, "kg", 0.01, 0.2,
                    "mass the reference inertia belongs to; inertia scales by mass/this (35 g: +21 %)"),
       param_double("airframe.arm_length_m", 0.046, "m", 0.01, 0.5, "centre to motor axis (X layout)"),
@@ -20,7 +23,8 @@ const ParamTable& sim_param_table() {
       param_double("airframe.drag_xy_ns_per_m", 0.03, "N*s/m", 0.0, 1.0, "linear drag along body x and y"),
       param_double("airframe.drag_z_ns_per_m", 0.03, "N*s/m", 0.0, 1.0, "linear drag along body z"),
       param_double("airframe.rot_drag_nms_per_rad", 1e-7, "N*m*s/rad", 0.0, 1e-3, "rotational damping"),
-      param_double("motor.tau_s", 0.03, "s", 0.0, 0.2, "first-order motor lag time constant (REFERENCE: 30-70 ms, ?)"),
+      param_double("motor.tau_s", 0.03, "s", 0.0, 0.2,
+                   "first-order motor lag time constant (REFERENCE: 30-70 ms, ?)"),
       param_double("motor.max_thrust_n", 0.18, "N", 0.05, 1.0,
                    "thrust of one motor at full command (thrust-upgrade kit, closest to 20 mm motors)"),
       param_double("motor.fit_a2", 0.0915, "", 0.0, 1.0, "Bitcraze thrust fit, u^2 coefficient (shape)"),
@@ -31,11 +35,15 @@ const ParamTable& sim_param_table() {
                    "SD of a slowly varying random body torque (air, prop imbalance); spreads repeated runs"),
       param_double("env.turbulence_tau_s", 0.3, "s", 0.001, 100.0, "correlation time of that torque"),
       param_int("sim.rk4_substeps", 1, "", 1, 100, "RK4 steps per 1 kHz tick (1 = integrate at 1 kHz)"),
-      param_double("imu.gyro_noise_density_dps_rthz", 0.01, "deg/s/sqrt(Hz)", 0.0, 10.0, "gyro white noise density"),
-      param_double("imu.acc_noise_density_g_rthz", 300e-6, "g/sqrt(Hz)", 0.0, 1.0, "accelerometer white noise density"),
-      param_double("imu.gyro_bias_sd_dps", 0.3, "deg/s", 0.0, 20.0,
-                   "spread of the constant gyro bias per flight (left after the firmware's rest calibration)"),
-      param_double("imu.acc_bias_sd_g", 0.004, "g", 0.0, 0.5, "spread of the constant accelerometer bias per flight"),
+      param_double("imu.gyro_noise_density_dps_rthz", 0.01, "deg/s/sqrt(Hz)", 0.0, 10.0,
+                   "gyro white noise density"),
+      param_double("imu.acc_noise_density_g_rthz", 300e-6, "g/sqrt(Hz)", 0.0, 1.0,
+                   "accelerometer white noise density"),
+      param_double(
+          "imu.gyro_bias_sd_dps", 0.3, "deg/s", 0.0, 20.0,
+          "spread of the constant gyro bias per flight (left after the firmware's rest calibration)"),
+      param_double("imu.acc_bias_sd_g", 0.004, "g", 0.0, 0.5,
+                   "spread of the constant accelerometer bias per flight"),
       param_double("imu.gyro_bias_rw_dps_rts", 0.005, "deg/s/sqrt(s)", 0.0, 10.0, "gyro bias random walk"),
       param_double("imu.acc_bias_rw_g_rts", 0.0002, "g/sqrt(s)", 0.0, 1.0, "accelerometer bias random walk"),
       param_double("imu.gyro_vibration_sd_dps", 8.0, "deg/s", 0.0, 200.0,
@@ -43,7 +51,8 @@ const ParamTable& sim_param_table() {
       param_double("imu.acc_vibration_sd_g", 0.5, "g", 0.0, 10.0,
                    "motor vibration on the accelerometer at full thrust, before the low-pass"),
       param_double("imu.gyro_lpf_hz", 80.0, "Hz", 0.0, 499.0, "firmware gyro Butterworth cutoff (0 = off)"),
-      param_double("imu.acc_lpf_hz", 30.0, "Hz", 0.0, 499.0, "firmware accelerometer Butterworth cutoff (0 = off)"),
+      param_double("imu.acc_lpf_hz", 30.0, "Hz", 0.0, 499.0,
+                   "firmware accelerometer Butterworth cutoff (0 = off)"),
       param_double("imu.gyro_range_dps", 2000.0, "deg/s", 100.0, 5000.0, "gyro full scale (clips)"),
       param_double("imu.acc_range_g", 16.0, "g", 2.0, 32.0, "accelerometer full scale (clips)"),
       param_int("link.torque_delay_steps", 1, "steps", 0, 63,
@@ -99,7 +108,9 @@ SimParams sim_params_from(const ParamSet& s) {
   return p;
 }
 
-SimParams default_sim_params() { return sim_params_from(resolve_params(sim_param_table(), {}, "simulator")); }
+SimParams default_sim_params() {
+  return sim_params_from(resolve_params(sim_param_table(), {}, "simulator"));
+}
 
 RawParams read_sim_config(const std::string& path) {
   const auto doc = xml::load(path, "simulator");

@@ -23,7 +23,8 @@ BodyState axpy(const BodyState& x, double h, const BodyState& dx) {
 }
 
 Eigen::Quaterniond yaw_only(const Eigen::Quaterniond& q) {
-  const double yaw = std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()), 1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
+  const double yaw =
+      std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()), 1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
   return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
 }
 }  // namespace
@@ -39,7 +40,8 @@ void crazyflie_euler_deg(const Eigen::Quaterniond& q, float& roll, float& pitch,
 Eigen::Quaterniond quaternion_from_crazyflie_euler_deg(double roll, double pitch, double yaw) {
   using Eigen::AngleAxisd;
   using Eigen::Vector3d;
-  return Eigen::Quaterniond(AngleAxisd(yaw / kDeg, Vector3d::UnitZ()) * AngleAxisd(-pitch / kDeg, Vector3d::UnitY()) *
+  return Eigen::Quaterniond(AngleAxisd(yaw / kDeg, Vector3d::UnitZ()) *
+                            AngleAxisd(-pitch / kDeg, Vector3d::UnitY()) *
                             AngleAxisd(roll / kDeg, Vector3d::UnitX()));
 }
 
@@ -118,7 +120,8 @@ void Simulator::tick(State& s, const TorqueCommand& applied) const {
     // Ornstein–Uhlenbeck: stationary SD turbulence_torque_sd_nm, correlation time turbulence_tau_s.
     const double a = std::exp(-dt_s_ / p_.turbulence_tau_s);
     const double b = p_.turbulence_torque_sd_nm * std::sqrt(1.0 - a * a);
-    for (int i = 0; i < 3; ++i) x.disturbance_torque_nm[i] = a * x.disturbance_torque_nm[i] + b * s.rng.normal();
+    for (int i = 0; i < 3; ++i)
+      x.disturbance_torque_nm[i] = a * x.disturbance_torque_nm[i] + b * s.rng.normal();
   }
   const double h = dt_s_ / p_.rk4_substeps;
   for (int k = 0; k < p_.rk4_substeps; ++k) {
@@ -169,7 +172,8 @@ void Simulator::sample_imu(State& s) const {
   const Eigen::Vector3d acc_true = s.specific_force_body_mps2 / kStandardGravity;
   float gyro[3], acc[3];
   for (int i = 0; i < 3; ++i) {
-    double g = gyro_true[i] + s.imu.gyro_bias_dps[i] + s.rng.normal() * p_.gyro_noise_density_dps_rthz * white_bw +
+    double g = gyro_true[i] + s.imu.gyro_bias_dps[i] +
+               s.rng.normal() * p_.gyro_noise_density_dps_rthz * white_bw +
                s.rng.normal() * p_.gyro_vibration_sd_dps * thrust_frac;
     double a = acc_true[i] + s.imu.acc_bias_g[i] + s.rng.normal() * p_.acc_noise_density_g_rthz * white_bw +
                s.rng.normal() * p_.acc_vibration_sd_g * thrust_frac;
@@ -214,7 +218,8 @@ State Simulator::initial_state(std::uint64_t seed) const {
   // Filters settled on the reading at rest, as after the firmware's start-up calibration period.
   const Eigen::Vector3d acc0 = s.specific_force_body_mps2 / kStandardGravity;
   for (int i = 0; i < 3; ++i) {
-    s.imu.gyro_lpf[i] = lpf2p_steady_state(gyro_lpf_, float(s.body.w_radps[i] * kDeg + s.imu.gyro_bias_dps[i]));
+    s.imu.gyro_lpf[i] =
+        lpf2p_steady_state(gyro_lpf_, float(s.body.w_radps[i] * kDeg + s.imu.gyro_bias_dps[i]));
     s.imu.acc_lpf[i] = lpf2p_steady_state(acc_lpf_, float(acc0[i] + s.imu.acc_bias_g[i]));
   }
   sample_imu(s);

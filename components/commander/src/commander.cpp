@@ -39,8 +39,10 @@ const ParamTable& commander_param_table() {
       param_double("vel.z_ilimit", 1.5, "m", 0, 100, "vertical velocity integral bound"),
       param_double("pos.vxy_max_mps", 1.0, "m/s", 0.01, 10, "horizontal velocity setpoint bound"),
       param_double("pos.vz_max_mps", 1.0, "m/s", 0.01, 10, "vertical velocity setpoint bound"),
-      param_double("pos.rp_limit_deg", 20.0, "deg", 1, 45, "roll/pitch setpoint bound of the position controller"),
-      param_double("thrust.base", 0.0, "", 0, 65535, "hover thrust; 0 = what the simulator needs (CF: 36000 stock)"),
+      param_double("pos.rp_limit_deg", 20.0, "deg", 1, 45,
+                   "roll/pitch setpoint bound of the position controller"),
+      param_double("thrust.base", 0.0, "", 0, 65535,
+                   "hover thrust; 0 = what the simulator needs (CF: 36000 stock)"),
       param_double("thrust.scale", 1000.0, "", 0, 1e5, "thrust per unit of vertical velocity PID output"),
       param_double("thrust.min", 20000.0, "", 0, 65535, "lowest thrust the altitude hold commands"),
       param_int("pos.divider", 5, "steps", 1, 100, "control steps per position update (5: 100 Hz)"),
@@ -60,7 +62,8 @@ const ParamTable& commander_param_table() {
       param_double("manual.min_bw_radps", 1.0, "rad/s", 0.1, 100, "slowest stick bandwidth"),
       param_double("manual.max_bw_radps", 15.0, "rad/s", 0.1, 100, "fastest stick bandwidth"),
       param_double("manual.hold_probability", 0.2, "", 0, 1, "chance a segment is a short level hold"),
-      param_double("manual.room_kp_deg_per_m", 4.0, "deg/m", 0, 100, "how hard the pilot steers back to the room centre"),
+      param_double("manual.room_kp_deg_per_m", 4.0, "deg/m", 0, 100,
+                   "how hard the pilot steers back to the room centre"),
       param_double("manual.room_kd_deg_per_mps", 6.0, "deg/(m/s)", 0, 100, "pilot's damping of drift"),
       param_double("manual.z_min_m", 0.6, "m", 0.1, 10, "lowest height the pilot flies at"),
       param_double("manual.z_max_m", 1.6, "m", 0.1, 10, "highest height the pilot flies at"),
@@ -119,8 +122,9 @@ FileProfile load_profile_csv(const std::string& path) {
   for (int i = 0; i < 5; ++i) col[i] = csv.column(names[i]);
   for (int i = 0; i < 4; ++i) {
     if (col[i] < 0)
-      throw Error(SourceLocation{path, 1}, std::string("profile needs the column `") + names[i] +
-                                               "` (header t,roll,pitch,yaw_rate[,thrust] in s, deg, deg, deg/s)");
+      throw Error(SourceLocation{path, 1},
+                  std::string("profile needs the column `") + names[i] +
+                      "` (header t,roll,pitch,yaw_rate[,thrust] in s, deg, deg, deg/s)");
   }
   f.has_thrust = col[4] >= 0;
   if (csv.rows.empty()) throw Error(SourceLocation{path, 1}, "profile has a header but no rows");
@@ -166,7 +170,9 @@ Profile make_profile(const std::string& name, const CommanderParams& p) {
 }
 
 Commander::Commander(const CommanderParams& params, Profile profile, double hover_thrust)
-    : p_(params), profile_(std::move(profile)), thrust_base_(params.thrust_base > 0 ? params.thrust_base : hover_thrust) {}
+    : p_(params),
+      profile_(std::move(profile)),
+      thrust_base_(params.thrust_base > 0 ? params.thrust_base : hover_thrust) {}
 
 CommanderState Commander::initial_state(std::uint64_t seed) const {
   CommanderState s;
@@ -176,7 +182,8 @@ CommanderState Commander::initial_state(std::uint64_t seed) const {
   return s;
 }
 
-void Commander::position_hold(CommanderState& s, const Pose& pose, double x, double y, double z, bool hold_xy) const {
+void Commander::position_hold(CommanderState& s, const Pose& pose, double x, double y, double z,
+                              bool hold_xy) const {
   const float dt = static_cast<float>(kControlDt * p_.position_divider);
   const float vz_sp = std::clamp(expert::pid_update(p_.pos_z, s.pz, float(z), float(pose.z_m), dt, false),
                                  float(-p_.vz_max_mps), float(p_.vz_max_mps));
@@ -184,11 +191,14 @@ void Commander::position_hold(CommanderState& s, const Pose& pose, double x, dou
   s.thrust = static_cast<float>(std::clamp(thrust_base_ + p_.thrust_scale * vz_out, p_.thrust_min, 65535.0));
   if (!hold_xy) return;
   const float vxmax = float(p_.vxy_max_mps);
-  const float vx_sp = std::clamp(expert::pid_update(p_.pos_xy, s.px, float(x), float(pose.x_m), dt, false), -vxmax, vxmax);
-  const float vy_sp = std::clamp(expert::pid_update(p_.pos_xy, s.py, float(y), float(pose.y_m), dt, false), -vxmax, vxmax);
+  const float vx_sp =
+      std::clamp(expert::pid_update(p_.pos_xy, s.px, float(x), float(pose.x_m), dt, false), -vxmax, vxmax);
+  const float vy_sp =
+      std::clamp(expert::pid_update(p_.pos_xy, s.py, float(y), float(pose.y_m), dt, false), -vxmax, vxmax);
   // Velocities in the yaw-aligned body frame (heading from motion capture).
   const double c = std::cos(pose.yaw_deg * kRad), sn = std::sin(pose.yaw_deg * kRad);
-  const float bvx = float(pose.vx_mps * c + pose.vy_mps * sn), bvy = float(-pose.vx_mps * sn + pose.vy_mps * c);
+  const float bvx = float(pose.vx_mps * c + pose.vy_mps * sn),
+              bvy = float(-pose.vx_mps * sn + pose.vy_mps * c);
   const float bvx_sp = float(vx_sp * c + vy_sp * sn), bvy_sp = float(-vx_sp * sn + vy_sp * c);
   const float lim = float(p_.rp_limit_deg);
   // Legacy signs: nose down (pitch < 0) accelerates +x; roll > 0 (right side down) accelerates -y.
@@ -238,8 +248,10 @@ AttitudeSetpoint Commander::step(CommanderState& s, std::uint64_t seq, const Pos
     case ProfileKind::Step: {
       const double a = p_.step_amplitude_deg;
       double roll = 0;
-      if (t >= p_.step_t0_s && t < p_.step_t0_s + p_.step_t1_s) roll = a;
-      else if (t >= p_.step_t0_s + p_.step_t1_s && t < p_.step_t0_s + p_.step_t1_s + p_.step_t2_s) roll = -a;
+      if (t >= p_.step_t0_s && t < p_.step_t0_s + p_.step_t1_s)
+        roll = a;
+      else if (t >= p_.step_t0_s + p_.step_t1_s && t < p_.step_t0_s + p_.step_t1_s + p_.step_t2_s)
+        roll = -a;
       if (pos_tick) position_hold(s, pose, 0, 0, p_.hover_z_m, false);
       sp.roll_deg = float(roll);
       break;
@@ -262,8 +274,12 @@ AttitudeSetpoint Commander::step(CommanderState& s, std::uint64_t seq, const Pos
       const double bx = pose.x_m * c + pose.y_m * sn, by = -pose.x_m * sn + pose.y_m * c;
       const double bvx = pose.vx_mps * c + pose.vy_mps * sn, bvy = -pose.vx_mps * sn + pose.vy_mps * c;
       const double lim = p_.manual_max_angle_deg;
-      sp.roll_deg = float(std::clamp(s.manual.value[0] + p_.manual_room_kp_deg_per_m * by + p_.manual_room_kd_deg_per_mps * bvy, -lim, lim));
-      sp.pitch_deg = float(std::clamp(s.manual.value[1] + p_.manual_room_kp_deg_per_m * bx + p_.manual_room_kd_deg_per_mps * bvx, -lim, lim));
+      sp.roll_deg = float(std::clamp(
+          s.manual.value[0] + p_.manual_room_kp_deg_per_m * by + p_.manual_room_kd_deg_per_mps * bvy, -lim,
+          lim));
+      sp.pitch_deg = float(std::clamp(
+          s.manual.value[1] + p_.manual_room_kp_deg_per_m * bx + p_.manual_room_kd_deg_per_mps * bvx, -lim,
+          lim));
       sp.yaw_rate_dps = float(s.manual.value[2]);
       break;
     }
@@ -291,12 +307,18 @@ const ParamTable& disturbance_param_table() {
   static const ParamTable t = {
       param_string("disturbance.mode", "off", "off, paper (REFERENCE §6) or firmware (the fork's variant)",
                    {"off", "paper", "firmware"}),
-      param_double("disturbance.probability", 0.0, "1/step", 0, 1, "chance per step to start one (0 = mode default)"),
-      param_int("disturbance.duration_steps", 0, "steps", 0, 10000, "length of one (0 = mode default: 100 / 101)"),
-      param_double("disturbance.max_fraction", 0.5, "", 0, 1, "paper: largest size as a fraction of max_command"),
-      param_double("disturbance.max_command_roll", 32767, "", 0, 32767, "paper: the absolute maximum roll command"),
-      param_double("disturbance.max_command_pitch", 32767, "", 0, 32767, "paper: the absolute maximum pitch command"),
-      param_double("disturbance.max_command_yaw", 32767, "", 0, 32767, "paper: the absolute maximum yaw command"),
+      param_double("disturbance.probability", 0.0, "1/step", 0, 1,
+                   "chance per step to start one (0 = mode default)"),
+      param_int("disturbance.duration_steps", 0, "steps", 0, 10000,
+                "length of one (0 = mode default: 100 / 101)"),
+      param_double("disturbance.max_fraction", 0.5, "", 0, 1,
+                   "paper: largest size as a fraction of max_command"),
+      param_double("disturbance.max_command_roll", 32767, "", 0, 32767,
+                   "paper: the absolute maximum roll command"),
+      param_double("disturbance.max_command_pitch", 32767, "", 0, 32767,
+                   "paper: the absolute maximum pitch command"),
+      param_double("disturbance.max_command_yaw", 32767, "", 0, 32767,
+                   "paper: the absolute maximum yaw command"),
   };
   return t;
 }
@@ -316,8 +338,10 @@ DisturbanceParams disturbance_params_from(const ParamSet& s) {
   DisturbanceParams p = disturbance_defaults(m == "paper"      ? DisturbanceMode::Paper
                                              : m == "firmware" ? DisturbanceMode::Firmware
                                                                : DisturbanceMode::Off);
-  if (s.get_double("disturbance.probability") > 0) p.probability_per_step = s.get_double("disturbance.probability");
-  if (s.get_int("disturbance.duration_steps") > 0) p.duration_steps = int(s.get_int("disturbance.duration_steps"));
+  if (s.get_double("disturbance.probability") > 0)
+    p.probability_per_step = s.get_double("disturbance.probability");
+  if (s.get_int("disturbance.duration_steps") > 0)
+    p.duration_steps = int(s.get_int("disturbance.duration_steps"));
   p.max_fraction = s.get_double("disturbance.max_fraction");
   p.max_command[0] = s.get_double("disturbance.max_command_roll");
   p.max_command[1] = s.get_double("disturbance.max_command_pitch");

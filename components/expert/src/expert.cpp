@@ -38,24 +38,33 @@ struct AxisDefaults {
 const ParamTable& expert_param_table() {
   static const ParamTable table = [] {
     ParamTable t;
-    const AxisDefaults rate[] = {{"roll", 250, 500, 2.5, 33.3}, {"pitch", 250, 500, 2.5, 33.3}, {"yaw", 120, 16.7, 0, 166.7}};
+    const AxisDefaults rate[] = {
+        {"roll", 250, 500, 2.5, 33.3}, {"pitch", 250, 500, 2.5, 33.3}, {"yaw", 120, 16.7, 0, 166.7}};
     const AxisDefaults att[] = {{"roll", 6, 3, 0, 20}, {"pitch", 6, 3, 0, 20}, {"yaw", 6, 1, 0.35, 360}};
     for (const auto& a : rate) {
       const std::string n = std::string("rate.") + a.axis;
-      t.push_back(param_double(n + "_kp", a.kp, "1/(deg/s)", 0, 1e5, std::string(a.axis) + " rate P gain (mixer units per deg/s)"));
+      t.push_back(param_double(n + "_kp", a.kp, "1/(deg/s)", 0, 1e5,
+                               std::string(a.axis) + " rate P gain (mixer units per deg/s)"));
       t.push_back(param_double(n + "_ki", a.ki, "1/deg", 0, 1e5, std::string(a.axis) + " rate I gain"));
-      t.push_back(param_double(n + "_kd", a.kd, "s/(deg/s)", 0, 1e3, std::string(a.axis) + " rate D gain (on the measurement)"));
-      t.push_back(param_double(n + "_ilimit", a.ilimit, "deg", 0, 1e5, std::string(a.axis) + " rate integral bound"));
+      t.push_back(param_double(n + "_kd", a.kd, "s/(deg/s)", 0, 1e3,
+                               std::string(a.axis) + " rate D gain (on the measurement)"));
+      t.push_back(
+          param_double(n + "_ilimit", a.ilimit, "deg", 0, 1e5, std::string(a.axis) + " rate integral bound"));
     }
     for (const auto& a : att) {
       const std::string n = std::string("attitude.") + a.axis;
-      t.push_back(param_double(n + "_kp", a.kp, "1/s", 0, 1e3, std::string(a.axis) + " attitude P gain (deg/s per deg)"));
+      t.push_back(param_double(n + "_kp", a.kp, "1/s", 0, 1e3,
+                               std::string(a.axis) + " attitude P gain (deg/s per deg)"));
       t.push_back(param_double(n + "_ki", a.ki, "1/s^2", 0, 1e3, std::string(a.axis) + " attitude I gain"));
-      t.push_back(param_double(n + "_kd", a.kd, "", 0, 1e3, std::string(a.axis) + " attitude D gain (on the measurement)"));
-      t.push_back(param_double(n + "_ilimit", a.ilimit, "deg*s", 0, 1e5, std::string(a.axis) + " attitude integral bound"));
+      t.push_back(param_double(n + "_kd", a.kd, "", 0, 1e3,
+                               std::string(a.axis) + " attitude D gain (on the measurement)"));
+      t.push_back(param_double(n + "_ilimit", a.ilimit, "deg*s", 0, 1e5,
+                               std::string(a.axis) + " attitude integral bound"));
     }
-    t.push_back(param_double("mahony.two_kp", 0.8, "1/s", 0, 100, "complementary filter proportional gain (2·Kp)"));
-    t.push_back(param_double("mahony.two_ki", 0.002, "1/s^2", 0, 100, "complementary filter integral gain (2·Ki)"));
+    t.push_back(
+        param_double("mahony.two_kp", 0.8, "1/s", 0, 100, "complementary filter proportional gain (2·Kp)"));
+    t.push_back(
+        param_double("mahony.two_ki", 0.002, "1/s^2", 0, 100, "complementary filter integral gain (2·Ki)"));
     return t;
   }();
   return table;
@@ -90,8 +99,8 @@ TorqueCommand expert_step(const ExpertParams& p, ExpertState& s, const Imu& imu,
   const float dt = p.control_dt_s;
   // Estimator first (the firmware's stabilizer loop order), on the newest IMU sample, at 250 Hz.
   if (imu.seq % static_cast<std::uint64_t>(p.estimator_divider) == 0) {
-    mahony_update(p.mahony, s.mahony, imu.gyro_x_dps, imu.gyro_y_dps, imu.gyro_z_dps, imu.acc_x_g, imu.acc_y_g,
-                  imu.acc_z_g, dt * float(p.estimator_divider));
+    mahony_update(p.mahony, s.mahony, imu.gyro_x_dps, imu.gyro_y_dps, imu.gyro_z_dps, imu.acc_x_g,
+                  imu.acc_y_g, imu.acc_z_g, dt * float(p.estimator_divider));
     mahony_euler_deg(s.mahony, s.estimate.roll_deg, s.estimate.pitch_deg, s.estimate.yaw_deg);
     s.estimate.seq = imu.seq;
     s.estimate.stamp_ns = imu.stamp_ns;
@@ -126,10 +135,12 @@ TorqueCommand expert_step(const ExpertParams& p, ExpertState& s, const Imu& imu,
 
   // Rate loop on (gyro.x, -gyro.y, gyro.z): the legacy pitch sign.
   bool sat = false;
-  cmd.roll = saturate_int16(pid_update(p.roll_rate, s.roll_rate, s.rate_desired_roll, imu.gyro_x_dps, dt, false), sat);
-  cmd.pitch =
-      saturate_int16(pid_update(p.pitch_rate, s.pitch_rate, s.rate_desired_pitch, -imu.gyro_y_dps, dt, false), sat);
-  cmd.yaw = saturate_int16(pid_update(p.yaw_rate, s.yaw_rate, s.rate_desired_yaw, imu.gyro_z_dps, dt, false), sat);
+  cmd.roll = saturate_int16(
+      pid_update(p.roll_rate, s.roll_rate, s.rate_desired_roll, imu.gyro_x_dps, dt, false), sat);
+  cmd.pitch = saturate_int16(
+      pid_update(p.pitch_rate, s.pitch_rate, s.rate_desired_pitch, -imu.gyro_y_dps, dt, false), sat);
+  cmd.yaw =
+      saturate_int16(pid_update(p.yaw_rate, s.yaw_rate, s.rate_desired_yaw, imu.gyro_z_dps, dt, false), sat);
   // The firmware then negates yaw (control->yaw = -control->yaw); TorqueCommand carries the PID output
   // and the Crazyflie side (simulator power stage) applies the negation.
   cmd.integral_roll = s.roll_rate.out_i;

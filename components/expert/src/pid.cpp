@@ -20,7 +20,8 @@ void pid_reset(PidState& s) {
   s.deriv = 0;
 }
 
-float pid_update(const PidGains& g, PidState& s, float desired, float measured, float dt_s, bool is_yaw_angle) {
+float pid_update(const PidGains& g, PidState& s, float desired, float measured, float dt_s,
+                 bool is_yaw_angle) {
   s.desired = desired;
   s.error = desired - measured;
   if (is_yaw_angle) s.error = wrap_180(s.error);

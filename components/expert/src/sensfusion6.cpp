@@ -60,7 +60,9 @@ void mahony_euler_deg(const MahonyState& s, float& roll, float& pitch, float& ya
   const float gravy = 2.0f * (s.qw * s.qx + s.qy * s.qz);
   const float gravz = s.qw * s.qw - s.qx * s.qx - s.qy * s.qy + s.qz * s.qz;
   gravx = std::clamp(gravx, -1.0f, 1.0f);
-  yaw = std::atan2(2.0f * (s.qw * s.qz + s.qx * s.qy), s.qw * s.qw + s.qx * s.qx - s.qy * s.qy - s.qz * s.qz) * kDeg;
+  yaw =
+      std::atan2(2.0f * (s.qw * s.qz + s.qx * s.qy), s.qw * s.qw + s.qx * s.qx - s.qy * s.qy - s.qz * s.qz) *
+      kDeg;
   pitch = std::asin(gravx) * kDeg;
   roll = std::atan2(gravy, gravz) * kDeg;
 }

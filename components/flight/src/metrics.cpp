@@ -69,7 +69,8 @@ double overshoot_pct(const std::vector<double>& y, const Transition& tr) {
   if (d == 0) return 0;
   const double dir = d > 0 ? 1.0 : -1.0;
   double worst = 0;
-  for (std::size_t i = tr.begin; i < tr.end && i < y.size(); ++i) worst = std::max(worst, dir * (y[i] - tr.to));
+  for (std::size_t i = tr.begin; i < tr.end && i < y.size(); ++i)
+    worst = std::max(worst, dir * (y[i] - tr.to));
   return 100.0 * worst / std::fabs(d);
 }
 

@@ -52,8 +52,10 @@ void SimLoop::control_step() {
   r.flown.pitch += r.disturbance[1];
   r.flown.yaw += r.disturbance[2];
   r.has_target = flying_expert_ != nullptr || shadow_.has_value();
-  if (flying_expert_) r.target = flying_expert_->sample();
-  else if (shadow_) r.target = shadow_->sample();
+  if (flying_expert_)
+    r.target = flying_expert_->sample();
+  else if (shadow_)
+    r.target = shadow_->sample();
   sim_.apply_command(sim_state_, r.flown);
 }
 

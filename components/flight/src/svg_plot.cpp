@@ -16,11 +16,20 @@ std::string escape(const std::string& s) {
   std::string o;
   for (char c : s) {
     switch (c) {
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '&': o += "&amp;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '&':
+        o += "&amp;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
@@ -42,7 +51,8 @@ std::vector<double> nice_ticks(double lo, double hi, int target) {
   for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
     if (std::fabs(std::log(m * mag / raw)) < std::fabs(std::log(step / raw))) step = m * mag;
   std::vector<double> t;
-  for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) t.push_back(std::fabs(v) < 1e-12 * step ? 0.0 : v);
+  for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step)
+    t.push_back(std::fabs(v) < 1e-12 * step ? 0.0 : v);
   return t;
 }
 
@@ -79,24 +89,26 @@ std::string svg_line_plot(const std::vector<Series>& series, const PlotOptions& 
   auto py = [&](double y) { return mt + (1.0 - (y - y0) / (y1 - y0)) * ph; };
 
   std::ostringstream os;
-  os << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" viewBox=\"0 0 " << W
-     << " " << H << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
+  os << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
+     << "\" viewBox=\"0 0 " << W << " " << H << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
   os << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   os << "<rect x=\"" << ml << "\" y=\"" << mt << "\" width=\"" << pw << "\" height=\"" << ph
      << "\" fill=\"#EBEBEB\" stroke=\"none\"/>\n";
   for (double t : nice_ticks(x0, x1)) {
     os << "<line x1=\"" << num(px(t)) << "\" y1=\"" << mt << "\" x2=\"" << num(px(t)) << "\" y2=\"" << mt + ph
        << "\" stroke=\"white\"/>\n";
-    os << "<text x=\"" << num(px(t)) << "\" y=\"" << mt + ph + 16 << "\" text-anchor=\"middle\">" << num(t) << "</text>\n";
+    os << "<text x=\"" << num(px(t)) << "\" y=\"" << mt + ph + 16 << "\" text-anchor=\"middle\">" << num(t)
+       << "</text>\n";
   }
   for (double t : nice_ticks(y0, y1)) {
     os << "<line x1=\"" << ml << "\" y1=\"" << num(py(t)) << "\" x2=\"" << ml + pw << "\" y2=\"" << num(py(t))
        << "\" stroke=\"white\"/>\n";
     const double label = o.log_y ? std::pow(10.0, t) : t;
-    os << "<text x=\"" << ml - 6 << "\" y=\"" << num(py(t) + 4) << "\" text-anchor=\"end\">" << num(label) << "</text>\n";
+    os << "<text x=\"" << ml - 6 << "\" y=\"" << num(py(t) + 4) << "\" text-anchor=\"end\">" << num(label)
+       << "</text>\n";
   }
-  os << "<defs><clipPath id=\"plot\"><rect x=\"" << ml << "\" y=\"" << mt << "\" width=\"" << pw << "\" height=\"" << ph
-     << "\"/></clipPath></defs>\n<g clip-path=\"url(#plot)\">\n";
+  os << "<defs><clipPath id=\"plot\"><rect x=\"" << ml << "\" y=\"" << mt << "\" width=\"" << pw
+     << "\" height=\"" << ph << "\"/></clipPath></defs>\n<g clip-path=\"url(#plot)\">\n";
   for (const auto& s : series) {
     std::ostringstream pts;
     auto flush = [&]() {
@@ -122,17 +134,18 @@ std::string svg_line_plot(const std::vector<Series>& series, const PlotOptions& 
   os << "</g>\n<rect x=\"" << ml << "\" y=\"" << mt << "\" width=\"" << pw << "\" height=\"" << ph
      << "\" fill=\"none\" stroke=\"#444\"/>\n";
   if (!o.title.empty())
-    os << "<text x=\"" << W / 2 << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">" << escape(o.title) << "</text>\n";
-  os << "<text x=\"" << ml + pw / 2 << "\" y=\"" << H - 12 << "\" text-anchor=\"middle\">" << escape(o.x_label)
-     << "</text>\n";
+    os << "<text x=\"" << W / 2 << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">" << escape(o.title)
+       << "</text>\n";
+  os << "<text x=\"" << ml + pw / 2 << "\" y=\"" << H - 12 << "\" text-anchor=\"middle\">"
+     << escape(o.x_label) << "</text>\n";
   os << "<text transform=\"translate(18," << mt + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
      << escape(o.y_label) << "</text>\n";
   double ly = mt + 14;
   for (const auto& s : series) {
     if (s.label.empty()) continue;
     const double lx = ml + pw - 150;
-    os << "<line x1=\"" << lx << "\" y1=\"" << ly - 4 << "\" x2=\"" << lx + 24 << "\" y2=\"" << ly - 4 << "\" stroke=\""
-       << escape(s.color) << "\" stroke-width=\"" << std::max(s.width, 2.0) << "\""
+    os << "<line x1=\"" << lx << "\" y1=\"" << ly - 4 << "\" x2=\"" << lx + 24 << "\" y2=\"" << ly - 4
+       << "\" stroke=\"" << escape(s.color) << "\" stroke-width=\"" << std::max(s.width, 2.0) << "\""
        << (s.dashed ? " stroke-dasharray=\"6,4\"" : "") << "/>\n";
     os << "<text x=\"" << lx + 30 << "\" y=\"" << ly << "\">" << escape(s.label) << "</text>\n";
     ly += 16;
@@ -141,7 +154,8 @@ std::string svg_line_plot(const std::vector<Series>& series, const PlotOptions& 
   return os.str();
 }
 
-void write_svg_line_plot(const std::string& path, const std::vector<Series>& series, const PlotOptions& options) {
+void write_svg_line_plot(const std::string& path, const std::vector<Series>& series,
+                         const PlotOptions& options) {
   const std::filesystem::path p(path);
   std::error_code ec;
   if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path(), ec);

@@ -21,7 +21,8 @@ std::vector<std::string_view> split(std::string_view line) {
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = line.find(',', start);
-    out.push_back(trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
+    out.push_back(
+        trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
@@ -48,10 +49,12 @@ NumericCsv read_numeric_csv(const std::string& path) {
     for (auto f : split(line)) csv.header.emplace_back(f);
     break;
   }
-  if (csv.header.empty()) throw Error(SourceLocation{path, line_no}, "empty file: expected a header row of column names");
+  if (csv.header.empty())
+    throw Error(SourceLocation{path, line_no}, "empty file: expected a header row of column names");
   for (std::size_t i = 0; i < csv.header.size(); ++i) {
     if (csv.header[i].empty())
-      throw Error(SourceLocation{path, line_no}, "column " + std::to_string(i + 1) + " of the header has no name");
+      throw Error(SourceLocation{path, line_no},
+                  "column " + std::to_string(i + 1) + " of the header has no name");
   }
   while (std::getline(in, line)) {
     ++line_no;
@@ -72,7 +75,8 @@ NumericCsv read_numeric_csv(const std::string& path) {
       const auto [p, ec] = std::from_chars(b, e, v);
       if (f.empty() || ec != std::errc() || p != e || !std::isfinite(v)) {
         throw Error(SourceLocation{path, line_no}, "column " + std::to_string(i + 1) + " (`" + csv.header[i] +
-                                                       "`): \"" + std::string(f) + "\" is not a finite number");
+                                                       "`): \"" + std::string(f) +
+                                                       "\" is not a finite number");
       }
       row[i] = v;
     }

@@ -52,7 +52,9 @@ const std::vector<Column>& training_columns() {
   return cols;
 }
 
-FlightCsvWriter::~FlightCsvWriter() { close(); }
+FlightCsvWriter::~FlightCsvWriter() {
+  close();
+}
 
 void FlightCsvWriter::open(const std::string& path) {
   close();
@@ -60,7 +62,9 @@ void FlightCsvWriter::open(const std::string& path) {
   std::error_code ec;
   if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path(), ec);
   f_ = std::fopen(path.c_str(), "w");
-  if (!f_) throw Error(SourceLocation{path, 0}, "cannot create the log file (check the folder exists and is writable)");
+  if (!f_)
+    throw Error(SourceLocation{path, 0},
+                "cannot create the log file (check the folder exists and is writable)");
   std::setvbuf(f_, nullptr, _IOFBF, 1 << 16);
   path_ = path;
   rows_ = 0;
@@ -127,9 +131,10 @@ std::vector<TrainingSample> read_flight_csv(const std::string& path, ReadReport*
     float TrainingSample::*field;
     float sign;
   };
-  const Legacy legacy[] = {{"controller.cmd_roll", "pid_rate.roll_output", &TrainingSample::pid_rate_roll_output, 1.0f},
-                           {"controller.cmd_pitch", "pid_rate.pitch_output", &TrainingSample::pid_rate_pitch_output, 1.0f},
-                           {"controller.cmd_yaw", "pid_rate.yaw_output", &TrainingSample::pid_rate_yaw_output, -1.0f}};
+  const Legacy legacy[] = {
+      {"controller.cmd_roll", "pid_rate.roll_output", &TrainingSample::pid_rate_roll_output, 1.0f},
+      {"controller.cmd_pitch", "pid_rate.pitch_output", &TrainingSample::pid_rate_pitch_output, 1.0f},
+      {"controller.cmd_yaw", "pid_rate.yaw_output", &TrainingSample::pid_rate_yaw_output, -1.0f}};
   std::vector<std::pair<int, const Legacy*>> legacy_use;
   for (const auto& l : legacy) {
     const int i = csv.column(l.from);
@@ -137,7 +142,8 @@ std::vector<TrainingSample> read_flight_csv(const std::string& path, ReadReport*
       legacy_use.emplace_back(i, &l);
       used[i] = true;
       rep.mapped.push_back(std::string(l.from) + " -> " + l.to);
-      rep.missing.erase(std::remove(rep.missing.begin(), rep.missing.end(), std::string(l.to)), rep.missing.end());
+      rep.missing.erase(std::remove(rep.missing.begin(), rep.missing.end(), std::string(l.to)),
+                        rep.missing.end());
     }
   }
   for (std::size_t i = 0; i < csv.header.size(); ++i)

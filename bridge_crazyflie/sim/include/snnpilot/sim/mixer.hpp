@@ -15,7 +15,7 @@ std::int16_t saturate_int16(float v);
 
 struct MotorCommands {
   std::array<std::uint16_t, 4> m{};  // M1 front-right, M2 back-right, M3 back-left, M4 front-left
-  bool capped = false;                // true when the "lower all motors" rule took effect
+  bool capped = false;               // true when the "lower all motors" rule took effect
 };
 
 /// `yaw` is control->yaw, i.e. already negated relative to pid_rate.yaw_output.

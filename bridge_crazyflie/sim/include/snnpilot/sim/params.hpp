@@ -23,7 +23,7 @@ struct SimParams {
   double rot_drag_nms_per_rad;
   // motors
   double motor_tau_s;
-  double motor_max_thrust_n;  // thrust of one motor at command 65535
+  double motor_max_thrust_n;          // thrust of one motor at command 65535
   double motor_fit_a2, motor_fit_a1;  // shape of the Bitcraze fit a2·u² + a1·u, u = command/65535
   // environment
   double gravity_mps2;

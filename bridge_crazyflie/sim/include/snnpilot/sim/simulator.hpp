@@ -21,22 +21,22 @@
 #include "snnpilot/sim/lpf2p.hpp"
 #include "snnpilot/sim/mixer.hpp"
 #include "snnpilot/sim/params.hpp"
-#include "snnpilot/types/rng.hpp"
 #include "snnpilot/types/messages.hpp"
+#include "snnpilot/types/rng.hpp"
 
 namespace snnpilot::sim {
 
-inline constexpr int kTickHz = 1000;          // firmware main loop and IMU rate
+inline constexpr int kTickHz = 1000;            // firmware main loop and IMU rate
 inline constexpr int kTicksPerControlStep = 2;  // control at 500 Hz
 inline constexpr int kMaxTorqueDelaySteps = 63;
 
 /// Rigid body plus motor states (world frame x forward, y left, z up; body frame the same at rest).
 struct BodyState {
   Eigen::Vector3d p_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d v_mps = Eigen::Vector3d::Zero();  // world frame
-  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  // body to world
-  Eigen::Vector3d w_radps = Eigen::Vector3d::Zero();      // body frame
-  std::array<double, 4> motor_u{};  // lagged normalised motor commands (0..1)
+  Eigen::Vector3d v_mps = Eigen::Vector3d::Zero();                  // world frame
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();            // body to world
+  Eigen::Vector3d w_radps = Eigen::Vector3d::Zero();                // body frame
+  std::array<double, 4> motor_u{};                                  // lagged normalised motor commands (0..1)
   Eigen::Vector3d disturbance_torque_nm = Eigen::Vector3d::Zero();  // turbulence, held over a tick
 };
 
@@ -61,8 +61,8 @@ struct State {
   TorqueDelayLine delay;
   Rng rng;
   bool on_ground = false;
-  MotorCommands motors;               // the mixer's output of the last tick
-  TorqueCommand applied;              // the command the mixer used in the last step (after the delay)
+  MotorCommands motors;   // the mixer's output of the last tick
+  TorqueCommand applied;  // the command the mixer used in the last step (after the delay)
   Eigen::Vector3d specific_force_body_mps2 = Eigen::Vector3d::Zero();
 };
 

@@ -10,7 +10,7 @@ namespace snnpilot {
 
 /// One IMU reading after the firmware's low-pass filters (idl/Imu.idl).
 struct Imu {
-  std::uint64_t seq = 0;    // 500 Hz control step index
+  std::uint64_t seq = 0;  // 500 Hz control step index
   std::int64_t stamp_ns = 0;
   float gyro_x_dps = 0, gyro_y_dps = 0, gyro_z_dps = 0;  // gyro.x/y/z
   float acc_x_g = 0, acc_y_g = 0, acc_z_g = 0;           // acc.x/y/z
@@ -57,7 +57,7 @@ struct TorqueCommand {
   float integral_pitch = 0;  // pid_rate.pitch_outI
   float thrust = 0;          // controller.actuatorThrust passed through
   std::uint64_t weights_version = 0;
-  std::uint32_t flags = 0;   // TorqueFlags
+  std::uint32_t flags = 0;  // TorqueFlags
 };
 
 /// True pose of the vehicle (idl/Pose.idl). World frame x forward, y left, z up.
@@ -66,8 +66,8 @@ struct Pose {
   std::int64_t stamp_ns = 0;
   double x_m = 0, y_m = 0, z_m = 0;
   double vx_mps = 0, vy_mps = 0, vz_mps = 0;
-  double qw = 1, qx = 0, qy = 0, qz = 0;  // body to world
-  float roll_deg = 0, pitch_deg = 0, yaw_deg = 0;  // Crazyflie conventions (legacy pitch: nose up > 0)
+  double qw = 1, qx = 0, qy = 0, qz = 0;                 // body to world
+  float roll_deg = 0, pitch_deg = 0, yaw_deg = 0;        // Crazyflie conventions (legacy pitch: nose up > 0)
   float rate_x_dps = 0, rate_y_dps = 0, rate_z_dps = 0;  // true body rates
 };
 

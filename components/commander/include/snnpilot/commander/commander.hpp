@@ -59,8 +59,8 @@ FileProfile load_profile_csv(const std::string& path);
 
 struct Profile {
   ProfileKind kind = ProfileKind::Hover;
-  FileProfile file;      // kind == File
-  double duration_s = 0; // natural length (step 7.5 s, position ...; hover/manual: from params)
+  FileProfile file;       // kind == File
+  double duration_s = 0;  // natural length (step 7.5 s, position ...; hover/manual: from params)
 };
 
 /// "step", "hover", "manual", "position", or a path to a CSV file.
@@ -68,8 +68,8 @@ Profile make_profile(const std::string& name_or_file, const CommanderParams& p);
 
 /// The pilot's excitation generator (manual profile).
 struct ManualState {
-  double seg_left_s = 0;      // time left in the current segment
-  double dwell_left_s = 0;    // time until new targets inside the segment
+  double seg_left_s = 0;    // time left in the current segment
+  double dwell_left_s = 0;  // time until new targets inside the segment
   bool hold = false;
   double bw_radps = 2;
   double target[3] = {0, 0, 0};  // roll, pitch, yaw rate
@@ -117,7 +117,7 @@ struct DisturbanceParams {
   DisturbanceMode mode = DisturbanceMode::Off;
   double probability_per_step = 0.01;
   int duration_steps = 100;
-  double max_fraction = 0.5;                    // paper: of max_command
+  double max_fraction = 0.5;                      // paper: of max_command
   double max_command[3] = {32767, 32767, 32767};  // roll, pitch, yaw
   double firmware_amplitude[3] = {7500, 7500, 375};
 };

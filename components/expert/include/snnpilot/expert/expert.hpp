@@ -19,8 +19,8 @@ struct ExpertParams {
   PidGains roll_rate, pitch_rate, yaw_rate;  // inner loop: deg/s error → mixer units
   PidGains roll, pitch, yaw;                 // outer loop: deg error → deg/s
   MahonyGains mahony;
-  float control_dt_s = 0.002f;               // 500 Hz
-  int estimator_divider = 2;                 // estimator every 2nd control step (250 Hz)
+  float control_dt_s = 0.002f;  // 500 Hz
+  int estimator_divider = 2;    // estimator every 2nd control step (250 Hz)
 };
 
 /// Declarations (CF2 defaults from platform_defaults_cf2.h, REFERENCE.md §3).

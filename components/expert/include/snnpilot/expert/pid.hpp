@@ -25,6 +25,7 @@ struct PidState {
 void pid_reset(PidState& s);
 
 /// One update; returns P + I + D. `dt_s` is the loop period (2 ms at 500 Hz).
-float pid_update(const PidGains& g, PidState& s, float desired, float measured, float dt_s, bool is_yaw_angle);
+float pid_update(const PidGains& g, PidState& s, float desired, float measured, float dt_s,
+                 bool is_yaw_angle);
 
 }  // namespace snnpilot::expert

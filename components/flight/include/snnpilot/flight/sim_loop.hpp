@@ -48,8 +48,9 @@ struct StepRecord {
 class SimLoop {
  public:
   /// The loop keeps references to `sim`, `commander` and `flying`; they must outlive it.
-  SimLoop(const sim::Simulator& sim, const commander::Commander& commander, Controller& flying, std::uint64_t seed,
-          SimLoopOptions options = {}, const expert::ExpertParams& shadow_params = expert::default_expert_params());
+  SimLoop(const sim::Simulator& sim, const commander::Commander& commander, Controller& flying,
+          std::uint64_t seed, SimLoopOptions options = {},
+          const expert::ExpertParams& shadow_params = expert::default_expert_params());
 
   /// Power-on state for `seed` (controllers reset).
   void reset(std::uint64_t seed);

@@ -30,7 +30,8 @@ struct PlotOptions {
 std::string svg_line_plot(const std::vector<Series>& series, const PlotOptions& options);
 
 /// Writes the SVG to `path` (creating the folder); throws snnpilot::Error if it cannot.
-void write_svg_line_plot(const std::string& path, const std::vector<Series>& series, const PlotOptions& options);
+void write_svg_line_plot(const std::string& path, const std::vector<Series>& series,
+                         const PlotOptions& options);
 
 /// "Nice" tick positions (1, 2, 5 × 10^k) covering [lo, hi] with about `target` ticks.
 std::vector<double> nice_ticks(double lo, double hi, int target = 6);

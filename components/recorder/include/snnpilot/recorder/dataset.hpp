@@ -48,7 +48,8 @@ class FlightCsvWriter {
 struct ReadReport {
   std::vector<std::string> missing;  // our columns the file lacks (their fields are 0)
   std::vector<std::string> extra;    // the file's columns we do not use
-  std::vector<std::string> mapped;   // legacy columns used instead, e.g. "controller.cmd_roll -> pid_rate.roll_output"
+  std::vector<std::string>
+      mapped;  // legacy columns used instead, e.g. "controller.cmd_roll -> pid_rate.roll_output"
 };
 
 /// Reads a flight log (ours or a real Crazyflie log). Extra columns are ignored, missing ones are 0 and
