@@ -24,7 +24,7 @@
   <param name="sim.rk4_substeps" value="1"/>  <!-- [1, 100]: RK4 steps per 1 kHz tick (1 = integrate at 1 kHz) -->
   <param name="imu.gyro_noise_density_dps_rthz" value="0.01"/>  <!-- deg/s/sqrt(Hz) [0, 10]: gyro white noise density -->
   <param name="imu.acc_noise_density_g_rthz" value="0.0003"/>  <!-- g/sqrt(Hz) [0, 1]: accelerometer white noise density -->
-  <param name="imu.gyro_bias_sd_dps" value="0.3"/>  <!-- deg/s [0, 20]: spread of the constant gyro bias per flight (left after the firmware's rest calibration) -->
+  <param name="imu.gyro_bias_sd_dps" value="0.1"/>  <!-- deg/s [0, 20]: spread of the constant gyro bias per flight (left after the firmware's rest calibration) -->
   <param name="imu.acc_bias_sd_g" value="0.004"/>  <!-- g [0, 0.5]: spread of the constant accelerometer bias per flight -->
   <param name="imu.gyro_bias_rw_dps_rts" value="0.005"/>  <!-- deg/s/sqrt(s) [0, 10]: gyro bias random walk -->
   <param name="imu.acc_bias_rw_g_rts" value="0.0002"/>  <!-- g/sqrt(s) [0, 1]: accelerometer bias random walk -->

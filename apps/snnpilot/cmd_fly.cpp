@@ -56,11 +56,12 @@ void add_flight_options(CLI::App* cmd, FlightOptions& o, const std::string& defa
 
 std::unique_ptr<Controller> make_controller(const FlightOptions& o) {
   if (o.controller == "expert") return std::make_unique<expert::ExpertController>();
-  throw Error(
-      "--controller " + o.controller +
-      " is not available yet: the SNN runtime (snn_runtime/) and its controllers have not landed; fly with "
-      "--controller expert for now" +
-      (o.model.empty() ? std::string() : " (--model " + o.model + " was not loaded)"));
+  throw Error("--controller " + o.controller +
+              " is not available yet: no SNN Controller (snn_runtime network behind snnpilot::Controller) is "
+              "wired into "
+              "the flight commands; fly with "
+              "--controller expert for now" +
+              (o.model.empty() ? std::string() : " (--model " + o.model + " was not loaded)"));
 }
 
 sim::SimParams load_sim(const FlightOptions& o, std::uint64_t seed_offset = 0) {

@@ -40,7 +40,7 @@ const ParamTable& sim_param_table() {
       param_double("imu.acc_noise_density_g_rthz", 300e-6, "g/sqrt(Hz)", 0.0, 1.0,
                    "accelerometer white noise density"),
       param_double(
-          "imu.gyro_bias_sd_dps", 0.3, "deg/s", 0.0, 20.0,
+          "imu.gyro_bias_sd_dps", 0.1, "deg/s", 0.0, 20.0,
           "spread of the constant gyro bias per flight (left after the firmware's rest calibration)"),
       param_double("imu.acc_bias_sd_g", 0.004, "g", 0.0, 0.5,
                    "spread of the constant accelerometer bias per flight"),

@@ -111,7 +111,10 @@ std::string svg_line_plot(const std::vector<Series>& series, const PlotOptions& 
      << "\" height=\"" << ph << "\"/></clipPath></defs>\n<g clip-path=\"url(#plot)\">\n";
   for (const auto& s : series) {
     std::ostringstream pts;
+    bool have_last = false;
+    double last_x = 0, last_y = 0;
     auto flush = [&]() {
+      have_last = false;
       const std::string p = pts.str();
       if (!p.empty()) {
         os << "<polyline fill=\"none\" stroke=\"" << escape(s.color) << "\" stroke-width=\"" << s.width
@@ -125,8 +128,15 @@ std::string svg_line_plot(const std::vector<Series>& series, const PlotOptions& 
         flush();
         continue;
       }
+      // Points closer than half a pixel to the last one drawn add nothing but bytes (keep the last).
+      const double X = px(s.x[i]), Y = py(ty(s.y[i]));
+      const bool last_point = i + 1 == std::min(s.x.size(), s.y.size());
+      if (have_last && !last_point && std::fabs(X - last_x) < 0.5 && std::fabs(Y - last_y) < 0.5) continue;
+      have_last = true;
+      last_x = X;
+      last_y = Y;
       char buf[64];
-      std::snprintf(buf, sizeof buf, "%.2f,%.2f ", px(s.x[i]), py(ty(s.y[i])));
+      std::snprintf(buf, sizeof buf, "%.1f,%.1f ", X, Y);
       pts << buf;
     }
     flush();
