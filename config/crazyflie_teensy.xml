@@ -10,8 +10,8 @@
   <param name="airframe.inertia_ref_mass_kg" value="0.029"/>  <!-- kg [0.01, 0.2]: mass the reference inertia belongs to; inertia scales by mass/this (35 g: +21 %) -->
   <param name="airframe.arm_length_m" value="0.046"/>  <!-- m [0.01, 0.5]: centre to motor axis (X layout) -->
   <param name="airframe.yaw_torque_per_thrust_m" value="0.006"/>  <!-- m [0, 0.05]: rotor reaction torque per newton of thrust (firmware: 0.005-0.007) -->
-  <param name="airframe.drag_xy_ns_per_m" value="0.03"/>  <!-- N*s/m [0, 1]: linear drag along body x and y -->
-  <param name="airframe.drag_z_ns_per_m" value="0.03"/>  <!-- N*s/m [0, 1]: linear drag along body z -->
+  <param name="airframe.drag_xy_ns_per_m" value="0.01"/>  <!-- N*s/m [0, 1]: linear (rotor) drag along body x and y (Förster 2015: ~0.006 at 27 g hover) -->
+  <param name="airframe.drag_z_ns_per_m" value="0.01"/>  <!-- N*s/m [0, 1]: linear drag along body z -->
   <param name="airframe.rot_drag_nms_per_rad" value="1e-07"/>  <!-- N*m*s/rad [0, 0.001]: rotational damping -->
   <param name="motor.tau_s" value="0.03"/>  <!-- s [0, 0.2]: first-order motor lag time constant (REFERENCE: 30-70 ms, ?) -->
   <param name="motor.max_thrust_n" value="0.18"/>  <!-- N [0.05, 1]: thrust of one motor at full command (thrust-upgrade kit, closest to 20 mm motors) -->
