@@ -1,5 +1,6 @@
 #include "snnpilot/snn/blob.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdio>
@@ -294,55 +295,81 @@ std::string BlobReport::summary() const {
 
 // ---------------------------------------------------------------------------------------------- write
 
+std::vector<BlobTensor> blob_tensors(const NetworkParams& params) {
+  std::vector<BlobTensor> out;
+  for (const NamedTensor& t : tensors_of(params)) {
+    BlobTensor b;
+    b.name = t.name;
+    b.shape = t.shape;
+    if (t.vector) {
+      b.data.assign(t.vector->data(), t.vector->data() + t.vector->size());
+    } else {
+      b.data.reserve(static_cast<std::size_t>(t.matrix->size()));
+      for (Eigen::Index r = 0; r < t.matrix->rows(); ++r)
+        for (Eigen::Index c = 0; c < t.matrix->cols(); ++c) b.data.push_back((*t.matrix)(r, c));
+    }
+    out.push_back(std::move(b));
+  }
+  return out;
+}
+
 std::vector<std::uint8_t> write_blob(const NetworkParams& params,
                                      const std::optional<BlobSignature>& signature) {
   params.check();
-  if (params.name.size() >= kModelNameSize) {
-    throw SnnError("model name `" + params.name + "` has " + std::to_string(params.name.size()) +
+  return write_blob_tensors(static_cast<std::uint16_t>(params.kind), params.version, params.name,
+                            blob_tensors(params), signature);
+}
+
+std::vector<std::uint8_t> write_blob_tensors(std::uint16_t kind_code, std::uint64_t model_version,
+                                             const std::string& model_name,
+                                             const std::vector<BlobTensor>& tensors,
+                                             const std::optional<BlobSignature>& signature) {
+  if (model_name.size() >= kModelNameSize) {
+    throw SnnError("model name `" + model_name + "` has " + std::to_string(model_name.size()) +
                    " bytes; a blob holds at most " + std::to_string(kModelNameSize - 1));
   }
-  for (char ch : params.name) {
-    if (ch < 0x20 || ch > 0x7E) throw SnnError("model name `" + params.name + "` must be printable ASCII");
+  for (char ch : model_name) {
+    if (ch < 0x20 || ch > 0x7E) throw SnnError("model name `" + model_name + "` must be printable ASCII");
   }
-  const auto tensors = tensors_of(params);
+  if (tensors.size() > kMaxTensors) throw SnnError("at most " + std::to_string(kMaxTensors) + " tensors");
   const std::size_t table_end = kHeaderSize + tensors.size() * kTensorEntrySize;
   std::vector<std::size_t> offsets;
   std::size_t at = round_up(table_end, kDataAlign);
   for (auto& t : tensors) {
-    offsets.push_back(at);
+    const bool name_ok = !t.name.empty() && t.name.size() < kTensorNameSize &&
+                         std::all_of(t.name.begin(), t.name.end(),
+                                     [](char ch) { return valid_name_char(static_cast<std::uint8_t>(ch)); });
+    if (!name_ok) throw SnnError("tensor name `" + t.name + "` must be 1-47 characters of [A-Za-z0-9_.]");
+    if (t.shape.empty() || t.shape.size() > kMaxRank)
+      throw SnnError("tensor `" + t.name + "`: rank must be 1-4");
     std::size_t n = 1;
     for (auto d : t.shape) n *= d;
+    if (n != t.data.size() || n == 0) {
+      throw SnnError("tensor `" + t.name + "`: shape " + shape_str(t.shape) + " but " +
+                     std::to_string(t.data.size()) + " values");
+    }
+    offsets.push_back(at);
     at = round_up(at + n * sizeof(float), kDataAlign);
   }
   const std::size_t checksum_pos = at;
   std::vector<std::uint8_t> o(checksum_pos + kChecksumSize + (signature ? kSignatureSectionSize : 0), 0);
   std::memcpy(o.data(), kMagic.data(), kMagic.size());
   put_u16(o, 8, kFormatVersion);
-  put_u16(o, 10, static_cast<std::uint16_t>(params.kind));
+  put_u16(o, 10, kind_code);
   put_u32(o, 12, static_cast<std::uint32_t>(tensors.size()));
-  put_u64(o, 16, params.version);
+  put_u64(o, 16, model_version);
   put_u64(o, 24, checksum_pos - kHeaderSize);
-  std::memcpy(o.data() + 32, params.name.data(), params.name.size());
+  std::memcpy(o.data() + 32, model_name.data(), model_name.size());
   for (std::size_t k = 0; k < tensors.size(); ++k) {
     const auto& t = tensors[k];
     const std::size_t e = kHeaderSize + k * kTensorEntrySize;
-    if (t.name.size() >= kTensorNameSize) throw SnnError("tensor name `" + t.name + "` is too long");
     std::memcpy(o.data() + e, t.name.data(), t.name.size());
     o[e + 48] = kDtypeFloat32;
     o[e + 49] = static_cast<std::uint8_t>(t.shape.size());
     for (std::size_t d = 0; d < t.shape.size(); ++d) put_u32(o, e + 52 + 4 * d, t.shape[d]);
     put_u64(o, e + 72, offsets[k]);
-    std::size_t w = offsets[k];
-    auto put_f = [&](float f) {
-      put_u32(o, w, std::bit_cast<std::uint32_t>(f));
-      w += 4;
-    };
-    if (t.vector) {
-      for (Eigen::Index q = 0; q < t.vector->size(); ++q) put_f((*t.vector)[q]);
-    } else {
-      for (Eigen::Index r = 0; r < t.matrix->rows(); ++r)
-        for (Eigen::Index c = 0; c < t.matrix->cols(); ++c) put_f((*t.matrix)(r, c));
-    }
+    for (std::size_t q = 0; q < t.data.size(); ++q)
+      put_u32(o, offsets[k] + 4 * q, std::bit_cast<std::uint32_t>(t.data[q]));
   }
   put_u32(o, checksum_pos, crc32({o.data(), checksum_pos}));
   if (signature) {

@@ -66,7 +66,7 @@ NetworkParams init_params(NetworkKind kind, Rng& rng, const InitOptions& options
   for (int k = 0; k < n_in; ++k) p.input_scale[k] = sp.inputs[static_cast<std::size_t>(k)].scale;
   p.output_scale.resize(n_out);
   for (int k = 0; k < n_out; ++k) p.output_scale[k] = sp.outputs[static_cast<std::size_t>(k)].scale;
-  int prev = n_in;
+  int prev = sp.first_layer_inputs;
   for (const LayerSpec& ls : sp.layers) {
     const int n = ls.default_size;
     LifLayerParams l;

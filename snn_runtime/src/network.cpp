@@ -129,7 +129,7 @@ void NetworkParams::check() const {
   if (layers.size() > static_cast<std::size_t>(StepStats::kMaxLayers)) {
     throw ShapeError("at most " + std::to_string(StepStats::kMaxLayers) + " layers are supported");
   }
-  long prev = n_inputs();
+  long prev = sp.first_layer_inputs;
   for (std::size_t l = 0; l < layers.size(); ++l) {
     const LifLayerParams& p = layers[l];
     const LayerSpec& ls = sp.layers[l];

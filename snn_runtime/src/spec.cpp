@@ -54,6 +54,7 @@ NetworkSpec make_estimator() {
   s.outputs = {{"stateEstimate.pitch", "deg", kAttitudeScale}, {"stateEstimate.roll", "deg", kAttitudeScale}};
   s.target_subtract = {"", ""};
   s.layers = {est_l1(), est_l2()};
+  s.first_layer_inputs = 6;
   return s;
 }
 
@@ -69,6 +70,7 @@ NetworkSpec make_controller() {
   s.outputs = torque_outputs();
   s.target_subtract = torque_subtract();
   s.layers = {ctrl_l1(false)};
+  s.first_layer_inputs = 8;
   return s;
 }
 
@@ -80,6 +82,7 @@ NetworkSpec make_merged() {
   s.outputs = torque_outputs();
   s.target_subtract = torque_subtract();
   s.layers = {est_l1(), est_l2(), ctrl_l1(true)};
+  s.first_layer_inputs = 6;  // IMU only
   return s;
 }
 

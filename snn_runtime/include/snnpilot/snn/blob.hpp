@@ -120,6 +120,16 @@ struct BlobReport {
 std::vector<std::uint8_t> write_blob(const NetworkParams& params,
                                      const std::optional<BlobSignature>& signature = std::nullopt);
 
+/// Low-level writer: any tensors, in the given order, no check against a network (the name must fit the
+/// header, tensor names [A-Za-z0-9_.]{1,47}). For exporters and for tests of the validator.
+std::vector<std::uint8_t> write_blob_tensors(std::uint16_t kind_code, std::uint64_t model_version,
+                                             const std::string& model_name,
+                                             const std::vector<BlobTensor>& tensors,
+                                             const std::optional<BlobSignature>& signature = std::nullopt);
+
+/// The tensors of params in canonical order (row-major matrices), as written to a blob.
+std::vector<BlobTensor> blob_tensors(const NetworkParams& params);
+
 /// Checks everything: structure, checksum, finiteness, the tensors the kind needs and their shapes.
 /// With `running`, also that the shapes equal the running network's and the version is newer.
 /// Never throws (except std::bad_alloc), on any input.

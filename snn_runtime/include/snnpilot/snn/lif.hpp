@@ -44,8 +44,9 @@ inline float relu(float raw) {
 /// (`<layer>.<member>`). Empty matrices (0×0) mean "no such connection".
 struct LifLayerParams {
   std::string name;   ///< e.g. "est.l1"; the blob tensor prefix
-  Matrix w_ff;        ///< N × N_prev: from the previous layer's spikes; for the first layer N × n_inputs
-                      ///< (the linear input projection, applied to the scaled network input)
+  Matrix w_ff;        ///< N × N_prev: from the previous layer's spikes; for the first layer
+                      ///< N × spec.first_layer_inputs (the linear input projection, applied to the
+                      ///< leading columns of the scaled network input)
   Matrix w_in;        ///< N × n_inputs or empty: direct analog input (merged controller layer only)
   Matrix w_rec;       ///< N × N or empty: recurrent weights from this layer's previous spikes
   Vector leak_i;      ///< N raw synaptic-current leaks (σ applied); ignored for integrator neurons

@@ -42,6 +42,10 @@ struct NetworkSpec {
   /// Controller: the rate-PID integral `pid_rate.*_outI` (REFERENCE §2).
   std::vector<std::string> target_subtract;
   std::vector<LayerSpec> layers;
+  /// The first layer's input projection reads the first `first_layer_inputs` input columns only:
+  /// in the merged network the estimator layers never see the setpoints (paper §III-C, "no connections
+  /// between the input command and the attitude estimation layer").
+  int first_layer_inputs = 0;
 
   std::vector<std::string> input_names() const;
   std::vector<std::string> output_names() const;

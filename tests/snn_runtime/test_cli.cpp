@@ -1,0 +1,111 @@
+// The `snnpilot weights|merge|prune` commands, run as real processes.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "snnpilot/snn/blob.hpp"
+
+namespace {
+
+struct RunResult {
+  int code;
+  std::string out;
+};
+
+RunResult run(const std::string& args) {
+  const std::string cmd = std::string(SNNPILOT_CLI) + " " + args + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  RunResult r{-1, {}};
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) r.out.append(buf.data(), n);
+  const int status = ::pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("snnpilot_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::filesystem::path dir_;
+};
+
+TEST_F(Cli, InitInfoVerifyMergePrune) {
+  // GIVEN an estimator and a controller made by `weights init`
+  RunResult r = run("weights init --kind estimator --seed 3 --out " + path("e.snnw"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = run("weights init --kind controller --seed 4 --version 7 --out " + path("c.snnw"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  // WHEN inspected  THEN info prints kind, version, sizes, checksum
+  r = run("weights info " + path("c.snnw"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("controller \"controller\", version 7"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("130 rec (10 integrators)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(ok)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("pid_rate.roll_output"), std::string::npos) << r.out;
+  r = run("weights verify " + path("e.snnw"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out.rfind("OK ", 0), 0u) << r.out;
+  // WHEN merged and pruned
+  r = run("merge " + path("e.snnw") + " " + path("c.snnw") + " --out " + path("m.snnw"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = run("prune " + path("m.snnw") + " --sizes 150,100,80 --steps 300 --sequences 1 --out " +
+          path("p.snnw") + " --json " + path("p.json"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("150-150-130 -> 150-100-80"), std::string::npos) << r.out;
+  // THEN the results are valid blobs of the right kind and sizes, and the JSON report exists
+  const auto m = snnpilot::snn::load_blob_file(path("m.snnw"));
+  EXPECT_EQ(m.kind, snnpilot::snn::NetworkKind::merged);
+  EXPECT_EQ(m.version, 7u);
+  EXPECT_EQ(snnpilot::snn::load_blob_file(path("p.snnw")).layer_sizes(), (std::vector<int>{150, 100, 80}));
+  std::ifstream json(path("p.json"));
+  const std::string text((std::istreambuf_iterator<char>(json)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"retained\": "), std::string::npos) << text;
+}
+
+TEST_F(Cli, BadBlobsExitNonZeroNamingTheFileAndTheProblem) {
+  // GIVEN a valid blob with one byte changed, and a text file
+  ASSERT_EQ(run("weights init --kind controller --activity 0 --out " + path("c.snnw")).code, 0);
+  auto bytes = snnpilot::snn::read_file_bytes(path("c.snnw"));
+  bytes[500] ^= 0xFF;
+  snnpilot::snn::write_file_bytes(path("bad.snnw"), bytes);
+  std::ofstream(path("text.snnw")) << "hello\n";
+  // WHEN verified / inspected  THEN exit 1 with the file and the problem named
+  RunResult r = run("weights verify " + path("bad.snnw"));
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find(path("bad.snnw")), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("checksum mismatch"), std::string::npos) << r.out;
+  r = run("weights info " + path("bad.snnw"));
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("MISMATCH"), std::string::npos) << r.out;
+  r = run("weights verify " + path("text.snnw"));
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("bad magic"), std::string::npos) << r.out;
+  r = run("weights verify " + path("missing.snnw"));
+  EXPECT_NE(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("missing.snnw"), std::string::npos) << r.out;
+  // AND merge refuses a corrupted input, naming it; init refuses an unknown kind
+  r = run("merge " + path("bad.snnw") + " " + path("c.snnw") + " --out " + path("m.snnw"));
+  EXPECT_NE(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("bad.snnw"), std::string::npos) << r.out;
+  r = run("weights init --kind planner --out " + path("x.snnw"));
+  EXPECT_NE(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("--kind `planner` is unknown"), std::string::npos) << r.out;
+  r = run("prune " + path("c.snnw") + " --sizes 100,20 --out " + path("y.snnw"));
+  EXPECT_NE(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("has 1 layers (130)"), std::string::npos) << r.out;
+}
+
+}  // namespace
