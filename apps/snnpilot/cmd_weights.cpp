@@ -30,7 +30,10 @@ std::string hex32(std::uint32_t v) {
 
 std::string sizes_str(const std::vector<int>& s) {
   std::string o;
-  for (std::size_t k = 0; k < s.size(); ++k) o += (k ? "-" : "") + std::to_string(s[k]);
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    if (k) o += "-";
+    o += std::to_string(s[k]);
+  }
   return o;
 }
 
@@ -103,7 +106,10 @@ void print_info(const std::string& file, const BlobReport& r) {
   std::cout << "tensors     " << c.tensors.size() << "\n";
   for (auto& t : c.tensors) {
     std::string shape;
-    for (std::size_t k = 0; k < t.shape.size(); ++k) shape += (k ? "x" : "") + std::to_string(t.shape[k]);
+    for (std::size_t k = 0; k < t.shape.size(); ++k) {
+      if (k) shape += "x";
+      shape += std::to_string(t.shape[k]);
+    }
     std::printf("  %-22s %-10s @%zu\n", t.name.c_str(), shape.c_str(), t.offset);
   }
   std::fflush(stdout);

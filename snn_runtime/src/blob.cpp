@@ -61,7 +61,10 @@ std::string hex_bytes(Bytes b, std::size_t n) {
 
 std::string shape_str(const std::vector<std::uint32_t>& shape) {
   std::string s;
-  for (std::size_t k = 0; k < shape.size(); ++k) s += (k ? "×" : "") + std::to_string(shape[k]);
+  for (std::size_t k = 0; k < shape.size(); ++k) {
+    if (k) s += "×";
+    s += std::to_string(shape[k]);
+  }
   return s.empty() ? "scalar" : s;
 }
 

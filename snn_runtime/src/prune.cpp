@@ -12,7 +12,10 @@ namespace {
 
 std::string sizes_str(const std::vector<int>& s) {
   std::string o;
-  for (std::size_t k = 0; k < s.size(); ++k) o += (k ? "," : "") + std::to_string(s[k]);
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    if (k) o += ",";
+    o += std::to_string(s[k]);
+  }
   return o;
 }
 

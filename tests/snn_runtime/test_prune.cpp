@@ -65,8 +65,9 @@ TEST(Prune, RemovingSilentNeuronsChangesNothing) {
   // THEN the silent neurons score 0, only zero-score neurons went, and the outputs are unchanged
   for (int k = 0; k < 20; ++k) EXPECT_EQ(r.contributions[1][static_cast<std::size_t>(k * 7)], 0.0);
   for (int k = 0; k < 150; ++k) {
-    if (!std::binary_search(r.kept[1].begin(), r.kept[1].end(), k))
+    if (!std::binary_search(r.kept[1].begin(), r.kept[1].end(), k)) {
       EXPECT_EQ(r.contributions[1][static_cast<std::size_t>(k)], 0.0) << "dropped neuron " << k;
+    }
   }
   EXPECT_EQ(r.mse, 0.0);
   EXPECT_EQ(r.retained, 1.0);
