@@ -2,10 +2,11 @@
 # the pipeline container.
 add_library(snnpilot_framework STATIC src/component.cpp src/container.cpp src/executor.cpp src/log.cpp
                                       src/participant.cpp src/qos.cpp src/registry.cpp
-                                      src/security.cpp)
+                                      src/security.cpp src/convert.cpp)
 add_library(snnpilot::framework ALIAS snnpilot_framework)
 target_include_directories(snnpilot_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(snnpilot_framework PUBLIC snnpilot::msgs snnpilot::common fastrtps fastcdr Threads::Threads)
+target_link_libraries(snnpilot_framework PUBLIC snnpilot::msgs snnpilot::common snnpilot::types fastrtps fastcdr
+                                                 Threads::Threads)
 target_compile_definitions(snnpilot_framework PRIVATE SNNPILOT_SOURCE_DIR="${SNNPILOT_SOURCE_DIR}")
 snnpilot_expose(snnpilot_framework)
 
