@@ -22,6 +22,8 @@
 #include "snnpilot/recorder/dataset.hpp"
 #include "snnpilot/sim/params.hpp"
 #include "snnpilot/sim/simulator.hpp"
+#include "snnpilot/snn/spec.hpp"
+#include "snnpilot/snn_control/snn_controllers.hpp"
 
 namespace {
 
@@ -30,6 +32,7 @@ using namespace snnpilot;
 struct FlightOptions {
   std::string controller = "expert";
   std::string model;
+  std::string estimator;
   std::uint64_t seed = 1;
   bool seed_given = false;
   std::vector<std::string> sim_configs;
@@ -42,7 +45,10 @@ void add_flight_options(CLI::App* cmd, FlightOptions& o, const std::string& defa
   cmd->add_option("--controller", o.controller,
                   "who flies: expert (complementary filter + cascaded PID), snn, split")
       ->check(CLI::IsMember({"expert", "snn", "split"}));
-  cmd->add_option("--model", o.model, "network weights (.snnw) for --controller snn|split");
+  cmd->add_option("--model", o.model,
+                  "network weights (.snnw): the merged network for --controller snn, the controller network "
+                  "for --controller split");
+  cmd->add_option("--estimator", o.estimator, "estimator network weights (.snnw) for --controller split");
   cmd->add_option("--seed", o.seed, "seed of sensor noise, biases, pilot and disturbances")
       ->each([&o](const std::string&) { o.seed_given = true; });
   cmd->add_option(
@@ -56,12 +62,53 @@ void add_flight_options(CLI::App* cmd, FlightOptions& o, const std::string& defa
 
 std::unique_ptr<Controller> make_controller(const FlightOptions& o) {
   if (o.controller == "expert") return std::make_unique<expert::ExpertController>();
-  throw Error("--controller " + o.controller +
-              " is not available yet: no SNN Controller (snn_runtime network behind snnpilot::Controller) is "
-              "wired into "
-              "the flight commands; fly with "
-              "--controller expert for now" +
-              (o.model.empty() ? std::string() : " (--model " + o.model + " was not loaded)"));
+  if (o.controller == "snn") {
+    if (o.model.empty())
+      throw Error(
+          "--controller snn needs --model MERGED.snnw (make one with `snnpilot weights init --kind merged` "
+          "or `snnpilot merge EST CTRL --out merged.snnw`)");
+    if (!o.estimator.empty())
+      throw Error(
+          "--estimator is for --controller split; --controller snn flies one merged network (--model)");
+    return std::make_unique<snn_control::MergedSnnController>(
+        snn_control::load_network_file(o.model, snn::NetworkKind::merged));
+  }
+  if (o.estimator.empty() || o.model.empty())
+    throw Error("--controller split needs --estimator EST.snnw and --model CTRL.snnw (got --estimator `" +
+                o.estimator + "`, --model `" + o.model + "`)");
+  return std::make_unique<snn_control::SplitSnnController>(
+      snn_control::load_network_file(o.estimator, snn::NetworkKind::estimator),
+      snn_control::load_network_file(o.model, snn::NetworkKind::controller));
+}
+
+// Spiking figures of a flight flown by an SNN (nothing for the expert): printed, or into `j` when given.
+void print_snn_activity(Controller& c, flight::JsonObject* j) {
+  std::vector<std::pair<std::string, const snn_control::SnnStage*>> stages;
+  if (auto* m = dynamic_cast<snn_control::MergedSnnController*>(&c))
+    stages.push_back({"merged", &m->stage()});
+  if (auto* s = dynamic_cast<snn_control::SplitSnnController*>(&c)) {
+    stages.push_back({"estimator", &s->estimator().stage()});
+    stages.push_back({"controller", &s->controller().stage()});
+  }
+  for (const auto& [label, st] : stages) {
+    const auto r = snn_control::activity_report(*st);
+    if (!j)
+      std::printf(
+          "  snn %s v%llu: activity %.1f %%, %.0f synaptic additions per step, step %.2f us mean / %.2f us "
+          "max "
+          "(%llu steps)\n",
+          label.c_str(), static_cast<unsigned long long>(st->version()), 100.0 * r.activity, r.ops_per_step,
+          r.step_us_mean, r.step_us_max, static_cast<unsigned long long>(r.steps));
+    if (j) {
+      flight::JsonObject a;
+      a.set("version", static_cast<long long>(st->version())).set("activity", r.activity);
+      a.set("ops_per_step", r.ops_per_step)
+          .set("step_us_mean", r.step_us_mean)
+          .set("step_us_max", r.step_us_max);
+      a.set("steps", static_cast<long long>(r.steps));
+      j->set("snn_" + label, a);
+    }
+  }
 }
 
 sim::SimParams load_sim(const FlightOptions& o, std::uint64_t seed_offset = 0) {
@@ -147,8 +194,10 @@ void run_fly(const FlyOptions& o) {
   std::printf("  final pose: x %.3f m, y %.3f m, z %.3f m, yaw %.1f deg; steps on the ground %llu\n",
               last.x_m, last.y_m, last.z_m, last.yaw_deg, static_cast<unsigned long long>(ground_steps));
   if (!o.log.empty()) std::printf("  log: %s (%zu rows)\n", o.log.c_str(), static_cast<std::size_t>(steps));
+  print_snn_activity(*controller, nullptr);
   if (!o.f.json.empty()) {
     flight::JsonObject j;
+    print_snn_activity(*controller, &j);
     j.set("command", "fly").set("controller", std::string(controller->name())).set("profile", o.profile);
     j.set("seed", static_cast<long long>(sp.seed)).set("seconds", seconds).set("wall_s", wall);
     j.set("max_abs_roll_deg", max_roll).set("max_abs_pitch_deg", max_pitch).set("rms_tilt_deg", rms_att);
@@ -236,6 +285,7 @@ void run_steptest(const StepTestOptions& o) {
   po.y_max = 18;
   flight::write_svg_line_plot(o.svg, series, po);
   std::printf("  plot: %s\n", o.svg.c_str());
+  print_snn_activity(*controller, nullptr);
 
   if (!o.f.json.empty()) {
     auto sig = [](const flight::SignalMetrics& s) {
@@ -250,6 +300,7 @@ void run_steptest(const StepTestOptions& o) {
     flight::JsonObject j;
     j.set("command", "steptest").set("controller", std::string(controller->name())).set("runs", o.runs);
     j.set("first_seed", static_cast<long long>(first_seed)).set("transitions", m.transitions);
+    print_snn_activity(*controller, &j);
     j.set("estimated_roll", sig(m.est_roll))
         .set("true_roll", sig(m.true_roll))
         .set("svg", o.svg)

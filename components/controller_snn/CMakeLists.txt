@@ -1,0 +1,1 @@
+snnpilot_add_component(NAME snnpilot_controller_snn SOURCES controller_snn.cpp LIBS snnpilot::snn_component)

@@ -1,0 +1,127 @@
+// The common body of estimator_snn, controller_snn and merged_snn: a thin DDS wrapper of one SnnStage.
+//
+//   configure  loads `model` (.snnw) through check_weights() (signature too when `public_key` is set):
+//              a bad blob fails configure with the reason. Creates the publishers and the input readers,
+//              starts the validation thread.
+//   activate   creates the `weights` reader (reliable, TRANSIENT_LOCAL, depth 1) — after activation, so the
+//              newest blob a late joiner receives at once is not dropped by an inactive component.
+//   inputs     imu, setpoint (and attitude for controller_snn) are paired by seq in a small ring; a seq
+//              steps once, when all its inputs are there, in any arrival order; seqs at or below the last
+//              stepped one are late and dropped (counted).
+//   weights    the executor only copies the bytes to the validation thread (latest wins); that thread runs
+//              check_weights() against the running set and, when it passes, SnnStage::swap() — the slot
+//              publishes the new set for every step that starts afterwards, so the swap falls between two
+//              steps and a step never waits for a validation. A verdict is reported on the executor.
+//   stale      an imu sample with NaN/Inf or beyond the MPU-9250's ranges, or a missed imu deadline after
+//              the stream had started, puts the component in "stale input" (status stale_input = 1, error
+//              logged once). Torque components then publish, for that seq (or for a missed deadline, the
+//              last stepped seq again), a neutral command: roll = pitch = yaw = 0, thrust passed through
+//              (the last known one on a deadline), flags bit 0 (stale input), the running weights version;
+//              the network is not stepped (its state is held). estimator_snn publishes no attitude for a
+//              stale seq. The first good imu sample clears the state.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "snnpilot/framework/component.hpp"
+#include "snnpilot/msg/AttitudeEstimate.h"
+#include "snnpilot/msg/AttitudeSetpoint.h"
+#include "snnpilot/msg/Imu.h"
+#include "snnpilot/msg/TorqueCommand.h"
+#include "snnpilot/msg/WeightBlob.h"
+#include "snnpilot/snn_control/snn_controllers.hpp"
+#include "snnpilot/snn_control/weights_check.hpp"
+
+namespace snnpilot::snn_control {
+
+class SnnComponent : public framework::Component {
+ public:
+  /// The parameters every *_snn component takes (the component adds none of its own).
+  static ParamTable common_parameters();
+
+  ~SnnComponent() override;
+
+  // For tests and tools: what the component runs and did.
+  std::uint64_t weights_version() const { return stage_ ? stage_->version() : 0; }
+  std::uint64_t blobs_accepted() const { return accepted_.load(); }
+  std::uint64_t blobs_rejected() const { return rejected_.load(); }
+  bool stale() const { return stale_.load(); }
+
+ protected:
+  SnnComponent(snn::NetworkKind kind, bool reads_attitude);
+
+  void on_configure() override;
+  void on_activate() override;
+  void on_shutdown() override;
+
+ private:
+  static constexpr std::size_t kRing = 32;  // seqs awaiting their other inputs (64 ms at 500 Hz)
+  struct Pending {
+    std::uint64_t seq = ~0ull;
+    bool has_imu = false, has_setpoint = false, has_attitude = false, imu_bad = false;
+    Imu imu;
+    AttitudeSetpoint setpoint;
+    AttitudeEstimate attitude;
+  };
+  struct Job {
+    std::vector<std::uint8_t> bytes;
+    std::string kind;  // as the message says
+    std::uint64_t version = 0;
+  };
+
+  Pending& slot_for(std::uint64_t seq);
+  void try_step(Pending& p);
+  void on_imu(const msg::Imu& m);
+  void on_setpoint(const msg::AttitudeSetpoint& m);
+  void on_attitude(const msg::AttitudeEstimate& m);
+  void on_weights(const msg::WeightBlob& m);
+  void on_deadline_missed();
+  void enter_stale(const std::string& why);
+  void publish_neutral(std::uint64_t seq, std::int64_t stamp_ns, float thrust);
+  void flush_status();
+  void validation_loop();
+  void stop_worker();
+
+  const snn::NetworkKind kind_;
+  const bool reads_attitude_;
+  std::unique_ptr<SnnStage> stage_;
+  std::optional<PublicKey> key_;
+  ImuLimits limits_;
+  std::string source_;  // model name of the set last seen in a step
+  std::uint64_t source_version_ = 0;
+
+  framework::Publisher<msg::TorqueCommand> torque_pub_;
+  framework::Publisher<msg::AttitudeEstimate> attitude_pub_;
+  bool weights_subscribed_ = false;
+
+  std::array<Pending, kRing> ring_{};
+  bool stepped_any_ = false;
+  std::uint64_t last_seq_ = 0;
+  bool imu_seen_ = false;
+  float last_thrust_ = 0;
+  std::int64_t deadline_ms_ = 0;
+
+  // Counters (executor thread), flushed to status by a timer.
+  std::uint64_t steps_ = 0, late_ = 0, incomplete_ = 0, stale_steps_ = 0, deadline_misses_ = 0;
+  std::atomic<bool> stale_{false};
+
+  // Validation thread.
+  std::thread worker_;
+  std::mutex job_mutex_;
+  std::condition_variable job_cv_;
+  std::optional<Job> job_;  // latest wins
+  bool stop_ = false;
+  std::atomic<std::uint64_t> accepted_{0}, rejected_{0};
+  std::atomic<double> last_validation_ms_{0};
+};
+
+}  // namespace snnpilot::snn_control

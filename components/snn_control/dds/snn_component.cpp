@@ -1,0 +1,358 @@
+#include "snnpilot/snn_control/snn_component.hpp"
+
+#include <chrono>
+#include <cstdio>
+
+#include "snnpilot/common/error.hpp"
+#include "snnpilot/framework/convert.hpp"
+#include "snnpilot/snn/blob.hpp"
+
+namespace snnpilot::snn_control {
+
+using namespace std::chrono_literals;
+using framework::QosProfile;
+
+namespace {
+constexpr auto kStatusFlushPeriod = 200ms;  // status values refresh (the framework publishes at 1 Hz)
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+}  // namespace
+
+ParamTable SnnComponent::common_parameters() {
+  return {
+      param_required("model", ParamType::String,
+                     "the .snnw weights flown from configure until a newer blob arrives on `weights`"),
+      param_string(
+          "public_key", "",
+          "Ed25519 public key file (snnpilot keygen): when set, every blob (the model file too) must "
+          "be signed by it; empty: signatures are not checked"),
+      param_string("step_mode", "event", "inference path: event (spiking columns only) or dense",
+                   {"event", "dense"}),
+      param_double("imu_deadline_ms", 50.0, "ms", 0.0, 10000.0,
+                   "an imu stream silent this long (after it started) is stale input; 0: no deadline"),
+      param_double("max_abs_gyro_dps", 2000.0, "deg/s", 1.0, 1e5,
+                   "|gyro| above this is stale input (MPU-9250 full range 2000 deg/s)"),
+      param_double("max_abs_acc_g", 16.0, "g", 0.1, 1e4,
+                   "|acc| above this is stale input (MPU-9250 full range 16 g)"),
+  };
+}
+
+SnnComponent::SnnComponent(snn::NetworkKind kind, bool reads_attitude)
+    : kind_(kind), reads_attitude_(reads_attitude) {}
+
+SnnComponent::~SnnComponent() {
+  stop_worker();
+}
+
+void SnnComponent::on_configure() {
+  const auto& p = params();
+  const std::string key_file = p.get_string("public_key");
+  if (!key_file.empty()) key_ = load_public_key(key_file);
+  limits_.max_abs_gyro_dps = static_cast<float>(p.get_double("max_abs_gyro_dps"));
+  limits_.max_abs_acc_g = static_cast<float>(p.get_double("max_abs_acc_g"));
+  deadline_ms_ = static_cast<std::int64_t>(p.get_double("imu_deadline_ms"));
+
+  const std::string model = p.get_string("model");
+  std::vector<std::uint8_t> bytes;
+  try {
+    bytes = snn::read_file_bytes(model);
+  } catch (const std::exception& e) {
+    throw Error(std::string("cannot read the model: ") + e.what());
+  }
+  WeightsVerdict v = check_weights(bytes, kind_, nullptr, key_ ? &*key_ : nullptr);
+  if (!v.ok) throw Error("model `" + model + "`: " + v.reason);
+  const auto mode = p.get_string("step_mode") == "dense" ? snn::StepMode::dense : snn::StepMode::event;
+  stage_ = std::make_unique<SnnStage>(v.network, mode);
+  source_ = v.network->params().name;
+  source_version_ = v.network->version();
+
+  if (kind_ == snn::NetworkKind::estimator)
+    attitude_pub_ = create_publisher<msg::AttitudeEstimate>("attitude", QosProfile::Sensor);
+  else
+    torque_pub_ = create_publisher<msg::TorqueCommand>("torque", QosProfile::Command);
+
+  framework::SubscribeOptions imu_opt;
+  imu_opt.qos = QosProfile::Sensor;
+  if (deadline_ms_ > 0) {
+    imu_opt.deadline = std::chrono::milliseconds(deadline_ms_);
+    imu_opt.on_deadline_missed = [this] { on_deadline_missed(); };
+  }
+  create_subscription<msg::Imu>(
+      "imu", [this](const msg::Imu& m) { on_imu(m); }, imu_opt);
+  create_subscription<msg::AttitudeSetpoint>("setpoint", QosProfile::Command,
+                                             [this](const msg::AttitudeSetpoint& m) { on_setpoint(m); });
+  if (reads_attitude_)
+    create_subscription<msg::AttitudeEstimate>("attitude", QosProfile::Sensor,
+                                               [this](const msg::AttitudeEstimate& m) { on_attitude(m); });
+  create_timer(kStatusFlushPeriod, [this] { flush_status(); });
+
+  set_status_value("weights_version", static_cast<double>(v.network->version()));
+  set_status_value("stale_input", 0);
+  info("flying " + std::string(snn::to_string(kind_)) + " \"" + source_ + "\" v" + std::to_string(v.version) +
+       " from " + model + (key_ ? " (signature by key " + to_hex(key_->id) + " verified)" : ""));
+  stop_ = false;
+  worker_ = std::thread([this] { validation_loop(); });
+}
+
+void SnnComponent::on_activate() {
+  if (weights_subscribed_) return;
+  // Created here, not at configure: a TRANSIENT_LOCAL sample that arrives before activation would be
+  // taken and dropped by the inactive component.
+  create_subscription<msg::WeightBlob>("weights", QosProfile::Weights,
+                                       [this](const msg::WeightBlob& m) { on_weights(m); });
+  weights_subscribed_ = true;
+}
+
+void SnnComponent::on_shutdown() {
+  stop_worker();
+}
+
+void SnnComponent::stop_worker() {
+  {
+    std::lock_guard<std::mutex> lock(job_mutex_);
+    stop_ = true;
+  }
+  job_cv_.notify_all();
+  if (worker_.joinable()) worker_.join();
+}
+
+// ---- inputs and the step (executor thread) -----------------------------------------------------------
+
+SnnComponent::Pending& SnnComponent::slot_for(std::uint64_t seq) {
+  Pending& p = ring_[seq % kRing];
+  if (p.seq != seq) {
+    if (p.seq != ~0ull) ++incomplete_;  // an older seq never got all its inputs
+    p = Pending{};
+    p.seq = seq;
+  }
+  return p;
+}
+
+void SnnComponent::on_imu(const msg::Imu& m) {
+  if (stepped_any_ && m.seq() <= last_seq_) {
+    ++late_;
+    return;
+  }
+  Pending& p = slot_for(m.seq());
+  p.imu = framework::from_msg(m);
+  p.has_imu = true;
+  imu_seen_ = true;
+  char why[160];
+  if (imu_problem(p.imu, limits_, why, sizeof why)) {
+    p.imu_bad = true;
+    enter_stale(why);
+  } else if (stale_.load()) {
+    stale_ = false;
+    set_status_value("stale_input", 0);
+    info("input fresh again at imu seq " + std::to_string(m.seq()));
+  }
+  try_step(p);
+}
+
+void SnnComponent::on_setpoint(const msg::AttitudeSetpoint& m) {
+  if (stepped_any_ && m.seq() <= last_seq_) {
+    ++late_;
+    return;
+  }
+  Pending& p = slot_for(m.seq());
+  p.setpoint = framework::from_msg(m);
+  p.has_setpoint = true;
+  try_step(p);
+}
+
+void SnnComponent::on_attitude(const msg::AttitudeEstimate& m) {
+  if (stepped_any_ && m.seq() <= last_seq_) {
+    ++late_;
+    return;
+  }
+  Pending& p = slot_for(m.seq());
+  p.attitude = framework::from_msg(m);
+  p.has_attitude = true;
+  try_step(p);
+}
+
+void SnnComponent::try_step(Pending& p) {
+  if (!p.has_imu || !p.has_setpoint) return;
+  // A stale imu needs no estimate: the neutral command goes out without one.
+  if (reads_attitude_ && !p.has_attitude && !p.imu_bad) return;
+  last_seq_ = p.seq;
+  stepped_any_ = true;
+  last_thrust_ = p.setpoint.thrust;
+  const Pending done = p;  // small POD copy; frees the slot before publishing
+  p = Pending{};
+  if (done.imu_bad) {
+    ++stale_steps_;
+    if (kind_ != snn::NetworkKind::estimator)
+      publish_neutral(done.seq, done.imu.stamp_ns, done.setpoint.thrust);
+    return;
+  }
+  ++steps_;
+  if (kind_ == snn::NetworkKind::estimator) {
+    AttitudeEstimate e;
+    e.seq = done.seq;
+    e.stamp_ns = done.imu.stamp_ns;
+    std::uint64_t version = stage_->version();
+    if (done.setpoint.thrust > 0.0f) {
+      stage_->step(done.imu, done.setpoint, nullptr);
+      stage_->scatter(nullptr, &e);
+      version = stage_->last().params_version;
+    } else {
+      stage_->reset();  // motors off: as the deck, start from zero state
+    }
+    if (version != source_version_) {
+      source_ = stage_->current()->params().name;
+      source_version_ = version;
+    }
+    attitude_pub_.publish(framework::to_msg(e, source_, version));
+    return;
+  }
+  TorqueCommand t;
+  t.seq = done.seq;
+  t.stamp_ns = done.imu.stamp_ns;
+  t.thrust = done.setpoint.thrust;
+  t.weights_version = stage_->version();
+  if (done.setpoint.thrust > 0.0f) {
+    const std::uint32_t f = stage_->step(done.imu, done.setpoint, reads_attitude_ ? &done.attitude : nullptr);
+    stage_->scatter(&t, nullptr);
+    t.weights_version = stage_->last().params_version;
+    if (f & (snn::kNonFiniteInput | snn::kBadCall)) t.flags |= kTorqueStaleInput;
+    for (float* v : {&t.roll, &t.pitch, &t.yaw}) {
+      if (*v > kMaxTorqueCmd || *v < -kMaxTorqueCmd) {
+        *v = *v > 0 ? kMaxTorqueCmd : -kMaxTorqueCmd;
+        t.flags |= kTorqueSaturated;
+      }
+    }
+  } else {
+    stage_->reset();
+  }
+  if (t.weights_version != source_version_) {
+    source_ = stage_->current()->params().name;
+    source_version_ = t.weights_version;
+  }
+  torque_pub_.publish(framework::to_msg(t, source_));
+}
+
+void SnnComponent::publish_neutral(std::uint64_t seq, std::int64_t stamp_ns, float thrust) {
+  TorqueCommand t;
+  t.seq = seq;
+  t.stamp_ns = stamp_ns;
+  t.thrust = thrust;
+  t.weights_version = stage_->version();
+  t.flags = kTorqueStaleInput;
+  torque_pub_.publish(framework::to_msg(t, source_));
+}
+
+void SnnComponent::enter_stale(const std::string& why) {
+  if (stale_.exchange(true)) return;
+  set_status_value("stale_input", 1);
+  report_error("stale input: " + why +
+               (kind_ == snn::NetworkKind::estimator
+                    ? "; no attitude is published for stale seqs"
+                    : "; publishing neutral torque (0, 0, 0) flagged stale"));
+}
+
+void SnnComponent::on_deadline_missed() {
+  if (!imu_seen_) return;  // a stream that never started is not stale, just absent
+  ++deadline_misses_;
+  enter_stale("imu stream stopped: no sample for " + std::to_string(deadline_ms_) + " ms after seq " +
+              std::to_string(last_seq_));
+  if (kind_ != snn::NetworkKind::estimator) publish_neutral(last_seq_, now_ns(), last_thrust_);
+}
+
+void SnnComponent::flush_status() {
+  const ActivityReport r = activity_report(*stage_);
+  if (r.steps > 0) {
+    set_status_value("activity_pct", 100.0 * r.activity);
+    set_status_value("synaptic_ops_per_step", r.ops_per_step);
+    set_status_value("step_us_mean", r.step_us_mean);
+    set_status_value("step_us_max", r.step_us_max);
+    stage_->reset_totals();
+    stage_->reset_timing();
+  }
+  set_status_value("weights_version", static_cast<double>(stage_->version()));
+  set_status_value("steps", static_cast<double>(steps_));
+  set_status_value("stale_steps", static_cast<double>(stale_steps_));
+  set_status_value("late_inputs", static_cast<double>(late_));
+  set_status_value("incomplete_seqs", static_cast<double>(incomplete_));
+  set_status_value("deadline_misses", static_cast<double>(deadline_misses_));
+  set_status_value("blobs_accepted", static_cast<double>(accepted_.load()));
+  set_status_value("blobs_rejected", static_cast<double>(rejected_.load()));
+  set_status_value("validation_ms", last_validation_ms_.load());
+}
+
+// ---- weights ------------------------------------------------------------------------------------------
+
+void SnnComponent::on_weights(const msg::WeightBlob& m) {
+  // Only a copy on the executor; the checks run on the validation thread.
+  Job j;
+  j.bytes = m.data();
+  j.kind = m.kind();
+  j.version = m.version();
+  {
+    std::lock_guard<std::mutex> lock(job_mutex_);
+    job_ = std::move(j);  // an older blob not yet looked at is superseded
+  }
+  job_cv_.notify_one();
+}
+
+void SnnComponent::validation_loop() {
+  for (;;) {
+    Job job;
+    {
+      std::unique_lock<std::mutex> lock(job_mutex_);
+      job_cv_.wait(lock, [this] { return stop_ || job_.has_value(); });
+      if (stop_) return;
+      job = std::move(*job_);
+      job_.reset();
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto running = stage_->current();
+    WeightsVerdict v = check_weights(job.bytes, kind_, &running->params(), key_ ? &*key_ : nullptr);
+    if (v.ok && !job.kind.empty() && job.kind != snn::to_string(kind_)) {
+      v.ok = false;
+      v.issue = "wrong_kind";
+      v.reason = "message says kind `" + job.kind + "` but the blob holds a " +
+                 std::string(snn::to_string(kind_)) + " network; fix the publisher";
+    }
+    if (v.ok && job.version != v.version) {
+      v.ok = false;
+      v.issue = "version_mismatch";
+      v.reason = "message says version " + std::to_string(job.version) + " but the blob header says " +
+                 std::to_string(v.version) + "; fix the publisher";
+    }
+    if (v.ok) {
+      try {
+        stage_->swap(v.network);  // between two steps: the next step to start uses it
+      } catch (const std::exception& e) {
+        v.ok = false;
+        v.issue = "shape_mismatch";
+        v.reason = e.what();
+      }
+    }
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    last_validation_ms_ = ms;
+    const std::uint64_t running_version = stage_->version();
+    post([this, ok = v.ok, issue = v.issue, reason = v.reason, version = v.version, name = v.model_name, ms,
+          running_version] {
+      char t[32];
+      std::snprintf(t, sizeof t, "%.2f", ms);
+      if (ok) {
+        info("weights \"" + name + "\" v" + std::to_string(version) + " swapped in (validated in " + t +
+             " ms)");
+        set_status_value("weights_version", static_cast<double>(running_version));
+        accepted_.fetch_add(1);
+      } else {
+        report_error("weights rejected: " + reason + "; still flying v" + std::to_string(running_version));
+        rejected_.fetch_add(1);
+      }
+      set_status_value("validation_ms", ms);
+    });
+  }
+}
+
+}  // namespace snnpilot::snn_control
