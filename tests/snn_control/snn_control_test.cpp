@@ -245,7 +245,7 @@ const BadBlobCase kBadBlobs[] = {
     {"bad_checksum", [] { return test::with_bad_checksum(test::blob(NetworkKind::merged, 1, 2)); },
      "checksum"},
     {"stale_version", [] { return test::blob(NetworkKind::merged, 2, 1); }, "stale version"},
-    {"wrong_kind", [] { return test::blob(NetworkKind::controller, 1, 2); }, "is a controller network"},
+    {"wrong_kind", [] { return test::blob(NetworkKind::controller, 1, 2); }, "holds the controller network"},
 };
 
 class BadBlob : public ::testing::TestWithParam<BadBlobCase> {};

@@ -75,14 +75,13 @@ void SnnComponent::on_configure() {
   else
     torque_pub_ = create_publisher<msg::TorqueCommand>("torque", QosProfile::Command);
 
-  framework::SubscribeOptions imu_opt;
-  imu_opt.qos = QosProfile::Sensor;
+  // The imu watchdog is a timer, not a DDS deadline: a requested deadline matches only writers that
+  // offer one at least as tight, and the bridges' imu writers offer none.
+  create_subscription<msg::Imu>("imu", QosProfile::Sensor, [this](const msg::Imu& m) { on_imu(m); });
   if (deadline_ms_ > 0) {
-    imu_opt.deadline = std::chrono::milliseconds(deadline_ms_);
-    imu_opt.on_deadline_missed = [this] { on_deadline_missed(); };
+    const auto check = std::chrono::microseconds(std::max<std::int64_t>(1000, deadline_ms_ * 1000 / 4));
+    create_timer(check, [this] { check_deadline(); });
   }
-  create_subscription<msg::Imu>(
-      "imu", [this](const msg::Imu& m) { on_imu(m); }, imu_opt);
   create_subscription<msg::AttitudeSetpoint>("setpoint", QosProfile::Command,
                                              [this](const msg::AttitudeSetpoint& m) { on_setpoint(m); });
   if (reads_attitude_)
@@ -122,25 +121,32 @@ void SnnComponent::stop_worker() {
 
 // ---- inputs and the step (executor thread) -----------------------------------------------------------
 
-SnnComponent::Pending& SnnComponent::slot_for(std::uint64_t seq) {
+SnnComponent::Pending* SnnComponent::slot_for(std::uint64_t seq) {
+  if (stepped_any_ && seq <= last_seq_) {
+    ++late_;  // its step is past: the network state has moved on
+    return nullptr;
+  }
   Pending& p = ring_[seq % kRing];
   if (p.seq != seq) {
+    if (p.seq != ~0ull && p.seq > seq) {
+      ++late_;  // more than kRing seqs behind the newest input: never overwrite newer inputs
+      return nullptr;
+    }
     if (p.seq != ~0ull) ++incomplete_;  // an older seq never got all its inputs
     p = Pending{};
     p.seq = seq;
   }
-  return p;
+  return &p;
 }
 
 void SnnComponent::on_imu(const msg::Imu& m) {
-  if (stepped_any_ && m.seq() <= last_seq_) {
-    ++late_;
-    return;
-  }
-  Pending& p = slot_for(m.seq());
+  Pending* slot = slot_for(m.seq());
+  if (!slot) return;
+  Pending& p = *slot;
   p.imu = framework::from_msg(m);
   p.has_imu = true;
   imu_seen_ = true;
+  last_imu_time_ = std::chrono::steady_clock::now();
   char why[160];
   if (imu_problem(p.imu, limits_, why, sizeof why)) {
     p.imu_bad = true;
@@ -154,22 +160,18 @@ void SnnComponent::on_imu(const msg::Imu& m) {
 }
 
 void SnnComponent::on_setpoint(const msg::AttitudeSetpoint& m) {
-  if (stepped_any_ && m.seq() <= last_seq_) {
-    ++late_;
-    return;
-  }
-  Pending& p = slot_for(m.seq());
+  Pending* slot = slot_for(m.seq());
+  if (!slot) return;
+  Pending& p = *slot;
   p.setpoint = framework::from_msg(m);
   p.has_setpoint = true;
   try_step(p);
 }
 
 void SnnComponent::on_attitude(const msg::AttitudeEstimate& m) {
-  if (stepped_any_ && m.seq() <= last_seq_) {
-    ++late_;
-    return;
-  }
-  Pending& p = slot_for(m.seq());
+  Pending* slot = slot_for(m.seq());
+  if (!slot) return;
+  Pending& p = *slot;
   p.attitude = framework::from_msg(m);
   p.has_attitude = true;
   try_step(p);
@@ -255,8 +257,13 @@ void SnnComponent::enter_stale(const std::string& why) {
                     : "; publishing neutral torque (0, 0, 0) flagged stale"));
 }
 
-void SnnComponent::on_deadline_missed() {
+void SnnComponent::check_deadline() {
   if (!imu_seen_) return;  // a stream that never started is not stale, just absent
+  const auto now = std::chrono::steady_clock::now();
+  const auto deadline = std::chrono::milliseconds(deadline_ms_);
+  if (now - last_imu_time_ <= deadline) return;
+  // Once per deadline period of silence.
+  last_imu_time_ += deadline * ((now - last_imu_time_) / deadline);
   ++deadline_misses_;
   enter_stale("imu stream stopped: no sample for " + std::to_string(deadline_ms_) + " ms after seq " +
               std::to_string(last_seq_));
@@ -315,7 +322,7 @@ void SnnComponent::validation_loop() {
     if (v.ok && !job.kind.empty() && job.kind != snn::to_string(kind_)) {
       v.ok = false;
       v.issue = "wrong_kind";
-      v.reason = "message says kind `" + job.kind + "` but the blob holds a " +
+      v.reason = "message says kind `" + job.kind + "` but the blob holds the " +
                  std::string(snn::to_string(kind_)) + " network; fix the publisher";
     }
     if (v.ok && job.version != v.version) {
@@ -347,7 +354,7 @@ void SnnComponent::validation_loop() {
         set_status_value("weights_version", static_cast<double>(running_version));
         accepted_.fetch_add(1);
       } else {
-        report_error("weights rejected: " + reason + "; still flying v" + std::to_string(running_version));
+        report_error("weights rejected, still flying v" + std::to_string(running_version) + ": " + reason);
         rejected_.fetch_add(1);
       }
       set_status_value("validation_ms", ms);

@@ -137,8 +137,8 @@ WeightsVerdict check_weights(std::span<const std::uint8_t> blob, snn::NetworkKin
     v.model_name = r.contents->model_name;
     if (r.contents->kind && *r.contents->kind != kind) {
       v.issue = "wrong_kind";
-      v.reason = "blob \"" + v.model_name + "\" v" + std::to_string(v.version) + " is a " +
-                 std::string(snn::to_string(*r.contents->kind)) + " network; this component runs a " +
+      v.reason = "blob \"" + v.model_name + "\" v" + std::to_string(v.version) + " holds the " +
+                 std::string(snn::to_string(*r.contents->kind)) + " network; this component runs the " +
                  std::string(snn::to_string(kind)) +
                  " one (publish it to the right component's weights topic)";
       return v;

@@ -14,15 +14,17 @@
 //              steps and a step never waits for a validation. A verdict is reported on the executor.
 //   stale      an imu sample with NaN/Inf or beyond the MPU-9250's ranges, or a missed imu deadline after
 //              the stream had started, puts the component in "stale input" (status stale_input = 1, error
-//              logged once). Torque components then publish, for that seq (or for a missed deadline, the
-//              last stepped seq again), a neutral command: roll = pitch = yaw = 0, thrust passed through
-//              (the last known one on a deadline), flags bit 0 (stale input), the running weights version;
-//              the network is not stepped (its state is held). estimator_snn publishes no attitude for a
-//              stale seq. The first good imu sample clears the state.
+//              logged once; the deadline is a timer watchdog, not DDS deadline QoS). Torque components then
+//              publish, for that seq (or for a missed deadline, the last stepped seq again), a neutral
+//              command: roll = pitch = yaw = 0, thrust passed through (the last known one on a deadline),
+//              flags bit 0 (stale input), the running weights version; the network is not stepped (its state
+//              is held). estimator_snn publishes no attitude for a stale seq. The first good imu sample
+//              clears the state.
 #pragma once
 
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <memory>
@@ -78,13 +80,13 @@ class SnnComponent : public framework::Component {
     std::uint64_t version = 0;
   };
 
-  Pending& slot_for(std::uint64_t seq);
+  Pending* slot_for(std::uint64_t seq);  // null: the input is late (counted)
   void try_step(Pending& p);
   void on_imu(const msg::Imu& m);
   void on_setpoint(const msg::AttitudeSetpoint& m);
   void on_attitude(const msg::AttitudeEstimate& m);
   void on_weights(const msg::WeightBlob& m);
-  void on_deadline_missed();
+  void check_deadline();
   void enter_stale(const std::string& why);
   void publish_neutral(std::uint64_t seq, std::int64_t stamp_ns, float thrust);
   void flush_status();
@@ -107,6 +109,7 @@ class SnnComponent : public framework::Component {
   bool stepped_any_ = false;
   std::uint64_t last_seq_ = 0;
   bool imu_seen_ = false;
+  std::chrono::steady_clock::time_point last_imu_time_{};
   float last_thrust_ = 0;
   std::int64_t deadline_ms_ = 0;
 
