@@ -6,3 +6,8 @@ target_include_directories(snnpilot_commander PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(snnpilot_commander PUBLIC snnpilot::types snnpilot::common snnpilot::expert
                                          PRIVATE snnpilot::recorder)
 snnpilot_expose(snnpilot_commander)
+
+# The DDS component.
+snnpilot_add_component(NAME snnpilot_commander_component SOURCES component/commander_component.cpp
+                       LIBS snnpilot::commander snnpilot::sim)
+target_compile_definitions(snnpilot_commander_component PRIVATE SNNPILOT_SOURCE_DIR="${SNNPILOT_SOURCE_DIR}")

@@ -5,3 +5,6 @@ add_library(snnpilot::expert ALIAS snnpilot_expert)
 target_include_directories(snnpilot_expert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(snnpilot_expert PUBLIC snnpilot::types snnpilot::common)
 snnpilot_expose(snnpilot_expert)
+
+# The DDS component.
+snnpilot_add_component(NAME snnpilot_expert_component SOURCES component/expert_component.cpp LIBS snnpilot::expert)

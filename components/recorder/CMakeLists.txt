@@ -5,3 +5,7 @@ add_library(snnpilot::recorder ALIAS snnpilot_recorder)
 target_include_directories(snnpilot_recorder PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(snnpilot_recorder PUBLIC snnpilot::types snnpilot::common)
 snnpilot_expose(snnpilot_recorder)
+
+# The DDS component.
+snnpilot_add_component(NAME snnpilot_recorder_component SOURCES component/recorder_component.cpp
+                       LIBS snnpilot::recorder)

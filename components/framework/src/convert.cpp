@@ -50,7 +50,8 @@ AttitudeSetpoint from_msg(const msg::AttitudeSetpoint& m) {
   return o;
 }
 
-msg::AttitudeEstimate to_msg(const AttitudeEstimate& m, const std::string& source, std::uint64_t weights_version) {
+msg::AttitudeEstimate to_msg(const AttitudeEstimate& m, const std::string& source,
+                             std::uint64_t weights_version) {
   msg::AttitudeEstimate o;
   o.seq(m.seq);
   o.stamp_ns(m.stamp_ns);
@@ -150,14 +151,17 @@ Pose from_msg(const msg::Pose& m) {
 }
 
 // The TrainingSample fields, once, for both directions.
-#define SNNPILOT_SAMPLE_FIELDS(X)                                                                             \
-  X(timestamp) X(gyro_x) X(gyro_y) X(gyro_z) X(acc_x) X(acc_y) X(acc_z) X(controller_roll) X(controller_pitch) \
-  X(controller_rollRate) X(controller_pitchRate) X(controller_yawRate) X(controller_actuatorThrust)            \
-  X(stateEstimate_roll) X(stateEstimate_pitch) X(stateEstimate_yaw) X(pid_attitude_roll_output)                \
-  X(pid_attitude_pitch_output) X(pid_attitude_yaw_output) X(pid_attitude_roll_outI) X(pid_attitude_pitch_outI) \
-  X(pid_attitude_yaw_outI) X(pid_rate_roll_output) X(pid_rate_pitch_output) X(pid_rate_yaw_output)             \
-  X(pid_rate_roll_outP) X(pid_rate_pitch_outP) X(pid_rate_yaw_outP) X(pid_rate_roll_outI)                      \
-  X(pid_rate_pitch_outI) X(pid_rate_yaw_outI) X(pid_rate_roll_outD) X(pid_rate_pitch_outD) X(pid_rate_yaw_outD)
+#define SNNPILOT_SAMPLE_FIELDS(X)                                                                       \
+  X(timestamp)                                                                                          \
+  X(gyro_x) X(gyro_y) X(gyro_z) X(acc_x) X(acc_y) X(acc_z) X(controller_roll) X(controller_pitch)       \
+      X(controller_rollRate) X(controller_pitchRate) X(controller_yawRate) X(controller_actuatorThrust) \
+          X(stateEstimate_roll) X(stateEstimate_pitch) X(stateEstimate_yaw) X(pid_attitude_roll_output) \
+              X(pid_attitude_pitch_output) X(pid_attitude_yaw_output) X(pid_attitude_roll_outI)         \
+                  X(pid_attitude_pitch_outI) X(pid_attitude_yaw_outI) X(pid_rate_roll_output)           \
+                      X(pid_rate_pitch_output) X(pid_rate_yaw_output) X(pid_rate_roll_outP)             \
+                          X(pid_rate_pitch_outP) X(pid_rate_yaw_outP) X(pid_rate_roll_outI)             \
+                              X(pid_rate_pitch_outI) X(pid_rate_yaw_outI) X(pid_rate_roll_outD)         \
+                                  X(pid_rate_pitch_outD) X(pid_rate_yaw_outD)
 
 msg::TrainingSample to_msg(const TrainingSample& m, const std::string& flown_by) {
   msg::TrainingSample o;

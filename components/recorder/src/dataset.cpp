@@ -94,6 +94,10 @@ void FlightCsvWriter::write(const TrainingSample& s) {
   ++rows_;
 }
 
+void FlightCsvWriter::flush() {
+  if (f_) std::fflush(f_);
+}
+
 void FlightCsvWriter::close() {
   if (!f_) return;
   std::fflush(f_);

@@ -21,7 +21,8 @@ Imu from_msg(const msg::Imu& m);
 msg::AttitudeSetpoint to_msg(const AttitudeSetpoint& m);
 AttitudeSetpoint from_msg(const msg::AttitudeSetpoint& m);
 
-msg::AttitudeEstimate to_msg(const AttitudeEstimate& m, const std::string& source, std::uint64_t weights_version);
+msg::AttitudeEstimate to_msg(const AttitudeEstimate& m, const std::string& source,
+                             std::uint64_t weights_version);
 AttitudeEstimate from_msg(const msg::AttitudeEstimate& m);
 
 msg::TorqueCommand to_msg(const TorqueCommand& m, const std::string& source);

@@ -32,6 +32,8 @@ class FlightCsvWriter {
   /// Creates the file (and its folder); throws Error when it cannot.
   void open(const std::string& path);
   void write(const TrainingSample& s);
+  /// Hands what was written to the OS (a crash of this process then loses nothing written before).
+  void flush();
   void close();
   bool is_open() const { return f_ != nullptr; }
   std::size_t rows() const { return rows_; }

@@ -1,0 +1,196 @@
+// bridge_sim: the simulated Crazyflie as a component.
+//
+// Publishes `imu` and `pose` for control step t and integrates to t+1 with the `torque` of step t:
+//  - mode=lockstep: only when that torque has arrived, or, after `deadline_ms`, with the last torque held
+//    (a miss, counted). Deterministic: the same seed gives the same trajectory as the in-process SimLoop,
+//    bit for bit, because both call the same Simulator functions in the same order.
+//  - mode=realtime: every 2 ms of wall clock, with whatever torque of step t arrived by then (else a miss).
+// The deck's reply delay (torque_delay_steps) is inside the simulator, as in SimLoop.
+#include <chrono>
+#include <filesystem>
+
+#include "snnpilot/commander/commander.hpp"
+#include "snnpilot/framework/convert.hpp"
+#include "snnpilot/framework/registry.hpp"
+#include "snnpilot/msg/Imu.h"
+#include "snnpilot/msg/Pose.h"
+#include "snnpilot/msg/TorqueCommand.h"
+#include "snnpilot/sim/params.hpp"
+#include "snnpilot/sim/simulator.hpp"
+
+#ifndef SNNPILOT_SOURCE_DIR
+#define SNNPILOT_SOURCE_DIR "."
+#endif
+
+namespace snnpilot::sim {
+namespace {
+
+using namespace framework;
+using Clock = std::chrono::steady_clock;
+
+class BridgeSim : public Component {
+ public:
+  static ParamTable parameters() {
+    return {
+        param_string("sim_config", "",
+                     "simulator XML over config/crazyflie_teensy.xml (empty: that file alone)"),
+        param_int("seed", 1, "", 0, 1e15, "seed of sensor noise, biases, turbulence and disturbances"),
+        param_string("mode", "lockstep",
+                     "lockstep: advance when step t's torque arrived; realtime: every 2 ms",
+                     {"lockstep", "realtime"}),
+        param_double("seconds", 10.0, "s", 0, 1e7, "simulated time, then end the run (0: until stopped)"),
+        param_double("deadline_ms", 200.0, "ms", 0.1, 60000,
+                     "lockstep: wait this long for a torque, then hold the last one (a miss)"),
+        param_double("start_timeout_s", 10.0, "s", 0, 3600,
+                     "wait this long for the subscribers below before starting anyway"),
+        param_int("min_imu_subscribers", 1, "", 0, 100, "start when this many imu subscribers matched"),
+        param_int("min_pose_subscribers", 0, "", 0, 100,
+                  "start when this many pose subscribers matched (e.g. a commander and a logger)"),
+        param_string("disturbance", "off", "disturbance added to the received torque (augmentation)",
+                     {"off", "paper", "firmware"}),
+    };
+  }
+
+ protected:
+  void on_configure() override {
+    std::vector<std::string> files;
+    const std::string repo_config = std::string(SNNPILOT_SOURCE_DIR) + "/config/crazyflie_teensy.xml";
+    if (std::filesystem::exists(repo_config)) files.push_back(repo_config);
+    if (!params().get_string("sim_config").empty()) files.push_back(params().get_string("sim_config"));
+    RawParams overrides;
+    overrides["seed"] = RawParam{std::to_string(params().get_int("seed")), params().where("seed")};
+    if (overrides["seed"].where.file.empty()) overrides["seed"].where.file = "bridge_sim seed";
+    sim_.emplace(load_sim_params(files, overrides));
+    seed_ = static_cast<std::uint64_t>(params().get_int("seed"));
+    const std::string d = params().get_string("disturbance");
+    disturbance_ = commander::disturbance_defaults(d == "paper"      ? commander::DisturbanceMode::Paper
+                                                   : d == "firmware" ? commander::DisturbanceMode::Firmware
+                                                                     : commander::DisturbanceMode::Off);
+    realtime_ = params().get_string("mode") == "realtime";
+    const double seconds = params().get_double("seconds");
+    end_step_ = seconds > 0 ? static_cast<std::uint64_t>(std::llround(seconds / 0.002)) : 0;
+    deadline_ =
+        std::chrono::microseconds(static_cast<std::int64_t>(params().get_double("deadline_ms") * 1000));
+
+    imu_pub_ = create_publisher<msg::Imu>("imu", QosProfile::Sensor);
+    pose_pub_ = create_publisher<msg::Pose>("pose", QosProfile::Sensor);
+    create_subscription<msg::TorqueCommand>("torque", QosProfile::Command,
+                                            [this](const msg::TorqueCommand& t) { on_torque(t); });
+    create_timer(realtime_ ? std::chrono::milliseconds(2) : std::chrono::milliseconds(1),
+                 [this] { on_timer(); });
+    create_timer(std::chrono::milliseconds(500), [this] { update_status(); });
+  }
+
+  void on_activate() override {
+    state_ = sim_->initial_state(seed_);
+    disturbance_state_ = commander::disturbance_initial_state(seed_);
+    last_torque_ = TorqueCommand{};
+    started_ = false;
+    waiting_ = false;
+    done_ = false;
+    activated_at_ = Clock::now();
+  }
+
+ private:
+  // Start once the peers are there (lockstep would otherwise count the discovery time as misses).
+  bool ready() {
+    if (imu_pub_.matched() >= params().get_int("min_imu_subscribers") &&
+        pose_pub_.matched() >= params().get_int("min_pose_subscribers"))
+      return true;
+    return Clock::now() - activated_at_ >
+           std::chrono::duration<double>(params().get_double("start_timeout_s"));
+  }
+
+  void on_timer() {
+    if (done_) return;
+    if (!started_) {
+      if (!ready()) return;
+      started_ = true;
+      wall_start_ = Clock::now();
+      publish_step();
+      return;
+    }
+    if (realtime_) {
+      // One control step per 2 ms tick: use step t's torque if it came, else hold the last one.
+      if (waiting_) ++misses_;
+      advance(last_torque_);
+    } else if (waiting_ && Clock::now() - wait_start_ > deadline_) {
+      ++misses_;
+      advance(last_torque_);
+    }
+  }
+
+  void on_torque(const msg::TorqueCommand& m) {
+    if (!started_ || done_ || !waiting_ || m.seq() != step_) return;  // an old or foreign command
+    last_torque_ = from_msg(m);
+    if (realtime_) {
+      waiting_ = false;  // applied on the next 2 ms tick
+      return;
+    }
+    advance(last_torque_);
+  }
+
+  void publish_step() {
+    step_ = sim_->control_step(state_);
+    Pose pose = sim_->pose(state_);
+    Imu imu = sim_->imu(state_);
+    waiting_ = true;
+    wait_start_ = Clock::now();
+    pose_pub_.publish(to_msg(pose));
+    imu_pub_.publish(to_msg(imu));
+  }
+
+  // Integrates step t -> t+1 with `cmd` (disturbance added as in SimLoop), then publishes step t+1.
+  void advance(TorqueCommand cmd) {
+    waiting_ = false;
+    float d[3];
+    commander::disturbance_step(disturbance_, disturbance_state_, d);
+    cmd.roll += d[0];
+    cmd.pitch += d[1];
+    cmd.yaw += d[2];
+    sim_->step(state_, cmd);
+    ++steps_done_;
+    if (end_step_ != 0 && sim_->control_step(state_) >= end_step_) {
+      done_ = true;
+      update_status();
+      info("simulated " + std::to_string(steps_done_) + " steps, " + std::to_string(misses_) + " misses");
+      request_shutdown(0);
+      return;
+    }
+    publish_step();
+  }
+
+  void update_status() {
+    set_status_value("step", static_cast<double>(steps_done_));
+    set_status_value("misses", static_cast<double>(misses_));
+    set_status_value("sim_time_s", static_cast<double>(steps_done_) * 0.002);
+    if (started_) {
+      const double wall = std::chrono::duration<double>(Clock::now() - wall_start_).count();
+      set_status_value("steps_per_s", wall > 0 ? static_cast<double>(steps_done_) / wall : 0.0);
+    }
+  }
+
+  std::optional<Simulator> sim_;
+  State state_;
+  std::uint64_t seed_ = 1;
+  commander::DisturbanceParams disturbance_;
+  commander::DisturbanceState disturbance_state_;
+  bool realtime_ = false;
+  std::uint64_t end_step_ = 0;
+  std::chrono::microseconds deadline_{200000};
+  Publisher<msg::Imu> imu_pub_;
+  Publisher<msg::Pose> pose_pub_;
+  TorqueCommand last_torque_;
+  std::uint64_t step_ = 0, steps_done_ = 0, misses_ = 0;
+  bool started_ = false, waiting_ = false, done_ = false;
+  Clock::time_point activated_at_, wall_start_, wait_start_;
+};
+
+}  // namespace
+
+SNNPILOT_REGISTER_COMPONENT(
+    BridgeSim, "bridge_sim",
+    "simulated Crazyflie: publishes imu and pose of step t, integrates with torque of "
+    "step t (lockstep or realtime)");
+
+}  // namespace snnpilot::sim

@@ -1,0 +1,83 @@
+// expert: the Crazyflie's complementary filter + cascaded PID as a component. Steps once per seq when the
+// imu and the setpoint of that seq are both here; publishes torque, attitude and the training sample.
+#include <optional>
+
+#include "snnpilot/expert/expert.hpp"
+#include "snnpilot/framework/convert.hpp"
+#include "snnpilot/framework/registry.hpp"
+#include "snnpilot/msg/AttitudeEstimate.h"
+#include "snnpilot/msg/AttitudeSetpoint.h"
+#include "snnpilot/msg/Imu.h"
+#include "snnpilot/msg/TorqueCommand.h"
+#include "snnpilot/msg/TrainingSample.h"
+
+namespace snnpilot::expert {
+namespace {
+
+using namespace framework;
+
+class ExpertComponent : public Component {
+ public:
+  static ParamTable parameters() {
+    ParamTable t = {
+        param_string("flown_by", "expert",
+                     "recorded as flown_by in samples: `expert`, or the flying model's name when in shadow"),
+    };
+    for (const auto& p : expert_param_table()) t.push_back(p);
+    return t;
+  }
+
+ protected:
+  void on_configure() override {
+    expert_params_ = expert_params_from(params());
+    torque_pub_ = create_publisher<msg::TorqueCommand>("torque", QosProfile::Command);
+    attitude_pub_ = create_publisher<msg::AttitudeEstimate>("attitude", QosProfile::Sensor);
+    sample_pub_ = create_publisher<msg::TrainingSample>("sample", QosProfile::Command);
+    create_subscription<msg::Imu>("imu", QosProfile::Sensor, [this](const msg::Imu& m) {
+      imu_ = from_msg(m);
+      try_step();
+    });
+    create_subscription<msg::AttitudeSetpoint>("setpoint", QosProfile::Command,
+                                               [this](const msg::AttitudeSetpoint& m) {
+                                                 setpoint_ = from_msg(m);
+                                                 try_step();
+                                               });
+  }
+  void on_activate() override {
+    state_ = ExpertState{};
+    last_seq_.reset();
+  }
+
+ private:
+  void try_step() {
+    if (!imu_ || !setpoint_ || imu_->seq != setpoint_->seq) return;
+    if (last_seq_ && *last_seq_ == imu_->seq) return;                 // one step per seq
+    if (last_seq_ && imu_->seq < *last_seq_) state_ = ExpertState{};  // a new flight started over
+    last_seq_ = imu_->seq;
+    TorqueCommand cmd = expert_step(expert_params_, state_, *imu_, *setpoint_);
+    torque_pub_.publish(to_msg(cmd, "expert"));
+    AttitudeEstimate est = state_.estimate;  // refreshed at 250 Hz; published every step with this seq
+    est.seq = imu_->seq;
+    est.stamp_ns = imu_->stamp_ns;
+    attitude_pub_.publish(to_msg(est, "expert", 0));
+    sample_pub_.publish(to_msg(expert_sample(state_), params().get_string("flown_by")));
+  }
+
+  ExpertParams expert_params_;
+  ExpertState state_;
+  std::optional<Imu> imu_;
+  std::optional<AttitudeSetpoint> setpoint_;
+  std::optional<std::uint64_t> last_seq_;
+  Publisher<msg::TorqueCommand> torque_pub_;
+  Publisher<msg::AttitudeEstimate> attitude_pub_;
+  Publisher<msg::TrainingSample> sample_pub_;
+};
+
+}  // namespace
+
+SNNPILOT_REGISTER_COMPONENT(
+    ExpertComponent, "expert",
+    "Crazyflie complementary filter + cascaded PID: subscribes imu, setpoint; publishes "
+    "torque, attitude, sample");
+
+}  // namespace snnpilot::expert

@@ -1,0 +1,204 @@
+// The DDS lockstep loop (bridge_sim + commander + expert over real Fast DDS) flies exactly the trajectory
+// of the in-process SimLoop for the same seed, bit for bit; misses, realtime pacing and recording.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <map>
+
+#include "snnpilot/flight/sim_loop.hpp"
+#include "snnpilot/framework/container.hpp"
+#include "snnpilot/framework/convert.hpp"
+#include "snnpilot/framework/registry.hpp"
+#include "snnpilot/msg/Pose.h"
+#include "snnpilot/msg/TorqueCommand.h"
+#include "snnpilot/recorder/dataset.hpp"
+#include "snnpilot/sim/params.hpp"
+#include "test_components.hpp"
+#include "test_util.hpp"
+
+using namespace snnpilot;
+using namespace snnpilot::framework;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kConfig = std::string(SNNPILOT_SOURCE_DIR) + "/config/crazyflie_teensy.xml";
+
+struct InProcessRun {
+  std::vector<Pose> poses;
+  std::vector<TorqueCommand> torques;
+};
+
+InProcessRun run_sim_loop(std::uint64_t seed, const std::string& profile, const std::string& disturbance,
+                          int steps) {
+  RawParams overrides;
+  overrides["seed"] = RawParam{std::to_string(seed), {"test", 0}};
+  const sim::Simulator sim(sim::load_sim_params({kConfig}, overrides));
+  const auto cp = commander::default_commander_params();
+  const commander::Commander cmd(cp, commander::make_profile(profile, cp), sim.hover_command());
+  expert::ExpertController expert;
+  flight::SimLoopOptions lo;
+  lo.disturbance = commander::disturbance_defaults(disturbance == "paper" ? commander::DisturbanceMode::Paper
+                                                                          : commander::DisturbanceMode::Off);
+  flight::SimLoop loop(sim, cmd, expert, seed, lo);
+  InProcessRun r;
+  for (int i = 0; i < steps; ++i) {
+    const auto& rec = loop.step();
+    r.poses.push_back(rec.pose);
+    r.torques.push_back(rec.controller);
+  }
+  return r;
+}
+
+PipelineSpec closed_loop(std::uint64_t seed, const std::string& profile, const std::string& disturbance,
+                         int steps) {
+  PipelineSpec spec;
+  spec.vehicle = test::unique_vehicle("loop");
+  const std::string s = std::to_string(seed);
+  spec.components.push_back(component_from_args("bridge_sim", "bridge",
+                                                {"seed=" + s, "seconds=" + std::to_string(steps * 0.002),
+                                                 "disturbance=" + disturbance, "mode=lockstep"},
+                                                {}));
+  spec.components.push_back(
+      component_from_args("commander", "commander", {"seed=" + s, "profile=" + profile}, {}));
+  spec.components.push_back(component_from_args("expert", "expert", {}, {}));
+  return spec;
+}
+
+// Observers that are part of the pipeline, configured before the bridge so they see step 0.
+struct PoseLog : test::Collector<msg::Pose> {
+  PoseLog() : Collector(QosProfile::Sensor, "pose") {}
+  static ParamTable parameters() { return {}; }
+};
+struct TorqueLog : test::Collector<msg::TorqueCommand> {
+  TorqueLog() : Collector(QosProfile::Command, "torque") {}
+  static ParamTable parameters() { return {}; }
+};
+SNNPILOT_REGISTER_COMPONENT(PoseLog, "test_pose_log", "test");
+SNNPILOT_REGISTER_COMPONENT(TorqueLog, "test_torque_log", "test");
+
+bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+bool same_bits(float a, float b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+double status_value(Component* c, const std::string& name) {
+  const auto st = c->status();
+  for (const auto& v : st.values())
+    if (std::string(v.name().c_str()) == name) return v.value();
+  return -1;
+}
+
+}  // namespace
+
+TEST(Lockstep, DdsLoopIsBitIdenticalToInProcessSimLoop) {
+  // GIVEN the step-test profile with the paper's disturbances, seed 7, 1500 control steps (3 s)
+  constexpr int kSteps = 1500;
+  const auto reference = run_sim_loop(7, "step", "paper", kSteps);
+  // WHEN the same loop flies over Fast DDS, observed by a pose and a torque collector
+  auto spec = closed_loop(7, "step", "paper", kSteps);
+  spec.components[0] = component_from_args(
+      "bridge_sim", "bridge",
+      {"seed=7", "seconds=" + std::to_string(kSteps * 0.002), "disturbance=paper", "min_pose_subscribers=2"},
+      {});
+  spec.components.insert(spec.components.begin(), component_from_args("test_torque_log", "torques", {}, {}));
+  spec.components.insert(spec.components.begin(), component_from_args("test_pose_log", "poses", {}, {}));
+  Container c(std::move(spec));
+  c.start();
+  // (the bridge waits for its subscribers, then runs to the end and ends the run)
+  EXPECT_EQ(c.wait(60s, false), 0);
+  auto* bridge = c.find("bridge");
+  EXPECT_EQ(status_value(bridge, "misses"), 0);
+  auto& poses = *static_cast<PoseLog*>(c.find("poses"));
+  auto& torques = *static_cast<TorqueLog*>(c.find("torques"));
+  c.find("bridge")->deactivate();
+  // THEN every pose and every torque is the in-process one, bit for bit
+  std::map<std::uint64_t, Pose> by_seq;
+  for (const auto& m : poses.got()) by_seq[m.seq()] = from_msg(m);
+  ASSERT_GE(by_seq.size(), static_cast<std::size_t>(kSteps - 1));
+  int compared = 0;
+  for (const auto& [seq, p] : by_seq) {
+    if (seq >= reference.poses.size()) continue;
+    const Pose& r = reference.poses[seq];
+    ASSERT_TRUE(same_bits(p.x_m, r.x_m) && same_bits(p.y_m, r.y_m) && same_bits(p.z_m, r.z_m) &&
+                same_bits(p.qw, r.qw) && same_bits(p.qx, r.qx) && same_bits(p.qy, r.qy) &&
+                same_bits(p.qz, r.qz) && same_bits(p.vx_mps, r.vx_mps) &&
+                same_bits(p.rate_x_dps, r.rate_x_dps))
+        << "pose differs at step " << seq << ": x " << p.x_m << " vs " << r.x_m << ", roll " << p.roll_deg
+        << " vs " << r.roll_deg;
+    ++compared;
+  }
+  EXPECT_GE(compared, kSteps - 1);
+  int torques_compared = 0;
+  for (const auto& m : torques.got()) {
+    const auto t = from_msg(m);
+    ASSERT_LT(t.seq, reference.torques.size());
+    const auto& r = reference.torques[t.seq];
+    ASSERT_TRUE(same_bits(t.roll, r.roll) && same_bits(t.pitch, r.pitch) && same_bits(t.yaw, r.yaw))
+        << "torque differs at step " << t.seq;
+    ++torques_compared;
+  }
+  EXPECT_EQ(torques_compared, kSteps);
+  // AND the flight did something: the roll step happened (not a trivially identical hover at rest)
+  float max_roll = 0;
+  for (const auto& p : reference.poses) max_roll = std::max(max_roll, std::fabs(p.roll_deg));
+  EXPECT_GT(max_roll, 5.0f);
+  c.stop();
+}
+
+TEST(Lockstep, MissingTorqueIsCountedAndTheLastOneHeld) {
+  // GIVEN a bridge with nobody to answer (a short deadline, a tenth of a second of flight)
+  PipelineSpec spec;
+  spec.vehicle = test::unique_vehicle("miss");
+  spec.components.push_back(
+      component_from_args("bridge_sim", "bridge", {"seconds=0.1", "deadline_ms=2", "start_timeout_s=0"}, {}));
+  Container c(std::move(spec));
+  c.start();
+  // THEN the run still ends, every one of the 50 steps counted as a miss
+  EXPECT_EQ(c.wait(30s, false), 0);
+  EXPECT_EQ(status_value(c.find("bridge"), "misses"), 50);
+  c.stop();
+}
+
+TEST(Lockstep, RealtimeModeKeepsTheWallClock) {
+  // GIVEN realtime mode for 0.4 simulated seconds with the expert in the loop
+  PipelineSpec spec = closed_loop(3, "hover", "off", 200);
+  spec.components[0] =
+      component_from_args("bridge_sim", "bridge", {"seed=3", "seconds=0.4", "mode=realtime"}, {});
+  Container c(std::move(spec));
+  const auto t0 = std::chrono::steady_clock::now();
+  c.start();
+  EXPECT_EQ(c.wait(30s, false), 0);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // THEN it did not run faster than real time (pacing), and the expert kept up with most steps
+  EXPECT_GE(wall, 0.38);
+  EXPECT_LT(status_value(c.find("bridge"), "misses"), 100);
+  c.stop();
+}
+
+TEST(Recorder, WritesOneCompleteCsvPerFlight) {
+  // GIVEN the expert loop recorded for 0.5 s
+  const fs::path out = fs::temp_directory_path() / ("snnpilot_rec_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  PipelineSpec spec = closed_loop(5, "hover", "off", 250);
+  spec.components.push_back(
+      component_from_args("recorder", "recorder", {"out=" + out.string(), "split=Validation"}, {}));
+  Container c(std::move(spec));
+  c.start();
+  EXPECT_EQ(c.wait(30s, false), 0);
+  c.stop();
+  // THEN one file holds every step with the Crazyflie columns, readable by the dataset reader
+  const fs::path file = out / "Validation" / "flight_000.csv";
+  ASSERT_TRUE(fs::exists(file));
+  recorder::ReadReport report;
+  const auto rows = recorder::read_flight_csv(file.string(), &report);
+  EXPECT_EQ(rows.size(), 250u);
+  EXPECT_TRUE(report.missing.empty());
+  EXPECT_FLOAT_EQ(rows[10].timestamp, 20.0f);
+  EXPECT_NEAR(rows[100].acc_z, 1.0f, 0.2f);
+}
