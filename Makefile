@@ -1,6 +1,7 @@
 # Thin wrapper: every target first installs missing Debian packages, then configures and builds with CMake.
 # The real build lives in CMakeLists.txt / CMakePresets.json.
 JOBS ?= 2
+LATENCY_STEPS ?= 20000
 PRESET ?= release
 BUILD_DIR = build/$(PRESET)
 
@@ -31,6 +32,8 @@ demo: build
 
 bench: build
 	@$(BUILD_DIR)/bench/snnpilot_bench $(BENCH_ARGS)
+	@for t in intra shm udp; do for m in raw component; do \
+	  $(BUILD_DIR)/bench/snnpilot_latency --mode $$m --transport $$t --rate 500 --steps $(LATENCY_STEPS); done; done
 
 format:
 	@git ls-files '*.cpp' '*.hpp' '*.h' '*.c' | xargs clang-format -i

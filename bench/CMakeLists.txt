@@ -14,3 +14,11 @@ get_property(libs GLOBAL PROPERTY SNNPILOT_LIBS)
 target_link_libraries(snnpilot_bench PRIVATE ${libs})
 add_test(NAME bench.smoke COMMAND snnpilot_bench --benchmark_min_time=0.001 --benchmark_filter=.)
 set_tests_properties(bench.smoke PROPERTIES LABELS bench TIMEOUT 300)
+
+# IMU -> torque latency driver (raw Fast DDS floor vs through a component). `make bench` runs a table.
+add_executable(snnpilot_latency latency/latency.cpp)
+get_property(component_libs GLOBAL PROPERTY SNNPILOT_COMPONENT_LIBS)
+target_link_libraries(snnpilot_latency PRIVATE snnpilot::framework CLI11::CLI11 ${component_libs} ${libs})
+target_compile_definitions(snnpilot_latency PRIVATE SNNPILOT_SOURCE_DIR="${SNNPILOT_SOURCE_DIR}")
+add_test(NAME bench.latency_smoke COMMAND snnpilot_latency --mode component --transport shm --steps 200 --rate 0)
+set_tests_properties(bench.latency_smoke PROPERTIES LABELS bench TIMEOUT 120)
