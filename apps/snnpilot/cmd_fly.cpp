@@ -127,6 +127,13 @@ commander::DisturbanceParams disturbance_from(const std::string& mode) {
                                                               : commander::DisturbanceMode::Off);
 }
 
+// An SNN flight runs the expert beside it (not flying): its complementary-filter estimate is the
+// "estimated roll" of the metrics, as the firmware's estimator on the paper's drone, and its commands
+// are the targets a recorded log needs (the paper's second, DAgger-like collection).
+bool shadow_for(const FlightOptions& o) {
+  return o.controller != "expert";
+}
+
 double wall_s(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -149,6 +156,7 @@ void run_fly(const FlyOptions& o) {
   const double seconds = o.seconds > 0 ? o.seconds : cmd.duration_s();
   flight::SimLoopOptions lo;
   lo.disturbance = disturbance_from(o.f.disturbance);
+  lo.shadow_expert = shadow_for(o.f);
   flight::SimLoop loop(sim, cmd, *controller, sp.seed, lo);
   recorder::FlightCsvWriter log;
   if (!o.log.empty()) log.open(o.log);
@@ -233,6 +241,7 @@ void run_steptest(const StepTestOptions& o) {
     commander::Commander cmd(cp, commander::make_profile("step", cp), sim.hover_command());
     flight::SimLoopOptions lo;
     lo.disturbance = disturbance_from(o.f.disturbance);
+    lo.shadow_expert = shadow_for(o.f);
     flight::SimLoop loop(sim, cmd, *controller, sp.seed, lo);
     const auto steps = static_cast<std::uint64_t>(std::llround(cmd.duration_s() / 0.002));
     flight::StepRun run;
@@ -340,6 +349,7 @@ void run_record(const RecordOptions& o) {
     commander::Commander cmd(fcp, commander::make_profile("manual", fcp), sim.hover_command());
     flight::SimLoopOptions lo;
     lo.disturbance = disturbance_from(o.f.disturbance);
+    lo.shadow_expert = shadow_for(o.f);
     flight::SimLoop loop(sim, cmd, *controller, sp.seed, lo);
     const auto split = recorder::split_for_flight(k, flights);
     ++counts[static_cast<int>(split)];
