@@ -364,8 +364,8 @@ TEST(SnnComponents, ALateJoinerStartsWithTheLatestBlob) {
   rig.start();
   auto* snn = snn_of(rig.container.find("snn"));
   // THEN it swaps in v3 (the newest) and flies it
-  ASSERT_TRUE(eventually([&] { return snn->weights_version() == 3u; }));
-  EXPECT_EQ(snn->blobs_accepted(), 1u);
+  ASSERT_TRUE(eventually([&] { return snn->blobs_accepted() == 1u; }));
+  EXPECT_EQ(snn->weights_version(), 3u);
   for (std::uint64_t s = 0; s < 10; ++s) rig.send(s);
   ASSERT_TRUE(eventually([&] { return rig.torque.count() >= 10; }));
   for (const auto& t : rig.torque.got()) EXPECT_EQ(t.weights_version(), 3u);

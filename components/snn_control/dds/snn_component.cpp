@@ -14,6 +14,7 @@ using framework::QosProfile;
 
 namespace {
 constexpr auto kStatusFlushPeriod = 200ms;  // status values refresh (the framework publishes at 1 Hz)
+constexpr auto kSubscribePeriod = 2ms;      // how soon after activation the weights reader exists
 
 std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -88,6 +89,7 @@ void SnnComponent::on_configure() {
     create_subscription<msg::AttitudeEstimate>("attitude", QosProfile::Sensor,
                                                [this](const msg::AttitudeEstimate& m) { on_attitude(m); });
   create_timer(kStatusFlushPeriod, [this] { flush_status(); });
+  create_timer(kSubscribePeriod, [this] { subscribe_weights_once(); });
 
   set_status_value("weights_version", static_cast<double>(v.network->version()));
   set_status_value("stale_input", 0);
@@ -97,13 +99,14 @@ void SnnComponent::on_configure() {
   worker_ = std::thread([this] { validation_loop(); });
 }
 
-void SnnComponent::on_activate() {
+void SnnComponent::subscribe_weights_once() {
   if (weights_subscribed_) return;
-  // Created here, not at configure: a TRANSIENT_LOCAL sample that arrives before activation would be
-  // taken and dropped by the inactive component.
+  // Created on the executor once the component is ACTIVE (timers fire only then), not at configure or
+  // in on_activate: the framework drops samples that arrive before the state is ACTIVE, and the
+  // TRANSIENT_LOCAL blob a late joiner gets arrives at once.
+  weights_subscribed_ = true;
   create_subscription<msg::WeightBlob>("weights", QosProfile::Weights,
                                        [this](const msg::WeightBlob& m) { on_weights(m); });
-  weights_subscribed_ = true;
 }
 
 void SnnComponent::on_shutdown() {

@@ -3,8 +3,9 @@
 //   configure  loads `model` (.snnw) through check_weights() (signature too when `public_key` is set):
 //              a bad blob fails configure with the reason. Creates the publishers and the input readers,
 //              starts the validation thread.
-//   activate   creates the `weights` reader (reliable, TRANSIENT_LOCAL, depth 1) — after activation, so the
-//              newest blob a late joiner receives at once is not dropped by an inactive component.
+//   activate   the first timer tick after activation creates the `weights` reader (reliable,
+//              TRANSIENT_LOCAL, depth 1), so the newest blob a late joiner receives at once is not
+//              dropped by a component that is not ACTIVE yet.
 //   inputs     imu, setpoint (and attitude for controller_snn) are paired by seq in a small ring; a seq
 //              steps once, when all its inputs are there, in any arrival order; seqs at or below the last
 //              stepped one are late and dropped (counted).
@@ -62,7 +63,6 @@ class SnnComponent : public framework::Component {
   SnnComponent(snn::NetworkKind kind, bool reads_attitude);
 
   void on_configure() override;
-  void on_activate() override;
   void on_shutdown() override;
 
  private:
@@ -86,6 +86,7 @@ class SnnComponent : public framework::Component {
   void on_setpoint(const msg::AttitudeSetpoint& m);
   void on_attitude(const msg::AttitudeEstimate& m);
   void on_weights(const msg::WeightBlob& m);
+  void subscribe_weights_once();
   void check_deadline();
   void enter_stale(const std::string& why);
   void publish_neutral(std::uint64_t seq, std::int64_t stamp_ns, float thrust);
