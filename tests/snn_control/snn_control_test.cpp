@@ -200,9 +200,11 @@ TEST(SnnControllers, NonFiniteImuIsFlaggedStaleAndTorqueStaysFinite) {
   char why[128];
   EXPECT_TRUE(imu_problem(imu, {}, why, sizeof why));
   EXPECT_THAT(why, HasSubstr("gyro.y = nan"));
+  imu.gyro_y_dps = 2000;  // saturated: a real reading
+  EXPECT_FALSE(imu_problem(imu, {}, why, sizeof why));
   imu.gyro_y_dps = 2500;
   EXPECT_TRUE(imu_problem(imu, {}, why, sizeof why));
-  EXPECT_THAT(why, HasSubstr("outside +-2000"));
+  EXPECT_THAT(why, HasSubstr("gyro.y = 2500 outside +-2100"));
 }
 
 TEST(SnnControllers, AWrongKindOfNetworkIsRefusedWithTheFix) {

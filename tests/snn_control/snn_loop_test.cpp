@@ -55,8 +55,6 @@ void expect_same_flight(std::vector<ComponentSpec> snns, int imu_subscribers, Co
   spec.vehicle = test::unique_vehicle("snnloop");
   spec.components.push_back(component_from_args("test_snn_torque_log", "torques", {}, {}));
   for (auto& s : snns) spec.components.push_back(std::move(s));
-  // (an untrained network tumbles the drone past the MPU-9250's 2000 deg/s: the components would call
-  // those imu samples stale and send neutral commands the SimLoop does not; widen the limits here)
   spec.components.push_back(component_from_args("commander", "commander", {"seed=3", "profile=step"}, {}));
   spec.components.push_back(
       component_from_args("bridge_sim", "bridge",
@@ -94,10 +92,7 @@ TEST(SnnLoop, MergedSnnOverDdsFliesBitIdenticalToTheSimLoop) {
   const auto model = test::write_to(dir, "m.snnw", test::blob(NetworkKind::merged, 1, 3));
   snn_control::MergedSnnController ref(snn_control::load_network_file(model, NetworkKind::merged));
   // WHEN bridge_sim + commander + merged_snn fly it in lockstep, THEN every torque is the SimLoop's
-  expect_same_flight(
-      {component_from_args("merged_snn", "snn",
-                           {"model=" + model, "max_abs_gyro_dps=100000", "max_abs_acc_g=10000"}, {})},
-      1, ref);
+  expect_same_flight({component_from_args("merged_snn", "snn", {"model=" + model}, {})}, 1, ref);
 }
 
 TEST(SnnLoop, SplitSnnOverDdsFliesBitIdenticalToTheSimLoop) {
@@ -106,10 +101,7 @@ TEST(SnnLoop, SplitSnnOverDdsFliesBitIdenticalToTheSimLoop) {
   const auto ctl = test::write_to(dir, "c.snnw", test::blob(NetworkKind::controller, 2, 5));
   snn_control::SplitSnnController ref(snn_control::load_network_file(est, NetworkKind::estimator),
                                       snn_control::load_network_file(ctl, NetworkKind::controller));
-  expect_same_flight(
-      {component_from_args("estimator_snn", "est",
-                           {"model=" + est, "max_abs_gyro_dps=100000", "max_abs_acc_g=10000"}, {}),
-       component_from_args("controller_snn", "ctl",
-                           {"model=" + ctl, "max_abs_gyro_dps=100000", "max_abs_acc_g=10000"}, {})},
-      2, ref);
+  expect_same_flight({component_from_args("estimator_snn", "est", {"model=" + est}, {}),
+                      component_from_args("controller_snn", "ctl", {"model=" + ctl}, {})},
+                     2, ref);
 }

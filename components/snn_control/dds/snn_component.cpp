@@ -35,10 +35,11 @@ ParamTable SnnComponent::common_parameters() {
                    {"event", "dense"}),
       param_double("imu_deadline_ms", 50.0, "ms", 0.0, 10000.0,
                    "an imu stream silent this long (after it started) is stale input; 0: no deadline"),
-      param_double("max_abs_gyro_dps", 2000.0, "deg/s", 1.0, 1e5,
-                   "|gyro| above this is stale input (MPU-9250 full range 2000 deg/s)"),
-      param_double("max_abs_acc_g", 16.0, "g", 0.1, 1e4,
-                   "|acc| above this is stale input (MPU-9250 full range 16 g)"),
+      param_double(
+          "max_abs_gyro_dps", 2100.0, "deg/s", 1.0, 1e5,
+          "|gyro| above this is stale input (MPU-9250 full range 2000 deg/s + 5 %: saturation flies)"),
+      param_double("max_abs_acc_g", 16.8, "g", 0.1, 1e4,
+                   "|acc| above this is stale input (MPU-9250 full range 16 g + 5 %)"),
   };
 }
 

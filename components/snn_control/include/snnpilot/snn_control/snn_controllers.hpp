@@ -164,10 +164,11 @@ class SplitSnnController final : public Controller {
   std::string name_;
 };
 
-/// The reasons an IMU sample is not fit to fly on, or nullptr. Limits: the MPU-9250's full ranges.
+/// Limits beyond which an IMU sample cannot be a reading: the MPU-9250's full ranges (2000 deg/s, 16 g)
+/// plus 5 %, so a saturated sensor (tumbling, but a real reading) still flies.
 struct ImuLimits {
-  float max_abs_gyro_dps = 2000.0f;
-  float max_abs_acc_g = 16.0f;
+  float max_abs_gyro_dps = 2100.0f;
+  float max_abs_acc_g = 16.8f;
 };
 /// Writes a description ("gyro.y = nan") into `buf` and returns true when the sample is unusable.
 bool imu_problem(const Imu& imu, const ImuLimits& limits, char* buf, std::size_t buf_size) noexcept;
