@@ -106,8 +106,13 @@ void SnnComponent::subscribe_weights_once() {
   // in on_activate: the framework drops samples that arrive before the state is ACTIVE, and the
   // TRANSIENT_LOCAL blob a late joiner gets arrives at once.
   weights_subscribed_ = true;
-  create_subscription<msg::WeightBlob>("weights", QosProfile::Weights,
-                                       [this](const msg::WeightBlob& m) { on_weights(m); });
+  try {
+    create_subscription<msg::WeightBlob>("weights", QosProfile::Weights,
+                                         [this](const msg::WeightBlob& m) { on_weights(m); });
+  } catch (const std::exception& e) {
+    // e.g. DDS Security permissions without `weights`: keep flying the model file, say why.
+    report_error(std::string("no hot reload: ") + e.what());
+  }
 }
 
 void SnnComponent::on_shutdown() {
