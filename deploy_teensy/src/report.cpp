@@ -179,7 +179,10 @@ Report build_report(const snn::NetworkParams& params, const std::string& dir, co
 std::string Report::table() const {
   std::ostringstream o;
   std::string sz;
-  for (std::size_t k = 0; k < sizes.size(); ++k) sz += (k ? "-" : "") + std::to_string(sizes[k]);
+  for (std::size_t k = 0; k < sizes.size(); ++k) {
+    if (k) sz += '-';
+    sz += std::to_string(sizes[k]);
+  }
   const std::uint64_t flash = net.flash() + deck.flash(), ram = net.ram() + deck.ram();
   o << "model \"" << model << "\" " << sz << ", Cortex-M7 (" << join_flags() << ")\n";
   o << "| | bytes | of the Teensy 4.0's |\n|---|---|---|\n";

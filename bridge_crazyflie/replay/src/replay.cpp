@@ -1,0 +1,172 @@
+#include "snnpilot/replay/replay.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "snnpilot/common/error.hpp"
+
+namespace snnpilot::replay {
+namespace {
+
+// The TrainingSample field of a Crazyflie log column, or nullptr.
+float TrainingSample::*field_of(const std::string& name) {
+  for (const auto& c : recorder::training_columns())
+    if (name == c.name) return c.field;
+  return nullptr;
+}
+
+}  // namespace
+
+ReplayStep to_step(const TrainingSample& s, std::uint64_t seq) {
+  ReplayStep r;
+  const auto stamp = static_cast<std::int64_t>(std::llround(static_cast<double>(s.timestamp) * 1e6));
+  r.imu = {seq, stamp, s.gyro_x, s.gyro_y, s.gyro_z, s.acc_x, s.acc_y, s.acc_z};
+  r.setpoint = {seq, stamp, s.controller_roll, s.controller_pitch, s.controller_yawRate, s.controller_actuatorThrust};
+  r.expert_attitude = {seq, stamp, s.stateEstimate_roll, s.stateEstimate_pitch, s.stateEstimate_yaw};
+  r.expert_torque.seq = seq;
+  r.expert_torque.stamp_ns = stamp;
+  r.expert_torque.roll = s.pid_rate_roll_output;
+  r.expert_torque.pitch = s.pid_rate_pitch_output;
+  r.expert_torque.yaw = s.pid_rate_yaw_output;
+  r.expert_torque.integral_roll = s.pid_rate_roll_outI;
+  r.expert_torque.integral_pitch = s.pid_rate_pitch_outI;
+  r.expert_torque.thrust = s.controller_actuatorThrust;
+  return r;
+}
+
+std::vector<ReplayStep> load_log(const std::string& path, recorder::ReadReport* report) {
+  const auto rows = recorder::read_flight_csv(path, report);
+  std::vector<ReplayStep> steps;
+  steps.reserve(rows.size());
+  for (std::size_t k = 0; k < rows.size(); ++k) steps.push_back(to_step(rows[k], k));
+  return steps;
+}
+
+double log_period_s(const std::vector<TrainingSample>& rows) {
+  std::vector<double> d;
+  for (std::size_t k = 1; k < rows.size(); ++k) d.push_back(double(rows[k].timestamp) - double(rows[k - 1].timestamp));
+  if (d.empty()) return 0.002;
+  std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
+  const double ms = d[d.size() / 2];
+  return ms > 0 ? ms * 1e-3 : 0.002;
+}
+
+double pearson(const std::vector<double>& a, const std::vector<double>& b) {
+  const std::size_t n = std::min(a.size(), b.size());
+  if (n < 2) return 0.0;
+  double ma = 0, mb = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    ma += a[k];
+    mb += b[k];
+  }
+  ma /= double(n);
+  mb /= double(n);
+  double sab = 0, saa = 0, sbb = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    sab += (a[k] - ma) * (b[k] - mb);
+    saa += (a[k] - ma) * (a[k] - ma);
+    sbb += (b[k] - mb) * (b[k] - mb);
+  }
+  if (saa <= 0 || sbb <= 0) return 0.0;
+  return sab / std::sqrt(saa * sbb);
+}
+
+snn::Matrix logged_inputs(const snn::NetworkSpec& spec, const std::vector<TrainingSample>& rows) {
+  snn::Matrix in(static_cast<Eigen::Index>(spec.inputs.size()), static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t c = 0; c < spec.inputs.size(); ++c) {
+    const auto f = field_of(spec.inputs[c].name);
+    if (!f) throw Error("network input `" + spec.inputs[c].name + "` is not a column of the flight log format");
+    for (std::size_t t = 0; t < rows.size(); ++t) in(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(t)) = rows[t].*f;
+  }
+  return in;
+}
+
+snn::Matrix logged_targets(const snn::NetworkSpec& spec, const std::vector<TrainingSample>& rows) {
+  snn::Matrix y(static_cast<Eigen::Index>(spec.outputs.size()), static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t c = 0; c < spec.outputs.size(); ++c) {
+    const auto f = field_of(spec.outputs[c].name);
+    if (!f) throw Error("network output `" + spec.outputs[c].name + "` is not a column of the flight log format");
+    float TrainingSample::*sub = nullptr;
+    if (c < spec.target_subtract.size() && !spec.target_subtract[c].empty()) sub = field_of(spec.target_subtract[c]);
+    for (std::size_t t = 0; t < rows.size(); ++t)
+      y(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(t)) = rows[t].*f - (sub ? rows[t].*sub : 0.0f);
+  }
+  return y;
+}
+
+snn::Matrix run_open_loop(const snn::CompiledNetwork& net, const std::vector<TrainingSample>& rows) {
+  const snn::Matrix in = logged_inputs(net.params().spec(), rows);
+  snn::Matrix out = snn::Matrix::Zero(net.n_outputs(), static_cast<Eigen::Index>(rows.size()));
+  snn::NetworkState st = net.make_state();
+  std::vector<float> x(static_cast<std::size_t>(net.n_inputs())), y(static_cast<std::size_t>(net.n_outputs()));
+  for (std::size_t t = 0; t < rows.size(); ++t) {
+    if (!(rows[t].controller_actuatorThrust > 0.0f)) {  // the deck: motors off → reset, reply 0
+      st.reset();
+      continue;
+    }
+    for (std::size_t k = 0; k < x.size(); ++k) x[k] = in(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(t));
+    net.step_event(st, x, y);
+    for (std::size_t k = 0; k < y.size(); ++k) out(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(t)) = y[k];
+  }
+  return out;
+}
+
+DelayAnalysis delay_analysis(const snn::Matrix& outputs, const snn::Matrix& targets,
+                             const std::vector<TrainingSample>& rows, const std::vector<std::string>& names,
+                             int max_shift) {
+  if (outputs.rows() != targets.rows() || outputs.cols() != targets.cols() ||
+      outputs.cols() != static_cast<Eigen::Index>(rows.size())) {
+    throw Error("delay analysis: outputs " + std::to_string(outputs.rows()) + "×" + std::to_string(outputs.cols()) +
+                " and targets " + std::to_string(targets.rows()) + "×" + std::to_string(targets.cols()) +
+                " must both be outputs × " + std::to_string(rows.size()) + " log rows");
+  }
+  DelayAnalysis d;
+  d.outputs = names;
+  const auto n = static_cast<std::size_t>(rows.size());
+  for (std::size_t t = 0; t < n; ++t) d.steps += rows[t].controller_actuatorThrust > 0.0f;
+  for (int s = 0; s <= max_shift; ++s) {
+    d.shifts.push_back(s);
+    std::vector<double> per;
+    for (Eigen::Index o = 0; o < outputs.rows(); ++o) {
+      std::vector<double> a, b;
+      for (std::size_t t = 0; t + static_cast<std::size_t>(s) < n; ++t) {
+        const std::size_t u = t + static_cast<std::size_t>(s);
+        // both steps flying, so resets and the ground do not count
+        if (!(rows[t].controller_actuatorThrust > 0.0f) || !(rows[u].controller_actuatorThrust > 0.0f)) continue;
+        a.push_back(outputs(o, static_cast<Eigen::Index>(u)));
+        b.push_back(targets(o, static_cast<Eigen::Index>(t)));
+      }
+      per.push_back(pearson(a, b));
+    }
+    double m = 0;
+    for (double v : per) m += v;
+    d.mean.push_back(per.empty() ? 0.0 : m / double(per.size()));
+    d.r.push_back(per);
+  }
+  d.best_shift = static_cast<int>(std::max_element(d.mean.begin(), d.mean.end()) - d.mean.begin());
+  return d;
+}
+
+std::string DelayAnalysis::table() const {
+  std::ostringstream o;
+  o << "| shift (steps, 2 ms) |";
+  for (auto& n : outputs) o << " r " << n << " |";
+  o << " mean |\n|---|";
+  for (std::size_t k = 0; k <= outputs.size(); ++k) o << "---|";
+  o << "\n";
+  char b[64];
+  for (std::size_t s = 0; s < shifts.size(); ++s) {
+    o << "| " << shifts[s] << (int(s) == best_shift ? " (best)" : "") << " |";
+    for (double v : r[s]) {
+      std::snprintf(b, sizeof b, " %.3f |", v);
+      o << b;
+    }
+    std::snprintf(b, sizeof b, " %.3f |\n", mean[s]);
+    o << b;
+  }
+  return o.str();
+}
+
+}  // namespace snnpilot::replay

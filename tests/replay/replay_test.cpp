@@ -1,0 +1,242 @@
+// bridge_replay and the delay analysis.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+
+#include "snnpilot/common/error.hpp"
+#include "snnpilot/framework/container.hpp"
+#include "snnpilot/framework/convert.hpp"
+#include "snnpilot/framework/registry.hpp"
+#include "snnpilot/recorder/dataset.hpp"
+#include "snnpilot/replay/replay.hpp"
+#include "snnpilot/snn/init.hpp"
+#include "test_util.hpp"
+
+using namespace snnpilot;
+using namespace snnpilot::framework;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Collects every topic bridge_replay publishes.
+class ReplayCollector : public Component {
+ public:
+  static ParamTable parameters() { return {}; }
+  std::mutex mutex;
+  std::vector<Imu> imu;
+  std::vector<AttitudeSetpoint> setpoint;
+  std::vector<AttitudeEstimate> attitude;
+  std::vector<TorqueCommand> torque;
+
+ protected:
+  void on_configure() override {
+    create_subscription<msg::Imu>("imu", QosProfile::Sensor, [this](const msg::Imu& m) {
+      std::lock_guard<std::mutex> l(mutex);
+      imu.push_back(from_msg(m));
+    });
+    create_subscription<msg::AttitudeSetpoint>("setpoint", QosProfile::Command, [this](const msg::AttitudeSetpoint& m) {
+      std::lock_guard<std::mutex> l(mutex);
+      setpoint.push_back(from_msg(m));
+    });
+    create_subscription<msg::AttitudeEstimate>("expert_attitude", QosProfile::Sensor,
+                                               [this](const msg::AttitudeEstimate& m) {
+                                                 std::lock_guard<std::mutex> l(mutex);
+                                                 attitude.push_back(from_msg(m));
+                                               });
+    create_subscription<msg::TorqueCommand>("expert_torque", QosProfile::Command, [this](const msg::TorqueCommand& m) {
+      std::lock_guard<std::mutex> l(mutex);
+      torque.push_back(from_msg(m));
+    });
+  }
+};
+SNNPILOT_REGISTER_COMPONENT(ReplayCollector, "test_replay_collector", "test");
+
+TrainingSample row(int k) {
+  TrainingSample s;
+  s.timestamp = 2.0f * static_cast<float>(k);
+  s.gyro_x = 0.5f * static_cast<float>(k);
+  s.gyro_y = -1.0f;
+  s.gyro_z = 2.0f;
+  s.acc_z = 1.0f;
+  s.controller_roll = 0.01f * static_cast<float>(k);
+  s.controller_yawRate = 3.0f;
+  s.controller_actuatorThrust = k < 10 ? 0.0f : 36000.0f;
+  s.stateEstimate_roll = 0.02f * static_cast<float>(k);
+  s.pid_rate_roll_output = 10.0f * static_cast<float>(k);
+  s.pid_rate_roll_outI = 1.0f;
+  return s;
+}
+
+std::string write_log(const std::string& name, int rows) {
+  const fs::path p = fs::path(SNNPILOT_BINARY_DIR) / "tests" / "replay" / name;
+  recorder::FlightCsvWriter w;
+  w.open(p.string());
+  for (int k = 0; k < rows; ++k) w.write(row(k));
+  w.close();
+  return p.string();
+}
+
+PipelineSpec pipeline(const std::string& log, const std::string& speed) {
+  PipelineSpec spec;
+  spec.vehicle = test::unique_vehicle("replay");
+  spec.components.push_back(component_from_args("test_replay_collector", "collector", {}, {}));
+  spec.components.push_back(component_from_args(
+      "bridge_replay", "replay", {"file=" + log, "speed=" + speed, "wait_for_subscribers=1"}, {}));
+  return spec;
+}
+
+int run(const std::string& cmd, std::string* out) {
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  char buf[4096];
+  std::size_t n;
+  out->clear();
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
+  return WEXITSTATUS(::pclose(p));
+}
+
+}  // namespace
+
+TEST(Replay, PlaysALogAtItsRateAsImuSetpointAndExpertTopics) {
+  // GIVEN a 200-row log (0.4 s at 500 Hz) and bridge_replay at the log's rate
+  const std::string log = write_log("rate.csv", 200);
+  Container c(pipeline(log, "1"));
+  const auto t0 = std::chrono::steady_clock::now();
+  c.start();  // the collector first (file order); bridge_replay waits until it matched `imu`
+  auto* col = dynamic_cast<ReplayCollector*>(c.find("collector"));
+  ASSERT_NE(col, nullptr);
+  // WHEN it has played every row
+  ASSERT_TRUE(test::eventually(
+      [&] {
+        std::lock_guard<std::mutex> l(col->mutex);
+        return col->setpoint.size() == 200 && col->torque.size() == 200 && col->imu.size() == 200 &&
+               col->attitude.size() == 200;
+      },
+      5s));
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  c.stop();
+  // THEN it took the log's duration, and every topic carries the row's values with seq = row and the log's stamp
+  EXPECT_GE(elapsed, 0.39);
+  std::lock_guard<std::mutex> l(col->mutex);
+  for (int k = 0; k < 200; ++k) {
+    const auto& i = col->imu[static_cast<std::size_t>(k)];
+    const auto& s = col->setpoint[static_cast<std::size_t>(k)];
+    const auto& a = col->attitude[static_cast<std::size_t>(k)];
+    const auto& t = col->torque[static_cast<std::size_t>(k)];
+    ASSERT_EQ(i.seq, static_cast<std::uint64_t>(k));
+    EXPECT_EQ(i.stamp_ns, 2'000'000LL * k);
+    EXPECT_EQ(i.gyro_x_dps, row(k).gyro_x);
+    EXPECT_EQ(i.acc_z_g, 1.0f);
+    EXPECT_EQ(s.seq, static_cast<std::uint64_t>(k));
+    EXPECT_EQ(s.roll_deg, row(k).controller_roll);
+    EXPECT_EQ(s.thrust, row(k).controller_actuatorThrust);
+    EXPECT_EQ(a.roll_deg, row(k).stateEstimate_roll);
+    EXPECT_EQ(t.roll, row(k).pid_rate_roll_output);
+    EXPECT_EQ(t.integral_roll, 1.0f);
+  }
+}
+
+TEST(Replay, AsFastAsPossibleIsFasterThanTheLog) {
+  // GIVEN a 2000-row log (4 s of flight) played with speed 0
+  const std::string log = write_log("fast.csv", 2000);
+  Container c(pipeline(log, "0"));
+  const auto t0 = std::chrono::steady_clock::now();
+  c.start();
+  auto* col = dynamic_cast<ReplayCollector*>(c.find("collector"));
+  ASSERT_NE(col, nullptr);
+  // THEN the last setpoint (reliable) arrives well before 4 s
+  ASSERT_TRUE(test::eventually(
+      [&] {
+        std::lock_guard<std::mutex> l(col->mutex);
+        return !col->setpoint.empty() && col->setpoint.back().seq == 1999;
+      },
+      10s));
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  c.stop();
+  EXPECT_LT(elapsed, 3.0);
+}
+
+TEST(Replay, ABadLogFailsConfigureWithFileAndLine) {
+  const fs::path p = fs::path(SNNPILOT_BINARY_DIR) / "tests" / "replay" / "bad.csv";
+  {
+    std::ofstream f(p);
+    f << "timestamp,gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.z\n0,1,2,3,0,0,1\n2,1,oops,3,0,0,1\n";
+  }
+  try {
+    replay::load_log(p.string());
+    FAIL() << "a malformed row was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.csv:3"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Replay, DelayAnalysisFindsTheLagOfADelayedCopy) {
+  // GIVEN targets (a noisy multi-sine) and outputs that are the targets 5 steps later
+  const int n = 3000;
+  snn::Rng rng(3);
+  std::vector<TrainingSample> rows(static_cast<std::size_t>(n));
+  snn::Matrix target(3, n), out = snn::Matrix::Zero(3, n);
+  for (int t = 0; t < n; ++t) {
+    rows[static_cast<std::size_t>(t)].controller_actuatorThrust = 30000;
+    for (int o = 0; o < 3; ++o)
+      target(o, t) = static_cast<float>(std::sin(0.05 * t + o) + std::sin(0.31 * t) + 0.3 * rng.normal());
+  }
+  for (int t = 5; t < n; ++t) out.col(t) = target.col(t - 5);
+  // WHEN the delay analysis runs over shifts 0…12
+  const auto d = replay::delay_analysis(out, target, rows, {"a", "b", "c"}, 12);
+  // THEN the correlation peaks at 5 steps and is 1 there
+  EXPECT_EQ(d.best_shift, 5);
+  EXPECT_NEAR(d.mean[5], 1.0, 1e-6);
+  EXPECT_LT(d.mean[0], 0.9);
+  EXPECT_EQ(d.shifts.size(), 13u);
+  EXPECT_NE(d.table().find("| 5 (best) |"), std::string::npos);
+}
+
+TEST(Replay, OpenLoopRunResetsAtZeroThrustLikeTheDeck) {
+  // GIVEN a merged network and a flight with the motors off in the middle
+  snn::Rng rng(1);
+  const auto net = snn::CompiledNetwork::compile(snn::init_params(snn::NetworkKind::merged, rng));
+  std::vector<TrainingSample> rows;
+  for (int k = 0; k < 300; ++k) {
+    TrainingSample s = row(k);
+    s.gyro_x = static_cast<float>(50 * std::sin(0.05 * k));
+    s.controller_actuatorThrust = (k >= 100 && k < 120) ? 0.0f : 30000.0f;
+    rows.push_back(s);
+  }
+  // WHEN it runs open loop
+  const snn::Matrix out = replay::run_open_loop(*net, rows);
+  // THEN the output is 0 while the motors are off, and afterwards equals a run that starts there
+  for (int t = 100; t < 120; ++t) EXPECT_EQ(out.col(t).norm(), 0.0f);
+  const std::vector<TrainingSample> tail(rows.begin() + 120, rows.end());
+  const snn::Matrix fresh = replay::run_open_loop(*net, tail);
+  EXPECT_EQ((out.rightCols(180) - fresh).norm(), 0.0f);
+  EXPECT_GT(out.rightCols(180).norm(), 0.0f);
+  // AND the target is the PID output minus its integral (REFERENCE §2)
+  const snn::Matrix y = replay::logged_targets(net->params().spec(), rows);
+  EXPECT_EQ(y(0, 42), row(42).pid_rate_roll_output - 1.0f);
+}
+
+TEST(Replay, CliReportsCorrelationPerShiftOnARecordedFlight) {
+  // GIVEN a fresh merged network and a short recorded dataset (the expert flying the simulator)
+  const fs::path dir = fs::path(SNNPILOT_BINARY_DIR) / "tests" / "replay" / "cli";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string out;
+  const std::string cli = SNNPILOT_CLI;
+  ASSERT_EQ(run(cli + " weights init --kind merged --out " + (dir / "m.snnw").string(), &out), 0) << out;
+  ASSERT_EQ(run(cli + " record --minutes 0.05 --out " + (dir / "data").string(), &out), 0) << out;
+  std::string log;
+  for (auto& e : fs::recursive_directory_iterator(dir / "data"))
+    if (e.path().extension() == ".csv") log = e.path().string();
+  ASSERT_FALSE(log.empty());
+  // WHEN `snnpilot replay` runs it open loop
+  ASSERT_EQ(run(cli + " replay " + log + " --model " + (dir / "m.snnw").string(), &out), 0) << out;
+  // THEN it prints a row per shift 0…12 with one r per torque axis, and the best shift
+  for (int s = 0; s <= 12; ++s) EXPECT_NE(out.find("\n| " + std::to_string(s) + " "), std::string::npos) << out;
+  EXPECT_NE(out.find("r pid_rate.roll_output-outI"), std::string::npos) << out;
+  EXPECT_NE(out.find("best shift:"), std::string::npos) << out;
+}
