@@ -41,8 +41,9 @@ void run_deploy(const DeployOptions& o) {
   g.bench_steps = o.bench_steps;
   g.bench_seed = o.bench_seed;
   const auto files = deploy::write_project(p, o.out, g);
-  std::cout << "deploy: wrote " << files.size() << " files to " << o.out << " (sketch " << o.out << "/" << o.sketch
-            << "/, PlatformIO project " << o.out << "/platformio.ini; see " << o.out << "/README.md)\n";
+  std::cout << "deploy: wrote " << files.size() << " files to " << o.out << " (sketch " << o.out << "/"
+            << o.sketch << "/, PlatformIO project " << o.out << "/platformio.ini; see " << o.out
+            << "/README.md)\n";
   if (!o.report) return;
   deploy::Toolchain t;
   t.run_qemu = !o.no_qemu;
@@ -57,12 +58,14 @@ SNNPILOT_CLI_COMMANDS(60, "deploy", [](CLI::App& root) {
   deploy->require_subcommand(1);
   auto o = std::make_shared<DeployOptions>();
   auto* c = deploy->add_subcommand(
-      "teensy", "a merged network -> Teensy 4.0 deck firmware (Arduino sketch + PlatformIO project, plain C step)");
+      "teensy",
+      "a merged network -> Teensy 4.0 deck firmware (Arduino sketch + PlatformIO project, plain C step)");
   c->add_option("model", o->model, "merged network (.snnw)")->required()->check(CLI::ExistingFile);
   c->add_option("--out", o->out, "output folder")->required();
-  c->add_flag("--report", o->report,
-              "cross-build for the Cortex-M7 (arm-none-eabi-gcc) and print flash, RAM and instructions per step "
-              "(counted in qemu-system-arm -M mps2-an500)");
+  c->add_flag(
+      "--report", o->report,
+      "cross-build for the Cortex-M7 (arm-none-eabi-gcc) and print flash, RAM and instructions per step "
+      "(counted in qemu-system-arm -M mps2-an500)");
   c->add_flag("--no-qemu", o->no_qemu, "with --report: sizes only, no instruction count");
   c->add_option("--sketch", o->sketch, "sketch folder and .ino name")->capture_default_str();
   c->add_option("--serial", o->serial, "Teensy UART to the Crazyflie")->capture_default_str();

@@ -33,7 +33,8 @@ void run_replay(const ReplayOptions& o) {
     std::cout << "replay: an estimator: correlating with the logged stateEstimate.* instead of PID outputs\n";
   recorder::ReadReport report;
   const auto rows = recorder::read_flight_csv(o.log, &report);
-  for (auto& m : report.missing) std::cout << "replay: column `" << m << "` missing in " << o.log << " (read as 0)\n";
+  for (auto& m : report.missing)
+    std::cout << "replay: column `" << m << "` missing in " << o.log << " (read as 0)\n";
   const snn::Matrix out = replay::run_open_loop(*net, rows);
   const snn::Matrix target = replay::logged_targets(spec, rows);
   std::vector<std::string> names;
@@ -41,9 +42,9 @@ void run_replay(const ReplayOptions& o) {
     names.push_back(spec.outputs[k].name +
                     (k < spec.target_subtract.size() && !spec.target_subtract[k].empty() ? "-outI" : ""));
   const auto d = replay::delay_analysis(out, target, rows, names, o.max_shift);
-  std::cout << "replay: " << rows.size() << " rows of " << o.log << " (" << d.steps << " with thrust > 0, log period "
-            << replay::log_period_s(rows) * 1e3 << " ms), model \"" << net->params().name << "\" version "
-            << net->version() << "\n";
+  std::cout << "replay: " << rows.size() << " rows of " << o.log << " (" << d.steps
+            << " with thrust > 0, log period " << replay::log_period_s(rows) * 1e3 << " ms), model \""
+            << net->params().name << "\" version " << net->version() << "\n";
   std::cout << "Pearson r of the network's output at t + shift with the logged target at t:\n" << d.table();
   std::cout << "best shift: " << d.best_shift << " steps (" << d.best_shift * 2 << " ms)\n";
 }
@@ -52,11 +53,12 @@ void run_replay(const ReplayOptions& o) {
 
 SNNPILOT_CLI_COMMANDS(61, "replay", [](CLI::App& root) {
   auto o = std::make_shared<ReplayOptions>();
-  auto* c = root.add_subcommand("replay",
-                                "run a network open loop on a logged flight; Pearson r with the PID per delay");
+  auto* c = root.add_subcommand(
+      "replay", "run a network open loop on a logged flight; Pearson r with the PID per delay");
   c->add_option("log", o->log, "flight log (CSV, Crazyflie log names)")->required()->check(CLI::ExistingFile);
   c->add_option("--model", o->model, "network (.snnw)")->required()->check(CLI::ExistingFile);
-  c->add_option("--max-shift", o->max_shift, "largest shift, in 2 ms steps")->check(CLI::Range(0, 500))
+  c->add_option("--max-shift", o->max_shift, "largest shift, in 2 ms steps")
+      ->check(CLI::Range(0, 500))
       ->capture_default_str();
   c->callback([o] { run_replay(*o); });
 });

@@ -54,10 +54,15 @@ std::vector<int> nonzero_columns(const Matrix& w) {
 
 // The deck frame field holding a network input column.
 std::string frame_field(const std::string& column) {
-  static const std::pair<const char*, const char*> map[] = {
-      {"gyro.x", "gyro_x_dps"},    {"gyro.y", "gyro_y_dps"},      {"gyro.z", "gyro_z_dps"},
-      {"acc.x", "acc_x_g"},        {"acc.y", "acc_y_g"},          {"acc.z", "acc_z_g"},
-      {"controller.roll", "roll_deg"}, {"controller.pitch", "pitch_deg"}, {"controller.yawRate", "yaw_rate_dps"}};
+  static const std::pair<const char*, const char*> map[] = {{"gyro.x", "gyro_x_dps"},
+                                                            {"gyro.y", "gyro_y_dps"},
+                                                            {"gyro.z", "gyro_z_dps"},
+                                                            {"acc.x", "acc_x_g"},
+                                                            {"acc.y", "acc_y_g"},
+                                                            {"acc.z", "acc_z_g"},
+                                                            {"controller.roll", "roll_deg"},
+                                                            {"controller.pitch", "pitch_deg"},
+                                                            {"controller.yawRate", "yaw_rate_dps"}};
   for (auto& [c, f] : map)
     if (column == c) return f;
   return {};
@@ -66,15 +71,19 @@ std::string frame_field(const std::string& column) {
 void check_deployable(const NetworkParams& p) {
   p.check();
   if (p.kind != snn::NetworkKind::merged) {
-    throw Error("a " + std::string(snn::to_string(p.kind)) + " network cannot run on the deck: the UART frame "
-                "carries IMU and setpoints only (REFERENCE §5); deploy a merged network (`snnpilot merge EST CTRL "
-                "--out merged.snnw`, or `snnpilot weights init --kind merged`)");
+    throw Error(
+        "a " + std::string(snn::to_string(p.kind)) +
+        " network cannot run on the deck: the UART frame "
+        "carries IMU and setpoints only (REFERENCE §5); deploy a merged network (`snnpilot merge EST CTRL "
+        "--out merged.snnw`, or `snnpilot weights init --kind merged`)");
   }
   for (const auto& c : p.spec().inputs) {
-    if (frame_field(c.name).empty()) throw Error("network input `" + c.name + "` is not in the deck's UART frame");
+    if (frame_field(c.name).empty())
+      throw Error("network input `" + c.name + "` is not in the deck's UART frame");
   }
   if (p.n_outputs() != 3) {
-    throw Error("the deck replies with 3 torques but the network has " + std::to_string(p.n_outputs()) + " outputs");
+    throw Error("the deck replies with 3 torques but the network has " + std::to_string(p.n_outputs()) +
+                " outputs");
   }
   for (const auto& l : p.layers) {
     if (l.size() > 65535) throw Error("layer `" + l.name + "` has more than 65535 neurons");
@@ -82,7 +91,8 @@ void check_deployable(const NetworkParams& p) {
 }
 
 std::string guard_begin(const std::string& g) {
-  return "#ifndef " + g + "\n#define " + g + "\n\n#include <stddef.h>\n#include <stdint.h>\n\n#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n";
+  return "#ifndef " + g + "\n#define " + g +
+         "\n\n#include <stddef.h>\n#include <stdint.h>\n\n#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n";
 }
 std::string guard_end(const std::string& g) {
   return "\n#ifdef __cplusplus\n}\n#endif\n\n#endif /* " + g + " */\n";
@@ -102,7 +112,8 @@ std::string generated_banner(const NetworkParams& p) {
 std::string net_h(const NetworkParams& p) {
   std::ostringstream o;
   o << generated_banner(p);
-  o << "/* The network's step for the deck: no heap, no library calls, float32. All state is in SnnNetState. */\n";
+  o << "/* The network's step for the deck: no heap, no library calls, float32. All state is in SnnNetState. "
+       "*/\n";
   o << guard_begin("SNN_NET_H");
   o << "#define SNN_NET_MODEL_NAME \"" << p.name << "\"\n";
   o << "#define SNN_NET_MODEL_VERSION " << p.version << "ull\n";
@@ -128,7 +139,8 @@ std::string net_h(const NetworkParams& p) {
   for (std::size_t l = 0; l < p.layers.size(); ++l) {
     const std::string n = "SNN_NET_L" + std::to_string(l) + "_N";
     o << "  float l" << l << "_i[" << n << "], l" << l << "_v[" << n << "], l" << l << "_s[" << n << "];\n";
-    o << "  uint16_t l" << l << "_active[" << n << "]; /* indices of the neurons that spiked, increasing */\n";
+    o << "  uint16_t l" << l << "_active[" << n
+      << "]; /* indices of the neurons that spiked, increasing */\n";
     o << "  uint16_t l" << l << "_n_active;\n";
   }
   o << "  float acc[SNN_NET_MAX_N];        /* scratch: I_in of the layer being updated */\n"
@@ -360,10 +372,13 @@ std::string update_calls(const snn::LifLayerParams& L, const std::string& prefix
     const bool integ = L.is_integrator(k);
     int e = k;
     while (e < L.size() && L.is_integrator(e) == integ) ++e;
-    const std::string args = std::to_string(k) + ", " + std::to_string(e) + ", st->acc, " + s + "i, " + s + "v, " +
-                             s + "s, " + s + "active, na";
-    if (integ) o << "  na = snn_update_integrator(" << args << ");\n";
-    else o << "  na = snn_update_lif(" << args << ", " << b << "alpha_i, " << b << "alpha_v, " << b << "theta);\n";
+    const std::string args = std::to_string(k) + ", " + std::to_string(e) + ", st->acc, " + s + "i, " + s +
+                             "v, " + s + "s, " + s + "active, na";
+    if (integ)
+      o << "  na = snn_update_integrator(" << args << ");\n";
+    else
+      o << "  na = snn_update_lif(" << args << ", " << b << "alpha_i, " << b << "alpha_v, " << b
+        << "theta);\n";
     k = e;
   }
   o << "  " << s << "n_active = na;\n";
@@ -374,7 +389,8 @@ std::string state_accessors(const NetworkParams& p) {
   std::ostringstream o;
   o << "size_t snn_net_state_size(void) {\n  return sizeof(SnnNetState);\n}\n\n";
   o << "const float* snn_net_spikes(const SnnNetState* st, int layer) {\n  switch (layer) {\n";
-  for (std::size_t l = 0; l < p.layers.size(); ++l) o << "    case " << l << ":\n      return st->l" << l << "_s;\n";
+  for (std::size_t l = 0; l < p.layers.size(); ++l)
+    o << "    case " << l << ":\n      return st->l" << l << "_s;\n";
   o << "    default:\n      return NULL;\n  }\n}\n\n";
   o << "int snn_net_layer_size(int layer) {\n  switch (layer) {\n";
   for (std::size_t l = 0; l < p.layers.size(); ++l)
@@ -389,7 +405,8 @@ std::string state_accessors(const NetworkParams& p) {
 std::string output_stage() {
   return "  for (o = 0; o < SNN_NET_N_OUTPUTS; ++o) {\n"
          "    float r = st->y[o] / snn_out_scale[o];\n"
-         "    if (!snn_isfinite(r)) {\n      r = 0.0f;\n      flags |= SNN_NET_FLAG_NONFINITE_OUTPUT;\n    }\n"
+         "    if (!snn_isfinite(r)) {\n      r = 0.0f;\n      flags |= SNN_NET_FLAG_NONFINITE_OUTPUT;\n    "
+         "}\n"
          "    out[o] = r;\n"
          "    r = st->integral[o] / snn_out_scale[o];\n"
          "    st->integral[o] = snn_isfinite(r) ? r : 0.0f;\n"
@@ -424,7 +441,8 @@ std::string net_c(const NetworkParams& p) {
   std::ostringstream o;
   o << generated_banner(p);
   o << "/* Event-driven step. Weights are stored per presynaptic neuron (column j of W, its outgoing\n"
-       "   weights, contiguous): a spike of neuron j adds one contiguous column. Build with -ffp-contract=off\n"
+       "   weights, contiguous): a spike of neuron j adds one contiguous column. Build with "
+       "-ffp-contract=off\n"
        "   (no fused multiply-add) so that it computes exactly what snnpilot's runtime computes. */\n";
   o << "#include \"snn_net.h\"\n\n";
   o << "/* Where the weights live. Empty: the compiler's default for const data (on a Teensy 4.x, DTCM RAM\n"
@@ -435,8 +453,9 @@ std::string net_c(const NetworkParams& p) {
   for (std::size_t l = 0; l < p.layers.size(); ++l) {
     const auto& L = p.layers[l];
     const std::string b = "snn_l" + std::to_string(l) + "_";
-    emit_floats(o, b + "ff", L.w_ff.data(), static_cast<std::size_t>(L.w_ff.size()),
-                L.name + ".w_ff, " + std::to_string(L.w_ff.cols()) + " columns of " + std::to_string(L.w_ff.rows()));
+    emit_floats(
+        o, b + "ff", L.w_ff.data(), static_cast<std::size_t>(L.w_ff.size()),
+        L.name + ".w_ff, " + std::to_string(L.w_ff.cols()) + " columns of " + std::to_string(L.w_ff.rows()));
     if (l == 0) emit_u16(o, b + "ff_cols", nonzero_columns(L.w_ff));
     if (L.has_direct_input()) {
       emit_floats(o, b + "in", L.w_in.data(), static_cast<std::size_t>(L.w_in.size()),
@@ -451,7 +470,8 @@ std::string net_c(const NetworkParams& p) {
     }
   }
   emit_floats(o, "snn_readout", p.readout.w.data(), static_cast<std::size_t>(p.readout.w.size()),
-              "readout.w, " + std::to_string(p.readout.w.cols()) + " columns of " + std::to_string(p.readout.w.rows()));
+              "readout.w, " + std::to_string(p.readout.w.cols()) + " columns of " +
+                  std::to_string(p.readout.w.rows()));
   emit_coefficients(o, p, "snn_");
   o << "\n" << state_accessors(p) << "\n";
 
@@ -467,20 +487,24 @@ std::string net_c(const NetworkParams& p) {
     o << "  snn_zero(st->acc, " << n << ");\n";
     if (l == 0) {
       const int c = static_cast<int>(nonzero_columns(L.w_ff).size());
-      o << "  snn_add_scaled_columns(st->acc, " << b << "ff, " << n << ", st->u, " << b << "ff_cols, " << c << ");\n";
+      o << "  snn_add_scaled_columns(st->acc, " << b << "ff, " << n << ", st->u, " << b << "ff_cols, " << c
+        << ");\n";
       o << "  ops += " << n << " * " << c << "u;\n";
     } else {
       const std::string prev = "st->l" + std::to_string(l - 1) + "_";
-      o << "  snn_add_columns(st->acc, " << b << "ff, " << n << ", " << prev << "active, " << prev << "n_active);\n";
+      o << "  snn_add_columns(st->acc, " << b << "ff, " << n << ", " << prev << "active, " << prev
+        << "n_active);\n";
       o << "  ops += " << n << " * (uint32_t)" << prev << "n_active;\n";
     }
     if (L.has_direct_input()) {
       const int c = static_cast<int>(nonzero_columns(L.w_in).size());
-      o << "  snn_add_scaled_columns(st->acc, " << b << "in, " << n << ", st->u, " << b << "in_cols, " << c << ");\n";
+      o << "  snn_add_scaled_columns(st->acc, " << b << "in, " << n << ", st->u, " << b << "in_cols, " << c
+        << ");\n";
       o << "  ops += " << n << " * " << c << "u;\n";
     }
     if (L.recurrent()) {
-      o << "  snn_add_columns(st->acc, " << b << "rec, " << n << ", " << s << "active, " << s << "n_active);\n";
+      o << "  snn_add_columns(st->acc, " << b << "rec, " << n << ", " << s << "active, " << s
+        << "n_active);\n";
       o << "  ops += " << n << " * (uint32_t)" << s << "n_active;\n";
     }
     o << update_calls(L, "snn_", l);
@@ -488,13 +512,15 @@ std::string net_c(const NetworkParams& p) {
   const std::string last = "st->l" + std::to_string(p.layers.size() - 1) + "_";
   o << "  /* readout */\n";
   o << "  snn_zero(st->y, SNN_NET_N_OUTPUTS);\n";
-  o << "  snn_add_columns(st->y, snn_readout, SNN_NET_N_OUTPUTS, " << last << "active, " << last << "n_active);\n";
+  o << "  snn_add_columns(st->y, snn_readout, SNN_NET_N_OUTPUTS, " << last << "active, " << last
+    << "n_active);\n";
   o << "  ops += SNN_NET_N_OUTPUTS * (uint32_t)" << last << "n_active;\n";
   o << "  snn_zero(st->integral, SNN_NET_N_OUTPUTS);\n";
   o << "  for (k = 0; k < " << last << "n_active; ++k) {\n"
     << "    const uint16_t j = " << last << "active[k];\n"
     << "    if (snn_last_integrator[j])\n"
-    << "      for (o = 0; o < SNN_NET_N_OUTPUTS; ++o) st->integral[o] += snn_readout[(size_t)j * SNN_NET_N_OUTPUTS + o];\n"
+    << "      for (o = 0; o < SNN_NET_N_OUTPUTS; ++o) st->integral[o] += snn_readout[(size_t)j * "
+       "SNN_NET_N_OUTPUTS + o];\n"
     << "  }\n";
   o << "  st->spikes = 0";
   for (std::size_t l = 0; l < p.layers.size(); ++l) o << " + st->l" << l << "_n_active";
@@ -517,7 +543,8 @@ std::string dense_h(const NetworkParams& p) {
   return o.str();
 }
 
-void emit_row_major(std::ostringstream& o, const std::string& name, const Matrix& w, const std::string& comment) {
+void emit_row_major(std::ostringstream& o, const std::string& name, const Matrix& w,
+                    const std::string& comment) {
   std::vector<float> r(static_cast<std::size_t>(w.size()));
   for (Eigen::Index i = 0; i < w.rows(); ++i)
     for (Eigen::Index j = 0; j < w.cols(); ++j) r[static_cast<std::size_t>(i * w.cols() + j)] = w(i, j);
@@ -578,13 +605,15 @@ static void snn_dense_matvec(float* acc, const float* w, int rows, int cols, con
   const std::size_t ll = p.layers.size() - 1;
   const std::string last = "st->l" + std::to_string(ll) + "_";
   o << "  snn_zero(st->y, SNN_NET_N_OUTPUTS);\n";
-  o << "  snn_dense_matvec(st->y, snn_dense_readout, SNN_NET_N_OUTPUTS, SNN_NET_L" << ll << "_N, " << last << "s);\n";
+  o << "  snn_dense_matvec(st->y, snn_dense_readout, SNN_NET_N_OUTPUTS, SNN_NET_L" << ll << "_N, " << last
+    << "s);\n";
   o << "  ops += " << p.readout.w.size() << "u;\n";
   o << "  snn_zero(st->integral, SNN_NET_N_OUTPUTS);\n";
   o << "  for (k = 0; k < SNN_NET_L" << ll << "_N; ++k)\n"
     << "    if (snn_dense_last_integrator[k] && " << last << "s[k] != 0.0f)\n"
-    << "      for (o = 0; o < SNN_NET_N_OUTPUTS; ++o) st->integral[o] += snn_dense_readout[(size_t)o * SNN_NET_L" << ll
-    << "_N + k];\n";
+    << "      for (o = 0; o < SNN_NET_N_OUTPUTS; ++o) st->integral[o] += snn_dense_readout[(size_t)o * "
+       "SNN_NET_L"
+    << ll << "_N + k];\n";
   o << "  st->spikes = 0";
   for (std::size_t l = 0; l < p.layers.size(); ++l) o << " + st->l" << l << "_n_active";
   o << ";\n";
@@ -597,7 +626,8 @@ static void snn_dense_matvec(float* acc, const float* w, int rows, int cols, con
 std::string deck_h(const NetworkParams& p) {
   std::ostringstream o;
   o << generated_banner(p);
-  o << "/* The deck's side of the UART link (REFERENCE §5), without any Arduino code: bytes in, reply frames\n"
+  o << "/* The deck's side of the UART link (REFERENCE §5), without any Arduino code: bytes in, reply "
+       "frames\n"
        "   out. The Arduino sketch only moves bytes between the UART and snn_deck_push_byte(). */\n";
   o << guard_begin("SNN_DECK_H") << "#include \"deck_uart.h\"\n#include \"snn_net.h\"\n\n";
   o << "typedef struct {\n"
@@ -660,7 +690,8 @@ void snn_deck_handle_frame(SnnDeck* d, const SnnDeckCfFrame* f, SnnDeckReplyFram
   }
 )";
   int k = 0;
-  for (const auto& c : p.spec().inputs) o << "  in[" << k++ << "] = f->" << frame_field(c.name) << "; /* " << c.name << " */\n";
+  for (const auto& c : p.spec().inputs)
+    o << "  in[" << k++ << "] = f->" << frame_field(c.name) << "; /* " << c.name << " */\n";
   o << R"(  if (snn_net_step(&d->net, in, out) != 0) ++d->flagged;
   r->torque_x = snn_deck_to_i16(out[0] - d->net.integral[0], &d->saturated);
   r->torque_y = snn_deck_to_i16(out[1] - d->net.integral[1], &d->saturated);
@@ -690,12 +721,14 @@ std::string ino(const NetworkParams& p, const GenerateOptions& opt) {
   std::ostringstream o;
   o << generated_banner(p);
   o << "// Teensy 4.0 deck: the Crazyflie sends a frame every 2 ms on " << opt.serial
-    << " (460800 baud); every valid\n// frame is answered at once with the network's torques (see snn_deck.h).\n";
+    << " (460800 baud); every valid\n// frame is answered at once with the network's torques (see "
+       "snn_deck.h).\n";
   o << "#include \"snn_deck.h\"\n\n";
   o << "// The only state: one struct (network state, parser, counters), in DTCM.\nSnnDeck deck;\n\n";
   o << "void setup() {\n  " << opt.serial << ".begin(SNN_DECK_BAUD);\n  snn_deck_init(&deck);\n"
     << "  pinMode(LED_BUILTIN, OUTPUT);\n}\n\n";
-  o << "void loop() {\n  uint8_t reply[SNN_DECK_REPLY_FRAME_LEN];\n  while (" << opt.serial << ".available() > 0) {\n"
+  o << "void loop() {\n  uint8_t reply[SNN_DECK_REPLY_FRAME_LEN];\n  while (" << opt.serial
+    << ".available() > 0) {\n"
     << "    if (snn_deck_push_byte(&deck, (uint8_t)" << opt.serial << ".read(), reply)) {\n"
     << "      " << opt.serial << ".write(reply, sizeof(reply));\n"
     << "      digitalWriteFast(LED_BUILTIN, (deck.frames >> 8) & 1);  // blinks at ~1 Hz while frames come\n"
@@ -715,7 +748,8 @@ std::string platformio_ini(const GenerateOptions& opt) {
 
 // --------------------------------------------------------------------------------------- qemu benchmark
 
-const char* kStartup = R"(/* Bare-metal start-up for qemu's mps2-an500 (Cortex-M7): vector table, reset handler (FPU on, .data
+const char* kStartup =
+    R"(/* Bare-metal start-up for qemu's mps2-an500 (Cortex-M7): vector table, reset handler (FPU on, .data
    copied, .bss cleared, semihosting opened), then main and a semihosting exit. */
 #include <stdint.h>
 #include <stdlib.h>
@@ -747,7 +781,8 @@ __attribute__((section(".isr_vector"), used)) const void* const snn_vectors[16] 
     (const void*)Default_Handler, (const void*)Default_Handler, (const void*)Default_Handler};
 )";
 
-const char* kLinkerScript = R"(/* qemu mps2-an500: 4 MB SSRAM at 0 (code, read-only data), 4 MB at 0x20000000 (data, stack). */
+const char* kLinkerScript =
+    R"(/* qemu mps2-an500: 4 MB SSRAM at 0 (code, read-only data), 4 MB at 0x20000000 (data, stack). */
 MEMORY {
   FLASH (rx) : ORIGIN = 0x00000000, LENGTH = 4M
   RAM (rwx)  : ORIGIN = 0x20000000, LENGTH = 4M
@@ -765,7 +800,8 @@ SECTIONS {
 }
 )";
 
-const char* kBenchMain = R"(/* Instructions per step under qemu -icount shift=0 (1 ns of virtual time per instruction): SysTick runs
+const char* kBenchMain =
+    R"(/* Instructions per step under qemu -icount shift=0 (1 ns of virtual time per instruction): SysTick runs
    on the 25 MHz processor clock of mps2-an500, one tick per 40 instructions; calibrated below with a loop
    of known length. Prints one line per measurement (parsed by `snnpilot deploy teensy --report`). */
 #include <stdio.h>
@@ -859,43 +895,53 @@ std::string bench_inputs_h(const NetworkParams& p, const GenerateOptions& opt) {
 std::string readme(const NetworkParams& p, const GenerateOptions& opt) {
   std::ostringstream o;
   o << "# " << opt.sketch << " — the SNN deck firmware for a Teensy 4.0\n\n";
-  o << "Generated by `snnpilot deploy teensy` from model \"" << p.name << "\" version " << p.version << ", layers";
+  o << "Generated by `snnpilot deploy teensy` from model \"" << p.name << "\" version " << p.version
+    << ", layers";
   for (auto& l : p.layers) o << " " << l.name << " " << l.size();
   o << ". Do not edit; regenerate from the `.snnw`.\n\n";
   o << "## Build and flash\n\n"
        "PlatformIO (the folder is a project for `teensy40`):\n\n"
-       "```sh\npio run                 # build\npio run -t upload       # flash (press the Teensy's button if asked)\n```\n\n"
+       "```sh\npio run                 # build\npio run -t upload       # flash (press the Teensy's button "
+       "if asked)\n```\n\n"
        "Arduino IDE / arduino-cli with Teensyduino: open `"
     << opt.sketch << "/" << opt.sketch
     << ".ino` (board Teensy 4.0, CPU speed 600 MHz, optimise \"Faster\"), upload; or\n\n"
-       "```sh\narduino-cli compile -b teensy:avr:teensy40 --build-property \"build.flags.optimize=-O2 -ffp-contract=off\" "
+       "```sh\narduino-cli compile -b teensy:avr:teensy40 --build-property \"build.flags.optimize=-O2 "
+       "-ffp-contract=off\" "
     << opt.sketch << "\narduino-cli upload -b teensy:avr:teensy40 -p usb:0 " << opt.sketch << "\n```\n\n"
-    << "`-ffp-contract=off` matters: without it the compiler fuses multiply-adds and the outputs differ from\n"
-       "snnpilot's runtime in the last bits (the network still works; the tests' bit-for-bit check would not).\n\n"
+    << "`-ffp-contract=off` matters: without it the compiler fuses multiply-adds and the outputs differ "
+       "from\n"
+       "snnpilot's runtime in the last bits (the network still works; the tests' bit-for-bit check would "
+       "not).\n\n"
        "## Wiring and protocol\n\n"
        "`"
     << opt.serial
-    << "` (pins 0 RX / 1 TX) to the Crazyflie deck UART, 460800 baud. Every 2 ms the Crazyflie sends a 42-byte\n"
+    << "` (pins 0 RX / 1 TX) to the Crazyflie deck UART, 460800 baud. Every 2 ms the Crazyflie sends a "
+       "42-byte\n"
        "frame (`0x9A`, thrust, roll/pitch setpoint, yaw-rate setpoint, gyro x/y/z, acc x/y/z, checksum;\n"
        "`deck_uart.h`), the deck answers at once with 12 bytes: int16 torque x/y/z and integral x/y.\n\n"
        "- thrust 0: the network state is reset and the reply is all zeros.\n"
        "- torque = network output minus the integral term; integral x/y = the readout share of the\n"
        "  integrator neurons of the last layer for roll/pitch ("
     << p.layers.back().integrator_count()
-    << " integrator neurons in this model; 0 means integral = 0). torque + integral is the network's output,\n"
+    << " integrator neurons in this model; 0 means integral = 0). torque + integral is the network's "
+       "output,\n"
        "  so the Crazyflie side must use an I-gain of 1 on the deck's integral term.\n"
        "- values are rounded half away from zero and clamped to int16.\n\n"
        "## Files\n\n"
        "| file | what |\n|---|---|\n"
        "| `"
     << opt.sketch << "/" << opt.sketch << ".ino` | Arduino glue: UART bytes in, replies out |\n"
-    << "| `" << opt.sketch << "/snn_deck.c/.h` | the deck logic (parser, reset at thrust 0, reply), no Arduino code |\n"
+    << "| `" << opt.sketch
+    << "/snn_deck.c/.h` | the deck logic (parser, reset at thrust 0, reply), no Arduino code |\n"
     << "| `" << opt.sketch
     << "/snn_net.c/.h` | weights (static const, per presynaptic neuron) and the event-driven step |\n"
     << "| `" << opt.sketch << "/deck_uart.h` | the UART frame codec (copied from snnpilot) |\n"
-    << "| `bench/` | the dense float step of the same network and a qemu Cortex-M7 benchmark (`snnpilot deploy "
+    << "| `bench/` | the dense float step of the same network and a qemu Cortex-M7 benchmark (`snnpilot "
+       "deploy "
        "teensy --report`) |\n\n"
-       "Weights are `static const`: the Teensy core puts const data in DTCM (tightly coupled RAM, copied from\n"
+       "Weights are `static const`: the Teensy core puts const data in DTCM (tightly coupled RAM, copied "
+       "from\n"
        "flash at boot). Compile with `-DSNN_NET_CONST_ATTR=PROGMEM` to keep them in flash only (slower).\n";
   return o.str();
 }
@@ -907,8 +953,8 @@ std::string sketch_dir(const GenerateOptions& options) {
 }
 
 const std::vector<std::string>& cortex_m7_flags() {
-  static const std::vector<std::string> f = {"-mcpu=cortex-m7", "-mfpu=fpv5-d16", "-mfloat-abi=hard", "-mthumb",
-                                             "-O2", "-ffp-contract=off"};
+  static const std::vector<std::string> f = {
+      "-mcpu=cortex-m7", "-mfpu=fpv5-d16", "-mfloat-abi=hard", "-mthumb", "-O2", "-ffp-contract=off"};
   return f;
 }
 
@@ -933,7 +979,8 @@ std::vector<GeneratedFile> generate_project(const NetworkParams& p, const Genera
   };
 }
 
-std::vector<std::string> write_project(const NetworkParams& p, const std::string& dir, const GenerateOptions& opt) {
+std::vector<std::string> write_project(const NetworkParams& p, const std::string& dir,
+                                       const GenerateOptions& opt) {
   const auto files = generate_project(p, opt);
   std::vector<std::string> written;
   for (const auto& f : files) {

@@ -33,7 +33,8 @@ std::string join_flags() {
 void require_tool(const std::string& tool) {
   std::string out;
   if (run_command("command -v " + quote(tool), &out) != 0) {
-    throw Error("`" + tool + "` is not installed: the Cortex-M7 cross-build and the qemu count need Debian's "
+    throw Error("`" + tool +
+                "` is not installed: the Cortex-M7 cross-build and the qemu count need Debian's "
                 "gcc-arm-none-eabi, libnewlib-arm-none-eabi and qemu-system-arm; run scripts/install-deps");
   }
 }
@@ -55,10 +56,14 @@ SectionSizes sizes_of(const std::string& size_tool, const std::string& file) {
   while (std::getline(in, line)) {
     std::istringstream l(line);
     if (!(l >> name >> size >> addr)) continue;
-    if (name.rfind(".text", 0) == 0) s.text += size;
-    else if (name.rfind(".rodata", 0) == 0) s.rodata += size;
-    else if (name.rfind(".data", 0) == 0) s.data += size;
-    else if (name.rfind(".bss", 0) == 0 || name == "COMMON") s.bss += size;
+    if (name.rfind(".text", 0) == 0)
+      s.text += size;
+    else if (name.rfind(".rodata", 0) == 0)
+      s.rodata += size;
+    else if (name.rfind(".data", 0) == 0)
+      s.data += size;
+    else if (name.rfind(".bss", 0) == 0 || name == "COMMON")
+      s.bss += size;
   }
   return s;
 }
@@ -106,7 +111,8 @@ Report build_report(const snn::NetworkParams& params, const std::string& dir, co
   const fs::path sk = root / sketch_dir();
   const fs::path bench = root / "bench";
   if (!fs::exists(sk / "snn_net.c") || !fs::exists(bench / "bench_main.c"))
-    throw Error("`" + dir + "` holds no generated project; run `snnpilot deploy teensy MODEL --out " + dir + "` first");
+    throw Error("`" + dir + "` holds no generated project; run `snnpilot deploy teensy MODEL --out " + dir +
+                "` first");
   const fs::path build = root / "build-report";
   fs::create_directories(build);
   const std::string gcc = quote(tools.gcc) + " " + join_flags() + "-std=c99 -Wall -Wextra -Werror -I" +
@@ -135,19 +141,21 @@ Report build_report(const snn::NetworkParams& params, const std::string& dir, co
   if (!tools.run_qemu) return r;
 
   const std::string elf = (build / "bench.elf").string();
-  run_or_throw(gcc + "-nostartfiles --specs=rdimon.specs -T " + quote((bench / "mps2_an500.ld").string()) + " " +
-               quote((bench / "startup.c").string()) + " " + quote((bench / "bench_main.c").string()) + " " +
-               quote(net_o) + " " + quote(dense_o) + " -o " + quote(elf) + " -lc -lrdimon");
+  run_or_throw(gcc + "-nostartfiles --specs=rdimon.specs -T " + quote((bench / "mps2_an500.ld").string()) +
+               " " + quote((bench / "startup.c").string()) + " " + quote((bench / "bench_main.c").string()) +
+               " " + quote(net_o) + " " + quote(dense_o) + " -o " + quote(elf) + " -lc -lrdimon");
   QemuMeasurement& q = r.qemu;
-  q.command = "timeout " + std::to_string(tools.qemu_timeout_s) + " " + quote(tools.qemu) +
-              " -M mps2-an500 -nographic -monitor none -serial none -semihosting -icount shift=0,sleep=off -kernel " +
-              quote(elf);
+  q.command =
+      "timeout " + std::to_string(tools.qemu_timeout_s) + " " + quote(tools.qemu) +
+      " -M mps2-an500 -nographic -monitor none -serial none -semihosting -icount shift=0,sleep=off -kernel " +
+      quote(elf);
   std::string out;
   const int rc = run_command(q.command, &out);
   q.output = out;
-  if (rc != 0) throw Error("qemu did not finish (exit " + std::to_string(rc) + "): " + q.command + "\n" + out);
-  double calib_ticks = 0, ev_ticks = 0, ev_max = 0, ev_ops = 0, spikes = 0, neurons = 0, steps = 0, de_ticks = 0,
-         de_max = 0, mism = 0;
+  if (rc != 0)
+    throw Error("qemu did not finish (exit " + std::to_string(rc) + "): " + q.command + "\n" + out);
+  double calib_ticks = 0, ev_ticks = 0, ev_max = 0, ev_ops = 0, spikes = 0, neurons = 0, steps = 0,
+         de_ticks = 0, de_max = 0, mism = 0;
   std::istringstream in(out);
   std::string line;
   bool have_cal = false, have_ev = false, have_de = false;
@@ -155,11 +163,13 @@ Report build_report(const snn::NetworkParams& params, const std::string& dir, co
     line = " " + line;
     if (line.rfind(" calibration", 0) == 0) have_cal = field(line, "ticks", calib_ticks);
     if (line.rfind(" event", 0) == 0) {
-      have_ev = field(line, "steps", steps) && field(line, "ticks", ev_ticks) && field(line, "max_ticks", ev_max) &&
-                field(line, "ops", ev_ops) && field(line, "spikes", spikes) && field(line, "neurons", neurons);
+      have_ev = field(line, "steps", steps) && field(line, "ticks", ev_ticks) &&
+                field(line, "max_ticks", ev_max) && field(line, "ops", ev_ops) &&
+                field(line, "spikes", spikes) && field(line, "neurons", neurons);
     }
     if (line.rfind(" dense", 0) == 0)
-      have_de = field(line, "ticks", de_ticks) && field(line, "max_ticks", de_max) && field(line, "mismatches", mism);
+      have_de = field(line, "ticks", de_ticks) && field(line, "max_ticks", de_max) &&
+                field(line, "mismatches", mism);
   }
   if (!have_cal || !have_ev || !have_de || calib_ticks <= 0 || steps <= 0)
     throw Error("could not read the benchmark's output (" + q.command + "):\n" + out);
@@ -186,11 +196,12 @@ std::string Report::table() const {
   const std::uint64_t flash = net.flash() + deck.flash(), ram = net.ram() + deck.ram();
   o << "model \"" << model << "\" " << sz << ", Cortex-M7 (" << join_flags() << ")\n";
   o << "| | bytes | of the Teensy 4.0's |\n|---|---|---|\n";
-  o << "| flash (firmware step + deck: .text " << kb(net.text + deck.text) << ", weights .rodata " << kb(net.rodata)
-    << ", .data " << kb(net.data + deck.data) << ") | " << kb(flash) << " | " << pct(double(flash), kTeensyFlashBytes)
-    << " of 2 MB |\n";
+  o << "| flash (firmware step + deck: .text " << kb(net.text + deck.text) << ", weights .rodata "
+    << kb(net.rodata) << ", .data " << kb(net.data + deck.data) << ") | " << kb(flash) << " | "
+    << pct(double(flash), kTeensyFlashBytes) << " of 2 MB |\n";
   o << "| RAM (.rodata copied to DTCM + .data + .bss " << kb(net.bss + deck.bss) << ") | " << kb(ram) << " | "
-    << pct(double(ram), kTeensyRamBytes) << " of 1 MB, " << pct(double(ram), kTeensyTcmBytes) << " of 512 KB TCM |\n";
+    << pct(double(ram), kTeensyRamBytes) << " of 1 MB, " << pct(double(ram), kTeensyTcmBytes)
+    << " of 512 KB TCM |\n";
   o << "| dense float step (bench only) .text + .rodata | " << kb(dense.text + dense.rodata) << " | |\n";
   o << "| synaptic additions per step, dense | " << dense_ops << " | |\n";
   if (qemu.ran) {
@@ -198,7 +209,8 @@ std::string Report::table() const {
     std::snprintf(b, sizeof b, "| synaptic additions per step, event-driven (mean, %d steps) | %.0f | |\n",
                   qemu.steps, qemu.event_ops);
     o << b;
-    std::snprintf(b, sizeof b, "| activity (mean fraction of neurons spiking per step, on the ARM) | %.1f %% | |\n",
+    std::snprintf(b, sizeof b,
+                  "| activity (mean fraction of neurons spiking per step, on the ARM) | %.1f %% | |\n",
                   100.0 * qemu.activity);
     o << b;
     std::snprintf(b, sizeof b,
@@ -214,10 +226,11 @@ std::string Report::table() const {
     std::snprintf(b, sizeof b, "| steps where dense and event outputs differ (ARM) | %llu | |\n",
                   static_cast<unsigned long long>(qemu.mismatches));
     o << b;
-    std::snprintf(b, sizeof b,
-                  "counted in qemu-system-arm -M mps2-an500 -icount shift=0,sleep=off: SysTick on the processor "
-                  "clock, %.2f instructions per tick (calibrated with a 2,000,000-instruction loop)\n",
-                  qemu.instructions_per_tick);
+    std::snprintf(
+        b, sizeof b,
+        "counted in qemu-system-arm -M mps2-an500 -icount shift=0,sleep=off: SysTick on the processor "
+        "clock, %.2f instructions per tick (calibrated with a 2,000,000-instruction loop)\n",
+        qemu.instructions_per_tick);
     o << b;
   }
   return o.str();

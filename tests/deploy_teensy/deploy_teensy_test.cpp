@@ -38,7 +38,8 @@ snn::NetworkParams realistic_merged(std::uint64_t seed) {
 
 // A recorded flight: the expert flies the manual profile in the simulator; one row per 2 ms step.
 std::vector<TrainingSample> recorded_flight(int steps) {
-  const sim::SimParams sp = sim::load_sim_params({std::string(SNNPILOT_SOURCE_DIR) + "/config/crazyflie_teensy.xml"});
+  const sim::SimParams sp =
+      sim::load_sim_params({std::string(SNNPILOT_SOURCE_DIR) + "/config/crazyflie_teensy.xml"});
   const sim::Simulator sim(sp);
   auto cp = commander::default_commander_params();
   cp.manual_seconds = steps * 0.002 + 1;
@@ -51,7 +52,14 @@ std::vector<TrainingSample> recorded_flight(int steps) {
 }
 
 std::vector<float> network_input(const TrainingSample& s) {
-  return {s.gyro_x, s.gyro_y, s.gyro_z, s.acc_x, s.acc_y, s.acc_z, s.controller_roll, s.controller_pitch,
+  return {s.gyro_x,
+          s.gyro_y,
+          s.gyro_z,
+          s.acc_x,
+          s.acc_y,
+          s.acc_z,
+          s.controller_roll,
+          s.controller_pitch,
           s.controller_yawRate};
 }
 
@@ -71,12 +79,13 @@ class HostFirmware {
     deploy::write_project(p, dir_.string());
     const fs::path sk = dir_ / deploy::sketch_dir(), bench = dir_ / "bench";
     const std::string so = (dir_ / "firmware.so").string();
-    const std::string cmd = std::string(SNNPILOT_HOST_CXX) + " -x c++ -O1 -ffp-contract=off -fPIC -shared -Wall " +
-                            "-Wextra -Werror -I" + sk.string() + " -I" + bench.string() + " " +
-                            (sk / "snn_net.c").string() + " " + (sk / "snn_deck.c").string() + " " +
-                            (bench / "snn_dense.c").string() + " -o " + so;
+    const std::string cmd =
+        std::string(SNNPILOT_HOST_CXX) + " -x c++ -O1 -ffp-contract=off -fPIC -shared -Wall " +
+        "-Wextra -Werror -I" + sk.string() + " -I" + bench.string() + " " + (sk / "snn_net.c").string() +
+        " " + (sk / "snn_deck.c").string() + " " + (bench / "snn_dense.c").string() + " -o " + so;
     std::string out;
-    if (deploy::run_command(cmd, &out) != 0) throw std::runtime_error("host build failed: " + cmd + "\n" + out);
+    if (deploy::run_command(cmd, &out) != 0)
+      throw std::runtime_error("host build failed: " + cmd + "\n" + out);
     lib_ = ::dlopen(so.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!lib_) throw std::runtime_error(std::string("dlopen: ") + ::dlerror());
     sym(step, "snn_net_step");
@@ -177,8 +186,16 @@ TEST(DeployTeensy, DeckAnswersEachFrameSplitsTheIntegralAndResetsAtZeroThrust) {
   // WHEN every step's frame goes in byte by byte (with a garbage byte before each)
   int replies = 0, wrong = 0, zero_replies = 0, integral_nonzero = 0;
   for (const auto& row : flight) {
-    SnnDeckCfFrame f{row.controller_actuatorThrust, row.controller_roll, row.controller_pitch, row.controller_yawRate,
-                     row.gyro_x, row.gyro_y, row.gyro_z, row.acc_x, row.acc_y, row.acc_z};
+    SnnDeckCfFrame f{row.controller_actuatorThrust,
+                     row.controller_roll,
+                     row.controller_pitch,
+                     row.controller_yawRate,
+                     row.gyro_x,
+                     row.gyro_y,
+                     row.gyro_z,
+                     row.acc_x,
+                     row.acc_y,
+                     row.acc_z};
     std::uint8_t bytes[SNN_DECK_CF_FRAME_LEN], reply[SNN_DECK_REPLY_FRAME_LEN];
     snn_deck_encode_cf(&f, bytes);
     int got = fw.deck_push(deck.data(), 0x42, reply);
@@ -197,8 +214,8 @@ TEST(DeployTeensy, DeckAnswersEachFrameSplitsTheIntegralAndResetsAtZeroThrust) {
         if (last.is_integrator(k) && st.layers.back().s[k] != 0)
           for (int o = 0; o < 3; ++o) integ[o] += p.readout.w(o, k);
       for (float& v : integ) v /= p.output_scale[&v - integ];
-      want = {to_i16(out[0] - integ[0]), to_i16(out[1] - integ[1]), to_i16(out[2] - integ[2]), to_i16(integ[0]),
-              to_i16(integ[1])};
+      want = {to_i16(out[0] - integ[0]), to_i16(out[1] - integ[1]), to_i16(out[2] - integ[2]),
+              to_i16(integ[0]), to_i16(integ[1])};
     } else {
       st.reset();
       ++zero_replies;
@@ -219,13 +236,16 @@ TEST(DeployTeensy, ProjectIsSelfContainedWithSketchPlatformioAndReadme) {
   const auto files = deploy::generate_project(p);
   std::map<std::string, std::string> by_path;
   for (auto& f : files) by_path[f.path] = f.text;
-  // THEN the sketch, the PlatformIO project for teensy40, the README and a verbatim copy of the protocol exist
+  // THEN the sketch, the PlatformIO project for teensy40, the README and a verbatim copy of the protocol
+  // exist
   ASSERT_TRUE(by_path.count("snnpilot_deck/snnpilot_deck.ino"));
-  EXPECT_NE(by_path["snnpilot_deck/snnpilot_deck.ino"].find("Serial1.begin(SNN_DECK_BAUD)"), std::string::npos);
+  EXPECT_NE(by_path["snnpilot_deck/snnpilot_deck.ino"].find("Serial1.begin(SNN_DECK_BAUD)"),
+            std::string::npos);
   EXPECT_NE(by_path["platformio.ini"].find("board = teensy40"), std::string::npos);
   EXPECT_NE(by_path["platformio.ini"].find("-ffp-contract=off"), std::string::npos);
   EXPECT_NE(by_path["README.md"].find("pio run -t upload"), std::string::npos);
-  std::ifstream h(std::string(SNNPILOT_SOURCE_DIR) + "/bridge_crazyflie/protocol/include/snnpilot/protocol/deck_uart.h");
+  std::ifstream h(std::string(SNNPILOT_SOURCE_DIR) +
+                  "/bridge_crazyflie/protocol/include/snnpilot/protocol/deck_uart.h");
   std::stringstream ss;
   ss << h.rdbuf();
   EXPECT_EQ(by_path["snnpilot_deck/deck_uart.h"], ss.str());

@@ -39,19 +39,21 @@ class ReplayCollector : public Component {
       std::lock_guard<std::mutex> l(mutex);
       imu.push_back(from_msg(m));
     });
-    create_subscription<msg::AttitudeSetpoint>("setpoint", QosProfile::Command, [this](const msg::AttitudeSetpoint& m) {
-      std::lock_guard<std::mutex> l(mutex);
-      setpoint.push_back(from_msg(m));
-    });
+    create_subscription<msg::AttitudeSetpoint>("setpoint", QosProfile::Command,
+                                               [this](const msg::AttitudeSetpoint& m) {
+                                                 std::lock_guard<std::mutex> l(mutex);
+                                                 setpoint.push_back(from_msg(m));
+                                               });
     create_subscription<msg::AttitudeEstimate>("expert_attitude", QosProfile::Sensor,
                                                [this](const msg::AttitudeEstimate& m) {
                                                  std::lock_guard<std::mutex> l(mutex);
                                                  attitude.push_back(from_msg(m));
                                                });
-    create_subscription<msg::TorqueCommand>("expert_torque", QosProfile::Command, [this](const msg::TorqueCommand& m) {
-      std::lock_guard<std::mutex> l(mutex);
-      torque.push_back(from_msg(m));
-    });
+    create_subscription<msg::TorqueCommand>("expert_torque", QosProfile::Command,
+                                            [this](const msg::TorqueCommand& m) {
+                                              std::lock_guard<std::mutex> l(mutex);
+                                              torque.push_back(from_msg(m));
+                                            });
   }
 };
 SNNPILOT_REGISTER_COMPONENT(ReplayCollector, "test_replay_collector", "test");
@@ -118,26 +120,30 @@ TEST(Replay, PlaysALogAtItsRateAsImuSetpointAndExpertTopics) {
       },
       5s));
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  c.stop();
-  // THEN it took the log's duration, and every topic carries the row's values with seq = row and the log's stamp
+  // THEN it took the log's duration, and every topic carries the row's values with seq = row and the log's
+  // stamp
   EXPECT_GE(elapsed, 0.39);
-  std::lock_guard<std::mutex> l(col->mutex);
-  for (int k = 0; k < 200; ++k) {
-    const auto& i = col->imu[static_cast<std::size_t>(k)];
-    const auto& s = col->setpoint[static_cast<std::size_t>(k)];
-    const auto& a = col->attitude[static_cast<std::size_t>(k)];
-    const auto& t = col->torque[static_cast<std::size_t>(k)];
-    ASSERT_EQ(i.seq, static_cast<std::uint64_t>(k));
-    EXPECT_EQ(i.stamp_ns, 2'000'000LL * k);
-    EXPECT_EQ(i.gyro_x_dps, row(k).gyro_x);
-    EXPECT_EQ(i.acc_z_g, 1.0f);
-    EXPECT_EQ(s.seq, static_cast<std::uint64_t>(k));
-    EXPECT_EQ(s.roll_deg, row(k).controller_roll);
-    EXPECT_EQ(s.thrust, row(k).controller_actuatorThrust);
-    EXPECT_EQ(a.roll_deg, row(k).stateEstimate_roll);
-    EXPECT_EQ(t.roll, row(k).pid_rate_roll_output);
-    EXPECT_EQ(t.integral_roll, 1.0f);
+  {
+    std::lock_guard<std::mutex> l(col->mutex);
+    for (int k = 0; k < 200; ++k) {
+      const auto& i = col->imu[static_cast<std::size_t>(k)];
+      const auto& s = col->setpoint[static_cast<std::size_t>(k)];
+      const auto& a = col->attitude[static_cast<std::size_t>(k)];
+      const auto& t = col->torque[static_cast<std::size_t>(k)];
+      ASSERT_EQ(i.seq, static_cast<std::uint64_t>(k));
+      EXPECT_EQ(i.stamp_ns, 2'000'000LL * k);
+      EXPECT_EQ(i.gyro_x_dps, row(k).gyro_x);
+      EXPECT_EQ(i.acc_z_g, 1.0f);
+      EXPECT_EQ(s.seq, static_cast<std::uint64_t>(k));
+      EXPECT_EQ(s.roll_deg, row(k).controller_roll);
+      EXPECT_EQ(s.thrust, row(k).controller_actuatorThrust);
+      EXPECT_EQ(a.roll_deg, row(k).stateEstimate_roll);
+      EXPECT_EQ(t.roll, row(k).pid_rate_roll_output);
+      EXPECT_EQ(t.seq, static_cast<std::uint64_t>(k));
+      EXPECT_EQ(t.integral_roll, 1.0f);
+    }
   }
+  c.stop();  // (destroys the collector: read it before)
 }
 
 TEST(Replay, AsFastAsPossibleIsFasterThanTheLog) {
@@ -236,7 +242,8 @@ TEST(Replay, CliReportsCorrelationPerShiftOnARecordedFlight) {
   // WHEN `snnpilot replay` runs it open loop
   ASSERT_EQ(run(cli + " replay " + log + " --model " + (dir / "m.snnw").string(), &out), 0) << out;
   // THEN it prints a row per shift 0…12 with one r per torque axis, and the best shift
-  for (int s = 0; s <= 12; ++s) EXPECT_NE(out.find("\n| " + std::to_string(s) + " "), std::string::npos) << out;
+  for (int s = 0; s <= 12; ++s)
+    EXPECT_NE(out.find("\n| " + std::to_string(s) + " "), std::string::npos) << out;
   EXPECT_NE(out.find("r pid_rate.roll_output-outI"), std::string::npos) << out;
   EXPECT_NE(out.find("best shift:"), std::string::npos) << out;
 }

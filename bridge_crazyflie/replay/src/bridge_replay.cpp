@@ -57,15 +57,16 @@ class BridgeReplay : public Component {
 
   void play() {
     const auto want = static_cast<int>(params().get_int("wait_for_subscribers"));
-    if (want > 0) imu_pub_.wait_for_matched(want, std::chrono::milliseconds(params().get_int("wait_timeout_ms")));
+    if (want > 0)
+      imu_pub_.wait_for_matched(want, std::chrono::milliseconds(params().get_int("wait_timeout_ms")));
     const double speed = params().get_double("speed");
     const auto t0 = std::chrono::steady_clock::now();
     const std::int64_t stamp0 = steps_.empty() ? 0 : steps_.front().imu.stamp_ns;
     for (const ReplayStep& s : steps_) {
       if (!running_) return;
       if (speed > 0) {
-        const auto due = t0 + std::chrono::nanoseconds(
-                                  static_cast<std::int64_t>(static_cast<double>(s.imu.stamp_ns - stamp0) / speed));
+        const auto due = t0 + std::chrono::nanoseconds(static_cast<std::int64_t>(
+                                  static_cast<double>(s.imu.stamp_ns - stamp0) / speed));
         std::this_thread::sleep_until(due);
       }
       // Setpoint first: a controller that steps on imu then has this step's setpoint (bridge_serial's order).

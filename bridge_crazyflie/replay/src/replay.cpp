@@ -23,7 +23,8 @@ ReplayStep to_step(const TrainingSample& s, std::uint64_t seq) {
   ReplayStep r;
   const auto stamp = static_cast<std::int64_t>(std::llround(static_cast<double>(s.timestamp) * 1e6));
   r.imu = {seq, stamp, s.gyro_x, s.gyro_y, s.gyro_z, s.acc_x, s.acc_y, s.acc_z};
-  r.setpoint = {seq, stamp, s.controller_roll, s.controller_pitch, s.controller_yawRate, s.controller_actuatorThrust};
+  r.setpoint = {
+      seq, stamp, s.controller_roll, s.controller_pitch, s.controller_yawRate, s.controller_actuatorThrust};
   r.expert_attitude = {seq, stamp, s.stateEstimate_roll, s.stateEstimate_pitch, s.stateEstimate_yaw};
   r.expert_torque.seq = seq;
   r.expert_torque.stamp_ns = stamp;
@@ -46,7 +47,8 @@ std::vector<ReplayStep> load_log(const std::string& path, recorder::ReadReport* 
 
 double log_period_s(const std::vector<TrainingSample>& rows) {
   std::vector<double> d;
-  for (std::size_t k = 1; k < rows.size(); ++k) d.push_back(double(rows[k].timestamp) - double(rows[k - 1].timestamp));
+  for (std::size_t k = 1; k < rows.size(); ++k)
+    d.push_back(double(rows[k].timestamp) - double(rows[k - 1].timestamp));
   if (d.empty()) return 0.002;
   std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
   const double ms = d[d.size() / 2];
@@ -77,8 +79,10 @@ snn::Matrix logged_inputs(const snn::NetworkSpec& spec, const std::vector<Traini
   snn::Matrix in(static_cast<Eigen::Index>(spec.inputs.size()), static_cast<Eigen::Index>(rows.size()));
   for (std::size_t c = 0; c < spec.inputs.size(); ++c) {
     const auto f = field_of(spec.inputs[c].name);
-    if (!f) throw Error("network input `" + spec.inputs[c].name + "` is not a column of the flight log format");
-    for (std::size_t t = 0; t < rows.size(); ++t) in(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(t)) = rows[t].*f;
+    if (!f)
+      throw Error("network input `" + spec.inputs[c].name + "` is not a column of the flight log format");
+    for (std::size_t t = 0; t < rows.size(); ++t)
+      in(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(t)) = rows[t].*f;
   }
   return in;
 }
@@ -87,11 +91,14 @@ snn::Matrix logged_targets(const snn::NetworkSpec& spec, const std::vector<Train
   snn::Matrix y(static_cast<Eigen::Index>(spec.outputs.size()), static_cast<Eigen::Index>(rows.size()));
   for (std::size_t c = 0; c < spec.outputs.size(); ++c) {
     const auto f = field_of(spec.outputs[c].name);
-    if (!f) throw Error("network output `" + spec.outputs[c].name + "` is not a column of the flight log format");
+    if (!f)
+      throw Error("network output `" + spec.outputs[c].name + "` is not a column of the flight log format");
     float TrainingSample::*sub = nullptr;
-    if (c < spec.target_subtract.size() && !spec.target_subtract[c].empty()) sub = field_of(spec.target_subtract[c]);
+    if (c < spec.target_subtract.size() && !spec.target_subtract[c].empty())
+      sub = field_of(spec.target_subtract[c]);
     for (std::size_t t = 0; t < rows.size(); ++t)
-      y(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(t)) = rows[t].*f - (sub ? rows[t].*sub : 0.0f);
+      y(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(t)) =
+          rows[t].*f - (sub ? rows[t].*sub : 0.0f);
   }
   return y;
 }
@@ -100,15 +107,18 @@ snn::Matrix run_open_loop(const snn::CompiledNetwork& net, const std::vector<Tra
   const snn::Matrix in = logged_inputs(net.params().spec(), rows);
   snn::Matrix out = snn::Matrix::Zero(net.n_outputs(), static_cast<Eigen::Index>(rows.size()));
   snn::NetworkState st = net.make_state();
-  std::vector<float> x(static_cast<std::size_t>(net.n_inputs())), y(static_cast<std::size_t>(net.n_outputs()));
+  std::vector<float> x(static_cast<std::size_t>(net.n_inputs())),
+      y(static_cast<std::size_t>(net.n_outputs()));
   for (std::size_t t = 0; t < rows.size(); ++t) {
     if (!(rows[t].controller_actuatorThrust > 0.0f)) {  // the deck: motors off → reset, reply 0
       st.reset();
       continue;
     }
-    for (std::size_t k = 0; k < x.size(); ++k) x[k] = in(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(t));
+    for (std::size_t k = 0; k < x.size(); ++k)
+      x[k] = in(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(t));
     net.step_event(st, x, y);
-    for (std::size_t k = 0; k < y.size(); ++k) out(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(t)) = y[k];
+    for (std::size_t k = 0; k < y.size(); ++k)
+      out(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(t)) = y[k];
   }
   return out;
 }
@@ -118,9 +128,10 @@ DelayAnalysis delay_analysis(const snn::Matrix& outputs, const snn::Matrix& targ
                              int max_shift) {
   if (outputs.rows() != targets.rows() || outputs.cols() != targets.cols() ||
       outputs.cols() != static_cast<Eigen::Index>(rows.size())) {
-    throw Error("delay analysis: outputs " + std::to_string(outputs.rows()) + "×" + std::to_string(outputs.cols()) +
-                " and targets " + std::to_string(targets.rows()) + "×" + std::to_string(targets.cols()) +
-                " must both be outputs × " + std::to_string(rows.size()) + " log rows");
+    throw Error("delay analysis: outputs " + std::to_string(outputs.rows()) + "×" +
+                std::to_string(outputs.cols()) + " and targets " + std::to_string(targets.rows()) + "×" +
+                std::to_string(targets.cols()) + " must both be outputs × " + std::to_string(rows.size()) +
+                " log rows");
   }
   DelayAnalysis d;
   d.outputs = names;
@@ -134,7 +145,8 @@ DelayAnalysis delay_analysis(const snn::Matrix& outputs, const snn::Matrix& targ
       for (std::size_t t = 0; t + static_cast<std::size_t>(s) < n; ++t) {
         const std::size_t u = t + static_cast<std::size_t>(s);
         // both steps flying, so resets and the ground do not count
-        if (!(rows[t].controller_actuatorThrust > 0.0f) || !(rows[u].controller_actuatorThrust > 0.0f)) continue;
+        if (!(rows[t].controller_actuatorThrust > 0.0f) || !(rows[u].controller_actuatorThrust > 0.0f))
+          continue;
         a.push_back(outputs(o, static_cast<Eigen::Index>(u)));
         b.push_back(targets(o, static_cast<Eigen::Index>(t)));
       }

@@ -32,7 +32,8 @@ struct GeneratedFile {
 
 /// All files of the project (see README.md of deploy_teensy/ for the layout). Throws snnpilot::Error
 /// for a network the deck cannot run (not merged: the UART frame carries IMU + setpoints only).
-std::vector<GeneratedFile> generate_project(const snn::NetworkParams& params, const GenerateOptions& options = {});
+std::vector<GeneratedFile> generate_project(const snn::NetworkParams& params,
+                                            const GenerateOptions& options = {});
 
 /// generate_project() written under `dir` (created). Returns the paths written.
 std::vector<std::string> write_project(const snn::NetworkParams& params, const std::string& dir,
@@ -56,8 +57,8 @@ struct SectionSizes {
 /// What the qemu benchmark measured.
 struct QemuMeasurement {
   bool ran = false;
-  std::string command;                ///< how qemu was started
-  double instructions_per_tick = 0;   ///< calibrated with a loop of known length (expected 40)
+  std::string command;               ///< how qemu was started
+  double instructions_per_tick = 0;  ///< calibrated with a loop of known length (expected 40)
   int steps = 0;
   double event_mean = 0, event_max = 0;  ///< instructions per step, event-driven firmware step
   double dense_mean = 0, dense_max = 0;  ///< instructions per step, dense float step

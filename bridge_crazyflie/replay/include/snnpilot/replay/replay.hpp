@@ -46,12 +46,12 @@ snn::Matrix logged_targets(const snn::NetworkSpec& spec, const std::vector<Train
 snn::Matrix logged_inputs(const snn::NetworkSpec& spec, const std::vector<TrainingSample>& rows);
 
 struct DelayAnalysis {
-  std::vector<std::string> outputs;           ///< output column names
-  std::vector<int> shifts;                    ///< 0 … max_shift
-  std::vector<std::vector<double>> r;         ///< r[shift][output]
-  std::vector<double> mean;                   ///< mean over outputs per shift
-  int best_shift = 0;                         ///< shift with the highest mean
-  std::size_t steps = 0;                      ///< steps used (thrust > 0)
+  std::vector<std::string> outputs;    ///< output column names
+  std::vector<int> shifts;             ///< 0 … max_shift
+  std::vector<std::vector<double>> r;  ///< r[shift][output]
+  std::vector<double> mean;            ///< mean over outputs per shift
+  int best_shift = 0;                  ///< shift with the highest mean
+  std::size_t steps = 0;               ///< steps used (thrust > 0)
   std::string table() const;
 };
 
