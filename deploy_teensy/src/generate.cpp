@@ -640,8 +640,10 @@ std::string deck_h(const NetworkParams& p) {
        "} SnnDeck;\n\n";
   o << "void snn_deck_init(SnnDeck* d);\n"
        "/* One Crazyflie frame -> the reply. thrust 0 (or below): reset the network, reply zeros. Otherwise\n"
-       "   one network step; torque = network output minus the integrator neurons' share, integral = that\n"
-       "   share (so torque + integral = the network's output; with no integrator neurons integral = 0);\n"
+       "   one network step; torque x/y = network output minus the integrator neurons' share, integral x/y "
+       "=\n"
+       "   that share (torque + integral = the network's output), torque z = the yaw output; no integrator\n"
+       "   neurons: integral = 0;\n"
        "   both rounded half away from zero and clamped to int16. */\n"
        "void snn_deck_handle_frame(SnnDeck* d, const SnnDeckCfFrame* f, SnnDeckReplyFrame* r);\n"
        "/* Feeds one received byte; returns 1 when reply[] holds a whole reply frame to send. */\n"
@@ -695,7 +697,7 @@ void snn_deck_handle_frame(SnnDeck* d, const SnnDeckCfFrame* f, SnnDeckReplyFram
   o << R"(  if (snn_net_step(&d->net, in, out) != 0) ++d->flagged;
   r->torque_x = snn_deck_to_i16(out[0] - d->net.integral[0], &d->saturated);
   r->torque_y = snn_deck_to_i16(out[1] - d->net.integral[1], &d->saturated);
-  r->torque_z = snn_deck_to_i16(out[2] - d->net.integral[2], &d->saturated);
+  r->torque_z = snn_deck_to_i16(out[2], &d->saturated); /* no integral z in the frame: all of it */
   r->integral_x = snn_deck_to_i16(d->net.integral[0], &d->saturated);
   r->integral_y = snn_deck_to_i16(d->net.integral[1], &d->saturated);
 }
@@ -921,7 +923,8 @@ std::string readme(const NetworkParams& p, const GenerateOptions& opt) {
        "frame (`0x9A`, thrust, roll/pitch setpoint, yaw-rate setpoint, gyro x/y/z, acc x/y/z, checksum;\n"
        "`deck_uart.h`), the deck answers at once with 12 bytes: int16 torque x/y/z and integral x/y.\n\n"
        "- thrust 0: the network state is reset and the reply is all zeros.\n"
-       "- torque = network output minus the integral term; integral x/y = the readout share of the\n"
+       "- torque x/y = network output minus the integral term, torque z = the yaw output; integral x/y = the "
+       "readout share of the\n"
        "  integrator neurons of the last layer for roll/pitch ("
     << p.layers.back().integrator_count()
     << " integrator neurons in this model; 0 means integral = 0). torque + integral is the network's "

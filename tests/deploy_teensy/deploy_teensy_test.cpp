@@ -214,8 +214,8 @@ TEST(DeployTeensy, DeckAnswersEachFrameSplitsTheIntegralAndResetsAtZeroThrust) {
         if (last.is_integrator(k) && st.layers.back().s[k] != 0)
           for (int o = 0; o < 3; ++o) integ[o] += p.readout.w(o, k);
       for (float& v : integ) v /= p.output_scale[&v - integ];
-      want = {to_i16(out[0] - integ[0]), to_i16(out[1] - integ[1]), to_i16(out[2] - integ[2]),
-              to_i16(integ[0]), to_i16(integ[1])};
+      want = {to_i16(out[0] - integ[0]), to_i16(out[1] - integ[1]), to_i16(out[2]), to_i16(integ[0]),
+              to_i16(integ[1])};
     } else {
       st.reset();
       ++zero_replies;
