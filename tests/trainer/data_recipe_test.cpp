@@ -1,0 +1,199 @@
+// Datasets from flight CSVs (columns, scaling, target shift, integral removal, windows) and recipes,
+// including every "does not fit" error: each names the file and what is wrong.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "snnpilot/common/error.hpp"
+#include "snnpilot/trainer/recipe.hpp"
+
+namespace snnpilot::trainer {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    path = fs::temp_directory_path() / ("snnpilot_trainer_test_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+// A controller-style log: columns a, b, out, outI; row r: a = r, b = 2r, out = 10r, outI = r.
+void write_csv(const fs::path& p, int rows, bool nan_row = false) {
+  fs::create_directories(p.parent_path());
+  std::ofstream f(p);
+  f << "a,b,out,outI\n";
+  for (int r = 0; r < rows; ++r) {
+    if (nan_row && r == 3)
+      f << "1,nan,3,4\n";
+    else
+      f << r << "," << 2 * r << "," << 10 * r << "," << r << "\n";
+  }
+}
+
+ColumnRecipe small_recipe() {
+  ColumnRecipe r;
+  r.inputs = {"a", "b"};
+  r.input_scales = {1.0f, 0.5f};
+  r.outputs = {"out"};
+  r.output_scales = {0.1f};
+  r.subtract = {"outI"};
+  r.integral = IntegralRemoval::full;
+  r.target_shift = 2;
+  r.origin = "test recipe";
+  return r;
+}
+
+TEST(Data, ColumnsScalingShiftAndIntegralRemoval) {
+  // GIVEN a flight of 20 rows and a recipe with target shift 2 and the integral removed at every step
+  TempDir d;
+  write_csv(d.path / "Train" / "f0.csv", 20);
+  const FlightSet s = FlightSet::load((d.path / "Train").string(), small_recipe());
+  ASSERT_EQ(s.flights().size(), 1u);
+  const Flight& f = s.flights()[0];
+  // THEN the aligned length is 20 − 2, inputs are scaled, targets are (out − outI)(t + 2) × 0.1
+  EXPECT_EQ(f.length(), 18);
+  EXPECT_FLOAT_EQ(f.inputs(0, 5), 5.0f);
+  EXPECT_FLOAT_EQ(f.inputs(1, 5), 5.0f);  // 2·5 × 0.5
+  EXPECT_FLOAT_EQ(f.targets(0, 5), 0.1f * (70.0f - 7.0f));
+  // WHEN windows of 8 steps every 5 samples are cut THEN they start at 0, 5, 10
+  const auto w = s.windows(8, 5, "Train");
+  ASSERT_EQ(w.size(), 3u);
+  EXPECT_EQ(w[2].start, 10);
+  // AND a batch holds step t of sequence b at column t·B + b
+  SequenceBatch<float> b;
+  s.fill(w, 8, b);
+  EXPECT_EQ(b.inputs.cols(), 24);
+  EXPECT_FLOAT_EQ(b.inputs(0, 3 * 3 + 2), 13.0f);  // sequence 2 starts at 10, step 3
+}
+
+TEST(Data, InitialIntegralRemovalSubtractsTheSequenceStart) {
+  // GIVEN the paper's variant: the integral's value at the first step of each sequence is subtracted
+  TempDir d;
+  write_csv(d.path / "f0.csv", 20);
+  ColumnRecipe r = small_recipe();
+  r.integral = IntegralRemoval::initial;
+  r.target_shift = 0;
+  const FlightSet s = FlightSet::load(d.path.string(), r);
+  SequenceBatch<float> b;
+  s.fill({{0, 4}}, 5, b);
+  // THEN target(step 2 of the window at 4) = (out(6) − outI(4)) × 0.1
+  EXPECT_FLOAT_EQ(b.targets(0, 2), 0.1f * (60.0f - 4.0f));
+}
+
+TEST(Data, ErrorsNameTheFileAndTheProblem) {
+  TempDir d;
+  // GIVEN a missing folder THEN the error names it
+  try {
+    FlightSet::load((d.path / "nope").string(), small_recipe());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("nope"));
+    EXPECT_THAT(e.what(), HasSubstr("no such folder"));
+  }
+  // GIVEN a recipe column the file lacks THEN the error names the file, the column and the recipe
+  write_csv(d.path / "A" / "f0.csv", 20);
+  ColumnRecipe r = small_recipe();
+  r.inputs[1] = "gyro.q";
+  try {
+    FlightSet::load((d.path / "A").string(), r);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("f0.csv:1"));
+    EXPECT_THAT(e.what(), HasSubstr("no column `gyro.q`"));
+    EXPECT_THAT(e.what(), HasSubstr("test recipe"));
+  }
+  // GIVEN a NaN in the data THEN the error names file, line and column
+  write_csv(d.path / "B" / "f0.csv", 20, true);
+  try {
+    FlightSet::load((d.path / "B").string(), small_recipe());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("f0.csv:5"));
+    EXPECT_THAT(e.what(), HasSubstr("b"));
+  }
+  // GIVEN flights too short for one sequence THEN the error says how many samples are needed
+  const FlightSet s = FlightSet::load((d.path / "A").string(), small_recipe());
+  try {
+    s.windows(30, 5, (d.path / "A").string());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("too few samples for one sequence"));
+    EXPECT_THAT(e.what(), HasSubstr("has 20 samples"));
+    EXPECT_THAT(e.what(), HasSubstr("= 32"));
+  }
+  // GIVEN an empty folder THEN it says there are no logs
+  fs::create_directories(d.path / "C");
+  EXPECT_THROW(FlightSet::load((d.path / "C").string(), small_recipe()), Error);
+}
+
+TEST(Recipe, RepositoryRecipesLoadWithReferenceValues) {
+  // GIVEN the repository's recipes
+  const std::string dir = std::string(SNNPILOT_SOURCE_DIR) + "/trainer/recipes/";
+  const TrainConfig e = load_recipe(dir + "estimator.xml");
+  const TrainConfig c = load_recipe(dir + "controller.xml");
+  // THEN they carry REFERENCE §2: scalings, shift, loss, integral removal, integrators
+  EXPECT_EQ(e.kind, snn::NetworkKind::estimator);
+  EXPECT_FLOAT_EQ(e.columns.input_scales[5], 0.3f);
+  EXPECT_EQ(e.columns.target_shift, 2);
+  EXPECT_EQ(e.loss.smooth_l1_weight, 1.0);
+  EXPECT_EQ(c.kind, snn::NetworkKind::controller);
+  EXPECT_EQ(c.columns.integral, IntegralRemoval::full);
+  EXPECT_EQ(c.columns.subtract[2], "pid_rate.yaw_outI");
+  EXPECT_EQ(c.columns.target_shift, 6);
+  EXPECT_EQ(c.loss.pearson_weight, 0.5);
+  EXPECT_EQ(c.integrators, 10);
+  // WHEN a key is overridden from the command line THEN the override wins
+  const TrainConfig o = load_recipe(dir + "controller.xml", {"epochs=3", "lr=0.01"});
+  EXPECT_EQ(o.epochs, 3);
+  EXPECT_DOUBLE_EQ(o.schedule.lr, 0.01);
+}
+
+TEST(Recipe, BadValuesNameFileLineAndRange) {
+  TempDir d;
+  const fs::path p = d.path / "r.xml";
+  {
+    std::ofstream f(p);
+    f << "<recipe>\n  <param name=\"network\" value=\"estimator\"/>\n  <param name=\"seq_len\" "
+         "value=\"5\"/>\n</recipe>\n";
+  }
+  // GIVEN seq_len below its minimum on line 3 THEN the error names the file, line 3 and the key
+  try {
+    load_recipe(p.string());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("r.xml:3"));
+    EXPECT_THAT(e.what(), HasSubstr("seq_len"));
+  }
+  // GIVEN an unknown key from the command line THEN it is named with its source
+  {
+    std::ofstream f(p);
+    f << "<recipe>\n  <param name=\"network\" value=\"estimator\"/>\n</recipe>\n";
+  }
+  try {
+    load_recipe(p.string(), {"sequence_length=100"});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--set sequence_length=100"));
+    EXPECT_THAT(e.what(), HasSubstr("unknown parameter"));
+  }
+  // GIVEN input columns that are not the network's THEN the error says which one the runtime expects
+  try {
+    load_recipe(p.string(), {"inputs=gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.q"});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("acc.q"));
+    EXPECT_THAT(e.what(), HasSubstr("acc.z"));
+  }
+}
+
+}  // namespace
+}  // namespace snnpilot::trainer

@@ -1,0 +1,70 @@
+// Backpropagation through time for any stack of snn_runtime's CUBA-LIF layers (lif.hpp), batched over
+// sequences. The forward pass is the runtime's step (in float it calls snn::lif_neuron_update itself);
+// the backward pass replaces the spike's derivative by the arctan surrogate h / (1 + (s·x)²),
+// x = v − θ (REFERENCE.md §1). trainer/README.md derives every line of the backward pass.
+//
+// Layout: a batch of B sequences of T steps is a matrix with one column per (step, sequence), column
+// t·B + b; layer states are N × T·B matrices of the same layout. The feed-forward projections, the
+// readout and every weight gradient are one GEMM over all T·B columns; only the recurrent product is
+// done step by step. Workspaces are allocated on the first call of a shape and reused: the time loops
+// never allocate.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "snnpilot/trainer/tensors.hpp"
+
+namespace snnpilot::trainer {
+
+/// The spike's surrogate derivative dS/dx = height / (1 + (slope·x)²). The paper: slope 7; the public
+/// configs: height 1, slope² = 60 (controller) or 30 (estimator).
+struct Surrogate {
+  double height = 1.0;
+  double slope = 7.0;
+};
+
+enum class SpikeMode {
+  heaviside,  ///< s = H(v − θ): the runtime's spike (training)
+  smooth,  ///< s = 1/2 + (h/s)·atan(s·(v − θ)), whose derivative is the surrogate: for gradient checks
+};
+
+struct BpttOptions {
+  Surrogate surrogate;
+  SpikeMode spike = SpikeMode::heaviside;
+};
+
+/// Sequences in the network's scaled units (inputs × input_scale, targets × output_scale).
+template <class S>
+struct SequenceBatch {
+  int steps = 0;
+  int batch = 0;
+  Mat<S> inputs;   ///< n_inputs × steps·batch, column t·batch + b
+  Mat<S> targets;  ///< n_outputs × steps·batch
+};
+
+/// One thread's forward and backward pass over a chunk of sequences.
+template <class S>
+class BpttWorker {
+ public:
+  BpttWorker();
+  ~BpttWorker();
+  BpttWorker(BpttWorker&&) noexcept;
+  BpttWorker& operator=(BpttWorker&&) noexcept;
+
+  /// Runs the network from a zero state over `inputs` (n_inputs × steps·batch), storing the states
+  /// the backward pass needs. Returns the readout y (n_outputs × steps·batch, scaled units).
+  const Mat<S>& forward(const Architecture& arch, const NetTensors<S>& params, const Mat<S>& inputs,
+                        int steps, int batch, const BpttOptions& options);
+  /// Adds dL/dparameters to `grad` (which must have the shapes of params), given dL/dy. Uses the
+  /// states of the last forward().
+  void backward(const Mat<S>& grad_y, NetTensors<S>& grad);
+  /// Spikes of layer l from the last forward (N × steps·batch).
+  const Mat<S>& spikes(int layer) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace snnpilot::trainer

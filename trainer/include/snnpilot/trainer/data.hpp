@@ -1,0 +1,84 @@
+// Training sequences cut from flight logs (CSV, Crazyflie log names; the paper's public format, as
+// components/recorder writes it): one file per flight in Train/, Validation/, Test/ folders.
+//
+// Per flight, inputs are the recipe's input columns × their scales; targets are the output columns
+// `target_shift` steps later (the paper's time-shifted targets), minus the PID integral when asked
+// (REFERENCE §2), × their scales. Sequences are windows of seq_len steps starting every `stride`
+// samples; a batch is a list of windows. Nothing here is random: the caller shuffles with its seed.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "snnpilot/trainer/bptt.hpp"
+
+namespace snnpilot::trainer {
+
+enum class IntegralRemoval {
+  none,     ///< targets are the output columns
+  full,     ///< minus the integral column at every step (REFERENCE §2: the network does not model it)
+  initial,  ///< minus the integral's value at the first step of each sequence (the paper's text)
+};
+
+/// Which columns feed the network and how they are scaled.
+struct ColumnRecipe {
+  std::vector<std::string> inputs;
+  std::vector<float> input_scales;
+  std::vector<std::string> outputs;
+  std::vector<float> output_scales;
+  std::vector<std::string> subtract;  ///< per output: the integral column ("" for none)
+  IntegralRemoval integral = IntegralRemoval::none;
+  int target_shift = 0;  ///< steps; target(t) = output(t + shift)
+  std::string origin;    ///< where the recipe came from, for error messages ("recipes/x.xml")
+};
+
+/// One flight, aligned: inputs(:, t) goes with targets(:, t).
+struct Flight {
+  std::string path;
+  Mat<float> inputs;    ///< n_inputs × length, scaled
+  Mat<float> targets;   ///< n_outputs × length, scaled (shifted; the integral removed for `full`)
+  Mat<float> integral;  ///< n_outputs × length, scaled integral columns (for `initial`), else empty
+  int length() const { return static_cast<int>(inputs.cols()); }
+};
+
+/// A sequence: `seq_len` steps of flight `flight` from step `start`.
+struct Window {
+  int flight = 0;
+  int start = 0;
+};
+
+class FlightSet {
+ public:
+  FlightSet() = default;
+  explicit FlightSet(ColumnRecipe recipe) : recipe_(std::move(recipe)) {}
+
+  /// Every *.csv in `folder` (sorted by name). Throws snnpilot::Error naming the folder or file and
+  /// line for: a missing folder, no CSV files, a column the recipe needs that a file lacks, a
+  /// non-numeric or non-finite value.
+  static FlightSet load(const std::string& folder, const ColumnRecipe& recipe);
+  /// A flight from its columns (header names + rows, as read_numeric_csv gives them).
+  static Flight make_flight(const std::string& path, const std::vector<std::string>& header,
+                            const std::vector<std::vector<double>>& rows, const std::vector<int>& line_of_row,
+                            const ColumnRecipe& recipe);
+  void add(Flight f) { flights_.push_back(std::move(f)); }
+
+  /// Windows of seq_len steps every `stride` samples. Throws snnpilot::Error naming `what` (e.g. the
+  /// folder) when not a single sequence fits.
+  std::vector<Window> windows(int seq_len, int stride, const std::string& what) const;
+  /// Fills `batch` with the windows (inputs and targets; the `initial` integral removal applied).
+  void fill(const std::vector<Window>& windows, int seq_len, SequenceBatch<float>& batch) const;
+
+  const std::vector<Flight>& flights() const { return flights_; }
+  const ColumnRecipe& recipe() const { return recipe_; }
+  std::size_t samples() const;
+  /// Where the flights came from (the folder), for error messages.
+  const std::string& origin() const { return origin_; }
+  void set_origin(std::string o) { origin_ = std::move(o); }
+
+ private:
+  ColumnRecipe recipe_;
+  std::string origin_;
+  std::vector<Flight> flights_;
+};
+
+}  // namespace snnpilot::trainer

@@ -1,0 +1,45 @@
+// Losses over batches of sequences (layout of bptt.hpp: column t·B + b), with their gradients.
+//   MSE        mean over steps ≥ skip, sequences and outputs of (y − ŷ)²
+//   smooth-L1  the same mean of ½d²/β for |d| < β, |d| − ½β otherwise (PyTorch's SmoothL1Loss)
+//   Pearson    1 − mean over sequences and outputs of ρ, the correlation along time (steps ≥ skip) of
+//              the mean-centred y and ŷ: ρ = Σ a·c / (‖a‖·‖c‖ + ε)
+//   total      w_mse·MSE + w_l1·smooth-L1 + w_p·(1 − ρ̄)   (the paper: MSE + ½(1 − ρ))
+#pragma once
+
+#include "snnpilot/trainer/tensors.hpp"
+
+namespace snnpilot::trainer {
+
+struct LossOptions {
+  double mse_weight = 1.0;
+  double smooth_l1_weight = 0.0;
+  double pearson_weight = 0.5;
+  double smooth_l1_beta = 1.0;
+  double pearson_eps = 1e-8;
+  int skip_steps = 0;  ///< the first steps of every sequence are not scored (the state settles)
+};
+
+/// The parts of a loss. Parts of chunks of one batch add up (each is already divided by the batch's
+/// total counts); total() combines them.
+struct LossValue {
+  double mse = 0.0;
+  double smooth_l1 = 0.0;
+  double rho = 0.0;  ///< mean Pearson correlation (a chunk's share of it)
+  double total(const LossOptions& o) const {
+    return o.mse_weight * mse + o.smooth_l1_weight * smooth_l1 + o.pearson_weight * (1.0 - rho);
+  }
+  LossValue& operator+=(const LossValue& b) {
+    mse += b.mse;
+    smooth_l1 += b.smooth_l1;
+    rho += b.rho;
+    return *this;
+  }
+};
+
+/// Loss of `batch` sequences of `steps` steps that are part of a batch of `total_batch` sequences, and
+/// (when grad is not null) dL/dy into *grad (resized if needed; no allocation when it fits).
+template <class S>
+LossValue sequence_loss(const Mat<S>& y, const Mat<S>& target, int steps, int batch, int total_batch,
+                        const LossOptions& options, Mat<S>* grad);
+
+}  // namespace snnpilot::trainer

@@ -1,0 +1,112 @@
+// The training loop: random batches of training sequences, BPTT, the optimiser, validation on every
+// validation sequence, the best model by validation loss, and resumable checkpoints. No printing and
+// no DDS: the command (apps/snnpilot/cmd_train.cpp) and the component (trainer/component/) drive it.
+//
+//   TrainConfig cfg = load_recipe("trainer/recipes/controller.xml", {"epochs=50"});
+//   FlightSet train = FlightSet::load("data/Train", cfg.columns), val = FlightSet::load("data/Validation",
+//   cfg.columns); Training run(cfg, std::move(train), std::move(val), initial_params(cfg)); while
+//   (!run.done()) { EpochRecord r = run.run_epoch(); ... } snn::save_blob_file("controller.snnw",
+//   run.best_params());
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "snnpilot/snn/network.hpp"
+#include "snnpilot/trainer/data.hpp"
+#include "snnpilot/trainer/engine.hpp"
+#include "snnpilot/trainer/optim.hpp"
+#include "snnpilot/trainer/recipe.hpp"
+
+namespace snnpilot::trainer {
+
+/// Validation figures: the loss, and per output the RMSE in Crazyflie units and the Pearson
+/// correlation over all validation sequences (steps ≥ skip_steps).
+struct Validation {
+  double loss = 0.0;
+  std::vector<double> rmse;
+  std::vector<double> rho;
+  std::size_t sequences = 0;
+};
+
+struct EpochRecord {
+  int epoch = 0;  ///< 1-based
+  double train_loss = 0.0;
+  double lr = 0.0;
+  double grad_norm = 0.0;           ///< mean over the epoch's batches, before clipping
+  double sample_steps_per_s = 0.0;  ///< forward + backward + optimiser
+  double elapsed_s = 0.0;           ///< since the start of training (accumulates over resumes)
+  bool validated = false;
+  bool improved = false;
+  Validation validation;
+};
+
+/// A fresh network for the recipe: the paper's init (snn::init_params) with the recipe's sizes, seed,
+/// integrators and scalings.
+snn::NetworkParams initial_params(const TrainConfig& cfg);
+
+class Training {
+ public:
+  /// Throws snnpilot::Error when the data does not fit the recipe (no sequence fits, shapes) or the
+  /// initial parameters are of another network kind.
+  Training(TrainConfig cfg, FlightSet train, FlightSet validation, snn::NetworkParams initial);
+  ~Training();
+
+  /// One epoch (batches_per_epoch batches) and, when due, validation.
+  EpochRecord run_epoch();
+  bool done() const;
+  int epoch() const { return epoch_; }
+
+  /// Validation of any parameters (e.g. the current ones).
+  Validation validate(const NetTensors<float>& params);
+
+  const snn::NetworkParams& best_params() const { return best_; }
+  snn::NetworkParams current_params() const;
+  double best_loss() const { return best_loss_; }
+  int best_epoch() const { return best_epoch_; }
+  const std::vector<EpochRecord>& history() const { return history_; }
+  const TrainConfig& config() const { return cfg_; }
+  std::size_t train_sequences() const { return train_windows_.size(); }
+  std::size_t validation_sequences() const { return val_windows_.size(); }
+
+  /// Writes everything needed to continue (parameters, best, optimiser moments, batch-order generator,
+  /// history) to `path` atomically (a temporary file renamed).
+  void save_checkpoint(const std::string& path) const;
+  /// Continues from a checkpoint. Throws snnpilot::Error naming the file when it is unreadable or of
+  /// another network kind or shape.
+  void load_checkpoint(const std::string& path);
+
+  /// Replaces the training data (the component, after new samples arrived); keeps parameters and state.
+  void set_data(FlightSet train, FlightSet validation);
+
+ private:
+  void check_fits(const snn::NetworkParams& p, const std::string& what) const;
+  TrainConfig cfg_;
+  FlightSet train_, val_;
+  std::vector<Window> train_windows_, val_windows_;
+  snn::NetworkParams base_;  // kind, names, scales, integrator masks
+  Architecture arch_;
+  NetTensors<float> params_, grad_, masks_;
+  std::unique_ptr<BpttEngine<float>> engine_, val_engine_;
+  std::unique_ptr<Optimizer> optimizer_;
+  std::mt19937_64 rng_;
+  SequenceBatch<float> batch_, val_batch_;
+  Mat<float> val_y_;
+  snn::NetworkParams best_;
+  double best_loss_ = 0.0;
+  int best_epoch_ = 0;
+  int epoch_ = 0;
+  int stale_validations_ = 0;
+  double elapsed_s_ = 0.0;
+  std::vector<EpochRecord> history_;
+};
+
+/// The history as CSV: epoch, train_loss, val_loss, lr, grad_norm, sample_steps_per_s, elapsed_s,
+/// improved, then val_rmse_<output> and val_rho_<output> per output.
+void write_history_csv(const std::string& path, const std::vector<EpochRecord>& history,
+                       const std::vector<std::string>& output_names);
+
+}  // namespace snnpilot::trainer

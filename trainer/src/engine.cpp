@@ -1,0 +1,163 @@
+#include "snnpilot/trainer/engine.hpp"
+
+#include <condition_variable>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+namespace snnpilot::trainer {
+
+struct ThreadPool::Shared {
+  std::mutex m;
+  std::condition_variable start, done;
+  const std::function<void(int)>* job = nullptr;
+  std::uint64_t generation = 0;
+  int pending = 0;
+  bool stop = false;
+  std::exception_ptr error;
+  std::vector<std::thread> threads;
+};
+
+ThreadPool::ThreadPool(int threads) : threads_(std::max(1, threads)), shared_(std::make_unique<Shared>()) {
+  for (int w = 1; w < threads_; ++w) {
+    shared_->threads.emplace_back([this, w] {
+      Shared& s = *shared_;
+      std::uint64_t seen = 0;
+      for (;;) {
+        const std::function<void(int)>* job = nullptr;
+        {
+          std::unique_lock lock(s.m);
+          s.start.wait(lock, [&] { return s.stop || s.generation != seen; });
+          if (s.stop) return;
+          seen = s.generation;
+          job = s.job;
+        }
+        std::exception_ptr err;
+        try {
+          (*job)(w);
+        } catch (...) {
+          err = std::current_exception();
+        }
+        std::lock_guard lock(s.m);
+        if (err && !s.error) s.error = err;
+        if (--s.pending == 0) s.done.notify_all();
+      }
+    });
+  }
+}
+
+ThreadPool::~ThreadPool() {
+  {
+    std::lock_guard lock(shared_->m);
+    shared_->stop = true;
+  }
+  shared_->start.notify_all();
+  for (auto& t : shared_->threads) t.join();
+}
+
+void ThreadPool::run(const std::function<void(int)>& job) {
+  Shared& s = *shared_;
+  {
+    std::lock_guard lock(s.m);
+    s.job = &job;
+    s.pending = threads_ - 1;
+    s.error = nullptr;
+    ++s.generation;
+  }
+  s.start.notify_all();
+  std::exception_ptr err;
+  try {
+    job(0);
+  } catch (...) {
+    err = std::current_exception();
+  }
+  std::unique_lock lock(s.m);
+  s.done.wait(lock, [&] { return s.pending == 0; });
+  if (!err) err = s.error;
+  if (err) std::rethrow_exception(err);
+}
+
+template <class S>
+struct BpttEngine<S>::Chunk {
+  BpttWorker<S> worker;
+  Mat<S> inputs, targets, grad_y;
+  NetTensors<S> grad;
+  LossValue loss;
+};
+
+template <class S>
+BpttEngine<S>::BpttEngine(Architecture arch, BpttOptions options, int threads)
+    : arch_(std::move(arch)), options_(options), pool_(threads) {
+  for (int w = 0; w < pool_.size(); ++w) chunks_.push_back(std::make_unique<Chunk>());
+}
+
+template <class S>
+BpttEngine<S>::~BpttEngine() = default;
+
+template <class S>
+LossValue BpttEngine<S>::loss_and_gradient(const NetTensors<S>& params, const SequenceBatch<S>& batch,
+                                           const LossOptions& loss, NetTensors<S>& grad) {
+  return run(params, batch, loss, &grad, nullptr);
+}
+
+template <class S>
+LossValue BpttEngine<S>::evaluate(const NetTensors<S>& params, const SequenceBatch<S>& batch,
+                                  const LossOptions& loss, Mat<S>* y) {
+  return run(params, batch, loss, nullptr, y);
+}
+
+template <class S>
+LossValue BpttEngine<S>::run(const NetTensors<S>& params, const SequenceBatch<S>& batch,
+                             const LossOptions& loss, NetTensors<S>* grad, Mat<S>* y) {
+  const int T = batch.steps;
+  const int B = batch.batch;
+  const int workers = std::min(pool_.size(), std::max(B, 1));
+  if (y && (y->rows() != arch_.n_outputs || y->cols() != static_cast<Eigen::Index>(T) * B))
+    y->resize(arch_.n_outputs, static_cast<Eigen::Index>(T) * B);
+  auto job = [&](int w) {
+    if (w >= workers) return;
+    Chunk& c = *chunks_[static_cast<std::size_t>(w)];
+    const int b0 = B * w / workers, b1 = B * (w + 1) / workers, bw = b1 - b0;
+    const Eigen::Index cols = static_cast<Eigen::Index>(T) * bw;
+    if (c.inputs.rows() != batch.inputs.rows() || c.inputs.cols() != cols)
+      c.inputs.resize(batch.inputs.rows(), cols);
+    if (c.targets.rows() != batch.targets.rows() || c.targets.cols() != cols)
+      c.targets.resize(batch.targets.rows(), cols);
+    for (int t = 0; t < T; ++t) {
+      c.inputs.middleCols(static_cast<Eigen::Index>(t) * bw, bw) =
+          batch.inputs.middleCols(static_cast<Eigen::Index>(t) * B + b0, bw);
+      c.targets.middleCols(static_cast<Eigen::Index>(t) * bw, bw) =
+          batch.targets.middleCols(static_cast<Eigen::Index>(t) * B + b0, bw);
+    }
+    const Mat<S>& out = c.worker.forward(arch_, params, c.inputs, T, bw, options_);
+    c.loss = sequence_loss<S>(out, c.targets, T, bw, B, loss, grad ? &c.grad_y : nullptr);
+    if (grad) {
+      if (c.grad.layers.size() != params.layers.size() || c.grad.size() != params.size()) c.grad = params;
+      c.grad.set_constant(S(0));
+      c.worker.backward(c.grad_y, c.grad);
+    }
+    if (y)
+      for (int t = 0; t < T; ++t)
+        y->middleCols(static_cast<Eigen::Index>(t) * B + b0, bw) =
+            out.middleCols(static_cast<Eigen::Index>(t) * bw, bw);
+  };
+  pool_.run(job);
+  LossValue total;
+  for (int w = 0; w < workers; ++w) total += chunks_[static_cast<std::size_t>(w)]->loss;
+  if (grad) {
+    if (grad->layers.size() != params.layers.size() || grad->size() != params.size()) *grad = params;
+    *grad = chunks_[0]->grad;
+    for (int w = 1; w < workers; ++w) {
+      auto& g = chunks_[static_cast<std::size_t>(w)]->grad;
+      grad->visit_with(g, arch_.names, [](const std::string&, S* a, S* b, Eigen::Index n) {
+        for (Eigen::Index k = 0; k < n; ++k) a[k] += b[k];
+      });
+    }
+  }
+  return total;
+}
+
+template class BpttEngine<float>;
+template class BpttEngine<double>;
+
+}  // namespace snnpilot::trainer

@@ -1,0 +1,95 @@
+#include "snnpilot/trainer/loss.hpp"
+
+#include <cmath>
+
+#include "snnpilot/common/error.hpp"
+
+namespace snnpilot::trainer {
+
+template <class S>
+LossValue sequence_loss(const Mat<S>& y, const Mat<S>& target, int steps, int batch, int total_batch,
+                        const LossOptions& o, Mat<S>* grad) {
+  const Eigen::Index cols = static_cast<Eigen::Index>(steps) * batch;
+  if (y.cols() != cols || target.cols() != cols || y.rows() != target.rows())
+    throw Error("loss: outputs " + std::to_string(y.rows()) + "×" + std::to_string(y.cols()) +
+                " and targets " + std::to_string(target.rows()) + "×" + std::to_string(target.cols()) +
+                " differ");
+  const int skip = std::min(std::max(o.skip_steps, 0), steps);
+  const int scored = steps - skip;
+  const int n_out = static_cast<int>(y.rows());
+  LossValue r;
+  if (grad) {
+    if (grad->rows() != y.rows() || grad->cols() != cols) grad->resize(y.rows(), cols);
+    grad->setZero();
+  }
+  if (scored <= 0) return r;
+  const double n_el = double(scored) * total_batch * n_out;
+  const double n_seq = double(total_batch) * n_out;
+  const double beta = o.smooth_l1_beta;
+  for (int t = skip; t < steps; ++t) {
+    for (int b = 0; b < batch; ++b) {
+      const Eigen::Index c = static_cast<Eigen::Index>(t) * batch + b;
+      for (int k = 0; k < n_out; ++k) {
+        const double d = double(y(k, c)) - double(target(k, c));
+        double g = 0.0;
+        if (o.mse_weight != 0.0) {
+          r.mse += d * d / n_el;
+          g += o.mse_weight * 2.0 * d / n_el;
+        }
+        if (o.smooth_l1_weight != 0.0) {
+          const double a = std::fabs(d);
+          if (a < beta) {
+            r.smooth_l1 += 0.5 * d * d / beta / n_el;
+            g += o.smooth_l1_weight * d / beta / n_el;
+          } else {
+            r.smooth_l1 += (a - 0.5 * beta) / n_el;
+            g += o.smooth_l1_weight * (d > 0 ? 1.0 : -1.0) / n_el;
+          }
+        }
+        if (grad) (*grad)(k, c) = static_cast<S>(g);
+      }
+    }
+  }
+  if (o.pearson_weight == 0.0) return r;
+  for (int b = 0; b < batch; ++b) {
+    for (int k = 0; k < n_out; ++k) {
+      double my = 0, mt = 0;
+      for (int t = skip; t < steps; ++t) {
+        const Eigen::Index c = static_cast<Eigen::Index>(t) * batch + b;
+        my += y(k, c);
+        mt += target(k, c);
+      }
+      my /= scored;
+      mt /= scored;
+      double saa = 0, scc = 0, sac = 0;
+      for (int t = skip; t < steps; ++t) {
+        const Eigen::Index c = static_cast<Eigen::Index>(t) * batch + b;
+        const double a = y(k, c) - my, cc = target(k, c) - mt;
+        saa += a * a;
+        scc += cc * cc;
+        sac += a * cc;
+      }
+      const double na = std::sqrt(saa), nc = std::sqrt(scc);
+      const double den = na * nc + o.pearson_eps;
+      const double rho = sac / den;
+      r.rho += rho / n_seq;
+      if (!grad) continue;
+      // dρ/da_t = c_t/D − ρ·(‖c‖/‖a‖)·a_t/D; both terms have zero mean, so this is also dρ/dy_t.
+      const double w = -o.pearson_weight / n_seq;
+      const double ka = na > 0 ? rho * nc / (na * den) : 0.0;
+      for (int t = skip; t < steps; ++t) {
+        const Eigen::Index c = static_cast<Eigen::Index>(t) * batch + b;
+        const double a = y(k, c) - my, cc = target(k, c) - mt;
+        (*grad)(k, c) += static_cast<S>(w * (cc / den - ka * a));
+      }
+    }
+  }
+  return r;
+}
+
+template LossValue sequence_loss<float>(const Mat<float>&, const Mat<float>&, int, int, int,
+                                        const LossOptions&, Mat<float>*);
+template LossValue sequence_loss<double>(const Mat<double>&, const Mat<double>&, int, int, int,
+                                         const LossOptions&, Mat<double>*);
+
+}  // namespace snnpilot::trainer

@@ -1,0 +1,261 @@
+#include "snnpilot/trainer/recipe.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "snnpilot/common/error.hpp"
+#include "snnpilot/common/xml.hpp"
+
+namespace snnpilot::trainer {
+namespace {
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char ch : s + ",") {
+    if (ch == ',') {
+      const auto b = cur.find_first_not_of(" \t\n");
+      const auto e = cur.find_last_not_of(" \t\n");
+      out.push_back(b == std::string::npos ? std::string() : cur.substr(b, e - b + 1));
+      cur.clear();
+    } else {
+      cur.push_back(ch);
+    }
+  }
+  if (out.size() == 1 && out[0].empty()) out.clear();
+  return out;
+}
+
+}  // namespace
+
+const ParamTable& recipe_table() {
+  static const ParamTable t = {
+      // What is trained.
+      param_string("network", "controller", "network kind (snn_runtime/spec.hpp)",
+                   {"estimator", "controller", "merged"}),
+      param_string("model_name", "", "name stored in the blob (empty: the network kind)"),
+      param_string("layer_sizes", "", "neurons per hidden layer, comma-separated (empty: the paper's)"),
+      param_int("integrators", -1, "neurons", -1, 1000,
+                "integrator neurons in the controller layer (-1: the paper's 10)"),
+      param_double("weight_gain", 1.0, "", 0.01, 100.0,
+                   "multiplies the Kaiming-uniform bound of the initial weights"),
+      param_double("init_activity", 0.0, "fraction", 0.0, 0.9,
+                   "scale the initial weights so each layer spikes this often on training data (0: off)"),
+      param_string("freeze", "",
+                   "tensors not trained, comma-separated: names (ctrl.l1.w_rec) or members (leak_i)"),
+      // Data.
+      param_string("inputs", "", "input columns in network order (empty: the network's, spec.hpp)"),
+      param_string("input_scales", "", "network input = column × scale, per input (empty: REFERENCE §2)"),
+      param_string("outputs", "", "target columns in network order (empty: the network's)"),
+      param_string("output_scales", "", "network output = column × scale, per output (empty: REFERENCE §2)"),
+      param_string("integral_columns", "",
+                   "per output, the PID integral column (empty: the network's target_subtract)"),
+      param_string("integral_removal", "full",
+                   "remove the PID integral from targets: none, at every step, or its value "
+                   "at each sequence's start (the paper)",
+                   {"none", "full", "initial"}),
+      param_int("target_shift", 0, "steps", 0, 100,
+                "targets taken this many 2 ms steps later (paper: ≈6 for control)"),
+      param_string("train_folder", "Train", "sub-folder of the dataset with the training flights"),
+      param_string("validation_folder", "Validation", "sub-folder with the validation flights"),
+      param_int("seq_len", 1000, "steps", 10, 100000,
+                "steps per training sequence (state reset at its start)"),
+      param_int("train_stride", 250, "steps", 1, 100000,
+                "a training sequence starts every this many samples"),
+      param_int("validation_stride", 1000, "steps", 1, 100000,
+                "a validation sequence starts every this many samples"),
+      param_int("skip_steps", 100, "steps", 0, 100000,
+                "first steps of every sequence not scored by the loss"),
+      // Loss.
+      param_double("loss_mse", 1.0, "", 0.0, 1e6, "weight of the MSE"),
+      param_double("loss_smooth_l1", 0.0, "", 0.0, 1e6, "weight of the smooth-L1 loss"),
+      param_double("smooth_l1_beta", 1.0, "", 1e-6, 1e6,
+                   "smooth-L1 switches from quadratic to linear at |error| = beta"),
+      param_double("loss_pearson", 0.5, "", 0.0, 1e6, "weight of 1 − Pearson correlation (paper: 0.5)"),
+      // Surrogate.
+      param_double("surrogate_height", 1.0, "", 1e-6, 100.0, "h in dS/dx = h / (1 + (s·x)²)"),
+      param_double("surrogate_slope", 7.0, "", 0.01, 1000.0, "s in dS/dx = h / (1 + (s·x)²) (paper: 7)"),
+      // Optimisation.
+      param_string("optimizer", "radam", "update rule", {"adam", "radam"}),
+      param_double("lr", 1e-3, "", 1e-8, 10.0, "learning rate"),
+      param_double("beta1", 0.9, "", 0.0, 0.999999, "first-moment decay"),
+      param_double("beta2", 0.999, "", 0.0, 0.999999, "second-moment decay"),
+      param_double("eps", 1e-8, "", 0.0, 1.0, "added to the moment's square root"),
+      param_double("weight_decay", 0.0, "", 0.0, 1.0, "L2 penalty added to the gradient"),
+      param_double("clip_norm", 1.0, "", 0.0, 1e6, "global gradient-norm clip (0: off)"),
+      param_string("lr_schedule", "constant", "learning-rate schedule", {"constant", "cosine", "step"}),
+      param_double("lr_min", 0.0, "", 0.0, 10.0, "cosine: final learning rate"),
+      param_int("warmup_epochs", 0, "epochs", 0, 100000, "linear warm-up of the learning rate"),
+      param_int("lr_step_epochs", 100, "epochs", 1, 100000,
+                "step: multiply the learning rate by lr_gamma this often"),
+      param_double("lr_gamma", 0.5, "", 0.0, 1.0, "step: the factor"),
+      param_int("batch", 32, "sequences", 1, 100000, "sequences per batch"),
+      param_int("batches_per_epoch", 10, "batches", 1, 1000000, "random batches per epoch (paper: ≈10)"),
+      param_int("epochs", 100, "epochs", 1, 1000000, "epochs to train"),
+      param_int("validate_every", 1, "epochs", 1, 100000,
+                "validation (and best-model keeping) every this many epochs"),
+      param_int("checkpoint_every", 10, "epochs", 1, 100000, "write the resumable checkpoint this often"),
+      param_int("patience", 0, "validations", 0, 100000,
+                "stop after this many validations without improvement (0: never)"),
+      param_int("threads", 2, "threads", 1, 256, "threads over the batch"),
+      param_int("seed", 1, "", 0, 9.0e15, "seed of the initial weights and of the batch order"),
+  };
+  return t;
+}
+
+TrainConfig make_config(const RawParams& raw, const std::string& origin) {
+  const ParamSet p = resolve_params(recipe_table(), raw, "recipe " + origin);
+  auto where = [&](const std::string& key) {
+    SourceLocation w = p.where(key);
+    if (w.file.empty()) w.file = origin;
+    return w;
+  };
+  TrainConfig c;
+  c.origin = origin;
+  c.kind = *snn::parse_network_kind(p.get_string("network"));
+  const snn::NetworkSpec& spec = snn::network_spec(c.kind);
+  c.model_name =
+      p.get_string("model_name").empty() ? std::string(snn::to_string(c.kind)) : p.get_string("model_name");
+  if (c.model_name.size() > 31)
+    throw Error(where("model_name"), "model_name is longer than 31 bytes (a blob holds 31)");
+
+  auto names = [&](const std::string& key, const std::vector<std::string>& expected,
+                   const std::string& what) {
+    std::vector<std::string> v = p.get_string(key).empty() ? expected : split_list(p.get_string(key));
+    if (v.size() != expected.size())
+      throw Error(where(key), "`" + key + "` lists " + std::to_string(v.size()) + " columns but a " +
+                                  std::string(snn::to_string(c.kind)) + " network has " +
+                                  std::to_string(expected.size()) + " " + what);
+    for (std::size_t k = 0; k < v.size(); ++k)
+      if (v[k] != expected[k])
+        throw Error(where(key), "`" + key + "` names `" + v[k] + "` at position " + std::to_string(k) +
+                                    " but a " + std::string(snn::to_string(c.kind)) + " network takes `" +
+                                    expected[k] + "` there (the runtime feeds its " + what +
+                                    " in that order)");
+    return v;
+  };
+  auto scales = [&](const std::string& key, const std::vector<snn::ColumnSpec>& cols) {
+    std::vector<float> s;
+    if (p.get_string(key).empty()) {
+      for (const auto& col : cols) s.push_back(col.scale);
+      return s;
+    }
+    const auto items = split_list(p.get_string(key));
+    if (items.size() != cols.size())
+      throw Error(where(key), "`" + key + "` has " + std::to_string(items.size()) +
+                                  " values but the network has " + std::to_string(cols.size()) + " columns");
+    for (const auto& it : items) {
+      char* end = nullptr;
+      const double x = std::strtod(it.c_str(), &end);
+      if (it.empty() || *end != '\0' || !std::isfinite(x) || x == 0.0)
+        throw Error(where(key), "`" + key + "`: `" + it + "` is not a finite non-zero number");
+      s.push_back(static_cast<float>(x));
+    }
+    return s;
+  };
+  c.columns.origin = origin;
+  c.columns.inputs = names("inputs", spec.input_names(), "inputs");
+  c.columns.outputs = names("outputs", spec.output_names(), "outputs");
+  c.columns.input_scales = scales("input_scales", spec.inputs);
+  c.columns.output_scales = scales("output_scales", spec.outputs);
+  const std::string removal = p.get_string("integral_removal");
+  c.columns.integral = removal == "none"   ? IntegralRemoval::none
+                       : removal == "full" ? IntegralRemoval::full
+                                           : IntegralRemoval::initial;
+  c.columns.subtract = p.get_string("integral_columns").empty()
+                           ? spec.target_subtract
+                           : split_list(p.get_string("integral_columns"));
+  if (c.columns.subtract.size() != spec.outputs.size())
+    throw Error(where("integral_columns"), "`integral_columns` needs one entry per output (" +
+                                               std::to_string(spec.outputs.size()) +
+                                               "; empty entries for none)");
+  c.columns.target_shift = static_cast<int>(p.get_int("target_shift"));
+  c.train_folder = p.get_string("train_folder");
+  c.validation_folder = p.get_string("validation_folder");
+
+  c.seq_len = static_cast<int>(p.get_int("seq_len"));
+  c.train_stride = static_cast<int>(p.get_int("train_stride"));
+  c.validation_stride = static_cast<int>(p.get_int("validation_stride"));
+  c.loss.skip_steps = static_cast<int>(p.get_int("skip_steps"));
+  if (c.loss.skip_steps >= c.seq_len)
+    throw Error(where("skip_steps"), "skip_steps (" + std::to_string(c.loss.skip_steps) +
+                                         ") leaves nothing of a sequence of seq_len " +
+                                         std::to_string(c.seq_len) + " steps to score");
+  c.loss.mse_weight = p.get_double("loss_mse");
+  c.loss.smooth_l1_weight = p.get_double("loss_smooth_l1");
+  c.loss.smooth_l1_beta = p.get_double("smooth_l1_beta");
+  c.loss.pearson_weight = p.get_double("loss_pearson");
+  if (c.loss.mse_weight + c.loss.smooth_l1_weight + c.loss.pearson_weight <= 0)
+    throw Error(where("loss_mse"), "every loss weight is 0: nothing to train");
+  c.bptt.surrogate.height = p.get_double("surrogate_height");
+  c.bptt.surrogate.slope = p.get_double("surrogate_slope");
+  c.optimizer.kind = p.get_string("optimizer") == "adam" ? OptimizerKind::adam : OptimizerKind::radam;
+  c.optimizer.beta1 = p.get_double("beta1");
+  c.optimizer.beta2 = p.get_double("beta2");
+  c.optimizer.eps = p.get_double("eps");
+  c.optimizer.weight_decay = p.get_double("weight_decay");
+  c.optimizer.clip_norm = p.get_double("clip_norm");
+  const std::string sched = p.get_string("lr_schedule");
+  c.schedule.kind = sched == "constant" ? ScheduleKind::constant
+                    : sched == "cosine" ? ScheduleKind::cosine
+                                        : ScheduleKind::step;
+  c.schedule.lr = p.get_double("lr");
+  c.schedule.lr_min = p.get_double("lr_min");
+  c.schedule.warmup_epochs = static_cast<int>(p.get_int("warmup_epochs"));
+  c.schedule.step_epochs = static_cast<int>(p.get_int("lr_step_epochs"));
+  c.schedule.gamma = p.get_double("lr_gamma");
+  c.batch = static_cast<int>(p.get_int("batch"));
+  c.batches_per_epoch = static_cast<int>(p.get_int("batches_per_epoch"));
+  c.epochs = static_cast<int>(p.get_int("epochs"));
+  c.schedule.epochs = c.epochs;
+  c.validate_every = static_cast<int>(p.get_int("validate_every"));
+  c.checkpoint_every = static_cast<int>(p.get_int("checkpoint_every"));
+  c.patience = static_cast<int>(p.get_int("patience"));
+  c.threads = static_cast<int>(p.get_int("threads"));
+  c.seed = static_cast<std::uint64_t>(p.get_int("seed"));
+  c.freeze = split_list(p.get_string("freeze"));
+  c.integrators = static_cast<int>(p.get_int("integrators"));
+  c.weight_gain = p.get_double("weight_gain");
+  c.init_activity = p.get_double("init_activity");
+  for (const auto& s : split_list(p.get_string("layer_sizes"))) {
+    char* end = nullptr;
+    const long n = std::strtol(s.c_str(), &end, 10);
+    if (s.empty() || *end != '\0' || n < 1 || n > 100000)
+      throw Error(where("layer_sizes"), "`layer_sizes`: `" + s + "` is not a neuron count in [1, 100000]");
+    c.layer_sizes.push_back(static_cast<int>(n));
+  }
+  if (!c.layer_sizes.empty() && c.layer_sizes.size() != spec.layers.size())
+    throw Error(where("layer_sizes"), "`layer_sizes` lists " + std::to_string(c.layer_sizes.size()) +
+                                          " layers but a " + std::string(snn::to_string(c.kind)) +
+                                          " network has " + std::to_string(spec.layers.size()));
+  return c;
+}
+
+TrainConfig load_recipe(const std::string& path, const std::vector<std::string>& overrides) {
+  const xml::Document doc = xml::load(path, "recipe");
+  RawParams raw = xml::read_params(doc, doc.root());
+  for (const auto& kv : overrides) {
+    auto [k, v] = parse_key_value(kv, "--set " + kv);
+    raw[k] = v;
+  }
+  return make_config(raw, path);
+}
+
+std::string describe_recipe_keys() {
+  std::ostringstream os;
+  os << "| key | type | default | unit | range | meaning |\n|---|---|---|---|---|---|\n";
+  for (const auto& s : recipe_table()) {
+    std::string range;
+    if (s.min || s.max)
+      range = "[" + (s.min ? format_value(*s.min) : std::string("−∞")) + ", " +
+              (s.max ? format_value(*s.max) : std::string("∞")) + "]";
+    if (!s.choices.empty()) {
+      for (std::size_t i = 0; i < s.choices.size(); ++i) range += (i ? "\\|" : "") + s.choices[i];
+    }
+    os << "| `" << s.name << "` | " << to_string(s.type) << " | " << format_value(s.default_value) << " | "
+       << s.unit << " | " << range << " | " << s.description << " |\n";
+  }
+  return os.str();
+}
+
+}  // namespace snnpilot::trainer

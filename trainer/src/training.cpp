@@ -1,0 +1,424 @@
+#include "snnpilot/trainer/training.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "snnpilot/common/error.hpp"
+#include "snnpilot/snn/blob.hpp"
+#include "snnpilot/snn/init.hpp"
+
+namespace snnpilot::trainer {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+snn::Matrix kaiming(int rows, int cols, double gain, snn::Rng& rng) {
+  const double bound = gain / std::sqrt(double(std::max(cols, 1)));
+  snn::Matrix m(rows, cols);
+  for (int j = 0; j < cols; ++j)
+    for (int o = 0; o < rows; ++o) m(o, j) = static_cast<float>(rng.uniform(-bound, bound));
+  return m;
+}
+
+constexpr char kCheckpointMagic[8] = {'S', 'N', 'N', 'T', 'C', 'K', 'P', 'T'};
+constexpr std::uint32_t kCheckpointVersion = 1;
+
+struct Writer {
+  std::string bytes;
+  template <class T>
+  void pod(const T& v) {
+    bytes.append(reinterpret_cast<const char*>(&v), sizeof(T));
+  }
+  void str(const std::string& s) {
+    pod<std::uint64_t>(s.size());
+    bytes.append(s);
+  }
+  void floats(const float* d, std::size_t n) {
+    pod<std::uint64_t>(n);
+    bytes.append(reinterpret_cast<const char*>(d), n * sizeof(float));
+  }
+};
+
+struct Reader {
+  const std::string& bytes;
+  std::string path;
+  std::size_t at = 0;
+  void need(std::size_t n) {
+    if (at + n > bytes.size())
+      throw Error(SourceLocation{path, 0}, "checkpoint is truncated (byte " + std::to_string(at) + ")");
+  }
+  template <class T>
+  T pod() {
+    need(sizeof(T));
+    T v;
+    std::memcpy(&v, bytes.data() + at, sizeof(T));
+    at += sizeof(T);
+    return v;
+  }
+  std::string str() {
+    const auto n = pod<std::uint64_t>();
+    need(n);
+    std::string s = bytes.substr(at, n);
+    at += n;
+    return s;
+  }
+  void floats(float* d, std::size_t n, const std::string& what) {
+    const auto m = pod<std::uint64_t>();
+    if (m != n)
+      throw Error(SourceLocation{path, 0}, "checkpoint " + what + " has " + std::to_string(m) +
+                                               " values but this network needs " + std::to_string(n));
+    need(n * sizeof(float));
+    std::memcpy(d, bytes.data() + at, n * sizeof(float));
+    at += n * sizeof(float);
+  }
+};
+
+void write_tensors(Writer& w, NetTensors<float>& t, const Architecture& a) {
+  t.visit(a.names,
+          [&](const std::string&, float* d, Eigen::Index n) { w.floats(d, static_cast<std::size_t>(n)); });
+}
+void read_tensors(Reader& r, NetTensors<float>& t, const Architecture& a, const std::string& what) {
+  t.visit(a.names, [&](const std::string& name, float* d, Eigen::Index n) {
+    r.floats(d, static_cast<std::size_t>(n), what + " `" + name + "`");
+  });
+}
+
+}  // namespace
+
+snn::NetworkParams initial_params(const TrainConfig& cfg) {
+  snn::Rng rng(cfg.seed);
+  snn::InitOptions o;
+  o.weight_gain = static_cast<float>(cfg.weight_gain);
+  o.integrators = cfg.integrators;
+  snn::NetworkParams p = snn::init_params(cfg.kind, rng, o);
+  const auto& spec = snn::network_spec(cfg.kind);
+  bool custom = false;
+  for (std::size_t l = 0; l < cfg.layer_sizes.size(); ++l)
+    custom = custom || cfg.layer_sizes[l] != p.layers[l].size();
+  if (custom) {
+    // The same distributions as snn::init_params at other sizes.
+    snn::Rng r2(cfg.seed);
+    int prev = p.n_inputs();
+    for (std::size_t l = 0; l < p.layers.size(); ++l) {
+      const int n = cfg.layer_sizes[l];
+      const auto& ls = spec.layers[l];
+      auto& L = p.layers[l];
+      L.w_ff = kaiming(n, prev, cfg.weight_gain, r2);
+      if (ls.direct_input) L.w_in = kaiming(n, p.n_inputs(), cfg.weight_gain, r2);
+      if (ls.recurrent) L.w_rec = kaiming(n, n, cfg.weight_gain, r2);
+      L.leak_i.resize(n);
+      L.leak_v.resize(n);
+      for (int k = 0; k < n; ++k) L.leak_i[k] = static_cast<float>(r2.normal(2.0, ls.leak_init_std));
+      for (int k = 0; k < n; ++k) L.leak_v[k] = static_cast<float>(r2.normal(2.0, ls.leak_init_std));
+      L.threshold = snn::Vector::Constant(n, 1.0f);
+      L.integrator = snn::Vector::Zero(n);
+      const int wanted = cfg.integrators >= 0 ? cfg.integrators : ls.default_integrators;
+      const int n_int = ls.default_integrators > 0 ? std::clamp(wanted, 0, n) : 0;
+      for (int k = n - n_int; k < n; ++k) L.integrator[k] = 1.0f;
+      prev = n;
+    }
+    p.readout.w = kaiming(p.n_outputs(), prev, cfg.weight_gain, r2);
+  }
+  for (int k = 0; k < p.n_inputs(); ++k)
+    p.input_scale[k] = cfg.columns.input_scales[static_cast<std::size_t>(k)];
+  for (int k = 0; k < p.n_outputs(); ++k)
+    p.output_scale[k] = cfg.columns.output_scales[static_cast<std::size_t>(k)];
+  p.name = cfg.model_name;
+  p.check();
+  return p;
+}
+
+Training::Training(TrainConfig cfg, FlightSet train, FlightSet validation, snn::NetworkParams initial)
+    : cfg_(std::move(cfg)), base_(std::move(initial)) {
+  check_fits(base_, "the initial parameters");
+  // The recipe's scalings are what the network is trained with, so they are what the blob carries.
+  for (int k = 0; k < base_.n_inputs(); ++k)
+    base_.input_scale[k] = cfg_.columns.input_scales[static_cast<std::size_t>(k)];
+  for (int k = 0; k < base_.n_outputs(); ++k)
+    base_.output_scale[k] = cfg_.columns.output_scales[static_cast<std::size_t>(k)];
+  base_.name = cfg_.model_name;
+  arch_ = architecture_of(base_);
+  params_ = tensors_of<float>(base_);
+  grad_ = params_.constant_like(0.0f);
+  masks_ = default_masks(base_);
+  for (const auto& f : cfg_.freeze) freeze(masks_, arch_, f);
+  set_data(std::move(train), std::move(validation));
+  engine_ = std::make_unique<BpttEngine<float>>(arch_, cfg_.bptt, cfg_.threads);
+  val_engine_ = std::make_unique<BpttEngine<float>>(arch_, cfg_.bptt, cfg_.threads);
+  optimizer_ = std::make_unique<Optimizer>(params_, arch_, cfg_.optimizer);
+  rng_.seed(cfg_.seed * 0x9E3779B97F4A7C15ull + 1);
+  best_ = base_;
+  best_loss_ = std::numeric_limits<double>::infinity();
+}
+
+Training::~Training() = default;
+
+void Training::check_fits(const snn::NetworkParams& p, const std::string& what) const {
+  if (p.kind != cfg_.kind)
+    throw Error(SourceLocation{cfg_.origin, 0}, what + " are a " + std::string(snn::to_string(p.kind)) +
+                                                    " network but the recipe trains a " +
+                                                    std::string(snn::to_string(cfg_.kind)) +
+                                                    "; start from a blob of that kind or from scratch");
+  p.check();
+}
+
+void Training::set_data(FlightSet train, FlightSet validation) {
+  auto train_windows = train.windows(cfg_.seq_len, cfg_.train_stride,
+                                     train.origin().empty() ? "training data" : train.origin());
+  auto val_windows =
+      validation.windows(cfg_.seq_len, cfg_.validation_stride,
+                         validation.origin().empty() ? "validation data" : validation.origin());
+  train_ = std::move(train);
+  val_ = std::move(validation);
+  train_windows_ = std::move(train_windows);
+  val_windows_ = std::move(val_windows);
+}
+
+snn::NetworkParams Training::current_params() const {
+  snn::NetworkParams p = base_;
+  store_tensors(params_, p);
+  return p;
+}
+
+bool Training::done() const {
+  if (epoch_ >= cfg_.epochs) return true;
+  return cfg_.patience > 0 && stale_validations_ >= cfg_.patience;
+}
+
+EpochRecord Training::run_epoch() {
+  const auto t0 = Clock::now();
+  EpochRecord r;
+  r.lr = cfg_.schedule.at(epoch_);
+  const int B = cfg_.batch;
+  const int n = static_cast<int>(train_windows_.size());
+  std::vector<Window> sel(static_cast<std::size_t>(B));
+  std::vector<int> order(static_cast<std::size_t>(n));
+  double loss_sum = 0.0, norm_sum = 0.0, train_s = 0.0;
+  for (int k = 0; k < cfg_.batches_per_epoch; ++k) {
+    // B distinct windows when there are enough (a partial Fisher–Yates), else with repetition.
+    for (int i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
+    for (int b = 0; b < B; ++b) {
+      int pick;
+      if (b < n) {
+        const int j = b + static_cast<int>(rng_() % static_cast<std::uint64_t>(n - b));
+        std::swap(order[static_cast<std::size_t>(b)], order[static_cast<std::size_t>(j)]);
+        pick = order[static_cast<std::size_t>(b)];
+      } else {
+        pick = static_cast<int>(rng_() % static_cast<std::uint64_t>(n));
+      }
+      sel[static_cast<std::size_t>(b)] = train_windows_[static_cast<std::size_t>(pick)];
+    }
+    train_.fill(sel, cfg_.seq_len, batch_);
+    const auto tb = Clock::now();
+    const LossValue lv = engine_->loss_and_gradient(params_, batch_, cfg_.loss, grad_);
+    norm_sum += optimizer_->step(params_, grad_, masks_, r.lr);
+    train_s += std::chrono::duration<double>(Clock::now() - tb).count();
+    loss_sum += lv.total(cfg_.loss);
+  }
+  ++epoch_;
+  r.epoch = epoch_;
+  r.train_loss = loss_sum / cfg_.batches_per_epoch;
+  r.grad_norm = norm_sum / cfg_.batches_per_epoch;
+  r.sample_steps_per_s = double(cfg_.batches_per_epoch) * B * cfg_.seq_len / std::max(train_s, 1e-9);
+  if (epoch_ % cfg_.validate_every == 0 || epoch_ >= cfg_.epochs) {
+    r.validated = true;
+    r.validation = validate(params_);
+    if (r.validation.loss < best_loss_) {
+      r.improved = true;
+      best_loss_ = r.validation.loss;
+      best_epoch_ = epoch_;
+      best_ = current_params();
+      stale_validations_ = 0;
+    } else {
+      ++stale_validations_;
+    }
+  }
+  elapsed_s_ += std::chrono::duration<double>(Clock::now() - t0).count();
+  r.elapsed_s = elapsed_s_;
+  history_.push_back(r);
+  return r;
+}
+
+Validation Training::validate(const NetTensors<float>& params) {
+  Validation v;
+  const int n_out = arch_.n_outputs;
+  const int T = cfg_.seq_len;
+  const int skip = std::min(cfg_.loss.skip_steps, T);
+  std::vector<double> se(n_out, 0.0), sy(n_out, 0.0), st(n_out, 0.0), syy(n_out, 0.0), stt(n_out, 0.0),
+      syt(n_out, 0.0);
+  double count = 0.0, loss = 0.0;
+  const std::size_t total = val_windows_.size();
+  const std::size_t B = static_cast<std::size_t>(std::max(cfg_.batch, 1));
+  std::vector<Window> sel;
+  for (std::size_t b0 = 0; b0 < total; b0 += B) {
+    sel.assign(val_windows_.begin() + static_cast<std::ptrdiff_t>(b0),
+               val_windows_.begin() + static_cast<std::ptrdiff_t>(std::min(total, b0 + B)));
+    val_.fill(sel, T, val_batch_);
+    const LossValue lv = val_engine_->evaluate(params, val_batch_, cfg_.loss, &val_y_);
+    loss += lv.total(cfg_.loss) * double(sel.size()) / double(total);
+    const int nb = static_cast<int>(sel.size());
+    for (int t = skip; t < T; ++t)
+      for (int b = 0; b < nb; ++b) {
+        const Eigen::Index c = static_cast<Eigen::Index>(t) * nb + b;
+        for (int k = 0; k < n_out; ++k) {
+          const double y = val_y_(k, c), g = val_batch_.targets(k, c);
+          se[k] += (y - g) * (y - g);
+          sy[k] += y, st[k] += g, syy[k] += y * y, stt[k] += g * g, syt[k] += y * g;
+        }
+        count += 1.0;
+      }
+  }
+  v.loss = loss;
+  v.sequences = total;
+  for (int k = 0; k < n_out; ++k) {
+    const double scale = base_.output_scale[k];
+    v.rmse.push_back(std::sqrt(se[k] / std::max(count, 1.0)) / std::fabs(scale));
+    const double cov = syt[k] - sy[k] * st[k] / count;
+    const double vy = syy[k] - sy[k] * sy[k] / count, vt = stt[k] - st[k] * st[k] / count;
+    v.rho.push_back(vy > 0 && vt > 0 ? cov / std::sqrt(vy * vt) : 0.0);
+  }
+  return v;
+}
+
+void Training::save_checkpoint(const std::string& path) const {
+  Writer w;
+  w.bytes.append(kCheckpointMagic, sizeof kCheckpointMagic);
+  w.pod(kCheckpointVersion);
+  w.str(std::string(snn::to_string(cfg_.kind)));
+  w.pod<std::int32_t>(epoch_);
+  w.pod<std::int32_t>(best_epoch_);
+  w.pod<std::int32_t>(stale_validations_);
+  w.pod<double>(best_loss_);
+  w.pod<double>(elapsed_s_);
+  w.pod<std::int64_t>(optimizer_->steps());
+  std::ostringstream rs;
+  rs << rng_;
+  w.str(rs.str());
+  const auto cur = snn::write_blob(current_params());
+  const auto best = snn::write_blob(best_);
+  w.str(std::string(cur.begin(), cur.end()));
+  w.str(std::string(best.begin(), best.end()));
+  write_tensors(w, optimizer_->first_moment(), arch_);
+  write_tensors(w, optimizer_->second_moment(), arch_);
+  w.pod<std::uint64_t>(history_.size());
+  for (const auto& r : history_) {
+    w.pod<std::int32_t>(r.epoch);
+    w.pod(r.train_loss), w.pod(r.lr), w.pod(r.grad_norm), w.pod(r.sample_steps_per_s), w.pod(r.elapsed_s);
+    w.pod<std::uint8_t>(r.validated), w.pod<std::uint8_t>(r.improved);
+    w.pod(r.validation.loss);
+    w.pod<std::uint64_t>(r.validation.rmse.size());
+    for (std::size_t k = 0; k < r.validation.rmse.size(); ++k)
+      w.pod(r.validation.rmse[k]), w.pod(r.validation.rho[k]);
+  }
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw Error(SourceLocation{tmp, 0}, "cannot write the checkpoint (is the folder writable?)");
+    f.write(w.bytes.data(), static_cast<std::streamsize>(w.bytes.size()));
+    f.flush();
+    if (!f) throw Error(SourceLocation{tmp, 0}, "writing the checkpoint failed (disk full?)");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw Error(SourceLocation{path, 0}, "cannot replace the checkpoint: " + ec.message());
+}
+
+void Training::load_checkpoint(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw Error(SourceLocation{path, 0}, "cannot open the checkpoint");
+  const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  Reader r{bytes, path};
+  r.need(sizeof kCheckpointMagic);
+  if (std::memcmp(bytes.data(), kCheckpointMagic, sizeof kCheckpointMagic) != 0)
+    throw Error(SourceLocation{path, 0}, "not a trainer checkpoint (bad magic)");
+  r.at = sizeof kCheckpointMagic;
+  const auto version = r.pod<std::uint32_t>();
+  if (version != kCheckpointVersion)
+    throw Error(SourceLocation{path, 0}, "checkpoint format " + std::to_string(version) +
+                                             " is not known (this trainer reads " +
+                                             std::to_string(kCheckpointVersion) + ")");
+  const std::string kind = r.str();
+  if (kind != snn::to_string(cfg_.kind))
+    throw Error(SourceLocation{path, 0}, "checkpoint holds a " + kind + " network but the recipe (" +
+                                             cfg_.origin + ") trains a " +
+                                             std::string(snn::to_string(cfg_.kind)));
+  const int epoch = r.pod<std::int32_t>();
+  const int best_epoch = r.pod<std::int32_t>();
+  const int stale = r.pod<std::int32_t>();
+  const double best_loss = r.pod<double>();
+  const double elapsed = r.pod<double>();
+  const auto steps = r.pod<std::int64_t>();
+  std::istringstream rs(r.str());
+  std::mt19937_64 rng;
+  rs >> rng;
+  const std::string cur = r.str(), best = r.str();
+  snn::NetworkParams pc, pb;
+  try {
+    pc = snn::read_blob({reinterpret_cast<const std::uint8_t*>(cur.data()), cur.size()});
+    pb = snn::read_blob({reinterpret_cast<const std::uint8_t*>(best.data()), best.size()});
+    base_.check_same_shapes(pc);
+  } catch (const std::exception& e) {
+    throw Error(SourceLocation{path, 0},
+                std::string("checkpoint parameters do not fit this recipe's network: ") + e.what());
+  }
+  check_fits(pc, "the checkpoint's parameters");
+  NetTensors<float> t = tensors_of<float>(pc);
+  if (t.size() != params_.size())
+    throw Error(SourceLocation{path, 0}, "checkpoint network has " + std::to_string(t.size()) +
+                                             " parameters but this recipe's has " +
+                                             std::to_string(params_.size()));
+  read_tensors(r, optimizer_->first_moment(), arch_, "first moment");
+  read_tensors(r, optimizer_->second_moment(), arch_, "second moment");
+  std::vector<EpochRecord> hist(r.pod<std::uint64_t>());
+  for (auto& h : hist) {
+    h.epoch = r.pod<std::int32_t>();
+    h.train_loss = r.pod<double>(), h.lr = r.pod<double>(), h.grad_norm = r.pod<double>();
+    h.sample_steps_per_s = r.pod<double>(), h.elapsed_s = r.pod<double>();
+    h.validated = r.pod<std::uint8_t>() != 0, h.improved = r.pod<std::uint8_t>() != 0;
+    h.validation.loss = r.pod<double>();
+    const auto k = r.pod<std::uint64_t>();
+    for (std::uint64_t i = 0; i < k; ++i)
+      h.validation.rmse.push_back(r.pod<double>()), h.validation.rho.push_back(r.pod<double>());
+  }
+  params_ = std::move(t);
+  base_ = pc;
+  best_ = pb;
+  epoch_ = epoch, best_epoch_ = best_epoch, stale_validations_ = stale;
+  best_loss_ = best_loss, elapsed_s_ = elapsed;
+  optimizer_->set_steps(steps);
+  rng_ = rng;
+  history_ = std::move(hist);
+}
+
+void write_history_csv(const std::string& path, const std::vector<EpochRecord>& history,
+                       const std::vector<std::string>& names) {
+  std::ofstream f(path, std::ios::trunc);
+  if (!f) throw Error(SourceLocation{path, 0}, "cannot write the loss curve");
+  f << "epoch,train_loss,val_loss,lr,grad_norm,sample_steps_per_s,elapsed_s,improved";
+  for (const auto& n : names) f << ",val_rmse_" << n;
+  for (const auto& n : names) f << ",val_rho_" << n;
+  f << "\n";
+  char buf[64];
+  auto num = [&](double x) {
+    std::snprintf(buf, sizeof buf, "%.8g", x);
+    return std::string(buf);
+  };
+  for (const auto& r : history) {
+    f << r.epoch << "," << num(r.train_loss) << "," << (r.validated ? num(r.validation.loss) : "") << ","
+      << num(r.lr) << "," << num(r.grad_norm) << "," << num(r.sample_steps_per_s) << "," << num(r.elapsed_s)
+      << "," << (r.improved ? 1 : 0);
+    for (std::size_t k = 0; k < names.size(); ++k)
+      f << "," << (r.validated && k < r.validation.rmse.size() ? num(r.validation.rmse[k]) : "");
+    for (std::size_t k = 0; k < names.size(); ++k)
+      f << "," << (r.validated && k < r.validation.rho.size() ? num(r.validation.rho[k]) : "");
+    f << "\n";
+  }
+}
+
+}  // namespace snnpilot::trainer
