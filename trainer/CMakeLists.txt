@@ -6,6 +6,7 @@ add_library(snnpilot_trainer STATIC
   src/data.cpp
   src/engine.cpp
   src/loss.cpp
+  src/online.cpp
   src/optim.cpp
   src/recipe.cpp
   src/tensors.cpp

@@ -140,6 +140,7 @@ TEST(Recipe, RepositoryRecipesLoadWithReferenceValues) {
   const std::string dir = std::string(SNNPILOT_SOURCE_DIR) + "/trainer/recipes/";
   const TrainConfig e = load_recipe(dir + "estimator.xml");
   const TrainConfig c = load_recipe(dir + "controller.xml");
+  const TrainConfig cs = load_recipe(dir + "controller_shifted.xml");
   // THEN they carry REFERENCE §2: scalings, shift, loss, integral removal, integrators
   EXPECT_EQ(e.kind, snn::NetworkKind::estimator);
   EXPECT_FLOAT_EQ(e.columns.input_scales[5], 0.3f);
@@ -148,7 +149,8 @@ TEST(Recipe, RepositoryRecipesLoadWithReferenceValues) {
   EXPECT_EQ(c.kind, snn::NetworkKind::controller);
   EXPECT_EQ(c.columns.integral, IntegralRemoval::full);
   EXPECT_EQ(c.columns.subtract[2], "pid_rate.yaw_outI");
-  EXPECT_EQ(c.columns.target_shift, 6);
+  EXPECT_EQ(c.columns.target_shift, 0);
+  EXPECT_EQ(cs.columns.target_shift, 6);  // the paper's time-shifted variant
   EXPECT_EQ(c.loss.pearson_weight, 0.5);
   EXPECT_EQ(c.integrators, 10);
   // WHEN a key is overridden from the command line THEN the override wins

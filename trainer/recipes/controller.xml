@@ -1,8 +1,9 @@
 <?xml version="1.0"?>
 <!-- The attitude controller of the paper (REFERENCE.md §2): setpoints, gyro and attitude → 130 recurrent
      LIF (10 integrator neurons with leaks and threshold fixed to 1) → roll/pitch/yaw torque, trained on the
-     rate-PID output minus its integral, 6 steps ahead (the paper's time-shifted variant). Keys:
-     trainer/README.md; override any with `snnpilot train --set key=value`. -->
+     rate-PID output minus its integral at the same step: the paper's baseline. controller_shifted.xml is
+     the time-shifted variant (targets 6 steps ahead). Keys: trainer/README.md; override any with
+     `snnpilot train --set key=value`. -->
 <recipe name="controller">
   <param name="network" value="controller"/>
   <param name="inputs" value="controller.roll, controller.pitch, controller.yawRate, gyro.x, gyro.y, gyro.z,
@@ -12,7 +13,7 @@
   <param name="output_scales" value="5e-5, 5e-5, 5e-5"/>
   <param name="integral_columns" value="pid_rate.roll_outI, pid_rate.pitch_outI, pid_rate.yaw_outI"/>
   <param name="integral_removal" value="full"/>
-  <param name="target_shift" value="6"/>            <!-- paper: ≈6 steps -->
+  <param name="target_shift" value="0"/>            <!-- baseline; the time-shifted variant uses 6 -->
   <param name="integrators" value="10"/>            <!-- paper: 10 integrator neurons -->
   <param name="seq_len" value="1000"/>
   <param name="train_stride" value="250"/>

@@ -4,6 +4,10 @@
 #include <exception>
 #include <mutex>
 #include <thread>
+#if defined(__x86_64__) || defined(__i386__)
+#include <xmmintrin.h>
+#define SNNPILOT_HAVE_MXCSR 1
+#endif
 
 namespace snnpilot::trainer {
 
@@ -77,6 +81,35 @@ void ThreadPool::run(const std::function<void(int)>& job) {
   if (err) std::rethrow_exception(err);
 }
 
+namespace {
+
+// Sets FTZ and DAZ on this thread for the scope, restoring the previous mode after.
+class DenormalsOff {
+ public:
+  explicit DenormalsOff(bool on) {
+#ifdef SNNPILOT_HAVE_MXCSR
+    if (on) {
+      saved_ = _mm_getcsr();
+      _mm_setcsr(saved_ | 0x8040u);  // FTZ (bit 15) | DAZ (bit 6)
+      active_ = true;
+    }
+#else
+    (void)on;
+#endif
+  }
+  ~DenormalsOff() {
+#ifdef SNNPILOT_HAVE_MXCSR
+    if (active_) _mm_setcsr(saved_);
+#endif
+  }
+
+ private:
+  unsigned saved_ = 0;
+  bool active_ = false;
+};
+
+}  // namespace
+
 template <class S>
 struct BpttEngine<S>::Chunk {
   BpttWorker<S> worker;
@@ -116,6 +149,7 @@ LossValue BpttEngine<S>::run(const NetTensors<S>& params, const SequenceBatch<S>
     y->resize(arch_.n_outputs, static_cast<Eigen::Index>(T) * B);
   auto job = [&](int w) {
     if (w >= workers) return;
+    const DenormalsOff ftz(options_.flush_denormals && std::is_same_v<S, float>);
     Chunk& c = *chunks_[static_cast<std::size_t>(w)];
     const int b0 = B * w / workers, b1 = B * (w + 1) / workers, bw = b1 - b0;
     const Eigen::Index cols = static_cast<Eigen::Index>(T) * bw;

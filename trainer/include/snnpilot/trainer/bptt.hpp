@@ -32,6 +32,10 @@ enum class SpikeMode {
 struct BpttOptions {
   Surrogate surrogate;
   SpikeMode spike = SpikeMode::heaviside;
+  /// Flush denormal floats to zero while a batch runs (x86 FTZ/DAZ). Gradients decaying through the
+  /// leaks reach the denormal range, where x86 arithmetic is tens of times slower; their values are far
+  /// below anything that changes a weight.
+  bool flush_denormals = true;
 };
 
 /// Sequences in the network's scaled units (inputs × input_scale, targets × output_scale).

@@ -1,0 +1,215 @@
+// The trainer component over real Fast DDS: samples in, an append-only dataset on disk, background
+// training, versioned WeightBlobs out; a restart continues from the disk; a torn line is repaired.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <numbers>
+
+#include "../framework/test_util.hpp"
+#include "snnpilot/framework/component.hpp"
+#include "snnpilot/framework/registry.hpp"
+#include "snnpilot/msg/TrainingSample.h"
+#include "snnpilot/msg/WeightBlob.h"
+#include "snnpilot/snn/blob.hpp"
+#include "snnpilot/trainer/online.hpp"
+
+using namespace snnpilot;
+using namespace snnpilot::framework;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+namespace {
+
+class SampleSender : public Component {
+ public:
+  Publisher<msg::TrainingSample> pub;
+
+ protected:
+  void on_configure() override { pub = create_publisher<msg::TrainingSample>("sample", QosProfile::Command); }
+};
+
+class BlobCollector : public Component {
+ public:
+  std::vector<msg::WeightBlob> got() const {
+    std::lock_guard lock(m_);
+    return got_;
+  }
+
+ protected:
+  void on_configure() override {
+    create_subscription<msg::WeightBlob>("weights", QosProfile::Weights, [this](const msg::WeightBlob& b) {
+      std::lock_guard lock(m_);
+      got_.push_back(b);
+    });
+  }
+
+ private:
+  mutable std::mutex m_;
+  std::vector<msg::WeightBlob> got_;
+};
+
+// An estimator-shaped sample whose answer is simple: pitch follows gyro.x, roll follows acc.y.
+msg::TrainingSample sample(std::uint32_t flight, int k) {
+  msg::TrainingSample m;
+  m.seq(k);
+  m.flight_id(flight);
+  m.timestamp(2.0f * static_cast<float>(k + 1));
+  const double t = 0.002 * k;
+  m.gyro_x(static_cast<float>(100 * std::sin(2 * std::numbers::pi * 0.7 * t)));
+  m.acc_y(static_cast<float>(0.2 * std::sin(2 * std::numbers::pi * 0.3 * t + 1)));
+  m.acc_z(1.0f);
+  m.stateEstimate_pitch(static_cast<float>(10 * std::sin(2 * std::numbers::pi * 0.7 * t - 0.3)));
+  m.stateEstimate_roll(-20.0f * m.acc_y());
+  return m;
+}
+
+class TrainerComponentTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    participant_ = std::make_shared<Participant>(DdsConfig{});
+    vehicle_ = test::unique_vehicle("tr");
+    dir_ = fs::temp_directory_path() / ("snnpilot_trainer_component_" + vehicle_);
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    recipe_ = (dir_ / "recipe.xml").string();
+    std::ofstream(recipe_) << "<recipe>\n"
+                              "  <param name=\"network\" value=\"estimator\"/>\n"
+                              "  <param name=\"layer_sizes\" value=\"12,12\"/>\n"
+                              "  <param name=\"integral_removal\" value=\"none\"/>\n"
+                              "  <param name=\"seq_len\" value=\"200\"/>\n"
+                              "  <param name=\"train_stride\" value=\"100\"/>\n"
+                              "  <param name=\"validation_stride\" value=\"200\"/>\n"
+                              "  <param name=\"skip_steps\" value=\"20\"/>\n"
+                              "  <param name=\"batch\" value=\"4\"/>\n"
+                              "  <param name=\"batches_per_epoch\" value=\"2\"/>\n"
+                              "  <param name=\"epochs\" value=\"4\"/>\n"
+                              "  <param name=\"lr\" value=\"5e-3\"/>\n"
+                              "</recipe>\n";
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  ComponentContext ctx(const std::string& name, const std::string& type) {
+    ComponentContext c;
+    c.participant = participant_;
+    c.name = name;
+    c.type = type;
+    c.vehicle = vehicle_;
+    return c;
+  }
+  std::unique_ptr<Component> make_trainer() {
+    RawParams raw;
+    raw["dataset_dir"] = RawParam{(dir_ / "data").string(), {}};
+    raw["recipe"] = RawParam{recipe_, {}};
+    raw["min_new_samples"] = RawParam{"2400", {}};
+    raw["chunk_samples"] = RawParam{"800", {}};
+    raw["validation_period"] = RawParam{"3", {}};
+    const ComponentInfo* info = ComponentRegistry::instance().find("trainer");
+    EXPECT_NE(info, nullptr);
+    ComponentContext c = ctx("trainer", "trainer");
+    c.params = resolve_params(info->params, raw, "trainer");
+    auto comp = info->create();
+    EXPECT_TRUE(comp->configure(c).ok);
+    EXPECT_TRUE(comp->activate().ok);
+    return comp;
+  }
+  std::shared_ptr<Participant> participant_;
+  std::string vehicle_;
+  fs::path dir_;
+  std::string recipe_;
+};
+
+std::size_t rows_on_disk(const fs::path& dir) {
+  std::size_t n = 0;
+  for (const char* sub : {"Train", "Validation"})
+    for (const auto& e : fs::directory_iterator(dir / sub)) {
+      std::ifstream f(e.path());
+      std::string line;
+      std::getline(f, line);  // header
+      while (std::getline(f, line)) ++n;
+    }
+  return n;
+}
+
+}  // namespace
+
+TEST_F(TrainerComponentTest, SamplesBecomeADatasetAndVersionedBlobs) {
+  // GIVEN a trainer (retrain every 2400 samples, files of 800 rows, every 3rd one validation)
+  auto trainer = make_trainer();
+  SampleSender tx;
+  BlobCollector rx;
+  ASSERT_TRUE(tx.configure(ctx("tx", "test")).ok);
+  ASSERT_TRUE(rx.configure(ctx("rx", "test")).ok);
+  ASSERT_TRUE(tx.activate().ok);
+  ASSERT_TRUE(rx.activate().ok);
+  ASSERT_TRUE(tx.pub.wait_for_matched(1, 5s));
+  // WHEN 2400 samples of one flight are published
+  for (int k = 0; k < 2400; ++k) ASSERT_TRUE(tx.pub.publish(sample(7, k)));
+  // THEN every sample is on disk, and a valid estimator blob of version 1 arrives
+  ASSERT_TRUE(test::eventually([&] { return rows_on_disk(dir_ / "data") == 2400; }, 10s))
+      << rows_on_disk(dir_ / "data");
+  ASSERT_TRUE(test::eventually([&] { return !rx.got().empty(); }, 30s));
+  const auto first = rx.got().front();
+  EXPECT_EQ(first.version(), 1u);
+  EXPECT_EQ(first.kind(), "estimator");
+  const snn::NetworkParams p = snn::read_blob(first.data());
+  EXPECT_EQ(p.kind, snn::NetworkKind::estimator);
+  EXPECT_EQ(p.version, 1u);
+  // AND versions only ever increase
+  std::this_thread::sleep_for(300ms);
+  const auto all = rx.got();
+  for (std::size_t k = 1; k < all.size(); ++k) EXPECT_GT(all[k].version(), all[k - 1].version());
+  const std::uint64_t last_version = all.back().version();
+  trainer->shutdown();
+  trainer.reset();
+
+  // GIVEN a crash mid-write left a torn line in the last file
+  fs::path last_file;
+  for (const auto& e : fs::directory_iterator(dir_ / "data" / "Train"))
+    if (last_file.empty() || e.path() > last_file) last_file = e.path();
+  std::ofstream(last_file, std::ios::app) << "12.5,3.1,";
+  // WHEN the trainer restarts on the same folder and the sender re-sends the last 100 samples, then 2400 new
+  auto again = make_trainer();
+  ASSERT_TRUE(tx.pub.wait_for_matched(1, 5s));
+  for (int k = 2300; k < 4800; ++k) ASSERT_TRUE(tx.pub.publish(sample(7, k)));
+  // THEN the torn line is gone, the re-sent samples are not stored twice, and the next blob's version is
+  // above every earlier one
+  ASSERT_TRUE(test::eventually([&] { return rows_on_disk(dir_ / "data") == 4800; }, 10s))
+      << rows_on_disk(dir_ / "data");
+  ASSERT_TRUE(test::eventually([&] { return rx.got().back().version() > last_version; }, 30s));
+  EXPECT_TRUE(snn::validate_blob(rx.got().back().data()).ok());
+  again->shutdown();
+  rx.shutdown();
+  tx.shutdown();
+}
+
+TEST(OnlineDataset, RestoresCountsAndSkipsWhatIsAlreadyStored) {
+  // GIVEN a dataset with 10 samples of flight 1
+  const fs::path dir = fs::temp_directory_path() / ("snnpilot_online_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  {
+    trainer::OnlineDataset d(dir.string(), 4, 2);
+    for (int k = 0; k < 10; ++k) {
+      TrainingSample s;
+      s.flight_id = 1;
+      s.timestamp = 2.0f * (k + 1);
+      EXPECT_TRUE(d.append(s));
+    }
+  }
+  // WHEN it is reopened THEN it counts 10, refuses a sample it already has, and takes the next one
+  trainer::OnlineDataset d(dir.string(), 4, 2);
+  EXPECT_EQ(d.restored(), 10u);
+  TrainingSample old;
+  old.flight_id = 1;
+  old.timestamp = 20.0f;
+  EXPECT_FALSE(d.append(old));
+  old.timestamp = 22.0f;
+  EXPECT_TRUE(d.append(old));
+  EXPECT_EQ(d.samples(), 11u);
+  // AND files of 4 rows alternate Train, Validation (chunks 0, 2 → Train; 1 → Validation)
+  EXPECT_TRUE(fs::exists(dir / "Train" / "f00001_c0000.csv"));
+  EXPECT_TRUE(fs::exists(dir / "Validation" / "f00001_c0001.csv"));
+  EXPECT_TRUE(fs::exists(dir / "Train" / "f00001_c0002.csv"));
+  fs::remove_all(dir);
+}

@@ -1,0 +1,37 @@
+<?xml version="1.0"?>
+<!-- The attitude controller of the paper (REFERENCE.md §2): setpoints, gyro and attitude → 130 recurrent
+     LIF (10 integrator neurons with leaks and threshold fixed to 1) → roll/pitch/yaw torque, trained on the
+     rate-PID output minus its integral, 6 steps ahead: the paper's time-shifted variant. Keys:
+     trainer/README.md; override any with `snnpilot train --set key=value`. -->
+<recipe name="controller_shifted">
+  <param name="network" value="controller"/>
+  <param name="inputs" value="controller.roll, controller.pitch, controller.yawRate, gyro.x, gyro.y, gyro.z,
+                              stateEstimate.pitch, stateEstimate.roll"/>
+  <param name="input_scales" value="0.03, 0.03, 0.03, 0.03, 0.03, 0.03, 0.05, 0.05"/>
+  <param name="outputs" value="pid_rate.roll_output, pid_rate.pitch_output, pid_rate.yaw_output"/>
+  <param name="output_scales" value="5e-5, 5e-5, 5e-5"/>
+  <param name="integral_columns" value="pid_rate.roll_outI, pid_rate.pitch_outI, pid_rate.yaw_outI"/>
+  <param name="integral_removal" value="full"/>
+  <param name="target_shift" value="6"/>            <!-- paper: ≈6 steps -->
+  <param name="integrators" value="10"/>            <!-- paper: 10 integrator neurons -->
+  <param name="seq_len" value="1000"/>
+  <param name="train_stride" value="250"/>
+  <param name="validation_stride" value="1000"/>
+  <param name="skip_steps" value="100"/>
+  <param name="loss_mse" value="1"/>                <!-- paper: MSE + 0.5·(1 − ρ) -->
+  <param name="loss_pearson" value="0.5"/>
+  <param name="surrogate_height" value="1"/>
+  <param name="surrogate_slope" value="7.746"/>     <!-- public config: k = s² = 60 -->
+  <param name="optimizer" value="radam"/>
+  <param name="lr" value="4e-3"/>                   <!-- public config -->
+  <param name="lr_schedule" value="cosine"/>
+  <param name="lr_min" value="2e-4"/>
+  <param name="clip_norm" value="1"/>
+  <param name="batch" value="32"/>
+  <param name="batches_per_epoch" value="10"/>
+  <param name="epochs" value="150"/>
+  <param name="validate_every" value="2"/>
+  <param name="checkpoint_every" value="10"/>
+  <param name="threads" value="2"/>
+  <param name="seed" value="1"/>
+</recipe>

@@ -1,0 +1,282 @@
+#include "snnpilot/trainer/online.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <regex>
+
+#include "snnpilot/common/error.hpp"
+#include "snnpilot/recorder/csv.hpp"
+#include "snnpilot/recorder/dataset.hpp"
+#include "snnpilot/snn/blob.hpp"
+#include "snnpilot/trainer/training.hpp"
+
+namespace snnpilot::trainer {
+namespace fs = std::filesystem;
+
+namespace {
+
+// Cuts a torn last line (a crash mid-write) and returns the number of complete data rows.
+std::uint64_t repair_and_count(const std::string& path, float& last_timestamp, bool& any) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(SourceLocation{path, 0}, "cannot read this dataset file");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  in.close();
+  const auto last_nl = text.rfind('\n');
+  const std::size_t keep = last_nl == std::string::npos ? 0 : last_nl + 1;
+  if (keep != text.size()) {
+    std::error_code ec;
+    fs::resize_file(path, keep, ec);
+    if (ec) throw Error(SourceLocation{path, 0}, "cannot cut the torn last line: " + ec.message());
+    text.resize(keep);
+  }
+  std::uint64_t rows = 0;
+  std::size_t start = text.find('\n');  // skip the header
+  if (start == std::string::npos) return 0;
+  ++start;
+  while (start < text.size()) {
+    const auto end = text.find('\n', start);
+    const auto comma = text.find(',', start);
+    float ts = 0.0f;
+    std::from_chars(text.data() + start, text.data() + std::min(end, comma), ts);
+    last_timestamp = ts;  // column 0 is `timestamp` (recorder::training_columns)
+    any = true;
+    ++rows;
+    start = end + 1;
+  }
+  return rows;
+}
+
+}  // namespace
+
+OnlineDataset::OnlineDataset(std::string dir, int chunk_samples, int validation_period)
+    : dir_(std::move(dir)),
+      chunk_samples_(std::max(1, chunk_samples)),
+      validation_period_(std::max(2, validation_period)) {
+  std::error_code ec;
+  for (const char* sub : {"Train", "Validation"}) {
+    fs::create_directories(fs::path(dir_) / sub, ec);
+    if (ec) throw Error(SourceLocation{dir_, 0}, "cannot create the dataset folder: " + ec.message());
+  }
+  const std::regex name(R"(f(\d+)_c(\d+)\.csv)");
+  for (const char* sub : {"Train", "Validation"}) {
+    for (const auto& e : fs::directory_iterator(fs::path(dir_) / sub)) {
+      std::smatch m;
+      const std::string file = e.path().filename().string();
+      if (!std::regex_match(file, m, name)) continue;
+      const auto flight = static_cast<std::uint32_t>(std::stoul(m[1]));
+      const int chunk = std::stoi(m[2]);
+      FlightFiles& ff = flights_[flight];
+      float ts = 0.0f;
+      bool any = false;
+      const std::uint64_t rows = repair_and_count(e.path().string(), ts, any);
+      ff.rows += rows;
+      samples_ += rows;
+      if (any && (!ff.any || ts > ff.last_timestamp)) ff.last_timestamp = ts, ff.any = true;
+      (void)chunk;
+    }
+  }
+  restored_ = samples_;
+  line_.assign(recorder::training_columns().size() * 24 + 16, '\0');
+}
+
+OnlineDataset::~OnlineDataset() {
+  close_all();
+}
+
+void OnlineDataset::close_all() {
+  for (auto& [id, ff] : flights_)
+    if (ff.f) std::fclose(ff.f), ff.f = nullptr;
+}
+
+std::string OnlineDataset::chunk_path(std::uint32_t flight, int chunk) const {
+  const bool val = chunk % validation_period_ == validation_period_ - 1;
+  char name[64];
+  std::snprintf(name, sizeof name, "f%05u_c%04d.csv", flight, chunk);
+  return (fs::path(dir_) / (val ? "Validation" : "Train") / name).string();
+}
+
+bool OnlineDataset::append(const TrainingSample& s) {
+  std::lock_guard lock(mutex_);
+  FlightFiles& ff = flights_[s.flight_id];
+  if (ff.any && !(s.timestamp > ff.last_timestamp)) return false;
+  const int chunk = static_cast<int>(ff.rows / static_cast<std::uint64_t>(chunk_samples_));
+  if (chunk != ff.open_chunk || !ff.f) {
+    if (ff.f) std::fclose(ff.f);
+    const std::string path = chunk_path(s.flight_id, chunk);
+    const bool fresh = !fs::exists(path) || fs::file_size(path) == 0;
+    ff.f = std::fopen(path.c_str(), "a");
+    if (!ff.f) throw Error(SourceLocation{path, 0}, "cannot append to this dataset file");
+    ff.open_chunk = chunk;
+    if (fresh) {
+      const auto& cols = recorder::training_columns();
+      for (std::size_t i = 0; i < cols.size(); ++i) std::fprintf(ff.f, "%s%s", i ? "," : "", cols[i].name);
+      std::fputc('\n', ff.f);
+    }
+  }
+  char* p = line_.data();
+  char* const end = line_.data() + line_.size();
+  bool first = true;
+  for (const auto& c : recorder::training_columns()) {
+    if (!first) *p++ = ',';
+    first = false;
+    const float v = std::isfinite(s.*c.field) ? s.*c.field : 0.0f;
+    p = std::to_chars(p, end, v).ptr;
+  }
+  *p++ = '\n';
+  // One write and a flush: the row is in the kernel (survives a crash of this process) when we return.
+  if (std::fwrite(line_.data(), 1, static_cast<std::size_t>(p - line_.data()), ff.f) !=
+          static_cast<std::size_t>(p - line_.data()) ||
+      std::fflush(ff.f) != 0)
+    throw Error(SourceLocation{chunk_path(s.flight_id, chunk), 0}, "writing the sample failed (disk full?)");
+  ff.rows += 1;
+  ff.last_timestamp = s.timestamp;
+  ff.any = true;
+  ++samples_;
+  return true;
+}
+
+std::uint64_t OnlineDataset::samples() const {
+  std::lock_guard lock(mutex_);
+  return samples_;
+}
+
+std::pair<FlightSet, FlightSet> OnlineDataset::load(const ColumnRecipe& recipe) const {
+  std::pair<FlightSet, FlightSet> out{FlightSet(recipe), FlightSet(recipe)};
+  std::lock_guard lock(mutex_);
+  int k = 0;
+  for (const char* sub : {"Train", "Validation"}) {
+    FlightSet& set = k++ == 0 ? out.first : out.second;
+    const fs::path folder = fs::path(dir_) / sub;
+    set.set_origin(folder.string());
+    std::vector<std::string> files;
+    for (const auto& e : fs::directory_iterator(folder))
+      if (e.path().extension() == ".csv") files.push_back(e.path().string());
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) {
+      const recorder::NumericCsv csv = recorder::read_numeric_csv(f);
+      set.add(FlightSet::make_flight(f, csv.header, csv.rows, csv.line_of_row, recipe));
+    }
+  }
+  return out;
+}
+
+// ------------------------------------------------------------------------------------------------------
+
+OnlineTrainer::OnlineTrainer(OnlineDataset& data, OnlineOptions options,
+                             std::function<void(const OnlineEvent&)> on_improved)
+    : data_(data), o_(std::move(options)), on_improved_(std::move(on_improved)) {
+  if (!o_.model_path.empty() && fs::exists(o_.model_path)) {
+    snn::NetworkParams p = snn::load_blob_file(o_.model_path);
+    if (p.kind != o_.config.kind)
+      throw Error(SourceLocation{o_.model_path, 0},
+                  "holds a " + std::string(snn::to_string(p.kind)) + " network but the recipe (" +
+                      o_.config.origin + ") trains a " + std::string(snn::to_string(o_.config.kind)) +
+                      "; move it away or use another dataset folder");
+    version_ = p.version;
+    published_ = std::move(p);
+  }
+}
+
+OnlineTrainer::~OnlineTrainer() {
+  stop();
+}
+
+void OnlineTrainer::start() {
+  std::lock_guard lock(m_);
+  if (thread_.joinable()) return;
+  stop_ = false;
+  thread_ = std::thread([this] { loop(); });
+}
+
+void OnlineTrainer::stop() {
+  {
+    std::lock_guard lock(m_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void OnlineTrainer::notify() {
+  {
+    std::lock_guard lock(m_);
+    kicked_ = true;
+  }
+  cv_.notify_all();
+}
+
+std::string OnlineTrainer::last_error() const {
+  std::lock_guard lock(m_);
+  return last_error_;
+}
+
+void OnlineTrainer::loop() {
+  for (;;) {
+    {
+      std::unique_lock lock(m_);
+      cv_.wait_for(lock, std::chrono::milliseconds(500), [&] { return stop_ || kicked_; });
+      if (stop_) return;
+      kicked_ = false;
+    }
+    const std::uint64_t n = data_.samples();
+    const bool due = first_ ? n > 0 : n >= trained_at_samples_ + o_.min_new_samples;
+    if (!due || (first_ && n < o_.min_new_samples)) continue;
+    try {
+      round();
+      std::lock_guard lock(m_);
+      last_error_.clear();
+    } catch (const std::exception& e) {
+      // Typically: not yet one sequence in Train/ or Validation/. Try again after min_new_samples more.
+      trained_at_samples_ = n;
+      first_ = false;
+      std::lock_guard lock(m_);
+      last_error_ = e.what();
+    }
+  }
+}
+
+void OnlineTrainer::round() {
+  const std::uint64_t n = data_.samples();
+  auto [train, val] = data_.load(o_.config.columns);
+  // Throws (and the round is retried after more data) while no sequence fits.
+  Training run(o_.config, std::move(train), std::move(val),
+               published_ ? *published_ : initial_params(o_.config));
+  trained_at_samples_ = n;
+  first_ = false;
+  // The bar to beat: the published model on today's validation data.
+  double bar = published_ ? run.validate(tensors_of<float>(*published_)).loss
+                          : std::numeric_limits<double>::infinity();
+  ++rounds_;
+  while (!run.done()) {
+    {
+      std::lock_guard lock(m_);
+      if (stop_) return;
+    }
+    const EpochRecord r = run.run_epoch();
+    if (!r.validated || !(r.validation.loss < bar)) continue;
+    bar = r.validation.loss;
+    snn::NetworkParams best = run.best_params();
+    best.version = version_.load() + 1;
+    OnlineEvent ev;
+    ev.blob = snn::write_blob(best);
+    ev.version = best.version;
+    ev.validation_loss = r.validation.loss;
+    ev.round = rounds_.load();
+    if (!o_.model_path.empty()) {
+      const std::string tmp = o_.model_path + ".tmp";
+      snn::write_file_bytes(tmp, ev.blob);
+      fs::rename(tmp, o_.model_path);
+    }
+    version_ = best.version;
+    published_ = std::move(best);
+    if (on_improved_) on_improved_(ev);
+  }
+}
+
+}  // namespace snnpilot::trainer
