@@ -6,3 +6,6 @@ find_program(SNNPILOT_QEMU_ARM qemu-system-arm)
 snnpilot_add_gtest(NAME deploy_teensy_tests SOURCES deploy_teensy_test.cpp
                    LIBS snnpilot::deploy_teensy snnpilot::protocol snnpilot::flight snnpilot::recorder ${CMAKE_DL_LIBS} TIMEOUT 120)
 target_compile_definitions(deploy_teensy_tests PRIVATE SNNPILOT_HOST_CXX="${CMAKE_CXX_COMPILER}")
+# The CLI test runs the real `snnpilot` binary.
+add_dependencies(deploy_teensy_tests snnpilot)
+target_compile_definitions(deploy_teensy_tests PRIVATE SNNPILOT_CLI="$<TARGET_FILE:snnpilot>")

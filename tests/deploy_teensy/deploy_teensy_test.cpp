@@ -307,3 +307,35 @@ TEST(DeployTeensy, PrunedNetworkStepsUnder150kInstructionsAnd5xFewerThanDenseInQ
   EXPECT_GE(r.qemu.dense_mean / r.qemu.event_mean, 5.0) << r.table();
   EXPECT_EQ(r.qemu.mismatches, 0u);
 }
+
+TEST(DeployTeensy, CliWritesTheProjectAndPrintsTheReportTable) {
+  // GIVEN a fresh merged network written by `snnpilot weights init`
+  const fs::path dir = fresh_dir("cli");
+  const std::string cli = SNNPILOT_CLI;
+  std::string out;
+  ASSERT_EQ(deploy::run_command(cli + " weights init --kind merged --out " + (dir / "m.snnw").string(), &out),
+            0)
+      << out;
+  // WHEN `snnpilot deploy teensy --report` runs on it
+  ASSERT_EQ(deploy::run_command(cli + " deploy teensy " + (dir / "m.snnw").string() + " --out " +
+                                    (dir / "fw").string() + " --report --bench-steps 20",
+                                &out),
+            0)
+      << out;
+  // THEN the project is there and the table gives flash, RAM and instructions per step against the budget
+  EXPECT_TRUE(fs::exists(dir / "fw" / "README.md"));
+  EXPECT_TRUE(fs::exists(dir / "fw" / "snnpilot_deck" / "snnpilot_deck.ino"));
+  for (const char* row :
+       {"| flash", "of 2 MB", "| RAM", "of 512 KB TCM", "instructions per step, event-driven",
+        "instructions per step, dense float", "dense / event-driven", "40.00 instructions per tick"})
+    EXPECT_NE(out.find(row), std::string::npos) << row << " missing in:\n" << out;
+  // AND a controller network is refused with the fix
+  ASSERT_EQ(
+      deploy::run_command(cli + " weights init --kind controller --out " + (dir / "c.snnw").string(), &out),
+      0);
+  EXPECT_EQ(
+      deploy::run_command(
+          cli + " deploy teensy " + (dir / "c.snnw").string() + " --out " + (dir / "fw2").string(), &out),
+      1);
+  EXPECT_NE(out.find("deploy a merged network"), std::string::npos) << out;
+}

@@ -88,7 +88,8 @@ PipelineSpec pipeline(const std::string& log, const std::string& speed) {
   spec.vehicle = test::unique_vehicle("replay");
   spec.components.push_back(component_from_args("test_replay_collector", "collector", {}, {}));
   spec.components.push_back(component_from_args(
-      "bridge_replay", "replay", {"file=" + log, "speed=" + speed, "wait_for_subscribers=1"}, {}));
+      "bridge_replay", "replay",
+      {"file=" + log, "speed=" + speed, "wait_for_subscribers=1", "start_delay_ms=200"}, {}));
   return spec;
 }
 
@@ -118,7 +119,9 @@ TEST(Replay, PlaysALogAtItsRateAsImuSetpointAndExpertTopics) {
         return col->setpoint.size() == 200 && col->torque.size() == 200 && col->imu.size() == 200 &&
                col->attitude.size() == 200;
       },
-      5s));
+      5s))
+      << "imu " << col->imu.size() << " setpoint " << col->setpoint.size() << " attitude "
+      << col->attitude.size() << " torque " << col->torque.size();
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // THEN it took the log's duration, and every topic carries the row's values with seq = row and the log's
   // stamp
@@ -160,7 +163,8 @@ TEST(Replay, AsFastAsPossibleIsFasterThanTheLog) {
         std::lock_guard<std::mutex> l(col->mutex);
         return !col->setpoint.empty() && col->setpoint.back().seq == 1999;
       },
-      10s));
+      10s))
+      << "setpoints " << col->setpoint.size();
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   c.stop();
   EXPECT_LT(elapsed, 3.0);

@@ -1,6 +1,7 @@
 // bridge_replay: a Crazyflie CSV log played back as the topics a live bridge publishes (imu, setpoint) and
 // what the on-board expert logged (expert_attitude, expert_torque), at the log's rate or as fast as
 // possible, so a network can run open loop on real flights.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <thread>
@@ -21,8 +22,10 @@ class BridgeReplay : public Component {
         param_required("file", ParamType::String, "flight log (CSV, Crazyflie log names)"),
         param_double("speed", 1.0, "x", 0.0, 1000.0, "1: the log's own rate; 0: as fast as possible"),
         param_int("wait_for_subscribers", 0, "", 0, 64,
-                  "start only when this many readers matched `imu` (or after wait_timeout_ms)"),
+                  "start only when this many readers matched each topic (or after wait_timeout_ms)"),
         param_int("wait_timeout_ms", 2000, "ms", 0, 600000, "longest wait for the subscribers"),
+        param_int("start_delay_ms", 0, "ms", 0, 600000,
+                  "pause after the wait (a writer can see a reader matched before the reader sees it)"),
         param_bool("shutdown_when_done", false, "end the run (exit code 0) after the last row"),
     };
   }
@@ -57,8 +60,19 @@ class BridgeReplay : public Component {
 
   void play() {
     const auto want = static_cast<int>(params().get_int("wait_for_subscribers"));
-    if (want > 0)
-      imu_pub_.wait_for_matched(want, std::chrono::milliseconds(params().get_int("wait_timeout_ms")));
+    if (want > 0) {  // every topic: a volatile sample published before its reader matched is lost
+      const auto until =
+          std::chrono::steady_clock::now() + std::chrono::milliseconds(params().get_int("wait_timeout_ms"));
+      const auto left = [&] {
+        return std::max(std::chrono::milliseconds(0), std::chrono::duration_cast<std::chrono::milliseconds>(
+                                                          until - std::chrono::steady_clock::now()));
+      };
+      imu_pub_.wait_for_matched(want, left());
+      setpoint_pub_.wait_for_matched(want, left());
+      attitude_pub_.wait_for_matched(want, left());
+      torque_pub_.wait_for_matched(want, left());
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(params().get_int("start_delay_ms")));
     const double speed = params().get_double("speed");
     const auto t0 = std::chrono::steady_clock::now();
     const std::int64_t stamp0 = steps_.empty() ? 0 : steps_.front().imu.stamp_ns;
