@@ -32,6 +32,8 @@ class FlightCsvWriter {
   /// Creates the file (and its folder); throws Error when it cannot.
   void open(const std::string& path);
   void write(const TrainingSample& s);
+  /// Hands what was written to the OS (a crash of this process then loses nothing written before).
+  void flush();
   void close();
   bool is_open() const { return f_ != nullptr; }
   std::size_t rows() const { return rows_; }
@@ -48,7 +50,8 @@ class FlightCsvWriter {
 struct ReadReport {
   std::vector<std::string> missing;  // our columns the file lacks (their fields are 0)
   std::vector<std::string> extra;    // the file's columns we do not use
-  std::vector<std::string> mapped;   // legacy columns used instead, e.g. "controller.cmd_roll -> pid_rate.roll_output"
+  std::vector<std::string>
+      mapped;  // legacy columns used instead, e.g. "controller.cmd_roll -> pid_rate.roll_output"
 };
 
 /// Reads a flight log (ours or a real Crazyflie log). Extra columns are ignored, missing ones are 0 and
