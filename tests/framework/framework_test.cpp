@@ -132,6 +132,74 @@ TEST_F(FrameworkTest, LateJoinerGetsOnlyTheNewestWeightBlob) {
   tx.shutdown();
 }
 
+TEST_F(FrameworkTest, StateTopicSampleArrivingBeforeActivationIsDeliveredOnActivation) {
+  // GIVEN a blob already published, and a subscriber configured (so it matches and receives) but not active
+  Sender<msg::WeightBlob> tx(QosProfile::Weights);
+  ASSERT_TRUE(tx.configure(ctx("trainer")).ok);
+  ASSERT_TRUE(tx.activate().ok);
+  msg::WeightBlob b;
+  b.version(9);
+  ASSERT_TRUE(tx.send(b));
+  Collector<msg::WeightBlob> snn(QosProfile::Weights);
+  ASSERT_TRUE(snn.configure(ctx("snn")).ok);
+  std::this_thread::sleep_for(300ms);  // the blob has reached the inactive reader by now
+  EXPECT_EQ(snn.count(), 0u);          // inactive: no reaction
+  // WHEN it is activated THEN the kept blob is delivered
+  ASSERT_TRUE(snn.activate().ok);
+  ASSERT_TRUE(eventually([&] { return snn.count() == 1; }, 2s));
+  EXPECT_EQ(snn.got()[0].version(), 9u);
+  snn.shutdown();
+  tx.shutdown();
+}
+
+namespace {
+/// Counts watchdog reports on `topic`.
+class Watchdogged : public Component {
+ public:
+  std::atomic<int> misses{0};
+  std::atomic<int> samples{0};
+
+ protected:
+  void on_configure() override {
+    SubscribeOptions o;
+    o.qos = QosProfile::Sensor;
+    o.deadline = 50ms;
+    o.on_deadline_missed = [this] { ++misses; };
+    create_subscription<msg::AttitudeSetpoint>(
+        "topic", [this](const msg::AttitudeSetpoint&) { ++samples; }, o);
+  }
+};
+}  // namespace
+
+TEST_F(FrameworkTest, InputWatchdogReportsSilenceNotAFlowingStream) {
+  Watchdogged w;
+  Sender<msg::AttitudeSetpoint> tx(QosProfile::Sensor);
+  ASSERT_TRUE(w.configure(ctx("w")).ok);
+  ASSERT_TRUE(tx.configure(ctx("tx")).ok);
+  ASSERT_TRUE(w.activate().ok);
+  ASSERT_TRUE(tx.activate().ok);
+  // GIVEN no stream at all: silence from activation is reported, about once per deadline
+  std::this_thread::sleep_for(180ms);
+  const int silent = w.misses.load();
+  EXPECT_GE(silent, 1);
+  EXPECT_LE(silent, 6);  // (loose: CI shares two cores)
+  // WHEN a stream flows every 5 ms THEN no report
+  ASSERT_TRUE(tx.pub.wait_for_matched(1, 5s));
+  const int before = w.misses.load();
+  for (int i = 0; i < 60; ++i) {
+    tx.send(setpoint(i));
+    std::this_thread::sleep_for(5ms);
+  }
+  EXPECT_LE(w.misses.load() - before, 2);  // the one due when the stream started, and a scheduling stall
+  EXPECT_GT(w.samples.load(), 30);
+  // AND when it stops, the silence is reported again
+  const int flowing = w.misses.load();
+  std::this_thread::sleep_for(120ms);
+  EXPECT_GE(w.misses.load(), flowing + 1);
+  tx.shutdown();
+  w.shutdown();
+}
+
 TEST_F(FrameworkTest, SensorProfileIsBestEffortKeepLastOne) {
   // The named profiles carry the QoS of the design; a wrong edit here would silently change every topic.
   const auto sensor = default_writer_qos(QosProfile::Sensor);

@@ -22,6 +22,12 @@ std::int64_t now_ns() {
 }
 }  // namespace
 
+std::int64_t steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
 const char* to_string(LifecycleState s) {
   switch (s) {
     case snnpilot::msg::UNCONFIGURED:
@@ -88,7 +94,16 @@ Transition Component::activate() {
     report_error(std::string("activate failed: ") + e.what());
     return Transition::failure(e.what());
   }
+  activated_ns_ = steady_ns();
+  for (auto& r : readers_) r->last_report_ns = 0;
   set_state(snnpilot::msg::ACTIVE);
+  // Deliver what state topics kept while inactive (e.g. the newest weights blob).
+  for (auto& r : readers_) {
+    if (r->keep_until_active) {
+      ReaderEntry* e = r.get();
+      executor_.post([e] { e->drain(e->reader); });
+    }
+  }
   return Transition::success();
 }
 
@@ -131,6 +146,7 @@ void Component::destroy_entities() {
     participant().subscriber()->delete_datareader(r->reader);
   }
   readers_.clear();
+  watchdog_timer_ = false;  // the executor's timers go with it
   for (auto* w : writers_) participant().publisher()->delete_datawriter(w);
   writers_.clear();
   if (status_writer_) participant().publisher()->delete_datawriter(status_writer_);
@@ -146,20 +162,32 @@ DataWriter* Component::make_writer(const std::string& dds_name, QosProfile qos, 
   return w;
 }
 
-void Component::add_reader(std::unique_ptr<ReaderEntry> entry, Topic* topic, QosProfile qos,
-                           std::chrono::nanoseconds deadline) {
-  DataReaderQos rq = participant().reader_qos(qos);
-  if (deadline.count() > 0) {
-    rq.deadline().period = eprosima::fastrtps::Duration_t(static_cast<double>(deadline.count()) * 1e-9);
-  }
-  StatusMask mask = StatusMask::data_available();
-  if (deadline.count() > 0) mask << StatusMask::requested_deadline_missed();
-  DataReader* r = participant().subscriber()->create_datareader(topic, rq, entry.get(), mask);
+void Component::add_reader(std::unique_ptr<ReaderEntry> entry, Topic* topic, QosProfile qos) {
+  DataReader* r = participant().subscriber()->create_datareader(topic, participant().reader_qos(qos),
+                                                                entry.get(), StatusMask::data_available());
   if (!r)
     throw Error("cannot create a reader on " + entry->topic + " with QoS profile " + to_string(qos) +
                 " (with DDS Security on: the permissions may not let this participant subscribe to it)");
   entry->reader = r;
+  if (entry->deadline.count() > 0 && !watchdog_timer_) {
+    watchdog_timer_ = true;
+    executor_.add_timer(std::chrono::milliseconds(1), [this] { check_watchdogs(); });
+  }
   readers_.push_back(std::move(entry));
+}
+
+void Component::check_watchdogs() {
+  if (!active()) return;
+  const std::int64_t now = steady_ns();
+  for (auto& r : readers_) {
+    if (r->deadline.count() <= 0 || !r->on_deadline_missed) continue;
+    // Silence is measured from the last sample, or from activation when none came since.
+    const std::int64_t since = std::max({r->last_sample_ns.load(), activated_ns_, r->last_report_ns});
+    if (now - since >= r->deadline.count()) {
+      r->last_report_ns = now;
+      r->on_deadline_missed();
+    }
+  }
 }
 
 void Component::create_timer(std::chrono::nanoseconds period, std::function<void()> callback) {

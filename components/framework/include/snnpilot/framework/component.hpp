@@ -39,6 +39,9 @@ namespace snnpilot::framework {
 using LifecycleState = snnpilot::msg::LifecycleState;
 const char* to_string(LifecycleState s);
 
+/// Monotonic clock in ns (watchdogs, timing).
+std::int64_t steady_ns();
+
 /// What a component is built from: its place in the pipeline and its validated parameters.
 struct ComponentContext {
   std::shared_ptr<Participant> participant;
@@ -87,8 +90,10 @@ class Publisher {
 
 struct SubscribeOptions {
   QosProfile qos = QosProfile::Sensor;
-  /// When > 0: a DDS deadline; `on_deadline_missed` runs (on the executor) whenever a period passes
-  /// without a sample, while the component is active.
+  /// When > 0: an input watchdog. `on_deadline_missed` runs on the component's thread, while it is active,
+  /// once per `deadline` that passes without a sample (counted from activation, so a stream that never
+  /// starts is reported too). A timer of the framework, not DDS's deadline QoS: a requested deadline would
+  /// silently never match writers that offer none.
   std::chrono::nanoseconds deadline{0};
   std::function<void()> on_deadline_missed;
 };
@@ -168,8 +173,8 @@ class Component {
 
   eprosima::fastdds::dds::DataWriter* make_writer(const std::string& dds_name, QosProfile qos,
                                                   eprosima::fastdds::dds::Topic* topic);
-  void add_reader(std::unique_ptr<ReaderEntry> entry, eprosima::fastdds::dds::Topic* topic, QosProfile qos,
-                  std::chrono::nanoseconds deadline);
+  void add_reader(std::unique_ptr<ReaderEntry> entry, eprosima::fastdds::dds::Topic* topic, QosProfile qos);
+  void check_watchdogs();
   void set_state(LifecycleState s);
   void publish_status();
   void destroy_entities();
@@ -180,6 +185,8 @@ class Component {
   std::vector<eprosima::fastdds::dds::DataWriter*> writers_;
   std::vector<std::unique_ptr<ReaderEntry>> readers_;
   eprosima::fastdds::dds::DataWriter* status_writer_ = nullptr;
+  bool watchdog_timer_ = false;
+  std::int64_t activated_ns_ = 0;
 
   std::atomic<std::uint64_t> received_{0};
   std::atomic<std::uint64_t> published_{0};
@@ -198,18 +205,18 @@ struct Component::ReaderEntry : public eprosima::fastdds::dds::DataReaderListene
   Component* owner = nullptr;
   eprosima::fastdds::dds::DataReader* reader = nullptr;
   std::string topic;
+  /// State topics (weights, status: TRANSIENT_LOCAL) keep what arrives before activation in the reader
+  /// and deliver it on activation — a late joiner's blob is not lost in the configure→activate gap.
+  /// Streams (sensor, command) drop what arrives while inactive: an old sample is worth nothing.
+  bool keep_until_active = false;
   std::function<void(eprosima::fastdds::dds::DataReader*)> drain;  // typed take loop
+  // watchdog
+  std::chrono::nanoseconds deadline{0};
   std::function<void()> on_deadline_missed;
+  std::atomic<std::int64_t> last_sample_ns{0};
+  std::int64_t last_report_ns = 0;  // executor thread only
 
   void on_data_available(eprosima::fastdds::dds::DataReader* r) override { drain(r); }
-  void on_requested_deadline_missed(eprosima::fastdds::dds::DataReader*,
-                                    const eprosima::fastdds::dds::RequestedDeadlineMissedStatus&) override {
-    if (on_deadline_missed && owner->active()) {
-      owner->executor_.post([o = owner, cb = on_deadline_missed] {
-        if (o->active()) cb();
-      });
-    }
-  }
 };
 
 template <class T>
@@ -261,20 +268,25 @@ void Component::create_subscription(const std::string& topic, std::function<void
   entry->owner = this;
   entry->topic = dds_name;
   entry->on_deadline_missed = std::move(options.on_deadline_missed);
-  entry->drain = [this, cb = std::move(callback)](eprosima::fastdds::dds::DataReader* r) {
+  entry->deadline = options.deadline;
+  entry->keep_until_active = options.qos == QosProfile::Weights || options.qos == QosProfile::Status;
+  ReaderEntry* e = entry.get();
+  entry->drain = [this, e, cb = std::move(callback)](eprosima::fastdds::dds::DataReader* r) {
+    if (e->keep_until_active && !active()) return;  // stays in the reader until activate()
     eprosima::fastdds::dds::SampleInfo info;
     for (;;) {
       auto sample = std::make_shared<T>();
       if (r->take_next_sample(sample.get(), &info) != ReturnCode_t::RETCODE_OK) break;
       if (!info.valid_data) continue;
       received_.fetch_add(1);
+      e->last_sample_ns.store(steady_ns());
       if (!active()) continue;  // an inactive component does not react
       executor_.post([this, &cb, sample] {
         if (active()) cb(*sample);
       });
     }
   };
-  add_reader(std::move(entry), participant().topic<PST>(dds_name), options.qos, options.deadline);
+  add_reader(std::move(entry), participant().topic<PST>(dds_name), options.qos);
 }
 
 }  // namespace snnpilot::framework
