@@ -45,6 +45,7 @@ set(SNNPILOT_MODULES
   bridge_crazyflie
   components
   trainer
+  pipeline
   deploy_teensy
   apps
   tests

@@ -19,6 +19,7 @@
 #include "snnpilot/flight/metrics.hpp"
 #include "snnpilot/flight/sim_loop.hpp"
 #include "snnpilot/flight/svg_plot.hpp"
+#include "snnpilot/pipeline/flights.hpp"
 #include "snnpilot/recorder/dataset.hpp"
 #include "snnpilot/sim/params.hpp"
 #include "snnpilot/sim/simulator.hpp"
@@ -61,35 +62,16 @@ void add_flight_options(CLI::App* cmd, FlightOptions& o, const std::string& defa
 }
 
 std::unique_ptr<Controller> make_controller(const FlightOptions& o) {
-  if (o.controller == "expert") return std::make_unique<expert::ExpertController>();
-  if (o.controller == "snn") {
-    if (o.model.empty())
-      throw Error(
-          "--controller snn needs --model MERGED.snnw (make one with `snnpilot weights init --kind merged` "
-          "or `snnpilot merge EST CTRL --out merged.snnw`)");
-    if (!o.estimator.empty())
-      throw Error(
-          "--estimator is for --controller split; --controller snn flies one merged network (--model)");
-    return std::make_unique<snn_control::MergedSnnController>(
-        snn_control::load_network_file(o.model, snn::NetworkKind::merged));
-  }
-  if (o.estimator.empty() || o.model.empty())
-    throw Error("--controller split needs --estimator EST.snnw and --model CTRL.snnw (got --estimator `" +
-                o.estimator + "`, --model `" + o.model + "`)");
-  return std::make_unique<snn_control::SplitSnnController>(
-      snn_control::load_network_file(o.estimator, snn::NetworkKind::estimator),
-      snn_control::load_network_file(o.model, snn::NetworkKind::controller));
+  return pipeline::make_controller({o.controller, o.model, o.estimator});
+}
+
+pipeline::SimSetup sim_setup(const FlightOptions& o) {
+  return {o.sim_configs, o.seed, o.seed_given};
 }
 
 // Spiking figures of a flight flown by an SNN (nothing for the expert): printed, or into `j` when given.
 void print_snn_activity(Controller& c, flight::JsonObject* j) {
-  std::vector<std::pair<std::string, const snn_control::SnnStage*>> stages;
-  if (auto* m = dynamic_cast<snn_control::MergedSnnController*>(&c))
-    stages.push_back({"merged", &m->stage()});
-  if (auto* s = dynamic_cast<snn_control::SplitSnnController*>(&c)) {
-    stages.push_back({"estimator", &s->estimator().stage()});
-    stages.push_back({"controller", &s->controller().stage()});
-  }
+  const auto stages = pipeline::snn_stages(c);
   for (const auto& [label, st] : stages) {
     const auto r = snn_control::activity_report(*st);
     if (!j)
@@ -112,19 +94,11 @@ void print_snn_activity(Controller& c, flight::JsonObject* j) {
 }
 
 sim::SimParams load_sim(const FlightOptions& o, std::uint64_t seed_offset = 0) {
-  std::vector<std::string> files;
-  const std::string repo_config = std::string(SNNPILOT_SOURCE_DIR) + "/config/crazyflie_teensy.xml";
-  if (std::filesystem::exists(repo_config)) files.push_back(repo_config);
-  for (const auto& f : o.sim_configs) files.push_back(f);
-  RawParams overrides;
-  if (o.seed_given) overrides["seed"] = RawParam{std::to_string(o.seed + seed_offset), {"--seed", 0}};
-  return sim::load_sim_params(files, overrides);
+  return pipeline::load_sim(sim_setup(o), seed_offset);
 }
 
 commander::DisturbanceParams disturbance_from(const std::string& mode) {
-  return commander::disturbance_defaults(mode == "paper"      ? commander::DisturbanceMode::Paper
-                                         : mode == "firmware" ? commander::DisturbanceMode::Firmware
-                                                              : commander::DisturbanceMode::Off);
+  return pipeline::disturbance_from(mode);
 }
 
 // An SNN flight runs the expert beside it (not flying): its complementary-filter estimate is the
@@ -226,36 +200,16 @@ struct StepTestOptions {
 
 void run_steptest(const StepTestOptions& o) {
   auto controller = make_controller(o.f);
-  const auto cp = commander::default_commander_params();
+  pipeline::StepTestOptions so;
+  so.runs = o.runs;
+  so.disturbance = o.f.disturbance;
+  so.sim = sim_setup(o.f);
+  const pipeline::StepTestResult res = pipeline::run_step_test(*controller, so);
   std::vector<flight::StepRun> runs;
-  std::uint64_t first_seed = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < o.runs; ++i) {
-    FlightOptions fo = o.f;
-    const sim::SimParams base = load_sim(fo);
-    fo.seed = base.seed;  // runs differ by seed: base, base + 1, ...
-    fo.seed_given = true;
-    const sim::SimParams sp = load_sim(fo, static_cast<std::uint64_t>(i));
-    if (i == 0) first_seed = sp.seed;
-    const sim::Simulator sim(sp);
-    commander::Commander cmd(cp, commander::make_profile("step", cp), sim.hover_command());
-    flight::SimLoopOptions lo;
-    lo.disturbance = disturbance_from(o.f.disturbance);
-    lo.shadow_expert = shadow_for(o.f);
-    flight::SimLoop loop(sim, cmd, *controller, sp.seed, lo);
-    const auto steps = static_cast<std::uint64_t>(std::llround(cmd.duration_s() / 0.002));
-    flight::StepRun run;
-    for (std::uint64_t k = 0; k < steps; ++k) {
-      const auto& r = loop.step();
-      run.t_s.push_back(r.t_s);
-      run.setpoint_deg.push_back(r.setpoint.roll_deg);
-      run.true_deg.push_back(r.pose.roll_deg);
-      run.est_deg.push_back(r.target.stateEstimate_roll);
-    }
-    runs.push_back(std::move(run));
-  }
-  const double wall = wall_s(t0);
-  const auto m = flight::step_test_metrics(runs);
+  for (const auto& r : res.runs) runs.push_back(r.roll);
+  const std::uint64_t first_seed = res.runs.front().seed;
+  const double wall = res.wall_s;
+  const auto& m = res.metrics;
   std::printf(
       "steptest: controller %s, %d runs (seeds %llu..%llu), roll 0 / +10 / -10 / 0 deg, %.2f s wall\n",
       std::string(controller->name()).c_str(), o.runs, static_cast<unsigned long long>(first_seed),
@@ -269,6 +223,9 @@ void run_steptest(const StepTestOptions& o) {
   row("estimated", m.est_roll);
   row("true", m.true_roll);
   std::printf("  paper, PID on the real drone (estimated roll): RMSE 2.67, avg SD 0.23, rise 125 ms\n");
+  std::printf("  crashes %d of %d runs; steps with a rate error > 35 deg/s (the firmware's PID-fallback "
+              "switch, not applied): %llu\n",
+              res.crashes, o.runs, static_cast<unsigned long long>(res.fallback_steps));
   std::printf("  per run RMSE (estimated):");
   for (double v : m.est_roll.rmse_per_run) std::printf(" %.2f", v);
   std::printf("\n");
@@ -325,86 +282,49 @@ struct RecordOptions {
   double minutes = 20;
   double flight_minutes = 2.5;
   std::string out = "data";
+  bool fallback = false;
 };
 
-void run_record(const RecordOptions& o) {
+void run_record(const RecordOptions& o, const char* command = "record") {
   auto controller = make_controller(o.f);
-  const auto cp = commander::default_commander_params();
-  const int flights = std::max(1, static_cast<int>(std::ceil(o.minutes / o.flight_minutes - 1e-9)));
+  pipeline::RecordOptions ro;
+  ro.minutes = o.minutes;
+  ro.flight_minutes = o.flight_minutes;
+  ro.disturbance = o.f.disturbance;
+  ro.out = o.out;
+  ro.sim = sim_setup(o.f);
+  ro.fallback = o.fallback;
+  ro.label = command;
+  const pipeline::RecordResult r = pipeline::record_dataset(*controller, ro);
   const double total_s = o.minutes * 60.0;
-  const double flight_s = total_s / flights;
-  const auto t0 = std::chrono::steady_clock::now();
-  double done_s = 0;
-  std::uint64_t rows = 0, ground_steps = 0, disturbed_steps = 0;
-  int counts[3] = {0, 0, 0};
-  std::uint64_t base_seed = 0;
-  std::vector<std::string> files;
-  double last_progress = -1.0;
-  for (int k = 0; k < flights; ++k) {
-    const sim::SimParams sp = load_sim(o.f, static_cast<std::uint64_t>(k));
-    if (k == 0) base_seed = sp.seed;
-    const sim::Simulator sim(sp);
-    auto fcp = cp;
-    fcp.manual_seconds = flight_s;
-    commander::Commander cmd(fcp, commander::make_profile("manual", fcp), sim.hover_command());
-    flight::SimLoopOptions lo;
-    lo.disturbance = disturbance_from(o.f.disturbance);
-    lo.shadow_expert = shadow_for(o.f);
-    flight::SimLoop loop(sim, cmd, *controller, sp.seed, lo);
-    const auto split = recorder::split_for_flight(k, flights);
-    ++counts[static_cast<int>(split)];
-    char name[64];
-    std::snprintf(name, sizeof name, "flight_%03d.csv", k);
-    const std::string path = (std::filesystem::path(o.out) / recorder::split_folder(split) / name).string();
-    recorder::FlightCsvWriter w;
-    w.open(path);
-    const auto steps = static_cast<std::uint64_t>(std::llround(flight_s / 0.002));
-    for (std::uint64_t i = 0; i < steps; ++i) {
-      const auto& r = loop.step();
-      TrainingSample s = r.target;
-      s.flight_id = static_cast<std::uint32_t>(k);
-      w.write(s);
-      if (loop.sim_state().on_ground) ++ground_steps;
-      if (r.disturbance[0] != 0 || r.disturbance[1] != 0 || r.disturbance[2] != 0) ++disturbed_steps;
-      const double wall = (i % 500 == 0 || i + 1 == steps) ? wall_s(t0) : 0.0;
-      if ((i % 500 == 0 && wall - last_progress > 0.25) || (k + 1 == flights && i + 1 == steps)) {
-        last_progress = wall;
-        const double sim_done = done_s + double(i + 1) * 0.002;
-        const double rate = sim_done / std::max(wall, 1e-9);
-        const double eta = (total_s - sim_done) / std::max(rate, 1e-9);
-        std::fprintf(stderr,
-                     "\rrecord: %5.1f / %.1f simulated min, %6.1fx real time, ETA %3.0f s, flight %d/%d   ",
-                     sim_done / 60.0, total_s / 60.0, rate, eta, k + 1, flights);
-        std::fflush(stderr);
-      }
-    }
-    rows += w.rows();
-    w.close();
-    files.push_back(path);
-    done_s += flight_s;
-  }
-  std::fprintf(stderr, "\n");
-  const double wall = wall_s(t0);
   std::printf(
-      "record: %.1f simulated min (%d flights of %.1f s, seeds %llu..%llu) in %.1f s wall (%.0fx real "
-      "time)\n",
-      o.minutes, flights, flight_s, static_cast<unsigned long long>(base_seed),
-      static_cast<unsigned long long>(base_seed + flights - 1), wall, total_s / wall);
+      "%s: %.1f simulated min (%d flights of %.1f s, seeds %llu..%llu) in %.1f s wall (%.0fx real "
+      "time), flown by %s%s\n",
+      command, o.minutes, r.flights, r.flight_s, static_cast<unsigned long long>(r.base_seed),
+      static_cast<unsigned long long>(r.base_seed + r.flights - 1), r.wall_s, total_s / r.wall_s,
+      std::string(controller->name()).c_str(),
+      o.f.controller == "expert" ? "" : " (the expert in shadow: its would-be torques are the targets)");
   std::printf(
       "  %llu rows at 500 Hz into %s: Train %d, Validation %d, Test %d flights; disturbance %s (%.1f %% of "
       "steps)\n",
-      static_cast<unsigned long long>(rows), o.out.c_str(), counts[0], counts[1], counts[2],
-      o.f.disturbance.c_str(), 100.0 * double(disturbed_steps) / double(std::max<std::uint64_t>(rows, 1)));
-  std::printf("  steps on the ground (crashes): %llu\n", static_cast<unsigned long long>(ground_steps));
+      static_cast<unsigned long long>(r.rows), o.out.c_str(), r.train, r.validation, r.test,
+      o.f.disturbance.c_str(), 100.0 * double(r.disturbed_steps) / double(std::max<std::uint64_t>(r.rows, 1)));
+  std::printf("  steps on the ground (crashes): %llu\n", static_cast<unsigned long long>(r.ground_steps));
+  if (o.f.controller != "expert")
+    std::printf("  steps on the PID fallback: %llu (%.2f %%)%s\n", static_cast<unsigned long long>(r.fallback_steps),
+                100.0 * double(r.fallback_steps) / double(std::max<std::uint64_t>(r.rows, 1)),
+                o.fallback ? "" : " (fallback off)");
+  print_snn_activity(*controller, nullptr);
   if (!o.f.json.empty()) {
     flight::JsonObject j;
-    j.set("command", "record").set("controller", std::string(controller->name())).set("minutes", o.minutes);
-    j.set("flights", flights).set("rows", static_cast<long long>(rows)).set("wall_s", wall);
-    j.set("real_time_factor", total_s / wall).set("train", counts[0]).set("validation", counts[1]);
-    j.set("test", counts[2])
+    j.set("command", command).set("controller", std::string(controller->name())).set("minutes", o.minutes);
+    j.set("flights", r.flights).set("rows", static_cast<long long>(r.rows)).set("wall_s", r.wall_s);
+    j.set("real_time_factor", total_s / r.wall_s).set("train", r.train).set("validation", r.validation);
+    j.set("test", r.test)
         .set("disturbance", o.f.disturbance)
-        .set("disturbed_fraction", double(disturbed_steps) / double(std::max<std::uint64_t>(rows, 1)));
-    j.set("ground_steps", static_cast<long long>(ground_steps)).set("out", o.out);
+        .set("disturbed_fraction", double(r.disturbed_steps) / double(std::max<std::uint64_t>(r.rows, 1)));
+    j.set("ground_steps", static_cast<long long>(r.ground_steps)).set("out", o.out);
+    j.set("fallback_steps", static_cast<long long>(r.fallback_steps));
     j.write(o.f.json);
   }
 }
@@ -463,6 +383,30 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
         ->check(CLI::Range(0.01, 1000.0));
     c->add_option("--out", o->out, "dataset folder (Train/, Validation/, Test/ inside)");
     c->callback([o] { run_record(*o); });
+  }
+  {
+    auto o = std::make_shared<RecordOptions>();
+    o->minutes = 10;
+    o->out = "data_dagger";
+    o->fallback = true;
+    auto* c = root.add_subcommand(
+        "dagger",
+        "the paper's second data collection: a merged SNN flies the manual profile, the expert runs in "
+        "shadow and its would-be torques are recorded as targets (retrain with `snnpilot train --data A "
+        "--data B --init CTRL.snnw`, then `snnpilot merge`)");
+    add_flight_options(c, o->f, "off");
+    o->f.controller = "snn";
+    c->add_option("--minutes", o->minutes, "simulated minutes in total")->check(CLI::Range(0.01, 10000.0));
+    c->add_option("--flight-minutes", o->flight_minutes, "length of one flight (one file)")
+        ->check(CLI::Range(0.01, 1000.0));
+    c->add_option("--out", o->out, "dataset folder (Train/, Validation/, Test/ inside)");
+    c->add_flag("--fallback,!--no-fallback", o->fallback,
+                "fly the PID while a rate error exceeds 35 deg/s, as the firmware fork (default on)");
+    c->callback([o] {
+      if (o->f.controller == "expert")
+        throw snnpilot::Error("dagger: the expert cannot be the flying controller; use --controller snn --model M");
+      run_record(*o, "dagger");
+    });
   }
 });
 

@@ -11,6 +11,7 @@
 #include "snnpilot/snn/init.hpp"
 #include "snnpilot/snn/merge.hpp"
 #include "snnpilot/snn/prune.hpp"
+#include "snnpilot/pipeline/learn.hpp"
 
 namespace {
 
@@ -232,13 +233,23 @@ void add_prune(CLI::App& root) {
   prune_cmd->add_option("--seed", *seed, "seed of the synthetic test sequences");
   prune_cmd->add_option("--sequences", *n_seq, "number of synthetic test sequences");
   prune_cmd->add_option("--steps", *steps, "steps per test sequence");
+  auto test = std::make_shared<std::string>();
+  prune_cmd->add_option("--test", *test,
+                        "prune on the recorded flights of this folder (e.g. data/Test; the paper's way; "
+                        "--steps caps each flight) instead of synthetic sequences");
   prune_cmd->callback([=] {
     const NetworkParams p = load_or_explain(*model);
     const std::vector<int> target = sizes->empty() ? default_prune_sizes(p.kind) : parse_sizes(*sizes);
     if (*n_seq < 1 || *steps < 1) throw std::runtime_error("--sequences and --steps must be at least 1");
     Rng rng(*seed);
     std::vector<Matrix> seqs;
-    for (int k = 0; k < *n_seq; ++k) seqs.push_back(synthetic_inputs(p.kind, *steps, rng));
+    if (!test->empty())
+      seqs = snnpilot::pipeline::test_sequences(p, *test, *steps);
+    else
+      for (int k = 0; k < *n_seq; ++k) seqs.push_back(synthetic_inputs(p.kind, *steps, rng));
+    const std::string source = test->empty() ? std::to_string(*n_seq) + " synthetic sequences of " +
+                                                   std::to_string(*steps) + " steps"
+                                             : std::to_string(seqs.size()) + " recorded flights of " + *test;
     const PruneResult r = prune(p, target, seqs);
     save_blob_file(*out, r.pruned);
     std::printf("wrote %s: %s %s -> %s, dense additions/step %lld -> %lld\n", out->c_str(),
@@ -246,9 +257,9 @@ void add_prune(CLI::App& root) {
                 sizes_str(r.pruned.layer_sizes()).c_str(), static_cast<long long>(r.dense_ops_before),
                 static_cast<long long>(r.dense_ops_after));
     std::printf(
-        "output vs. the unpruned network on %d synthetic sequences of %d steps: MSE %.6g, "
+        "output vs. the unpruned network on %s: MSE %.6g, "
         "retained %.2f %% (1 - MSE/variance), activity %.1f %% -> %.1f %%\n",
-        *n_seq, *steps, r.mse, 100.0 * r.retained, 100.0 * r.activity_before, 100.0 * r.activity_after);
+        source.c_str(), r.mse, 100.0 * r.retained, 100.0 * r.activity_before, 100.0 * r.activity_after);
     std::fflush(stdout);
     if (!json->empty()) {
       std::ofstream f(*json);

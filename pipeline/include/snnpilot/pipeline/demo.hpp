@@ -1,0 +1,73 @@
+// `snnpilot demo`: the paper's method start to finish (record → train → merge → prune → DAgger-like
+// second collection → evaluate → report), each stage reading and writing files in a work folder so
+// any stage can be resumed (`--from STAGE`). The CLI only fills DemoConfig.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace snnpilot::pipeline {
+
+/// The stages, in order. `merge` also prunes; `report` writes report/ and exports the final .snnw.
+enum class Stage { record, train, merge, prune, dagger, steptest, report };
+const std::vector<std::pair<Stage, std::string>>& stage_names();
+/// Throws Error listing the stage names for an unknown one.
+Stage parse_stage(const std::string& name);
+
+struct DemoConfig {
+  std::string out = ".";          ///< demo_work/ and report/ are created in here
+  std::string work_dir;           ///< default <out>/demo_work
+  std::string report_dir;         ///< default <out>/report
+  Stage from = Stage::record;
+  std::uint64_t seed = 1;
+  std::vector<std::string> sim_configs;
+
+  // Data (simulated minutes of manual flight; the paper: 20 minutes)
+  double record_minutes = 6;      ///< per dataset: augmented (disturbances) and clean
+  double flight_minutes = 0.5;    ///< one CSV per flight; Validation and Test get ≈10 % of flights each
+  double dagger_minutes = 3;      ///< the second collection (the merged SNN flying, expert in shadow)
+  std::string disturbance = "paper";
+
+  // Training (recipes in trainer/recipes; these override their keys)
+  int estimator_epochs = 60;
+  int controller_epochs = 40;     ///< first round
+  int retrain_epochs = 20;        ///< on the union after the second collection (the un-augmented
+                                  ///< variants get controller_epochs + retrain_epochs in one go)
+  int seq_len = 500;
+  int batch = 16;
+  int threads = 2;
+  std::vector<std::string> estimator_sets, controller_sets;  ///< extra key=value overrides
+  std::vector<int> prune_sizes{150, 100, 80};                ///< merged layers after pruning
+  int prune_steps = 6000;         ///< at most this many steps of each Test flight for the contributions
+
+  // Evaluation
+  int runs = 10;
+  int delay_max_shift = 12;
+  int shift = 6;                  ///< the time-shifted variants' target shift (paper ≈6)
+
+  /// The paper's sizes, sequence length and epochs (REFERENCE §2): 20 min of data, seq 2000, 400 epochs.
+  static DemoConfig full();
+  /// A miniature run (tiny networks, seconds of data) for the end-to-end test.
+  static DemoConfig miniature();
+};
+
+struct StageTime {
+  std::string stage;
+  double wall_s = 0;
+};
+
+struct DemoResult {
+  std::vector<StageTime> stages;
+  std::string table;         ///< the printed table (text)
+  std::string report_index;  ///< report/index.html
+  std::string final_model;   ///< report/final.snnw
+  bool targets_met = false;  ///< final SNN: no crash, RMSE ≤ 1.15 × PID, position test held
+};
+
+/// Runs from cfg.from to the end, printing progress stage by stage. Throws Error when a stage's input
+/// file is missing (naming the stage that writes it).
+DemoResult run_demo(const DemoConfig& cfg);
+
+}  // namespace snnpilot::pipeline

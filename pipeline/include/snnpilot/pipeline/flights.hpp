@@ -1,0 +1,115 @@
+// The flight stages of the paper's method, on the in-process simulator (no DDS): recording a dataset
+// (the expert, or any Controller with the expert in shadow — the DAgger-like second collection), the
+// attitude step test and the position step test. `snnpilot record|dagger|steptest` and `snnpilot demo`
+// call these same functions.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "snnpilot/commander/commander.hpp"
+#include "snnpilot/flight/metrics.hpp"
+#include "snnpilot/sim/params.hpp"
+#include "snnpilot/snn_control/snn_controllers.hpp"
+#include "snnpilot/types/controller.hpp"
+
+namespace snnpilot::pipeline {
+
+/// Which simulated Crazyflie: the repo's config/crazyflie_teensy.xml, then `configs` in order; `seed`
+/// replaces the configured seed when `seed_given`.
+struct SimSetup {
+  std::vector<std::string> configs;
+  std::uint64_t seed = 1;
+  bool seed_given = false;
+};
+
+/// The simulator parameters of run `offset` (its seed is the base seed + offset).
+sim::SimParams load_sim(const SimSetup& s, std::uint64_t offset = 0);
+/// "off" | "paper" | "firmware" (REFERENCE §6). Throws Error for anything else.
+commander::DisturbanceParams disturbance_from(const std::string& mode);
+
+/// Who flies: "expert", "snn" (a merged .snnw) or "split" (estimator + controller .snnw).
+struct ControllerChoice {
+  std::string kind = "expert";
+  std::string model;      ///< merged (snn) or controller (split) network
+  std::string estimator;  ///< split only
+};
+/// Throws Error naming the missing option or the bad file.
+std::unique_ptr<Controller> make_controller(const ControllerChoice& c);
+/// The SNN stages of a controller (empty for the expert), labelled "merged", "estimator", "controller".
+std::vector<std::pair<std::string, const snn_control::SnnStage*>> snn_stages(Controller& c);
+
+// ---- record / dagger -----------------------------------------------------------------------------------
+
+struct RecordOptions {
+  double minutes = 20;
+  double flight_minutes = 2.5;
+  std::string disturbance = "paper";
+  std::string out = "data";
+  SimSetup sim;
+  /// Fly the shadow expert's command whenever a rate error exceeds 35 deg/s (the firmware fork's switch);
+  /// only meaningful when the flying controller is not the expert.
+  bool fallback = false;
+  bool progress = true;       ///< a \r progress line on stderr (rate, ETA)
+  std::string label = "record";
+  int first_flight_id = 0;    ///< flight ids (and file names) start here
+};
+
+struct RecordResult {
+  int flights = 0;
+  double flight_s = 0;
+  std::uint64_t rows = 0, ground_steps = 0, disturbed_steps = 0, fallback_steps = 0;
+  int train = 0, validation = 0, test = 0;
+  std::uint64_t base_seed = 0;
+  double wall_s = 0;
+  std::vector<std::string> files;
+};
+
+/// `flying` flies the manual-flight profile for `minutes`, in flights of `flight_minutes` with seeds
+/// base, base + 1, …; each flight is one CSV of the expert's rows (the flying expert's, or the shadow's
+/// when `flying` is not the expert: its would-be torques are the targets) in out/{Train,Validation,Test}.
+RecordResult record_dataset(Controller& flying, const RecordOptions& o);
+
+// ---- step tests ----------------------------------------------------------------------------------------
+
+struct StepTestOptions {
+  std::string profile = "step";  ///< "step" (attitude, REFERENCE §6) or "position" (1 m in x and back)
+  int runs = 10;
+  std::string disturbance = "off";
+  SimSetup sim;
+  bool fallback = false;         ///< as RecordOptions::fallback; fallback steps are counted either way
+  double crash_tilt_deg = 60;    ///< |roll| or |pitch| beyond this, or touching the ground, is a crash
+};
+
+struct StepTestRun {
+  flight::StepRun roll;               ///< t, roll setpoint, true roll, estimated roll (the shadow expert's)
+  std::vector<double> x_m, x_sp_m;    ///< position test: x and its setpoint (the commander's target)
+  std::uint64_t seed = 0;
+  bool crashed = false;
+  std::uint64_t fallback_steps = 0;   ///< steps on the PID fallback (or that would have been, fallback off)
+  double max_abs_x_error_m = 0;       ///< after the first second
+  double final_x_m = 0;
+};
+
+struct StepTestResult {
+  std::string controller;
+  std::string profile;
+  std::vector<StepTestRun> runs;
+  flight::StepTestMetrics metrics;  ///< step profile only
+  int crashes = 0;
+  std::uint64_t fallback_steps = 0;
+  /// Spiking figures per SNN stage over all runs (empty for the expert).
+  std::vector<std::pair<std::string, snn_control::ActivityReport>> activity;
+  double wall_s = 0;
+};
+
+/// Flies `runs` runs of the profile (seeds base, base + 1, …), the expert in shadow beside an SNN (its
+/// complementary-filter estimate is the "estimated roll", as on the paper's drone).
+StepTestResult run_step_test(Controller& c, const StepTestOptions& o);
+
+/// The position test's x target at time t (s) for the default commander (0 → pos_step_x_m → 0).
+double position_target_x(double t_s);
+
+}  // namespace snnpilot::pipeline

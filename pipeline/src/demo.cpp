@@ -1,0 +1,827 @@
+// The demo: the paper's pipeline as stages over files in a work folder, then the report.
+#include "snnpilot/pipeline/demo.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "snnpilot/common/error.hpp"
+#include "snnpilot/expert/expert.hpp"
+#include "snnpilot/flight/json.hpp"
+#include "snnpilot/flight/svg_plot.hpp"
+#include "snnpilot/pipeline/flights.hpp"
+#include "snnpilot/pipeline/learn.hpp"
+#include "snnpilot/recorder/dataset.hpp"
+#include "snnpilot/replay/replay.hpp"
+#include "snnpilot/snn/blob.hpp"
+#include "snnpilot/snn/spec.hpp"
+
+#ifndef SNNPILOT_SOURCE_DIR
+#define SNNPILOT_SOURCE_DIR "."
+#endif
+
+namespace snnpilot::pipeline {
+namespace fs = std::filesystem;
+
+const std::vector<std::pair<Stage, std::string>>& stage_names() {
+  static const std::vector<std::pair<Stage, std::string>> n = {
+      {Stage::record, "record"}, {Stage::train, "train"},       {Stage::merge, "merge"},
+      {Stage::prune, "prune"},   {Stage::dagger, "dagger"},     {Stage::steptest, "steptest"},
+      {Stage::report, "report"}};
+  return n;
+}
+
+Stage parse_stage(const std::string& name) {
+  std::string all;
+  for (const auto& [s, n] : stage_names()) {
+    if (n == name) return s;
+    all += (all.empty() ? "" : ", ") + n;
+  }
+  throw Error("stage `" + name + "` is unknown; use one of " + all);
+}
+
+DemoConfig DemoConfig::full() {
+  DemoConfig c;
+  c.record_minutes = 20;
+  c.flight_minutes = 2.5;
+  c.dagger_minutes = 10;
+  c.estimator_epochs = 400;
+  c.controller_epochs = 300;
+  c.retrain_epochs = 100;
+  c.seq_len = 2000;
+  c.batch = 100;
+  c.prune_steps = 0;
+  return c;
+}
+
+DemoConfig DemoConfig::miniature() {
+  DemoConfig c;
+  c.record_minutes = 0.2;
+  c.flight_minutes = 0.04;  // 5 flights: Train 3, Validation 1, Test 1
+  c.dagger_minutes = 0.12;
+  c.estimator_epochs = 2;
+  c.controller_epochs = 2;
+  c.retrain_epochs = 1;
+  c.seq_len = 150;
+  c.batch = 4;
+  c.threads = 1;
+  c.estimator_sets = {"layer_sizes=12,12", "batches_per_epoch=2", "validate_every=1", "skip_steps=20"};
+  c.controller_sets = {"layer_sizes=10", "integrators=2", "batches_per_epoch=2", "validate_every=1",
+                       "skip_steps=20"};
+  c.prune_sizes = {12, 8, 6};
+  c.prune_steps = 500;
+  c.runs = 2;
+  return c;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// The four SNN variants of Table I and how each controller is trained.
+struct Variant {
+  std::string key;    // file stem
+  std::string label;  // Table I row
+  bool shifted;       // targets `shift` steps ahead
+  bool augmented;     // disturbance data + the second collection
+  double paper_rmse, paper_sd, paper_rt_ms;
+};
+
+const std::vector<Variant>& variants() {
+  static const std::vector<Variant> v = {
+      {"final", "SNN (time-shifted & augm.)", true, true, 3.03, 0.77, 145},
+      {"augmented", "SNN (augmented)", false, true, 3.10, 0.95, 130},
+      {"shifted", "SNN (time-shifted)", true, false, 3.24, 0.92, 145},
+      {"baseline", "SNN (baseline)", false, false, 3.14, 1.16, 135},
+  };
+  return v;
+}
+
+struct Paths {
+  fs::path work, report;
+  std::string data_aug() const { return (work / "data_augmented").string(); }
+  std::string data_clean() const { return (work / "data_clean").string(); }
+  std::string data_dagger() const { return (work / "data_dagger").string(); }
+  std::string estimator() const { return (work / "estimator.snnw").string(); }
+  std::string ctrl(const std::string& v, bool round1 = false) const {
+    return (work / ("controller_" + v + (round1 ? "_r1" : "") + ".snnw")).string();
+  }
+  std::string merged(const std::string& v, bool round1 = false) const {
+    return (work / ("merged_" + v + (round1 ? "_r1" : "") + ".snnw")).string();
+  }
+  std::string pruned(const std::string& v, bool round1 = false) const {
+    return (work / ("pruned_" + v + (round1 ? "_r1" : "") + ".snnw")).string();
+  }
+};
+
+std::string sizes_str(const std::vector<int>& s) {
+  std::string o;
+  for (std::size_t k = 0; k < s.size(); ++k) o += (k ? "-" : "") + std::to_string(s[k]);
+  return o;
+}
+
+std::int64_t dense_ops(const snn::NetworkParams& p) {
+  std::int64_t n = p.readout.w.size();
+  for (auto& l : p.layers) n += l.w_ff.size() + l.w_in.size() + l.w_rec.size();
+  return n;
+}
+
+void require(const std::string& file, const std::string& stage) {
+  if (!fs::exists(file))
+    throw Error("`" + file + "` is missing: it is written by the `" + stage +
+                "` stage (run `snnpilot demo --from " + stage + "` or without --from)");
+}
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  if (!std::isfinite(v)) return "n/a";
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+// ---- stages --------------------------------------------------------------------------------------------
+
+class Demo {
+ public:
+  explicit Demo(const DemoConfig& c) : c_(c) {
+    const fs::path out(c.out);
+    p_.work = c.work_dir.empty() ? out / "demo_work" : fs::path(c.work_dir);
+    p_.report = c.report_dir.empty() ? out / "report" : fs::path(c.report_dir);
+    fs::create_directories(p_.work);
+    fs::create_directories(p_.report);
+    sim_.configs = c.sim_configs;
+    sim_.seed = c.seed;
+    sim_.seed_given = true;
+  }
+
+  DemoResult run() {
+    const auto& names = stage_names();
+    const auto t_all = Clock::now();
+    int index = 0;
+    for (const auto& [stage, name] : names) {
+      ++index;
+      if (static_cast<int>(stage) < static_cast<int>(c_.from)) continue;
+      std::printf("\n==== [%d/%zu] %s ==== (demo elapsed %.0f s)\n", index, names.size(), name.c_str(),
+                  since(t_all));
+      std::fflush(stdout);
+      const auto t0 = Clock::now();
+      switch (stage) {
+        case Stage::record: record(); break;
+        case Stage::train: train(); break;
+        case Stage::merge: merge(false); break;
+        case Stage::prune: prune(false); break;
+        case Stage::dagger: dagger(); break;
+        case Stage::steptest: steptest(); break;
+        case Stage::report: report(); break;
+      }
+      res_.stages.push_back({name, since(t0)});
+      std::printf("==== %s done in %.1f s\n", name.c_str(), res_.stages.back().wall_s);
+      std::fflush(stdout);
+    }
+    double total = 0;
+    std::printf("\nstage wall times:");
+    for (const auto& s : res_.stages) {
+      std::printf(" %s %.0f s,", s.stage.c_str(), s.wall_s);
+      total += s.wall_s;
+    }
+    std::printf(" total %.0f s (%.1f min)\n", total, total / 60);
+    write_stage_times();
+    return res_;
+  }
+
+ private:
+  // 1. The expert flies the manual profile: with the paper's disturbances (augmented) and without.
+  void record() {
+    expert::ExpertController expert;
+    for (const bool aug : {true, false}) {
+      RecordOptions o;
+      o.minutes = c_.record_minutes;
+      o.flight_minutes = c_.flight_minutes;
+      o.disturbance = aug ? c_.disturbance : "off";
+      o.out = aug ? p_.data_aug() : p_.data_clean();
+      o.sim = sim_;
+      o.sim.seed = c_.seed + (aug ? 0 : 10000);  // different flights, not the same ones undisturbed
+      o.label = aug ? "record (augmented)" : "record (clean)";
+      fs::remove_all(o.out);
+      const RecordResult r = record_dataset(expert, o);
+      std::printf("%s: %.1f simulated min, %d flights (Train %d, Validation %d, Test %d), %llu rows, "
+                  "disturbance %s (%.1f %% of steps), %.1f s wall, ground steps %llu -> %s\n",
+                  o.label.c_str(), o.minutes, r.flights, r.train, r.validation, r.test,
+                  static_cast<unsigned long long>(r.rows), o.disturbance.c_str(),
+                  100.0 * double(r.disturbed_steps) / double(std::max<std::uint64_t>(r.rows, 1)), r.wall_s,
+                  static_cast<unsigned long long>(r.ground_steps), o.out.c_str());
+    }
+  }
+
+  std::vector<std::string> common_sets(int epochs) const {
+    return {"epochs=" + std::to_string(epochs), "seq_len=" + std::to_string(c_.seq_len),
+            "batch=" + std::to_string(c_.batch), "threads=" + std::to_string(c_.threads),
+            "seed=" + std::to_string(c_.seed), "checkpoint_every=100000"};
+  }
+
+  TrainJob controller_job(const Variant& v, int epochs) const {
+    TrainJob j;
+    j.recipe = std::string(SNNPILOT_SOURCE_DIR) + "/trainer/recipes/controller.xml";
+    j.sets = common_sets(epochs);
+    j.sets.push_back("target_shift=" + std::to_string(v.shifted ? c_.shift : 0));
+    // Per-epoch cosine schedules restart at every round; keep the stride fine enough for short data.
+    j.sets.push_back("train_stride=" + std::to_string(std::max(50, c_.seq_len / 4)));
+    j.sets.push_back("validation_stride=" + std::to_string(std::max(50, c_.seq_len / 2)));
+    for (const auto& s : c_.controller_sets) j.sets.push_back(s);
+    j.quiet = false;
+    return j;
+  }
+
+  // 2. The estimator (IMU → roll, pitch; no command inputs) and the controllers, separately.
+  void train() {
+    {
+      TrainJob j;
+      j.recipe = std::string(SNNPILOT_SOURCE_DIR) + "/trainer/recipes/estimator.xml";
+      j.data = {p_.data_aug()};
+      j.out = p_.estimator();
+      j.sets = common_sets(c_.estimator_epochs);
+      j.sets.push_back("train_stride=" + std::to_string(std::max(50, c_.seq_len / 4)));
+      j.sets.push_back("validation_stride=" + std::to_string(std::max(50, c_.seq_len / 2)));
+      for (const auto& s : c_.estimator_sets) j.sets.push_back(s);
+      j.title = "estimator (IMU -> roll, pitch)";
+      j.prefix = "[estimator] ";
+      train_network(j);
+    }
+    for (const auto& v : variants()) {
+      // Augmented variants: first round on the disturbance data (the second round follows the DAgger
+      // collection); the others get both rounds' epochs on the clean data at once.
+      TrainJob j = controller_job(v, v.augmented ? c_.controller_epochs : c_.controller_epochs + c_.retrain_epochs);
+      j.data = {v.augmented ? p_.data_aug() : p_.data_clean()};
+      j.out = p_.ctrl(v.key, v.augmented);
+      j.title = "controller, " + v.label + (v.augmented ? ", round 1" : "");
+      j.prefix = "[ctrl " + v.key + (v.augmented ? " r1" : "") + "] ";
+      train_network(j);
+    }
+  }
+
+  // 3. Merge estimator + controller into one network (the augmented ones: their first round).
+  void merge(bool second_round) {
+    require(p_.estimator(), "train");
+    for (const auto& v : variants()) {
+      if (second_round && !v.augmented) continue;
+      const bool r1 = v.augmented && !second_round;
+      require(p_.ctrl(v.key, r1), second_round ? "dagger" : "train");
+      const auto m = merge_files(p_.estimator(), p_.ctrl(v.key, r1), p_.merged(v.key, r1));
+      std::printf("merge %-10s %s + %s -> %s (%s)\n", v.key.c_str(), p_.estimator().c_str(),
+                  p_.ctrl(v.key, r1).c_str(), p_.merged(v.key, r1).c_str(), sizes_str(m.layer_sizes()).c_str());
+    }
+  }
+
+  // 3b. Prune each merged network by contribution on the recorded Test flights.
+  void prune(bool second_round) {
+    for (const auto& v : variants()) {
+      if (second_round && !v.augmented) continue;
+      const bool r1 = v.augmented && !second_round;
+      require(p_.merged(v.key, r1), second_round ? "dagger" : "merge");
+      const auto p = load_blob_or_explain(p_.merged(v.key, r1));
+      const auto seqs = test_sequences(p, (fs::path(v.augmented ? p_.data_aug() : p_.data_clean()) / "Test").string(),
+                                       c_.prune_steps);
+      const auto r = prune_file(p_.merged(v.key, r1), p_.pruned(v.key, r1), c_.prune_sizes, seqs);
+      std::printf("prune %-10s %s -> %s, dense additions/step %lld -> %lld, output retained %.2f %% on %zu "
+                  "Test flights, activity %.1f %% -> %.1f %%\n",
+                  v.key.c_str(), sizes_str(p.layer_sizes()).c_str(), sizes_str(r.pruned.layer_sizes()).c_str(),
+                  static_cast<long long>(r.dense_ops_before), static_cast<long long>(r.dense_ops_after),
+                  100.0 * r.retained, seqs.size(), 100.0 * r.activity_before, 100.0 * r.activity_after);
+    }
+  }
+
+  // 4. The second data collection: the (pruned, merged) time-shifted & augmented SNN flies, the expert
+  // in shadow gives the targets; both augmented controllers retrain on the union, then merge and prune.
+  void dagger() {
+    const std::string flyer = p_.pruned("final", true);
+    require(flyer, "prune");
+    {
+      auto c = make_controller({"snn", flyer, ""});
+      RecordOptions o;
+      o.minutes = c_.dagger_minutes;
+      o.flight_minutes = c_.flight_minutes;
+      o.disturbance = "off";
+      o.out = p_.data_dagger();
+      o.sim = sim_;
+      o.sim.seed = c_.seed + 20000;
+      o.fallback = true;  // as the firmware fork: the PID takes over while a rate error exceeds 35 deg/s
+      o.label = "dagger (SNN flying)";
+      o.first_flight_id = 1000;
+      fs::remove_all(o.out);
+      const RecordResult r = record_dataset(*c, o);
+      std::printf("dagger: %s flew %.1f simulated min (%d flights), %llu rows of shadow-expert targets, "
+                  "PID fallback on %.2f %% of steps, ground steps %llu -> %s\n",
+                  flyer.c_str(), o.minutes, r.flights, static_cast<unsigned long long>(r.rows),
+                  100.0 * double(r.fallback_steps) / double(std::max<std::uint64_t>(r.rows, 1)),
+                  static_cast<unsigned long long>(r.ground_steps), o.out.c_str());
+    }
+    for (const auto& v : variants()) {
+      if (!v.augmented) continue;
+      TrainJob j = controller_job(v, c_.retrain_epochs);
+      j.data = {p_.data_aug(), p_.data_dagger()};
+      j.init = p_.ctrl(v.key, true);
+      require(j.init, "train");
+      j.out = p_.ctrl(v.key);
+      j.title = "controller, " + v.label + ", round 2 (union with the second collection)";
+      j.prefix = "[ctrl " + v.key + " r2] ";
+      train_network(j);
+    }
+    merge(true);
+    prune(true);
+  }
+
+  struct Eval {
+    std::string label;
+    StepTestResult step;
+    double dense_ops = 0;
+  };
+
+  // 5. The attitude step test for the four SNNs and the PID, the position test, the delay analysis.
+  void steptest() {
+    std::vector<Eval> evals;
+    StepTestOptions so;
+    so.runs = c_.runs;
+    so.sim = sim_;
+    so.sim.seed = c_.seed + 30000;  // flights none of the networks was trained on
+    for (const auto& v : variants()) {
+      require(p_.pruned(v.key), v.augmented ? "dagger" : "prune");
+      auto c = make_controller({"snn", p_.pruned(v.key), ""});
+      Eval e{v.label, run_step_test(*c, so), double(dense_ops(load_blob_or_explain(p_.pruned(v.key))))};
+      print_eval(e);
+      evals.push_back(std::move(e));
+    }
+    {
+      expert::ExpertController expert;
+      Eval e{"PID", run_step_test(expert, so), 0};
+      print_eval(e);
+      evals.push_back(std::move(e));
+    }
+    StepTestOptions po = so;
+    po.profile = "position";
+    auto snn = make_controller({"snn", p_.pruned("final"), ""});
+    StepTestResult pos_snn = run_step_test(*snn, po);
+    expert::ExpertController expert;
+    StepTestResult pos_pid = run_step_test(expert, po);
+    print_position(pos_snn);
+    print_position(pos_pid);
+    write_steptest_figures(evals);
+    write_position_figure(pos_snn, pos_pid);
+    write_delay_analysis();
+    write_results_json(evals, pos_snn, pos_pid);
+  }
+
+  void print_eval(const Eval& e) {
+    const auto& m = e.step.metrics.est_roll;
+    std::printf("steptest %-28s %d runs: RMSE %.2f deg (true roll %.2f), avg SD %.2f, rise 10-90 %.0f ms, "
+                "t50 %.0f ms, crashes %d, rate error > 35 deg/s on %llu steps, %.1f s wall\n",
+                e.label.c_str(), c_.runs, m.rmse_deg, e.step.metrics.true_roll.rmse_deg, m.avg_sd_deg,
+                1000 * m.rise_time_s, 1000 * m.time_to_half_s, e.step.crashes,
+                static_cast<unsigned long long>(e.step.fallback_steps), e.step.wall_s);
+    std::fflush(stdout);
+  }
+
+  static bool held(const StepTestRun& r) {
+    return !r.crashed && std::fabs(r.final_x_m) < 0.25 && r.max_abs_x_error_m < 1.5;
+  }
+
+  void print_position(const StepTestResult& r) {
+    int ok = 0;
+    double worst_final = 0, worst_err = 0;
+    for (const auto& run : r.runs) {
+      ok += held(run) ? 1 : 0;
+      worst_final = std::max(worst_final, std::fabs(run.final_x_m));
+      worst_err = std::max(worst_err, run.max_abs_x_error_m);
+    }
+    std::printf("position test %-10s %zu runs: held %d/%zu (no crash, |x_end| < 0.25 m, |x - x_sp| < 1.5 m), "
+                "crashes %d, worst |x_end| %.3f m, worst |x - x_sp| %.2f m\n",
+                r.controller.c_str(), r.runs.size(), ok, r.runs.size(), r.crashes, worst_final, worst_err);
+  }
+
+  // Fig. 4: one panel per controller, the runs overlaid, the mean bold; stacked in one SVG.
+  void write_steptest_figures(const std::vector<Eval>& evals) {
+    std::vector<std::string> panels;
+    const char* letters = "ABCDE";
+    for (std::size_t k = 0; k < evals.size(); ++k) {
+      const auto& runs = evals[k].step.runs;
+      std::vector<flight::Series> s;
+      std::vector<std::vector<double>> est;
+      for (const auto& r : runs) {
+        s.push_back({"", r.roll.t_s, r.roll.est_deg, "#d7191c", 1.0, 0.35});
+        est.push_back(r.roll.est_deg);
+      }
+      s.push_back({"mean (estimated roll)", runs[0].roll.t_s, flight::mean_response(est), "#d7191c", 2.5, 1.0});
+      s.push_back({"setpoint", runs[0].roll.t_s, runs[0].roll.setpoint_deg, "#555555", 1.5, 1.0, true});
+      flight::PlotOptions po;
+      po.title = std::string(1, letters[k]) + ") " + evals[k].label + ": roll step response, " +
+                 std::to_string(runs.size()) + " runs (RMSE " + fmt("%.2f", evals[k].step.metrics.est_roll.rmse_deg) +
+                 " deg)";
+      po.x_label = "time [s]";
+      po.y_label = "roll [deg]";
+      po.y_min = -18;
+      po.y_max = 18;
+      po.height_px = 300;
+      panels.push_back(flight::svg_line_plot(s, po));
+      write_text((p_.report / ("steptest_" + std::to_string(k) + ".svg")).string(), panels.back());
+    }
+    write_text((p_.report / "steptest.svg").string(), stack_svgs(panels, 900, 300));
+  }
+
+  // Fig. 3: x of the 10 runs, SNN on top, PID below.
+  void write_position_figure(const StepTestResult& snn, const StepTestResult& pid) {
+    std::vector<std::string> panels;
+    for (const auto* r : {&snn, &pid}) {
+      std::vector<flight::Series> s;
+      for (const auto& run : r->runs) s.push_back({"", run.roll.t_s, run.x_m, "#2c7bb6", 1.2, 0.6});
+      s.push_back({"x setpoint", r->runs[0].roll.t_s, r->runs[0].x_sp_m, "#555555", 1.5, 1.0, true});
+      flight::PlotOptions po;
+      po.title = (r == &snn ? "SNN (time-shifted & augm.)" : std::string("PID")) + ": position step, " +
+                 std::to_string(r->runs.size()) + " runs";
+      po.x_label = "time [s]";
+      po.y_label = "x [m]";
+      po.y_min = -0.4;
+      po.y_max = 1.4;
+      po.height_px = 300;
+      panels.push_back(flight::svg_line_plot(s, po));
+    }
+    write_text((p_.report / "position.svg").string(), stack_svgs(panels, 900, 300));
+  }
+
+  // Fig. 2: Pearson r between each SNN's output at t + d and the expert's target at t, d = 0…12, over the
+  // clean Test flights; below, a short stretch of the baseline's roll output shifted by 0, 6 and 12.
+  void write_delay_analysis() {
+    std::vector<std::vector<TrainingSample>> flights;
+    for (const auto& e : fs::directory_iterator(fs::path(p_.data_clean()) / "Test"))
+      if (e.path().extension() == ".csv") flights.push_back(recorder::read_flight_csv(e.path().string()));
+    if (flights.empty()) throw Error("delay analysis: no Test flights in " + p_.data_clean());
+    std::vector<TrainingSample> rows;
+    for (auto& f : flights) rows.insert(rows.end(), f.begin(), f.end());
+    const char* colors[] = {"#d7191c", "#fdae61", "#2c7bb6", "#1a9641"};
+    std::vector<flight::Series> top;
+    flight::JsonObject j;
+    std::ostringstream txt;
+    snn::Matrix base_out, base_target;
+    for (std::size_t k = 0; k < variants().size(); ++k) {
+      const auto& v = variants()[k];
+      const auto net = snn::CompiledNetwork::compile(load_blob_or_explain(p_.pruned(v.key)));
+      // Open loop per flight (state reset between flights), then concatenated.
+      snn::Matrix out(net->n_outputs(), static_cast<Eigen::Index>(rows.size()));
+      Eigen::Index col = 0;
+      for (const auto& f : flights) {
+        const snn::Matrix o = replay::run_open_loop(*net, f);
+        out.middleCols(col, o.cols()) = o;
+        col += o.cols();
+      }
+      const snn::Matrix target = replay::logged_targets(net->params().spec(), rows);
+      std::vector<std::string> names;
+      for (const auto& o : net->params().spec().outputs) names.push_back(o.name);
+      const auto d = replay::delay_analysis(out, target, rows, names, c_.delay_max_shift);
+      flight::Series s{v.label};
+      for (std::size_t i = 0; i < d.shifts.size(); ++i) {
+        s.x.push_back(d.shifts[i]);
+        s.y.push_back(d.mean[i]);
+      }
+      s.color = colors[k];
+      s.width = 2;
+      top.push_back(s);
+      flight::JsonObject jv;
+      jv.set("mean_r", d.mean).set("best_shift", d.best_shift);
+      j.set(v.key, jv);
+      txt << v.label << ": best shift " << d.best_shift << " steps (" << 2 * d.best_shift << " ms), r";
+      for (double r : d.mean) txt << " " << fmt("%.3f", r);
+      txt << "\n";
+      if (v.key == "baseline") {
+        base_out = out;
+        base_target = target;
+      }
+    }
+    flight::PlotOptions po;
+    po.title = "Delay analysis: Pearson r of the SNN output at t + d and the PID target at t (Test flights)";
+    po.x_label = "shift d [steps of 2 ms]";
+    po.y_label = "Pearson r (mean over roll, pitch, yaw)";
+    po.height_px = 320;
+    std::vector<std::string> panels{flight::svg_line_plot(top, po)};
+    // Bottom: 0.6 s of roll from the middle of the first Test flight.
+    const Eigen::Index n = base_out.cols();
+    const Eigen::Index len = std::min<Eigen::Index>(300, n / 2), t0 = std::max<Eigen::Index>(0, n / 4);
+    std::vector<flight::Series> bottom;
+    flight::Series tg{"PID target (roll)"};
+    tg.color = "#000000";
+    tg.width = 2;
+    for (Eigen::Index t = 0; t < len; ++t) {
+      tg.x.push_back(0.002 * double(t));
+      tg.y.push_back(base_target(0, t0 + t));
+    }
+    bottom.push_back(tg);
+    const char* sc[] = {"#d7191c", "#1a9641", "#2c7bb6"};
+    int si = 0;
+    for (int d : {0, 6, 12}) {
+      flight::Series s{"baseline SNN, d = " + std::to_string(d)};
+      s.color = sc[si++];
+      for (Eigen::Index t = 0; t < len && t0 + t + d < n; ++t) {
+        s.x.push_back(0.002 * double(t));
+        s.y.push_back(base_out(0, t0 + t + d));
+      }
+      bottom.push_back(s);
+    }
+    flight::PlotOptions pb;
+    pb.title = "Baseline SNN roll output shifted by d vs the PID target";
+    pb.x_label = "time [s]";
+    pb.y_label = "roll torque (pid_rate units)";
+    pb.height_px = 320;
+    panels.push_back(flight::svg_line_plot(bottom, pb));
+    write_text((p_.report / "delay.svg").string(), stack_svgs(panels, 900, 320));
+    j.write((p_.report / "delay.json").string());
+    std::printf("delay analysis (Pearson r for shifts 0..%d):\n%s", c_.delay_max_shift, txt.str().c_str());
+    delay_text_ = txt.str();
+  }
+
+  void write_results_json(const std::vector<Eval>& evals, const StepTestResult& pos_snn,
+                          const StepTestResult& pos_pid) {
+    flight::JsonObject j;
+    flight::JsonObject rows;
+    for (const auto& e : evals) {
+      const auto& m = e.step.metrics;
+      flight::JsonObject r;
+      r.set("rmse_deg", m.est_roll.rmse_deg).set("rmse_true_deg", m.true_roll.rmse_deg);
+      r.set("avg_sd_deg", m.est_roll.avg_sd_deg).set("rise_10_90_ms", 1000 * m.est_roll.rise_time_s);
+      r.set("t50_ms", 1000 * m.est_roll.time_to_half_s).set("overshoot_pct", m.est_roll.overshoot_pct);
+      r.set("crashes", e.step.crashes).set("rate_error_steps", static_cast<long long>(e.step.fallback_steps));
+      r.set("rmse_per_run", m.est_roll.rmse_per_run);
+      for (const auto& [label, a] : e.step.activity) {
+        r.set("activity", a.activity).set("additions_per_step", a.ops_per_step);
+        r.set("step_us_mean", a.step_us_mean);
+      }
+      r.set("dense_additions_per_step", e.dense_ops);
+      rows.set(e.label, r);
+    }
+    j.set("steptest", rows);
+    for (const auto* p : {&pos_snn, &pos_pid}) {
+      flight::JsonObject r;
+      int ok = 0;
+      std::vector<double> fin, err;
+      for (const auto& run : p->runs) {
+        ok += held(run) ? 1 : 0;
+        fin.push_back(run.final_x_m);
+        err.push_back(run.max_abs_x_error_m);
+      }
+      r.set("runs", static_cast<int>(p->runs.size())).set("held", ok).set("crashes", p->crashes);
+      r.set("final_x_m", fin).set("max_abs_x_error_m", err);
+      j.set(p == &pos_snn ? "position_snn" : "position_pid", r);
+    }
+    j.set("runs", c_.runs).set("first_seed", static_cast<long long>(c_.seed + 30000));
+    j.write((p_.work / "results.json").string());
+  }
+
+  // 6. The report: Table I (text, Markdown, JSON, HTML), figures, loss curves, the final .snnw, index.html.
+  void report() {
+    const std::string results = (p_.work / "results.json").string();
+    require(results, "steptest");
+    const std::string final_model = (p_.report / "final.snnw").string();
+    require(p_.pruned("final"), "dagger");
+    fs::copy_file(p_.pruned("final"), final_model, fs::copy_options::overwrite_existing);
+    res_.final_model = final_model;
+    write_loss_figure();
+    write_table(read_text(results));
+    write_index();
+  }
+
+  // Reads "key": number pairs from the JSON we wrote (flat enough for a tiny scanner).
+  static double json_number(const std::string& text, std::size_t from, const std::string& key) {
+    const auto k = text.find("\"" + key + "\"", from);
+    if (k == std::string::npos) return NAN;
+    const auto colon = text.find(':', k);
+    const std::string rest = text.substr(colon + 1, 40);
+    if (rest.find("null") < rest.find_first_of("-0123456789")) return NAN;
+    return std::strtod(rest.c_str(), nullptr);
+  }
+
+  void write_table(const std::string& json) {
+    struct Row {
+      std::string label;
+      double rmse, rmse_true, sd, rt, t50, crashes, rate_err, act, adds, dense;
+      double p_rmse, p_sd, p_rt;
+    };
+    std::vector<Row> rows;
+    auto row_of = [&](const std::string& label, double pr, double ps, double prt) {
+      const auto at = json.find("\"" + label + "\"");
+      if (at == std::string::npos) throw Error("results.json has no row `" + label + "`; rerun --from steptest");
+      rows.push_back({label, json_number(json, at, "rmse_deg"), json_number(json, at, "rmse_true_deg"),
+                      json_number(json, at, "avg_sd_deg"), json_number(json, at, "rise_10_90_ms"),
+                      json_number(json, at, "t50_ms"), json_number(json, at, "crashes"),
+                      json_number(json, at, "rate_error_steps"),
+                      label == "PID" ? NAN : json_number(json, at, "activity"),
+                      label == "PID" ? NAN : json_number(json, at, "additions_per_step"),
+                      label == "PID" ? NAN : json_number(json, at, "dense_additions_per_step"), pr, ps, prt});
+    };
+    for (const auto& v : variants()) row_of(v.label, v.paper_rmse, v.paper_sd, v.paper_rt_ms);
+    row_of("PID", 2.67, 0.23, 125);
+    const double pid = rows.back().rmse;
+    const auto pos_snn = json.find("\"position_snn\"");
+    const double held = json_number(json, pos_snn, "held"), pos_runs = json_number(json, pos_snn, "runs");
+    const auto& f = rows.front();
+    const double ratio = f.rmse / pid;
+    res_.targets_met = f.crashes == 0 && ratio <= 1.15 && held == pos_runs;
+
+    std::ostringstream t, md, html;
+    char b[512];
+    t << "Table I — roll step test (0 / +10 / -10 / 0 deg), " << c_.runs
+      << " runs each, ours beside the paper's (real drone).\n"
+      << "RMSE and avg SD on the estimated roll (the expert's complementary filter, as on the paper's drone);\n"
+      << "rise = 10-90 % rise time, t50 = time to 50 % (paper's RT column compared to both).\n";
+    std::snprintf(b, sizeof b, "%-27s %11s %11s %9s %13s %8s %7s %7s %6s %8s %8s\n", "controller", "RMSE ours",
+                  "RMSE paper", "SD ours", "SD paper", "rise ms", "t50 ms", "RT pap.", "crash", "act. %",
+                  "adds/st");
+    t << b;
+    md << "| controller | RMSE ours [deg] | RMSE paper | ratio to PID | avg SD ours | avg SD paper | rise 10–90 % ours [ms] "
+          "| time to 50 % ours [ms] | RT paper [ms] | RMSE true roll [deg] | crashes | steps with rate error > 35 °/s "
+          "| activity [%] | additions/step (event) | additions/step (dense) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    html << "<table><tr><th>controller</th><th>RMSE ours</th><th>RMSE paper</th><th>ratio to PID</th><th>avg SD "
+            "ours</th><th>avg SD paper</th><th>rise 10–90 % [ms]</th><th>t50 [ms]</th><th>RT paper "
+            "[ms]</th><th>RMSE true roll</th><th>crashes</th><th>rate err &gt; 35 °/s steps</th><th>activity "
+            "%</th><th>additions/step</th><th>dense additions/step</th></tr>\n";
+    for (const auto& r : rows) {
+      std::snprintf(b, sizeof b, "%-27s %11s %11s %9s %13s %8s %7s %7s %6s %8s %8s\n", r.label.c_str(),
+                    fmt("%.2f", r.rmse).c_str(), fmt("%.2f", r.p_rmse).c_str(), fmt("%.2f", r.sd).c_str(),
+                    fmt("%.2f", r.p_sd).c_str(), fmt("%.0f", r.rt).c_str(), fmt("%.0f", r.t50).c_str(),
+                    fmt("%.0f", r.p_rt).c_str(), fmt("%.0f", r.crashes).c_str(), fmt("%.1f", 100 * r.act).c_str(),
+                    fmt("%.0f", r.adds).c_str());
+      t << b;
+      const std::string cells[] = {r.label, fmt("%.2f", r.rmse), fmt("%.2f", r.p_rmse), fmt("%.3f", r.rmse / pid),
+                                   fmt("%.2f", r.sd), fmt("%.2f", r.p_sd), fmt("%.0f", r.rt), fmt("%.0f", r.t50),
+                                   fmt("%.0f", r.p_rt), fmt("%.2f", r.rmse_true), fmt("%.0f", r.crashes),
+                                   fmt("%.0f", r.rate_err), fmt("%.1f", 100 * r.act), fmt("%.0f", r.adds),
+                                   fmt("%.0f", r.dense)};
+      md << "|";
+      html << "<tr>";
+      for (const auto& c : cells) {
+        md << " " << c << " |";
+        html << "<td>" << c << "</td>";
+      }
+      md << "\n";
+      html << "</tr>\n";
+    }
+    html << "</table>\n";
+    std::snprintf(b, sizeof b,
+                  "final SNN / PID RMSE: %.3f (paper 3.03 / 2.67 = 1.13; target <= 1.15, aim 1.05); crashes %0.f "
+                  "of %d runs; position step held in %.0f/%.0f runs -> targets %s\n",
+                  ratio, f.crashes, c_.runs, held, pos_runs, res_.targets_met ? "MET" : "NOT MET");
+    t << b;
+    md << "\n" << b;
+    html << "<p>" << b << "</p>\n";
+    std::snprintf(b, sizeof b,
+                  "paper: 42,500 additions per step dense, about 7,500 at 15-20 %% activity (150-150-130 trained, "
+                  "150-100-80 deployed)\n");
+    t << b;
+    md << "\n" << b;
+    res_.table = t.str();
+    std::printf("\n%s", res_.table.c_str());
+    write_text((p_.report / "table.txt").string(), res_.table);
+    write_text((p_.report / "table.md").string(), md.str());
+    write_text((p_.report / "table.html").string(), html.str());
+    fs::copy_file(p_.work / "results.json", p_.report / "table.json", fs::copy_options::overwrite_existing);
+    table_html_ = html.str();
+  }
+
+  // Validation loss of every training, from the loss-curve CSVs the trainer wrote.
+  void write_loss_figure() {
+    std::vector<flight::Series> est, ctrl;
+    const char* colors[] = {"#d7191c", "#fdae61", "#2c7bb6", "#1a9641", "#7b3294", "#555555"};
+    int ci = 0;
+    std::vector<std::pair<std::string, std::string>> curves = {{"estimator", (p_.work / "estimator.loss.csv").string()}};
+    for (const auto& v : variants()) {
+      if (v.augmented) curves.push_back({v.label + " r1", (p_.work / ("controller_" + v.key + "_r1.loss.csv")).string()});
+      curves.push_back({v.label + (v.augmented ? " r2" : ""), (p_.work / ("controller_" + v.key + ".loss.csv")).string()});
+    }
+    for (const auto& [label, path] : curves) {
+      if (!fs::exists(path)) continue;
+      std::ifstream in(path);
+      std::string line;
+      std::getline(in, line);  // header: epoch,train_loss,val_loss,...
+      flight::Series tr{label + " (train)"}, va{label + " (validation)"};
+      while (std::getline(in, line)) {
+        std::stringstream ss(line);
+        std::string e, a, v;
+        std::getline(ss, e, ',');
+        std::getline(ss, a, ',');
+        std::getline(ss, v, ',');
+        tr.x.push_back(std::atof(e.c_str()));
+        tr.y.push_back(std::atof(a.c_str()));
+        if (!v.empty() && v != "nan") {
+          va.x.push_back(std::atof(e.c_str()));
+          va.y.push_back(std::atof(v.c_str()));
+        }
+      }
+      const bool is_est = label == "estimator";
+      tr.color = va.color = is_est ? "#1f77b4" : colors[ci++ % 6];
+      tr.opacity = 0.4;
+      tr.dashed = true;
+      va.width = 2;
+      (is_est ? est : ctrl).push_back(tr);
+      (is_est ? est : ctrl).push_back(va);
+    }
+    flight::PlotOptions po;
+    po.x_label = "epoch";
+    po.y_label = "loss";
+    po.log_y = true;
+    po.height_px = 320;
+    po.title = "Estimator training loss (smooth-L1)";
+    std::vector<std::string> panels{flight::svg_line_plot(est, po)};
+    po.title = "Controller training loss (MSE + 0.5 (1 - Pearson)); r2 continues r1 on the union";
+    po.height_px = 420;
+    panels.push_back(flight::svg_line_plot(ctrl, po));
+    write_text((p_.report / "loss.svg").string(), stack_svgs(panels, 900, 0, {320, 420}));
+  }
+
+  void write_index() {
+    std::ostringstream h;
+    h << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>snnpilot demo report</title>\n"
+         "<style>body{font-family:sans-serif;max-width:1000px;margin:auto}table{border-collapse:collapse}"
+         "td,th{border:1px solid #999;padding:3px 6px;font-size:13px}pre{background:#f4f4f4;padding:6px}</style>"
+         "</head><body>\n<h1>snnpilot demo: neuromorphic attitude estimation and control</h1>\n"
+         "<p>The paper's method end to end in the simulator: record (expert with disturbance injection) → train "
+         "estimator and controller separately → merge → prune to "
+      << sizes_str(c_.prune_sizes)
+      << " → second data collection (SNN flying, expert in shadow) → retrain → evaluate. The SNN sees only IMU "
+         "readings and setpoints.</p>\n<h2>Table I</h2>\n"
+      << table_html_ << "<p>Also as <a href=\"table.md\">Markdown</a>, <a href=\"table.json\">JSON</a>, <a "
+                        "href=\"table.txt\">text</a>. Final network: <a href=\"final.snnw\">final.snnw</a>.</p>\n"
+      << "<h2>Attitude step responses (Fig. 4)</h2><img src=\"steptest.svg\" width=\"900\">\n"
+      << "<h2>Position step (Fig. 3)</h2><img src=\"position.svg\" width=\"900\">\n"
+      << "<h2>Delay analysis (Fig. 2)</h2><img src=\"delay.svg\" width=\"900\"><pre>" << delay_text() << "</pre>\n"
+      << "<h2>Loss curves</h2><img src=\"loss.svg\" width=\"900\">\n<h2>Stage wall times</h2><pre>";
+    for (const auto& s : res_.stages) h << s.stage << ": " << fmt("%.1f", s.wall_s) << " s\n";
+    h << "report: (this stage)</pre>\n</body></html>\n";
+    res_.report_index = (p_.report / "index.html").string();
+    write_text(res_.report_index, h.str());
+    std::printf("report: %s (table.md, table.json, steptest.svg, position.svg, delay.svg, loss.svg, final.snnw)\n",
+                res_.report_index.c_str());
+  }
+
+  std::string delay_text() {
+    if (delay_text_.empty() && fs::exists(p_.report / "delay.json")) return read_text((p_.report / "delay.json").string());
+    return delay_text_;
+  }
+
+  void write_stage_times() {
+    flight::JsonObject j;
+    for (const auto& s : res_.stages) j.set(s.stage, s.wall_s);
+    j.write((p_.work / ("stage_times_from_" + stage_names()[static_cast<int>(c_.from)].second + ".json")).string());
+  }
+
+  // Panels stacked vertically into one SVG document (each panel an <svg> nested at its y).
+  static std::string stack_svgs(const std::vector<std::string>& panels, int width, int height,
+                                std::vector<int> heights = {}) {
+    if (heights.empty()) heights.assign(panels.size(), height);
+    int total = 0;
+    for (int h : heights) total += h;
+    std::ostringstream o;
+    o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << total
+      << "\" viewBox=\"0 0 " << width << " " << total << "\">\n";
+    int y = 0;
+    for (std::size_t k = 0; k < panels.size(); ++k) {
+      std::string p = panels[k];
+      if (p.rfind("<?xml", 0) == 0) p = p.substr(p.find('\n') + 1);
+      const auto at = p.find("<svg ");
+      if (at != std::string::npos) p.insert(at + 5, "x=\"0\" y=\"" + std::to_string(y) + "\" ");
+      o << p << "\n";
+      y += heights[k];
+    }
+    o << "</svg>\n";
+    return o.str();
+  }
+
+  static void write_text(const std::string& path, const std::string& text) {
+    std::ofstream f(path);
+    if (!f) throw Error("cannot write `" + path + "`");
+    f << text;
+  }
+  static std::string read_text(const std::string& path) {
+    std::ifstream f(path);
+    if (!f) throw Error("cannot read `" + path + "`");
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  }
+
+  DemoConfig c_;
+  Paths p_;
+  SimSetup sim_;
+  DemoResult res_;
+  std::string table_html_, delay_text_;
+};
+
+}  // namespace
+
+DemoResult run_demo(const DemoConfig& cfg) {
+  return Demo(cfg).run();
+}
+
+}  // namespace snnpilot::pipeline

@@ -1,0 +1,219 @@
+// Recording, DAgger collection and the step tests on the in-process SimLoop.
+#include "snnpilot/pipeline/flights.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "snnpilot/common/error.hpp"
+#include "snnpilot/expert/expert.hpp"
+#include "snnpilot/flight/sim_loop.hpp"
+#include "snnpilot/recorder/dataset.hpp"
+#include "snnpilot/sim/simulator.hpp"
+#include "snnpilot/snn/spec.hpp"
+
+#ifndef SNNPILOT_SOURCE_DIR
+#define SNNPILOT_SOURCE_DIR "."
+#endif
+
+namespace snnpilot::pipeline {
+namespace {
+
+constexpr double kControlDt = 0.002;  // 500 Hz
+
+double wall_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The firmware fork's fallback criterion (REFERENCE §5), evaluated on the shadow expert's rate setpoints.
+bool rate_error_exceeds(const expert::ExpertController& e, const Imu& imu, float lim) {
+  const auto& es = e.state();
+  return std::fabs(es.rate_desired_roll - imu.gyro_x_dps) > lim ||
+         std::fabs(es.rate_desired_pitch + imu.gyro_y_dps) > lim ||
+         std::fabs(es.rate_desired_yaw - imu.gyro_z_dps) > lim;
+}
+
+}  // namespace
+
+sim::SimParams load_sim(const SimSetup& s, std::uint64_t offset) {
+  std::vector<std::string> files;
+  const std::string repo_config = std::string(SNNPILOT_SOURCE_DIR) + "/config/crazyflie_teensy.xml";
+  if (std::filesystem::exists(repo_config)) files.push_back(repo_config);
+  for (const auto& f : s.configs) files.push_back(f);
+  RawParams overrides;
+  if (s.seed_given) overrides["seed"] = RawParam{std::to_string(s.seed + offset), {"--seed", 0}};
+  sim::SimParams p = sim::load_sim_params(files, overrides);
+  if (!s.seed_given && offset) {
+    overrides["seed"] = RawParam{std::to_string(p.seed + offset), {"--seed", 0}};
+    p = sim::load_sim_params(files, overrides);
+  }
+  return p;
+}
+
+commander::DisturbanceParams disturbance_from(const std::string& mode) {
+  if (mode == "paper") return commander::disturbance_defaults(commander::DisturbanceMode::Paper);
+  if (mode == "firmware") return commander::disturbance_defaults(commander::DisturbanceMode::Firmware);
+  if (mode == "off" || mode.empty()) return commander::disturbance_defaults(commander::DisturbanceMode::Off);
+  throw Error("disturbance `" + mode + "` is unknown; use off, paper or firmware (REFERENCE §6)");
+}
+
+std::unique_ptr<Controller> make_controller(const ControllerChoice& o) {
+  if (o.kind == "expert") return std::make_unique<expert::ExpertController>();
+  if (o.kind == "snn") {
+    if (o.model.empty())
+      throw Error(
+          "--controller snn needs --model MERGED.snnw (make one with `snnpilot weights init --kind merged` "
+          "or `snnpilot merge EST CTRL --out merged.snnw`)");
+    if (!o.estimator.empty())
+      throw Error(
+          "--estimator is for --controller split; --controller snn flies one merged network (--model)");
+    return std::make_unique<snn_control::MergedSnnController>(
+        snn_control::load_network_file(o.model, snn::NetworkKind::merged));
+  }
+  if (o.kind != "split")
+    throw Error("controller `" + o.kind + "` is unknown; use expert, snn (merged .snnw) or split");
+  if (o.estimator.empty() || o.model.empty())
+    throw Error("--controller split needs --estimator EST.snnw and --model CTRL.snnw (got --estimator `" +
+                o.estimator + "`, --model `" + o.model + "`)");
+  return std::make_unique<snn_control::SplitSnnController>(
+      snn_control::load_network_file(o.estimator, snn::NetworkKind::estimator),
+      snn_control::load_network_file(o.model, snn::NetworkKind::controller));
+}
+
+std::vector<std::pair<std::string, const snn_control::SnnStage*>> snn_stages(Controller& c) {
+  std::vector<std::pair<std::string, const snn_control::SnnStage*>> stages;
+  if (auto* m = dynamic_cast<snn_control::MergedSnnController*>(&c)) stages.push_back({"merged", &m->stage()});
+  if (auto* s = dynamic_cast<snn_control::SplitSnnController*>(&c)) {
+    stages.push_back({"estimator", &s->estimator().stage()});
+    stages.push_back({"controller", &s->controller().stage()});
+  }
+  return stages;
+}
+
+RecordResult record_dataset(Controller& flying, const RecordOptions& o) {
+  RecordResult res;
+  const auto cp = commander::default_commander_params();
+  const bool is_expert = dynamic_cast<expert::ExpertController*>(&flying) != nullptr;
+  const int flights = std::max(1, static_cast<int>(std::ceil(o.minutes / o.flight_minutes - 1e-9)));
+  const double total_s = o.minutes * 60.0;
+  res.flights = flights;
+  res.flight_s = total_s / flights;
+  const auto t0 = std::chrono::steady_clock::now();
+  double done_s = 0, last_progress = -1.0;
+  for (int k = 0; k < flights; ++k) {
+    const sim::SimParams sp = load_sim(o.sim, static_cast<std::uint64_t>(k));
+    if (k == 0) res.base_seed = sp.seed;
+    const sim::Simulator sim(sp);
+    auto fcp = cp;
+    fcp.manual_seconds = res.flight_s;
+    commander::Commander cmd(fcp, commander::make_profile("manual", fcp), sim.hover_command());
+    flight::SimLoopOptions lo;
+    lo.disturbance = disturbance_from(o.disturbance);
+    lo.shadow_expert = !is_expert;
+    lo.fallback = o.fallback && !is_expert;
+    flight::SimLoop loop(sim, cmd, flying, sp.seed, lo);
+    const auto split = recorder::split_for_flight(k, flights);
+    (split == recorder::Split::Train ? res.train : split == recorder::Split::Validation ? res.validation
+                                                                                        : res.test)++;
+    char name[64];
+    std::snprintf(name, sizeof name, "flight_%03d.csv", o.first_flight_id + k);
+    const std::string path = (std::filesystem::path(o.out) / recorder::split_folder(split) / name).string();
+    recorder::FlightCsvWriter w;
+    w.open(path);
+    const auto steps = static_cast<std::uint64_t>(std::llround(res.flight_s / kControlDt));
+    for (std::uint64_t i = 0; i < steps; ++i) {
+      const auto& r = loop.step();
+      TrainingSample s = r.target;
+      s.flight_id = static_cast<std::uint32_t>(o.first_flight_id + k);
+      w.write(s);
+      if (loop.sim_state().on_ground) ++res.ground_steps;
+      if (r.disturbance[0] != 0 || r.disturbance[1] != 0 || r.disturbance[2] != 0) ++res.disturbed_steps;
+      if (!o.progress) continue;
+      const double wall = (i % 500 == 0 || i + 1 == steps) ? wall_since(t0) : 0.0;
+      if ((i % 500 == 0 && wall - last_progress > 0.25) || (k + 1 == flights && i + 1 == steps)) {
+        last_progress = wall;
+        const double sim_done = done_s + double(i + 1) * kControlDt;
+        const double rate = sim_done / std::max(wall, 1e-9);
+        const double eta = (total_s - sim_done) / std::max(rate, 1e-9);
+        std::fprintf(stderr, "\r%s: %5.1f / %.1f simulated min, %6.1fx real time, ETA %3.0f s, flight %d/%d   ",
+                     o.label.c_str(), sim_done / 60.0, total_s / 60.0, rate, eta, k + 1, flights);
+        std::fflush(stderr);
+      }
+    }
+    res.fallback_steps += loop.fallback_steps();
+    res.rows += w.rows();
+    w.close();
+    res.files.push_back(path);
+    done_s += res.flight_s;
+  }
+  if (o.progress) std::fprintf(stderr, "\n");
+  res.wall_s = wall_since(t0);
+  return res;
+}
+
+double position_target_x(double t_s) {
+  const auto p = commander::default_commander_params();
+  return (t_s >= p.pos_hold_s && t_s < p.pos_hold_s + p.pos_out_s) ? p.pos_step_x_m : 0.0;
+}
+
+StepTestResult run_step_test(Controller& c, const StepTestOptions& o) {
+  if (o.profile != "step" && o.profile != "position")
+    throw Error("step test profile `" + o.profile + "` is unknown; use step (attitude) or position");
+  if (o.runs < 1) throw Error("step test: runs = " + std::to_string(o.runs) + "; use at least 1");
+  StepTestResult res;
+  res.controller = std::string(c.name());
+  res.profile = o.profile;
+  const auto cp = commander::default_commander_params();
+  const bool is_expert = dynamic_cast<expert::ExpertController*>(&c) != nullptr;
+  // Activity over all runs: the stages' totals keep counting across resets, so take the difference.
+  auto stages = snn_stages(c);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<flight::StepRun> rolls;
+  for (int i = 0; i < o.runs; ++i) {
+    const sim::SimParams sp = load_sim(o.sim, static_cast<std::uint64_t>(i));
+    const sim::Simulator sim(sp);
+    commander::Commander cmd(cp, commander::make_profile(o.profile, cp), sim.hover_command());
+    flight::SimLoopOptions lo;
+    lo.disturbance = disturbance_from(o.disturbance);
+    lo.shadow_expert = !is_expert;
+    lo.fallback = o.fallback && !is_expert;
+    flight::SimLoop loop(sim, cmd, c, sp.seed, lo);
+    const auto steps = static_cast<std::uint64_t>(std::llround(cmd.duration_s() / kControlDt));
+    StepTestRun run;
+    run.seed = sp.seed;
+    std::uint64_t would_fall_back = 0;
+    for (std::uint64_t k = 0; k < steps; ++k) {
+      const auto& r = loop.step();
+      run.roll.t_s.push_back(r.t_s);
+      run.roll.setpoint_deg.push_back(r.setpoint.roll_deg);
+      run.roll.true_deg.push_back(r.pose.roll_deg);
+      run.roll.est_deg.push_back(r.target.stateEstimate_roll);
+      run.x_m.push_back(r.pose.x_m);
+      run.x_sp_m.push_back(position_target_x(r.t_s));
+      if (loop.sim_state().on_ground || std::fabs(r.pose.roll_deg) > o.crash_tilt_deg ||
+          std::fabs(r.pose.pitch_deg) > o.crash_tilt_deg)
+        run.crashed = true;
+      if (!lo.fallback) {
+        const expert::ExpertController* e =
+            is_expert ? dynamic_cast<expert::ExpertController*>(&c) : loop.shadow();
+        if (e && rate_error_exceeds(*e, r.imu, lo.fallback_rate_error_dps)) ++would_fall_back;
+      }
+      if (r.t_s >= 1.0)
+        run.max_abs_x_error_m = std::max(run.max_abs_x_error_m, std::fabs(r.pose.x_m - run.x_sp_m.back()));
+    }
+    run.fallback_steps = lo.fallback ? loop.fallback_steps() : would_fall_back;
+    run.final_x_m = run.x_m.empty() ? 0.0 : run.x_m.back();
+    res.crashes += run.crashed ? 1 : 0;
+    res.fallback_steps += run.fallback_steps;
+    rolls.push_back(run.roll);
+    res.runs.push_back(std::move(run));
+  }
+  res.wall_s = wall_since(t0);
+  if (o.profile == "step") res.metrics = flight::step_test_metrics(rolls);
+  for (const auto& [label, st] : stages) res.activity.push_back({label, snn_control::activity_report(*st)});
+  return res;
+}
+
+}  // namespace snnpilot::pipeline

@@ -1,0 +1,252 @@
+// Training (moved here from apps/snnpilot/cmd_train.cpp so the demo runs the same code), merge, prune.
+#include "snnpilot/pipeline/learn.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "snnpilot/common/error.hpp"
+#include "snnpilot/flight/json.hpp"
+#include "snnpilot/flight/svg_plot.hpp"
+#include "snnpilot/recorder/dataset.hpp"
+#include "snnpilot/replay/replay.hpp"
+#include "snnpilot/snn/blob.hpp"
+#include "snnpilot/snn/merge.hpp"
+#include "snnpilot/snn/spec.hpp"
+
+namespace snnpilot::pipeline {
+
+using namespace snnpilot::trainer;
+
+namespace {
+
+std::string stem_of(const std::string& out) {
+  const std::filesystem::path p(out);
+  return (p.parent_path() / p.stem()).string();
+}
+
+std::string duration(double s) {
+  char b[32];
+  if (!std::isfinite(s) || s < 0) return "?";
+  const long t = std::lround(s);
+  if (t >= 3600)
+    std::snprintf(b, sizeof b, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  else
+    std::snprintf(b, sizeof b, "%ldm%02lds", t / 60, t % 60);
+  return b;
+}
+
+void save_blob_atomically(const std::string& path, const snn::NetworkParams& p) {
+  const std::string tmp = path + ".tmp";
+  snn::save_blob_file(tmp, p);
+  std::filesystem::rename(tmp, path);
+}
+
+void write_plot(const std::string& path, const std::vector<EpochRecord>& h, const std::string& title) {
+  flight::Series train{"train loss"}, val{"validation loss"};
+  train.color = "#1f77b4";
+  val.color = "#d62728";
+  for (const auto& r : h) {
+    train.x.push_back(r.epoch);
+    train.y.push_back(r.train_loss);
+    if (r.validated) {
+      val.x.push_back(r.epoch);
+      val.y.push_back(r.validation.loss);
+    }
+  }
+  flight::PlotOptions o;
+  o.title = title;
+  o.x_label = "epoch";
+  o.y_label = "loss";
+  o.log_y = true;
+  flight::write_svg_line_plot(path, {train, val}, o);
+}
+
+// The split folder of every dataset, as one FlightSet (the union).
+FlightSet load_union(const std::vector<std::string>& roots, const std::string& split, const ColumnRecipe& c) {
+  if (roots.empty()) throw Error("train: no dataset folder given (--data DIR, repeatable)");
+  FlightSet set = FlightSet::load((std::filesystem::path(roots[0]) / split).string(), c);
+  for (std::size_t k = 1; k < roots.size(); ++k) {
+    FlightSet more = FlightSet::load((std::filesystem::path(roots[k]) / split).string(), c);
+    for (const auto& f : more.flights()) set.add(f);
+  }
+  return set;
+}
+
+std::string join(const std::vector<std::string>& v, const char* sep) {
+  std::string o;
+  for (std::size_t k = 0; k < v.size(); ++k) o += (k ? sep : "") + v[k];
+  return o;
+}
+
+}  // namespace
+
+TrainResult train_network(const TrainJob& o) {
+  if (o.recipe.empty() || o.out.empty()) throw Error("train: --recipe and --out are required");
+  const char* px = o.prefix.c_str();
+  TrainConfig cfg = load_recipe(o.recipe, o.sets);
+  FlightSet train = load_union(o.data, cfg.train_folder, cfg.columns);
+  FlightSet val = load_union(o.data, cfg.validation_folder, cfg.columns);
+  const std::string ckpt = o.checkpoint.empty() ? o.out + ".ckpt" : o.checkpoint;
+  snn::NetworkParams initial;
+  if (!o.init.empty()) {
+    initial = load_blob_or_explain(o.init);
+    if (initial.kind != cfg.kind)
+      throw Error(SourceLocation{o.init, 0}, "holds a " + std::string(snn::to_string(initial.kind)) +
+                                                 " network but the recipe (" + o.recipe + ") trains a " +
+                                                 std::string(snn::to_string(cfg.kind)));
+  } else {
+    initial = initial_params(cfg);
+  }
+  const std::size_t train_samples = train.samples(), val_samples = val.samples();
+  if (!std::filesystem::path(o.out).parent_path().empty())
+    std::filesystem::create_directories(std::filesystem::path(o.out).parent_path());
+  Training run(cfg, std::move(train), std::move(val), std::move(initial));
+  if (o.resume) {
+    if (!std::filesystem::exists(ckpt))
+      throw Error(SourceLocation{ckpt, 0}, "--resume: no checkpoint here (train without --resume to start afresh)");
+    run.load_checkpoint(ckpt);
+    std::printf("%strain: resumed %s at epoch %d (best validation loss %.6g at epoch %d)\n", px, ckpt.c_str(),
+                run.epoch(), run.best_loss(), run.best_epoch());
+  }
+  TrainResult res;
+  res.out = o.out;
+  res.curve = o.curve.empty() ? stem_of(o.out) + ".loss.csv" : o.curve;
+  res.plot = o.plot.empty() ? stem_of(o.out) + ".loss.svg" : o.plot;
+  const auto& outputs = cfg.columns.outputs;
+  std::printf(
+      "%strain: %s network, %zu parameters; %zu training sequences (%zu samples), %zu validation (%zu "
+      "samples) from %s\n",
+      px, std::string(snn::to_string(cfg.kind)).c_str(), tensors_of<float>(run.best_params()).size(), run.train_sequences(), train_samples,
+      run.validation_sequences(), val_samples, join(o.data, " + ").c_str());
+  std::printf("%strain: %d epochs × %d batches × %d sequences × %d steps, %d threads, recipe %s\n", px,
+              cfg.epochs, cfg.batches_per_epoch, cfg.batch, cfg.seq_len, cfg.threads, o.recipe.c_str());
+  std::fflush(stdout);
+  const int start_epoch = run.epoch();
+  const double start_elapsed = run.history().empty() ? 0.0 : run.history().back().elapsed_s;
+  double sps_sum = 0.0;
+  int sps_n = 0;
+  while (!run.done()) {
+    const EpochRecord r = run.run_epoch();
+    sps_sum += r.sample_steps_per_s;
+    ++sps_n;
+    if (r.improved) save_blob_atomically(o.out, run.best_params());
+    if (r.epoch % cfg.checkpoint_every == 0 || run.done()) run.save_checkpoint(ckpt);
+    if (!o.quiet) {
+      const double per_epoch = (r.elapsed_s - start_elapsed) / double(r.epoch - start_epoch);
+      std::string line = o.prefix;
+      char b[256];
+      std::snprintf(b, sizeof b, "epoch %4d/%d  train %.5f", r.epoch, cfg.epochs, r.train_loss);
+      line += b;
+      if (r.validated) {
+        std::snprintf(b, sizeof b, "  val %.5f%s  rmse", r.validation.loss, r.improved ? " *" : "  ");
+        line += b;
+        for (double x : r.validation.rmse) std::snprintf(b, sizeof b, " %.3g", x), line += b;
+        line += "  rho";
+        for (double x : r.validation.rho) std::snprintf(b, sizeof b, " %.3f", x), line += b;
+      }
+      std::snprintf(b, sizeof b, "  %.1fk sample-steps/s  %s  ETA %s", r.sample_steps_per_s / 1e3,
+                    duration(r.elapsed_s).c_str(), duration(per_epoch * (cfg.epochs - r.epoch)).c_str());
+      line += b;
+      std::puts(line.c_str());
+      std::fflush(stdout);
+    }
+    if (r.epoch % 10 == 0) write_history_csv(res.curve, run.history(), outputs);
+  }
+  write_history_csv(res.curve, run.history(), outputs);
+  write_plot(res.plot, run.history(),
+             o.title.empty() ? std::string(snn::to_string(cfg.kind)) + " training (" + o.recipe + ")" : o.title);
+  // Normally written on the first improvement; make sure a model file exists whatever the history.
+  if (!std::filesystem::exists(o.out)) save_blob_atomically(o.out, run.best_params());
+  const EpochRecord* best = nullptr;
+  for (const auto& r : run.history())
+    if (r.epoch == run.best_epoch()) best = &r;
+  res.train_time_s = run.history().empty() ? 0.0 : run.history().back().elapsed_s;
+  std::printf("%strain: best validation loss %.6g at epoch %d of %d, %s of training, %.1fk sample-steps/s mean\n",
+              px, run.best_loss(), run.best_epoch(), run.epoch(), duration(res.train_time_s).c_str(),
+              sps_n ? sps_sum / sps_n / 1e3 : 0.0);
+  if (best) {
+    for (std::size_t k = 0; k < outputs.size(); ++k)
+      std::printf("%s  %-24s validation RMSE %.4g %s, Pearson %.4f\n", px, outputs[k].c_str(),
+                  best->validation.rmse[k], snn::network_spec(cfg.kind).outputs[k].unit.c_str(),
+                  best->validation.rho[k]);
+    res.best = best->validation;
+  }
+  std::printf("%s  model %s, checkpoint %s, loss curve %s, plot %s\n", px, o.out.c_str(), ckpt.c_str(),
+              res.curve.c_str(), res.plot.c_str());
+  std::fflush(stdout);
+  res.config = cfg;
+  res.history = run.history();
+  res.best_epoch = run.best_epoch();
+  res.best_loss = run.best_loss();
+  if (!o.json.empty()) {
+    flight::JsonObject j;
+    j.set("command", "train").set("network", std::string(snn::to_string(cfg.kind))).set("recipe", o.recipe);
+    j.set("data", join(o.data, ",")).set("out", o.out).set("epochs", run.epoch()).set("best_epoch", run.best_epoch());
+    j.set("best_val_loss", run.best_loss()).set("train_time_s", res.train_time_s);
+    j.set("sample_steps_per_s", sps_n ? sps_sum / sps_n : 0.0).set("threads", cfg.threads);
+    j.set("train_sequences", static_cast<long long>(run.train_sequences()));
+    j.set("validation_sequences", static_cast<long long>(run.validation_sequences()));
+    if (best) {
+      flight::JsonObject rm, rh;
+      for (std::size_t k = 0; k < outputs.size(); ++k) {
+        rm.set(outputs[k], best->validation.rmse[k]);
+        rh.set(outputs[k], best->validation.rho[k]);
+      }
+      j.set("val_rmse", rm).set("val_pearson", rh);
+    }
+    j.write(o.json);
+  }
+  return res;
+}
+
+snn::NetworkParams load_blob_or_explain(const std::string& file) {
+  if (!std::filesystem::exists(file))
+    throw Error("`" + file + "` does not exist (train it with `snnpilot train` or run the stage that writes it)");
+  const snn::BlobReport r = snn::validate_blob(snn::read_file_bytes(file));
+  if (!r.ok() || !r.params) {
+    std::ostringstream o;
+    o << "`" << file << "` is not a valid parameter blob:";
+    for (auto& p : r.problems) o << "\n  " << snn::to_string(p.issue) << ": " << p.message;
+    throw Error(o.str());
+  }
+  return *r.params;
+}
+
+snn::NetworkParams merge_files(const std::string& est, const std::string& ctrl, const std::string& out,
+                               std::uint64_t version) {
+  snn::NetworkParams m = snn::merge(load_blob_or_explain(est), load_blob_or_explain(ctrl));
+  if (version) m.version = version;
+  snn::save_blob_file(out, m);
+  return m;
+}
+
+std::vector<snn::Matrix> test_sequences(const snn::NetworkParams& p, const std::string& folder, int max_steps) {
+  if (!std::filesystem::is_directory(folder))
+    throw Error("test flights: `" + folder + "` is not a folder (record a dataset with `snnpilot record`)");
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(folder))
+    if (e.path().extension() == ".csv") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw Error("test flights: no .csv in `" + folder + "`");
+  std::vector<snn::Matrix> seqs;
+  for (const auto& f : files) {
+    auto rows = recorder::read_flight_csv(f);
+    if (max_steps > 0 && rows.size() > static_cast<std::size_t>(max_steps)) rows.resize(max_steps);
+    seqs.push_back(replay::logged_inputs(p.spec(), rows));
+  }
+  return seqs;
+}
+
+snn::PruneResult prune_file(const std::string& in, const std::string& out, std::vector<int> sizes,
+                            const std::vector<snn::Matrix>& sequences) {
+  const snn::NetworkParams p = load_blob_or_explain(in);
+  if (sizes.empty()) sizes = snn::default_prune_sizes(p.kind);
+  const snn::PruneResult r = snn::prune(p, sizes, sequences);
+  snn::save_blob_file(out, r.pruned);
+  return r;
+}
+
+}  // namespace snnpilot::pipeline

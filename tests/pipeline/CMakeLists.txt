@@ -1,0 +1,1 @@
+snnpilot_add_gtest(NAME pipeline_tests SOURCES demo_test.cpp LIBS snnpilot::pipeline TIMEOUT 120)

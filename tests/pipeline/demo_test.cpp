@@ -1,0 +1,136 @@
+// The demo pipeline end to end in miniature (tiny networks, seconds of data): every stage runs, reads
+// what the previous one wrote, and the report is complete; a resumed run redoes only the later stages.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "snnpilot/common/error.hpp"
+#include "snnpilot/expert/expert.hpp"
+#include "snnpilot/pipeline/demo.hpp"
+#include "snnpilot/pipeline/flights.hpp"
+#include "snnpilot/snn/blob.hpp"
+#include "snnpilot/snn/spec.hpp"
+
+namespace fs = std::filesystem;
+using namespace snnpilot;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("snnpilot_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+int csv_count(const fs::path& d) {
+  int n = 0;
+  if (!fs::exists(d)) return 0;
+  for (const auto& e : fs::directory_iterator(d)) n += e.path().extension() == ".csv";
+  return n;
+}
+
+}  // namespace
+
+TEST(Demo, MiniatureRunsEveryStageAndWritesTheReport) {
+  // GIVEN the miniature configuration in an empty folder
+  const fs::path out = fresh_dir("demo");
+  pipeline::DemoConfig c = pipeline::DemoConfig::miniature();
+  c.out = out.string();
+
+  // WHEN the whole demo runs
+  const pipeline::DemoResult r = pipeline::run_demo(c);
+
+  // THEN every stage ran, in order, and was timed
+  std::vector<std::string> names;
+  for (const auto& s : r.stages) names.push_back(s.stage);
+  EXPECT_EQ(names, (std::vector<std::string>{"record", "train", "merge", "prune", "dagger", "steptest", "report"}));
+  // AND the three datasets have Train / Validation / Test flights
+  for (const char* d : {"data_augmented", "data_clean", "data_dagger"})
+    for (const char* split : {"Train", "Validation", "Test"})
+      EXPECT_GE(csv_count(out / "demo_work" / d / split), 1) << d << "/" << split;
+  // AND the final network is a merged network pruned to the configured sizes
+  const auto final_net = snn::load_blob_file((out / "report" / "final.snnw").string());
+  EXPECT_EQ(final_net.kind, snn::NetworkKind::merged);
+  EXPECT_EQ(final_net.layer_sizes(), c.prune_sizes);
+  // AND the report holds every figure and the table in all formats, the index showing them
+  for (const char* f : {"index.html", "table.md", "table.json", "table.html", "table.txt", "steptest.svg",
+                        "position.svg", "delay.svg", "loss.svg"})
+    EXPECT_TRUE(fs::exists(out / "report" / f)) << f;
+  const std::string index = read(out / "report" / "index.html");
+  for (const char* f : {"steptest.svg", "position.svg", "delay.svg", "loss.svg", "<table>"})
+    EXPECT_NE(index.find(f), std::string::npos) << f;
+  EXPECT_EQ(index.find("http"), std::string::npos) << "the index must need no network";
+  // AND the table has the paper's five rows with our numbers and the paper's
+  for (const char* row : {"SNN (time-shifted & augm.)", "SNN (augmented)", "SNN (time-shifted)", "SNN (baseline)",
+                          "PID", "3.03", "2.67"})
+    EXPECT_NE(r.table.find(row), std::string::npos) << row;
+  // AND the step-test figure has one panel per controller, each with every run
+  const std::string svg = read(out / "report" / "steptest.svg");
+  std::size_t panels = 0;
+  for (auto at = svg.find("<svg"); at != std::string::npos; at = svg.find("<svg", at + 1)) ++panels;
+  EXPECT_EQ(panels, 1u + 5u);
+
+  // WHEN it resumes from the step test with the networks removed from the report
+  fs::remove(out / "report" / "final.snnw");
+  c.from = pipeline::Stage::steptest;
+  const pipeline::DemoResult again = pipeline::run_demo(c);
+  // THEN only the last two stages ran and the report is whole again
+  ASSERT_EQ(again.stages.size(), 2u);
+  EXPECT_EQ(again.stages[0].stage, "steptest");
+  EXPECT_TRUE(fs::exists(out / "report" / "final.snnw"));
+  fs::remove_all(out);
+}
+
+TEST(Demo, ResumingWithoutTheEarlierStagesNamesTheStageToRun) {
+  // GIVEN an empty folder
+  const fs::path out = fresh_dir("demo_missing");
+  pipeline::DemoConfig c = pipeline::DemoConfig::miniature();
+  c.out = out.string();
+  c.from = pipeline::Stage::merge;
+  // WHEN the demo resumes at merge THEN it fails naming the missing file and the stage that writes it
+  try {
+    pipeline::run_demo(c);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("estimator.snnw"), std::string::npos) << m;
+    EXPECT_NE(m.find("--from train"), std::string::npos) << m;
+  }
+  fs::remove_all(out);
+}
+
+TEST(Demo, UnknownStageListsTheStages) {
+  // GIVEN / WHEN a misspelt stage THEN the error lists every stage
+  try {
+    pipeline::parse_stage("trian");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("record, train, merge, prune, dagger, steptest, report"), std::string::npos);
+  }
+}
+
+TEST(StepTest, ExpertFliesTheAttitudeStepWithoutCrashAndTracks) {
+  // GIVEN the expert and two runs of the paper's roll step
+  expert::ExpertController e;
+  pipeline::StepTestOptions o;
+  o.runs = 2;
+  // WHEN flown
+  const auto r = pipeline::run_step_test(e, o);
+  // THEN no crash, the metrics exist and the roll follows the ±10° setpoint within a few degrees RMSE
+  EXPECT_EQ(r.crashes, 0);
+  ASSERT_EQ(r.runs.size(), 2u);
+  EXPECT_GT(r.metrics.est_roll.rmse_deg, 0.5);
+  EXPECT_LT(r.metrics.est_roll.rmse_deg, 5.0);
+  EXPECT_TRUE(r.activity.empty());
+}
