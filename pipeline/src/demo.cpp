@@ -328,6 +328,7 @@ class Demo {
       TrainJob j = controller_job(v, c_.retrain_epochs);
       j.data = {p_.data_aug(), p_.data_dagger()};
       j.init = p_.ctrl(v.key, true);
+      j.sets.push_back("lr=1e-3");  // fine-tuning: a quarter of the first round's starting rate
       require(j.init, "train");
       j.out = p_.ctrl(v.key);
       j.title = "controller, " + v.label + ", round 2 (union with the second collection)";

@@ -25,15 +25,15 @@ struct DemoConfig {
   std::vector<std::string> sim_configs;
 
   // Data (simulated minutes of manual flight; the paper: 20 minutes)
-  double record_minutes = 6;      ///< per dataset: augmented (disturbances) and clean
+  double record_minutes = 10;     ///< per dataset: augmented (disturbances) and clean
   double flight_minutes = 0.5;    ///< one CSV per flight; Validation and Test get ≈10 % of flights each
-  double dagger_minutes = 3;      ///< the second collection (the merged SNN flying, expert in shadow)
+  double dagger_minutes = 4;      ///< the second collection (the merged SNN flying, expert in shadow)
   std::string disturbance = "paper";
 
   // Training (recipes in trainer/recipes; these override their keys)
-  int estimator_epochs = 60;
-  int controller_epochs = 40;     ///< first round
-  int retrain_epochs = 20;        ///< on the union after the second collection (the un-augmented
+  int estimator_epochs = 150;
+  int controller_epochs = 100;    ///< first round
+  int retrain_epochs = 50;        ///< on the union after the second collection (the un-augmented
                                   ///< variants get controller_epochs + retrain_epochs in one go)
   int seq_len = 500;
   int batch = 16;
