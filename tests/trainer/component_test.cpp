@@ -146,16 +146,17 @@ TEST_F(TrainerComponentTest, SamplesBecomeADatasetAndVersionedBlobs) {
   ASSERT_TRUE(tx.pub.wait_for_matched(1, 5s));
   // WHEN 2400 samples of one flight are published
   for (int k = 0; k < 2400; ++k) ASSERT_TRUE(tx.pub.publish(sample(7, k)));
-  // THEN every sample is on disk, and a valid estimator blob of version 1 arrives
+  // THEN every sample is on disk, and a valid estimator blob arrives (with depth 1, a reader matched after
+  // the first publications sees only the newest: its version is ≥ 1)
   ASSERT_TRUE(test::eventually([&] { return rows_on_disk(dir_ / "data") == 2400; }, 10s))
       << rows_on_disk(dir_ / "data");
   ASSERT_TRUE(test::eventually([&] { return !rx.got().empty(); }, 30s));
   const auto first = rx.got().front();
-  EXPECT_EQ(first.version(), 1u);
+  EXPECT_GE(first.version(), 1u);
   EXPECT_EQ(first.kind(), "estimator");
   const snn::NetworkParams p = snn::read_blob(first.data());
   EXPECT_EQ(p.kind, snn::NetworkKind::estimator);
-  EXPECT_EQ(p.version, 1u);
+  EXPECT_EQ(p.version, first.version());
   // AND versions only ever increase
   std::this_thread::sleep_for(300ms);
   const auto all = rx.got();

@@ -7,7 +7,9 @@
 
 namespace snnpilot::trainer::testing {
 
-/// 3 inputs → 4 feed-forward LIF → 5 recurrent LIF with direct input (the last 2 integrators) → 2 outputs.
+/// 3 inputs (the first layer reads the first 2, as the merged network's estimator layers read the IMU
+/// columns only) → 4 feed-forward LIF → 5 recurrent LIF with direct input of all 3 (the last 2 are
+/// integrators) → 2 outputs.
 inline Architecture tiny_architecture() {
   Architecture a;
   a.names = {"t.l1", "t.l2"};
@@ -18,6 +20,7 @@ inline Architecture tiny_architecture() {
   a.integrator[1][3] = a.integrator[1][4] = 1.0f;
   a.n_inputs = 3;
   a.n_outputs = 2;
+  a.first_layer_inputs = 2;
   return a;
 }
 

@@ -26,7 +26,7 @@
   <param name="clip_norm" value="1"/>
   <param name="batch" value="32"/>
   <param name="batches_per_epoch" value="10"/>
-  <param name="epochs" value="150"/>
+  <param name="epochs" value="400"/>                <!-- the paper's 400; 150 reach ≈1.3° RMSE -->
   <param name="validate_every" value="2"/>
   <param name="checkpoint_every" value="10"/>
   <param name="threads" value="2"/>

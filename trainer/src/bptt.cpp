@@ -146,7 +146,10 @@ struct BpttWorker<S>::Impl {
     const LayerTensors<S>& t = params->layers[static_cast<std::size_t>(l)];
     const Mat<S>& x = l == 0 ? *inputs : layers[static_cast<std::size_t>(l) - 1].s;
     // I_in = W_ff·x + W_in·u (all steps at once) + W_rec·s_prev (step by step below).
-    product<S>(false, view<S>(t.w_ff), false, view<S>(x), S(0), view<S>(w.cur));
+    // Layer 0 reads the leading w_ff.cols() input columns only (spec.first_layer_inputs).
+    View<S> xv = view<S>(x);
+    if (l == 0) xv.rows = static_cast<int>(t.w_ff.cols());
+    product<S>(false, view<S>(t.w_ff), false, xv, S(0), view<S>(w.cur));
     if (t.w_in.size()) product<S>(false, view<S>(t.w_in), false, view<S>(*inputs), S(1), view<S>(w.cur));
     const int B = batch;
     const int n = w.n;
@@ -250,7 +253,9 @@ struct BpttWorker<S>::Impl {
     }
     // Weight gradients: one GEMM each over all steps.
     const Mat<S>& x = l == 0 ? *inputs : layers[static_cast<std::size_t>(l) - 1].s;
-    product<S>(false, view<S>(gI), true, view<S>(x), S(1), view<S>(g.w_ff));
+    View<S> xv = view<S>(x);
+    if (l == 0) xv.rows = static_cast<int>(t.w_ff.cols());
+    product<S>(false, view<S>(gI), true, xv, S(1), view<S>(g.w_ff));
     if (t.w_in.size()) product<S>(false, view<S>(gI), true, view<S>(*inputs), S(1), view<S>(g.w_in));
     if (rec && steps > 1) {
       const Eigen::Index m = static_cast<Eigen::Index>(steps - 1) * B;

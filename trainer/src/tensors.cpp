@@ -62,6 +62,7 @@ Architecture architecture_of(const snn::NetworkParams& p) {
   }
   a.n_inputs = p.n_inputs();
   a.n_outputs = p.n_outputs();
+  a.first_layer_inputs = p.layers.empty() ? p.n_inputs() : static_cast<int>(p.layers[0].w_ff.cols());
   return a;
 }
 

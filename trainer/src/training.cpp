@@ -104,7 +104,7 @@ snn::NetworkParams initial_params(const TrainConfig& cfg) {
   if (custom) {
     // The same distributions as snn::init_params at other sizes.
     snn::Rng r2(cfg.seed);
-    int prev = p.n_inputs();
+    int prev = spec.first_layer_inputs > 0 ? spec.first_layer_inputs : p.n_inputs();
     for (std::size_t l = 0; l < p.layers.size(); ++l) {
       const int n = cfg.layer_sizes[l];
       const auto& ls = spec.layers[l];

@@ -90,9 +90,15 @@ struct Architecture {
   std::vector<Vec<float>> integrator;  ///< per layer: 1 = integrator neuron (leaks and θ fixed to 1)
   int n_inputs = 0;
   int n_outputs = 0;
+  /// The first layer's projection reads the leading this-many input columns (snn::NetworkSpec::
+  /// first_layer_inputs: the merged network's estimator layers never see the setpoints); 0: all.
+  int first_layer_inputs = 0;
 
   int layer_count() const { return static_cast<int>(sizes.size()); }
-  int input_size(int l) const { return l == 0 ? n_inputs : sizes[static_cast<std::size_t>(l) - 1]; }
+  int input_size(int l) const {
+    return l == 0 ? (first_layer_inputs > 0 ? first_layer_inputs : n_inputs)
+                  : sizes[static_cast<std::size_t>(l) - 1];
+  }
   /// All tensor names, blob order (as NetTensors::visit).
   std::vector<std::string> tensor_names() const;
 };
