@@ -484,7 +484,8 @@ class Demo {
       std::vector<std::string> names;
       for (const auto& o : net->params().spec().outputs) names.push_back(o.name);
       const auto d = replay::delay_analysis(out, target, rows, names, c_.delay_max_shift);
-      flight::Series s{v.label};
+      flight::Series s;
+      s.label = v.label;
       for (std::size_t i = 0; i < d.shifts.size(); ++i) {
         s.x.push_back(d.shifts[i]);
         s.y.push_back(d.mean[i]);

@@ -45,7 +45,9 @@ void save_blob_atomically(const std::string& path, const snn::NetworkParams& p) 
 }
 
 void write_plot(const std::string& path, const std::vector<EpochRecord>& h, const std::string& title) {
-  flight::Series train{"train loss"}, val{"validation loss"};
+  flight::Series train, val;
+  train.label = "train loss";
+  val.label = "validation loss";
   train.color = "#1f77b4";
   val.color = "#d62728";
   for (const auto& r : h) {
