@@ -11,7 +11,7 @@ namespace snnpilot::flight {
 
 struct Series {
   std::string label;  // empty: not in the legend
-  std::vector<double> x, y;
+  std::vector<double> x{}, y{};
   std::string color = "#1f77b4";
   double width = 1.5;
   double opacity = 1.0;
