@@ -22,9 +22,11 @@ test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j$(JOBS) $(CTEST_ARGS)
 
 # libfastrtps 2.9 itself trips new-delete-type-mismatch (its statistics writer, inside the library, not
-# our code): that one check is off; everything else ASan and UBSan find fails the run.
+# our code): that one check is off; leaks inside libcrypto (Fast DDS's security plugin) are suppressed by
+# tests/lsan.supp; everything else ASan, LSan and UBSan find fails the run.
 test-asan:
 	@ASAN_OPTIONS=new_delete_type_mismatch=0:$(ASAN_OPTIONS) UBSAN_OPTIONS=print_stacktrace=1 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
 	  $(MAKE) --no-print-directory test PRESET=asan
 
 demo: build
