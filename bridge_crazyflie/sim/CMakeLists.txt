@@ -3,9 +3,10 @@ add_library(snnpilot_sim STATIC src/lpf2p.cpp src/mixer.cpp src/params.cpp src/s
 add_library(snnpilot::sim ALIAS snnpilot_sim)
 target_include_directories(snnpilot_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(snnpilot_sim PUBLIC snnpilot::types snnpilot::common Eigen3::Eigen)
+# config_files() finds config/crazyflie_teensy.xml in the source tree.
+target_compile_definitions(snnpilot_sim PRIVATE SNNPILOT_SOURCE_DIR="${SNNPILOT_SOURCE_DIR}")
 snnpilot_expose(snnpilot_sim)
 
 # The DDS component (lockstep / realtime bridge). The library above stays free of DDS.
 snnpilot_add_component(NAME snnpilot_bridge_sim SOURCES component/bridge_sim.cpp
                        LIBS snnpilot::sim snnpilot::commander)
-target_compile_definitions(snnpilot_bridge_sim PRIVATE SNNPILOT_SOURCE_DIR="${SNNPILOT_SOURCE_DIR}")

@@ -10,4 +10,3 @@ snnpilot_expose(snnpilot_commander)
 # The DDS component.
 snnpilot_add_component(NAME snnpilot_commander_component SOURCES component/commander_component.cpp
                        LIBS snnpilot::commander snnpilot::sim)
-target_compile_definitions(snnpilot_commander_component PRIVATE SNNPILOT_SOURCE_DIR="${SNNPILOT_SOURCE_DIR}")

@@ -38,10 +38,7 @@ bool rate_error_exceeds(const expert::ExpertController& e, const Imu& imu, float
 }  // namespace
 
 sim::SimParams load_sim(const SimSetup& s, std::uint64_t offset) {
-  std::vector<std::string> files;
-  const std::string repo_config = std::string(SNNPILOT_SOURCE_DIR) + "/config/crazyflie_teensy.xml";
-  if (std::filesystem::exists(repo_config)) files.push_back(repo_config);
-  for (const auto& f : s.configs) files.push_back(f);
+  const auto files = sim::config_files(s.configs);
   RawParams overrides;
   if (s.seed_given) overrides["seed"] = RawParam{std::to_string(s.seed + offset), {"--seed", 0}};
   sim::SimParams p = sim::load_sim_params(files, overrides);
@@ -84,7 +81,8 @@ std::unique_ptr<Controller> make_controller(const ControllerChoice& o) {
 
 std::vector<std::pair<std::string, const snn_control::SnnStage*>> snn_stages(Controller& c) {
   std::vector<std::pair<std::string, const snn_control::SnnStage*>> stages;
-  if (auto* m = dynamic_cast<snn_control::MergedSnnController*>(&c)) stages.push_back({"merged", &m->stage()});
+  if (auto* m = dynamic_cast<snn_control::MergedSnnController*>(&c))
+    stages.push_back({"merged", &m->stage()});
   if (auto* s = dynamic_cast<snn_control::SplitSnnController*>(&c)) {
     stages.push_back({"estimator", &s->estimator().stage()});
     stages.push_back({"controller", &s->controller().stage()});
@@ -115,8 +113,9 @@ RecordResult record_dataset(Controller& flying, const RecordOptions& o) {
     lo.fallback = o.fallback && !is_expert;
     flight::SimLoop loop(sim, cmd, flying, sp.seed, lo);
     const auto split = recorder::split_for_flight(k, flights);
-    (split == recorder::Split::Train ? res.train : split == recorder::Split::Validation ? res.validation
-                                                                                        : res.test)++;
+    (split == recorder::Split::Train        ? res.train
+     : split == recorder::Split::Validation ? res.validation
+                                            : res.test)++;
     char name[64];
     std::snprintf(name, sizeof name, "flight_%03d.csv", o.first_flight_id + k);
     const std::string path = (std::filesystem::path(o.out) / recorder::split_folder(split) / name).string();
@@ -137,7 +136,8 @@ RecordResult record_dataset(Controller& flying, const RecordOptions& o) {
         const double sim_done = done_s + double(i + 1) * kControlDt;
         const double rate = sim_done / std::max(wall, 1e-9);
         const double eta = (total_s - sim_done) / std::max(rate, 1e-9);
-        std::fprintf(stderr, "\r%s: %5.1f / %.1f simulated min, %6.1fx real time, ETA %3.0f s, flight %d/%d   ",
+        std::fprintf(stderr,
+                     "\r%s: %5.1f / %.1f simulated min, %6.1fx real time, ETA %3.0f s, flight %d/%d   ",
                      o.label.c_str(), sim_done / 60.0, total_s / 60.0, rate, eta, k + 1, flights);
         std::fflush(stderr);
       }

@@ -7,7 +7,6 @@
 //  - mode=realtime: every 2 ms of wall clock, with whatever torque of step t arrived by then (else a miss).
 // The deck's reply delay (torque_delay_steps) is inside the simulator, as in SimLoop.
 #include <chrono>
-#include <filesystem>
 
 #include "snnpilot/commander/commander.hpp"
 #include "snnpilot/framework/convert.hpp"
@@ -17,10 +16,6 @@
 #include "snnpilot/msg/TorqueCommand.h"
 #include "snnpilot/sim/params.hpp"
 #include "snnpilot/sim/simulator.hpp"
-
-#ifndef SNNPILOT_SOURCE_DIR
-#define SNNPILOT_SOURCE_DIR "."
-#endif
 
 namespace snnpilot::sim {
 namespace {
@@ -53,10 +48,7 @@ class BridgeSim : public Component {
 
  protected:
   void on_configure() override {
-    std::vector<std::string> files;
-    const std::string repo_config = std::string(SNNPILOT_SOURCE_DIR) + "/config/crazyflie_teensy.xml";
-    if (std::filesystem::exists(repo_config)) files.push_back(repo_config);
-    if (!params().get_string("sim_config").empty()) files.push_back(params().get_string("sim_config"));
+    const auto files = config_files({params().get_string("sim_config")});
     RawParams overrides;
     overrides["seed"] = RawParam{std::to_string(params().get_int("seed")), params().where("seed")};
     if (overrides["seed"].where.file.empty()) overrides["seed"].where.file = "bridge_sim seed";

@@ -1,6 +1,12 @@
 #include "snnpilot/sim/params.hpp"
 
+#include <filesystem>
+
 #include "snnpilot/common/xml.hpp"
+
+#ifndef SNNPILOT_SOURCE_DIR
+#define SNNPILOT_SOURCE_DIR "."
+#endif
 
 namespace snnpilot::sim {
 
@@ -125,6 +131,15 @@ SimParams load_sim_params(const std::vector<std::string>& files, const RawParams
   }
   for (auto& [k, v] : overrides) raw[k] = v;
   return sim_params_from(resolve_params(sim_param_table(), raw, "simulator"));
+}
+
+std::vector<std::string> config_files(const std::vector<std::string>& extra) {
+  std::vector<std::string> files;
+  const std::string repo_config = std::string(SNNPILOT_SOURCE_DIR) + "/config/crazyflie_teensy.xml";
+  if (std::filesystem::exists(repo_config)) files.push_back(repo_config);
+  for (const auto& f : extra)
+    if (!f.empty()) files.push_back(f);
+  return files;
 }
 
 }  // namespace snnpilot::sim

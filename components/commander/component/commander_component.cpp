@@ -1,6 +1,5 @@
 // commander: attitude setpoints from a profile, closing the position/altitude loops on `pose`.
 // One setpoint per pose, with the pose's seq (the lockstep loop relies on it).
-#include <filesystem>
 #include <optional>
 
 #include "snnpilot/commander/commander.hpp"
@@ -10,10 +9,6 @@
 #include "snnpilot/msg/Pose.h"
 #include "snnpilot/sim/params.hpp"
 #include "snnpilot/sim/simulator.hpp"
-
-#ifndef SNNPILOT_SOURCE_DIR
-#define SNNPILOT_SOURCE_DIR "."
-#endif
 
 namespace snnpilot::commander {
 namespace {
@@ -38,11 +33,7 @@ class CommanderComponent : public Component {
  protected:
   void on_configure() override {
     const CommanderParams cp = commander_params_from(params());
-    std::vector<std::string> files;
-    const std::string repo_config = std::string(SNNPILOT_SOURCE_DIR) + "/config/crazyflie_teensy.xml";
-    if (std::filesystem::exists(repo_config)) files.push_back(repo_config);
-    if (!params().get_string("sim_config").empty()) files.push_back(params().get_string("sim_config"));
-    const sim::Simulator sim(sim::load_sim_params(files));
+    const sim::Simulator sim(sim::load_sim_params(sim::config_files({params().get_string("sim_config")})));
     commander_.emplace(cp, make_profile(params().get_string("profile"), cp), sim.hover_command());
     pub_ = create_publisher<msg::AttitudeSetpoint>("setpoint", QosProfile::Command);
     create_subscription<msg::Pose>("pose", QosProfile::Sensor, [this](const msg::Pose& p) {

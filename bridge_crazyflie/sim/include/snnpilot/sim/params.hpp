@@ -69,4 +69,8 @@ RawParams read_sim_config(const std::string& path);
 /// Error with its file and line.
 SimParams load_sim_params(const std::vector<std::string>& files, const RawParams& overrides = {});
 
+/// The files a run's simulator is configured from: the repository's config/crazyflie_teensy.xml (when it
+/// exists), then `extra` in order (empty names skipped), each overriding the one before.
+std::vector<std::string> config_files(const std::vector<std::string>& extra = {});
+
 }  // namespace snnpilot::sim
