@@ -13,6 +13,7 @@ function(snnpilot_add_gtest)
     set(T_TIMEOUT 120)
   endif()
   add_executable(${T_NAME} ${T_SOURCES})
+  target_include_directories(${T_NAME} PRIVATE ${CMAKE_SOURCE_DIR}/tests/common)
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock Threads::Threads)
   target_compile_definitions(${T_NAME} PRIVATE SNNPILOT_SOURCE_DIR="${SNNPILOT_SOURCE_DIR}"
                                                SNNPILOT_BINARY_DIR="${CMAKE_BINARY_DIR}")
