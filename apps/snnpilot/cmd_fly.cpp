@@ -49,7 +49,7 @@ void add_flight_options(CLI::App* cmd, FlightOptions& o, const std::string& defa
   cmd->add_option("--model", o.model,
                   "network weights (.snnw): the merged network for --controller snn, the controller network "
                   "for --controller split");
-  cmd->add_option("--estimator", o.estimator, "estimator network weights (.snnw) for --controller split");
+  cmd->add_option("--estimator", o.estimator, "estimator network weights (.snnw) for --controller split, or `expert` (the complementary filter feeds the controller network)");
   cmd->add_option("--seed", o.seed, "seed of sensor noise, biases, pilot and disturbances")
       ->each([&o](const std::string&) { o.seed_given = true; });
   cmd->add_option(

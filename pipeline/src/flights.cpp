@@ -35,6 +35,31 @@ bool rate_error_exceeds(const expert::ExpertController& e, const Imu& imu, float
          std::fabs(es.rate_desired_yaw - imu.gyro_z_dps) > lim;
 }
 
+// The SNN controller network fed the expert's complementary-filter estimate instead of an SNN estimator's:
+// separates the controller's share of a split/merged SNN's error from the estimator's (`--estimator expert`).
+class ExpertEstimateSnnController final : public Controller {
+ public:
+  explicit ExpertEstimateSnnController(std::shared_ptr<const snn::CompiledNetwork> controller)
+      : controller_(controller),
+        name_("expert-estimator+" +
+              (controller->params().name.empty() ? std::string("controller") : controller->params().name)) {}
+  void reset() override {
+    expert_.reset();
+    controller_.reset();
+  }
+  TorqueCommand step(const Imu& imu, const AttitudeSetpoint& sp) override {
+    expert_.step(imu, sp);  // only its estimate is used
+    return controller_.step(imu, sp, expert_.state().estimate);
+  }
+  std::string_view name() const override { return name_; }
+  snn_control::SnnAttitudeController& controller() { return controller_; }
+
+ private:
+  expert::ExpertController expert_;
+  snn_control::SnnAttitudeController controller_;
+  std::string name_;
+};
+
 }  // namespace
 
 sim::SimParams load_sim(const SimSetup& s, std::uint64_t offset) {
@@ -72,8 +97,13 @@ std::unique_ptr<Controller> make_controller(const ControllerChoice& o) {
   if (o.kind != "split")
     throw Error("controller `" + o.kind + "` is unknown; use expert, snn (merged .snnw) or split");
   if (o.estimator.empty() || o.model.empty())
-    throw Error("--controller split needs --estimator EST.snnw and --model CTRL.snnw (got --estimator `" +
-                o.estimator + "`, --model `" + o.model + "`)");
+    throw Error(
+        "--controller split needs --estimator EST.snnw (or `expert`: the complementary filter) and "
+        "--model CTRL.snnw (got --estimator `" +
+        o.estimator + "`, --model `" + o.model + "`)");
+  if (o.estimator == "expert")
+    return std::make_unique<ExpertEstimateSnnController>(
+        snn_control::load_network_file(o.model, snn::NetworkKind::controller));
   return std::make_unique<snn_control::SplitSnnController>(
       snn_control::load_network_file(o.estimator, snn::NetworkKind::estimator),
       snn_control::load_network_file(o.model, snn::NetworkKind::controller));
@@ -87,6 +117,8 @@ std::vector<std::pair<std::string, const snn_control::SnnStage*>> snn_stages(Con
     stages.push_back({"estimator", &s->estimator().stage()});
     stages.push_back({"controller", &s->controller().stage()});
   }
+  if (auto* h = dynamic_cast<ExpertEstimateSnnController*>(&c))
+    stages.push_back({"controller", &h->controller().stage()});
   return stages;
 }
 

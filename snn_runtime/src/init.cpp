@@ -80,15 +80,18 @@ NetworkParams init_params(NetworkKind kind, Rng& rng, const InitOptions& options
     for (int k = 0; k < n; ++k) l.leak_v[k] = static_cast<float>(rng.normal(kLeakInitMean, ls.leak_init_std));
     l.threshold = Vector::Constant(n, kThresholdInit);
     l.integrator = Vector::Zero(n);
-    // Only layers that have integrators in the paper get them (the controller layer).
-    const int wanted = options.integrators >= 0 ? options.integrators : ls.default_integrators;
-    const int n_int = ls.default_integrators > 0 ? std::clamp(wanted, 0, n) : 0;
+    const int n_int = integrator_count(sp, p.layers.size(), n, options.integrators);
     for (int k = n - n_int; k < n; ++k) l.integrator[k] = 1.0f;
     p.layers.push_back(std::move(l));
     prev = n;
   }
   p.readout.w = kaiming_uniform(n_out, prev, options.weight_gain, rng);
   return p;
+}
+
+int integrator_count(const NetworkSpec& spec, std::size_t layer, int size, int wanted) {
+  if (layer + 1 != spec.layers.size()) return 0;
+  return std::clamp(wanted >= 0 ? wanted : spec.layers[layer].default_integrators, 0, size);
 }
 
 Matrix synthetic_inputs(NetworkKind kind, int steps, Rng& rng) {

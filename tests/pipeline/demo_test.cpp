@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -12,7 +13,9 @@
 #include "snnpilot/pipeline/demo.hpp"
 #include "snnpilot/pipeline/flights.hpp"
 #include "snnpilot/snn/blob.hpp"
+#include "snnpilot/snn/init.hpp"
 #include "snnpilot/snn/spec.hpp"
+#include "snnpilot/snn_control/snn_controllers.hpp"
 
 namespace fs = std::filesystem;
 using namespace snnpilot;
@@ -54,7 +57,8 @@ TEST(Demo, MiniatureRunsEveryStageAndWritesTheReport) {
   // THEN every stage ran, in order, and was timed
   std::vector<std::string> names;
   for (const auto& s : r.stages) names.push_back(s.stage);
-  EXPECT_EQ(names, (std::vector<std::string>{"record", "train", "merge", "prune", "dagger", "steptest", "report"}));
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"record", "train", "merge", "prune", "dagger", "steptest", "report"}));
   // AND the three datasets have Train / Validation / Test flights
   for (const char* d : {"data_augmented", "data_clean", "data_dagger"})
     for (const char* split : {"Train", "Validation", "Test"})
@@ -72,8 +76,8 @@ TEST(Demo, MiniatureRunsEveryStageAndWritesTheReport) {
     EXPECT_NE(index.find(f), std::string::npos) << f;
   EXPECT_EQ(index.find("http"), std::string::npos) << "the index must need no network";
   // AND the table has the paper's five rows with our numbers and the paper's
-  for (const char* row : {"SNN (time-shifted & augm.)", "SNN (augmented)", "SNN (time-shifted)", "SNN (baseline)",
-                          "PID", "3.03", "2.67"})
+  for (const char* row : {"SNN (time-shifted & augm.)", "SNN (augmented)", "SNN (time-shifted)",
+                          "SNN (baseline)", "PID", "3.03", "2.67"})
     EXPECT_NE(r.table.find(row), std::string::npos) << row;
   // AND the step-test figure has one panel per controller, each with every run
   const std::string svg = read(out / "report" / "steptest.svg");
@@ -116,7 +120,8 @@ TEST(Demo, UnknownStageListsTheStages) {
     pipeline::parse_stage("trian");
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("record, train, merge, prune, dagger, steptest, report"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("record, train, merge, prune, dagger, steptest, report"),
+              std::string::npos);
   }
 }
 
@@ -133,4 +138,47 @@ TEST(StepTest, ExpertFliesTheAttitudeStepWithoutCrashAndTracks) {
   EXPECT_GT(r.metrics.est_roll.rmse_deg, 0.5);
   EXPECT_LT(r.metrics.est_roll.rmse_deg, 5.0);
   EXPECT_TRUE(r.activity.empty());
+}
+
+TEST(StepTest, SplitWithExpertEstimatorFeedsTheComplementaryFilterToTheControllerNetwork) {
+  // GIVEN a controller network on disk and the choice `--controller split --estimator expert`
+  const fs::path dir = fresh_dir("hybrid");
+  snn::Rng rng(5);
+  const auto params = snn::init_params(snn::NetworkKind::controller, rng);
+  const std::string file = (dir / "ctrl.snnw").string();
+  snn::save_blob_file(file, params);
+  auto hybrid = pipeline::make_controller({"split", file, "expert"});
+  ASSERT_EQ(pipeline::snn_stages(*hybrid).size(), 1u);
+  EXPECT_EQ(pipeline::snn_stages(*hybrid)[0].first, "controller");
+
+  // AND, beside it, an expert and the same controller network stepped by hand on the expert's estimate
+  expert::ExpertController e;
+  snn_control::SnnAttitudeController c(snn::CompiledNetwork::compile(params));
+
+  // WHEN both step through the same tilted, rotating IMU stream
+  int differing_from_zero_estimate = 0;
+  snn_control::SnnAttitudeController c_zero(snn::CompiledNetwork::compile(params));
+  for (std::uint64_t k = 1; k <= 2000; ++k) {
+    Imu imu;
+    imu.seq = k;
+    imu.gyro_x_dps = 20.0f * std::sin(0.01f * float(k));
+    imu.gyro_y_dps = 5.0f;
+    imu.acc_y_g = 0.17f;
+    imu.acc_z_g = 0.98f;
+    AttitudeSetpoint sp;
+    sp.seq = k;
+    sp.roll_deg = 5.0f;
+    sp.thrust = 40000.0f;
+    const TorqueCommand h = hybrid->step(imu, sp);
+    e.step(imu, sp);
+    const TorqueCommand ref = c.step(imu, sp, e.state().estimate);
+    const TorqueCommand zero = c_zero.step(imu, sp, AttitudeEstimate{});
+    // THEN the hybrid's torque is the controller's on the expert's estimate, step for step
+    ASSERT_EQ(h.roll, ref.roll) << "step " << k;
+    ASSERT_EQ(h.pitch, ref.pitch) << "step " << k;
+    ASSERT_EQ(h.yaw, ref.yaw) << "step " << k;
+    differing_from_zero_estimate += (h.roll != zero.roll || h.pitch != zero.pitch);
+  }
+  // AND the estimate matters (it is not fed zeros)
+  EXPECT_GT(differing_from_zero_estimate, 100);
 }

@@ -215,5 +215,22 @@ TEST(Init, SameSeedSameParametersDifferentSeedDifferent) {
   EXPECT_LE(pa.layers[0].w_rec.cwiseAbs().maxCoeff(), bound);
 }
 
+TEST(Init, IntegratorNeuronsGoToTheLastLayerOnly) {
+  Rng rng(3);
+  // The controller: the paper's 10 in its one layer by default.
+  EXPECT_EQ(init_params(NetworkKind::controller, rng).layers[0].integrator_count(), 10);
+  // The estimator: none by default; asked for, in the recurrent layer that feeds the readout, never in l1.
+  EXPECT_EQ(init_params(NetworkKind::estimator, rng).layers[1].integrator_count(), 0);
+  InitOptions o;
+  o.integrators = 20;
+  const NetworkParams est = init_params(NetworkKind::estimator, rng, o);
+  EXPECT_EQ(est.layers[0].integrator_count(), 0);
+  EXPECT_EQ(est.layers[1].integrator_count(), 20);
+  for (int k = 130; k < 150; ++k) EXPECT_TRUE(est.layers[1].is_integrator(k)) << k;
+  // More than the layer holds: the whole layer.
+  o.integrators = 1000;
+  EXPECT_EQ(init_params(NetworkKind::controller, rng, o).layers[0].integrator_count(), 130);
+}
+
 }  // namespace
 }  // namespace snnpilot::snn

@@ -36,7 +36,7 @@ const ParamTable& recipe_table() {
       param_string("model_name", "", "name stored in the blob (empty: the network kind)"),
       param_string("layer_sizes", "", "neurons per hidden layer, comma-separated (empty: the paper's)"),
       param_int("integrators", -1, "neurons", -1, 1000,
-                "integrator neurons in the controller layer (-1: the paper's 10)"),
+                "integrator neurons in the last layer (-1: the paper's 10 in the controller, none in the estimator)"),
       param_double("weight_gain", 1.0, "", 0.01, 100.0,
                    "multiplies the Kaiming-uniform bound of the initial weights"),
       param_double("init_activity", 0.0, "fraction", 0.0, 0.9,

@@ -118,8 +118,7 @@ snn::NetworkParams initial_params(const TrainConfig& cfg) {
       for (int k = 0; k < n; ++k) L.leak_v[k] = static_cast<float>(r2.normal(2.0, ls.leak_init_std));
       L.threshold = snn::Vector::Constant(n, 1.0f);
       L.integrator = snn::Vector::Zero(n);
-      const int wanted = cfg.integrators >= 0 ? cfg.integrators : ls.default_integrators;
-      const int n_int = ls.default_integrators > 0 ? std::clamp(wanted, 0, n) : 0;
+      const int n_int = snn::integrator_count(spec, l, n, cfg.integrators);
       for (int k = n - n_int; k < n; ++k) L.integrator[k] = 1.0f;
       prev = n;
     }

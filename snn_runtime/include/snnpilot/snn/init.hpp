@@ -31,9 +31,14 @@ class Rng {
 struct InitOptions {
   /// Multiplies every Kaiming-uniform weight bound (1/sqrt(fan_in), PyTorch's nn.Linear default).
   float weight_gain = 1.0f;
-  /// Integrator neurons of the controller layer (the last ones); -1: the paper's 10.
+  /// Integrator neurons of the network's last layer (its last neurons); -1: the spec's default (the
+  /// paper's 10 in the controller layer, none in the estimator).
   int integrators = -1;
 };
+
+/// Integrator neurons of layer `layer` of `spec` when `wanted` are asked for (-1: the default): only the
+/// last layer (the one feeding the readout) has them, at most its size.
+int integrator_count(const NetworkSpec& spec, std::size_t layer, int size, int wanted);
 
 /// Parameters of a fresh network of `kind` at the paper's sizes (REFERENCE §1): raw leaks ~ N(2, std)
 /// with std 0.5 (estimator layers) or 1 (controller layer), raw thresholds 1, weights Kaiming-uniform,
