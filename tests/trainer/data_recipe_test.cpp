@@ -3,11 +3,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/trainer/recipe.hpp"
+#include "snnpilot/trainer/training.hpp"
 
 namespace snnpilot::trainer {
 namespace {
@@ -195,6 +197,38 @@ TEST(Recipe, BadValuesNameFileLineAndRange) {
     EXPECT_THAT(e.what(), HasSubstr("acc.q"));
     EXPECT_THAT(e.what(), HasSubstr("acc.z"));
   }
+  // GIVEN synaptic time constants that are not `lo, hi` THEN the error names the key and the form
+  for (const char* bad :
+       {"synapse_tau_ms=100", "synapse_tau_ms=2,100", "synapse_tau_ms=300,100", "synapse_tau_ms=4,x"}) {
+    try {
+      load_recipe(p.string(), {bad});
+      FAIL() << bad;
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("`lo, hi`")) << bad;
+    }
+  }
+}
+
+TEST(Recipe, SynapseTimeConstantsSpreadLogUniformlyOverTheLifNeurons) {
+  // GIVEN the estimator recipe with time constants from 4 ms to 2 s
+  const std::string dir = std::string(SNNPILOT_SOURCE_DIR) + "/trainer/recipes/";
+  const TrainConfig c = load_recipe(dir + "estimator.xml", {"synapse_tau_ms=4, 2000", "integrators=5"});
+  // WHEN a fresh network is made
+  const snn::NetworkParams p = initial_params(c);
+  // THEN in every layer the LIF neurons' current leaks σ = exp(−2 ms/τ) run from τ = 4 ms to 2 s
+  for (const auto& L : p.layers) {
+    std::vector<double> taus;
+    for (int k = 0; k < L.size(); ++k)
+      if (!L.is_integrator(k)) taus.push_back(-2.0 / std::log(double(snn::sigmoid(L.leak_i[k]))));
+    ASSERT_GT(taus.size(), 100u);
+    EXPECT_NEAR(taus.front(), 4.0, 0.01);
+    EXPECT_NEAR(taus.back(), 2000.0, 20.0);
+    // log-spaced: constant ratio between neighbours
+    const double r = taus[1] / taus[0];
+    EXPECT_NEAR(taus[taus.size() / 2 + 1] / taus[taus.size() / 2], r, 1e-3 * r);
+  }
+  // AND the integrator neurons keep their fixed dynamics (their raw leaks are not what runs)
+  EXPECT_EQ(p.layers.back().integrator_count(), 5);
 }
 
 }  // namespace

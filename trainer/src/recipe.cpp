@@ -36,11 +36,15 @@ const ParamTable& recipe_table() {
       param_string("model_name", "", "name stored in the blob (empty: the network kind)"),
       param_string("layer_sizes", "", "neurons per hidden layer, comma-separated (empty: the paper's)"),
       param_int("integrators", -1, "neurons", -1, 1000,
-                "integrator neurons in the last layer (-1: the paper's 10 in the controller, none in the estimator)"),
+                "integrator neurons in the last layer (-1: the paper's 10 in the controller, none in the "
+                "estimator)"),
       param_double("weight_gain", 1.0, "", 0.01, 100.0,
                    "multiplies the Kaiming-uniform bound of the initial weights"),
       param_double("init_activity", 0.0, "fraction", 0.0, 0.9,
                    "scale the initial weights so each layer spikes this often on training data (0: off)"),
+      param_string("synapse_tau_ms", "",
+                   "initial synaptic-current time constants `lo, hi` in ms, spread log-uniformly over each "
+                   "layer's LIF neurons (empty: the raw leaks ~ N(2, std) of snn_runtime, ≈16 ms)"),
       param_string("freeze", "",
                    "tensors not trained, comma-separated: names (ctrl.l1.w_rec) or members (leak_i)"),
       // Data.
@@ -217,6 +221,19 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
   c.integrators = static_cast<int>(p.get_int("integrators"));
   c.weight_gain = p.get_double("weight_gain");
   c.init_activity = p.get_double("init_activity");
+  if (const auto taus = split_list(p.get_string("synapse_tau_ms")); !taus.empty()) {
+    double v[2] = {0, 0};
+    bool ok = taus.size() == 2;
+    for (std::size_t k = 0; ok && k < 2; ++k) {
+      char* end = nullptr;
+      v[k] = std::strtod(taus[k].c_str(), &end);
+      ok = !taus[k].empty() && *end == '\0' && v[k] >= 4.0 && v[k] <= 1.0e6;
+    }
+    if (!ok || v[0] > v[1])
+      throw Error(where("synapse_tau_ms"), "`synapse_tau_ms`: `" + p.get_string("synapse_tau_ms") +
+                                               "` is not `lo, hi` with 4 <= lo <= hi <= 1e6 (milliseconds)");
+    c.synapse_tau_ms = {v[0], v[1]};
+  }
   for (const auto& s : split_list(p.get_string("layer_sizes"))) {
     char* end = nullptr;
     const long n = std::strtol(s.c_str(), &end, 10);

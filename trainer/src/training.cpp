@@ -124,6 +124,21 @@ snn::NetworkParams initial_params(const TrainConfig& cfg) {
     }
     p.readout.w = kaiming(p.n_outputs(), prev, cfg.weight_gain, r2);
   }
+  if (cfg.synapse_tau_ms.size() == 2) {
+    // σ = exp(−dt/τ) for τ log-spaced from lo to hi over the layer's LIF neurons; raw = logit(σ).
+    constexpr double kDtMs = 2.0;
+    const double lo = cfg.synapse_tau_ms[0], hi = cfg.synapse_tau_ms[1];
+    for (auto& L : p.layers) {
+      std::vector<int> lif;
+      for (int k = 0; k < L.size(); ++k)
+        if (!L.is_integrator(k)) lif.push_back(k);
+      for (std::size_t j = 0; j < lif.size(); ++j) {
+        const double u = lif.size() > 1 ? double(j) / double(lif.size() - 1) : 0.0;
+        const double sigma = std::exp(-kDtMs / (lo * std::pow(hi / lo, u)));
+        L.leak_i[lif[j]] = static_cast<float>(std::log(sigma / (1.0 - sigma)));
+      }
+    }
+  }
   for (int k = 0; k < p.n_inputs(); ++k)
     p.input_scale[k] = cfg.columns.input_scales[static_cast<std::size_t>(k)];
   for (int k = 0; k < p.n_outputs(); ++k)

@@ -48,6 +48,9 @@ struct TrainConfig {
   int integrators = -1;          ///< -1: the network's default (10 in the controller layer)
   double weight_gain = 1.0;
   double init_activity = 0.0;  ///< > 0: scale the initial weights to this spiking activity
+  /// Non-empty {lo, hi}: initial synaptic-current time constants [ms], log-uniform over each layer's LIF
+  /// neurons (long memories a task needs from the start, e.g. the estimator's gyro integration).
+  std::vector<double> synapse_tau_ms;
 };
 
 /// Every recipe key with its default, unit, range and meaning.
