@@ -49,7 +49,9 @@ void add_flight_options(CLI::App* cmd, FlightOptions& o, const std::string& defa
   cmd->add_option("--model", o.model,
                   "network weights (.snnw): the merged network for --controller snn, the controller network "
                   "for --controller split");
-  cmd->add_option("--estimator", o.estimator, "estimator network weights (.snnw) for --controller split, or `expert` (the complementary filter feeds the controller network)");
+  cmd->add_option("--estimator", o.estimator,
+                  "estimator network weights (.snnw) for --controller split, or `expert` (the complementary "
+                  "filter feeds the controller network)");
   cmd->add_option("--seed", o.seed, "seed of sensor noise, biases, pilot and disturbances")
       ->each([&o](const std::string&) { o.seed_given = true; });
   cmd->add_option(
@@ -223,9 +225,12 @@ void run_steptest(const StepTestOptions& o) {
   row("estimated", m.est_roll);
   row("true", m.true_roll);
   std::printf("  paper, PID on the real drone (estimated roll): RMSE 2.67, avg SD 0.23, rise 125 ms\n");
-  std::printf("  crashes %d of %d runs; steps with a rate error > 35 deg/s (the firmware's PID-fallback "
-              "switch, not applied): %llu\n",
-              res.crashes, o.runs, static_cast<unsigned long long>(res.fallback_steps));
+  std::printf(
+      "  crashes %d of %d runs; runtime-assurance switch (expert/fallback.hpp, not applied): would have "
+      "engaged %llu times for %llu steps; steps with a roll/pitch rate error > 35 deg/s: %llu\n",
+      res.crashes, o.runs, static_cast<unsigned long long>(res.fallback_engagements),
+      static_cast<unsigned long long>(res.fallback_steps),
+      static_cast<unsigned long long>(res.rate_error_steps));
   std::printf("  per run RMSE (estimated):");
   for (double v : m.est_roll.rmse_per_run) std::printf(" %.2f", v);
   std::printf("\n");
@@ -308,10 +313,12 @@ void run_record(const RecordOptions& o, const char* command = "record") {
       "  %llu rows at 500 Hz into %s: Train %d, Validation %d, Test %d flights; disturbance %s (%.1f %% of "
       "steps)\n",
       static_cast<unsigned long long>(r.rows), o.out.c_str(), r.train, r.validation, r.test,
-      o.f.disturbance.c_str(), 100.0 * double(r.disturbed_steps) / double(std::max<std::uint64_t>(r.rows, 1)));
+      o.f.disturbance.c_str(),
+      100.0 * double(r.disturbed_steps) / double(std::max<std::uint64_t>(r.rows, 1)));
   std::printf("  steps on the ground (crashes): %llu\n", static_cast<unsigned long long>(r.ground_steps));
   if (o.f.controller != "expert")
-    std::printf("  steps on the PID fallback: %llu (%.2f %%)%s\n", static_cast<unsigned long long>(r.fallback_steps),
+    std::printf("  steps on the PID fallback: %llu (%.2f %%)%s\n",
+                static_cast<unsigned long long>(r.fallback_steps),
                 100.0 * double(r.fallback_steps) / double(std::max<std::uint64_t>(r.rows, 1)),
                 o.fallback ? "" : " (fallback off)");
   print_snn_activity(*controller, nullptr);
@@ -404,7 +411,8 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
                 "fly the PID while a rate error exceeds 35 deg/s, as the firmware fork (default on)");
     c->callback([o] {
       if (o->f.controller == "expert")
-        throw snnpilot::Error("dagger: the expert cannot be the flying controller; use --controller snn --model M");
+        throw snnpilot::Error(
+            "dagger: the expert cannot be the flying controller; use --controller snn --model M");
       run_record(*o, "dagger");
     });
   }

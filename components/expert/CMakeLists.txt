@@ -1,6 +1,6 @@
 # The expert (Crazyflie complementary filter + cascaded PID) as a plain library; the DDS component
 # wrapper comes later.
-add_library(snnpilot_expert STATIC src/pid.cpp src/sensfusion6.cpp src/expert.cpp)
+add_library(snnpilot_expert STATIC src/pid.cpp src/sensfusion6.cpp src/expert.cpp src/fallback.cpp)
 add_library(snnpilot::expert ALIAS snnpilot_expert)
 target_include_directories(snnpilot_expert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(snnpilot_expert PUBLIC snnpilot::types snnpilot::common)

@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -31,8 +31,8 @@ namespace fs = std::filesystem;
 
 const std::vector<std::pair<Stage, std::string>>& stage_names() {
   static const std::vector<std::pair<Stage, std::string>> n = {
-      {Stage::record, "record"}, {Stage::train, "train"},       {Stage::merge, "merge"},
-      {Stage::prune, "prune"},   {Stage::dagger, "dagger"},     {Stage::steptest, "steptest"},
+      {Stage::record, "record"}, {Stage::train, "train"},   {Stage::merge, "merge"},
+      {Stage::prune, "prune"},   {Stage::dagger, "dagger"}, {Stage::steptest, "steptest"},
       {Stage::report, "report"}};
   return n;
 }
@@ -84,7 +84,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 // The four SNN variants of Table I and how each controller is trained.
 struct Variant {
@@ -174,13 +176,27 @@ class Demo {
       std::fflush(stdout);
       const auto t0 = Clock::now();
       switch (stage) {
-        case Stage::record: record(); break;
-        case Stage::train: train(); break;
-        case Stage::merge: merge(false); break;
-        case Stage::prune: prune(false); break;
-        case Stage::dagger: dagger(); break;
-        case Stage::steptest: steptest(); break;
-        case Stage::report: report(); break;
+        case Stage::record:
+          record();
+          break;
+        case Stage::train:
+          train();
+          break;
+        case Stage::merge:
+          merge(false);
+          break;
+        case Stage::prune:
+          prune(false);
+          break;
+        case Stage::dagger:
+          dagger();
+          break;
+        case Stage::steptest:
+          steptest();
+          break;
+        case Stage::report:
+          report();
+          break;
       }
       res_.stages.push_back({name, since(t0)});
       std::printf("==== %s done in %.1f s\n", name.c_str(), res_.stages.back().wall_s);
@@ -212,19 +228,20 @@ class Demo {
       o.label = aug ? "record (augmented)" : "record (clean)";
       fs::remove_all(o.out);
       const RecordResult r = record_dataset(expert, o);
-      std::printf("%s: %.1f simulated min, %d flights (Train %d, Validation %d, Test %d), %llu rows, "
-                  "disturbance %s (%.1f %% of steps), %.1f s wall, ground steps %llu -> %s\n",
-                  o.label.c_str(), o.minutes, r.flights, r.train, r.validation, r.test,
-                  static_cast<unsigned long long>(r.rows), o.disturbance.c_str(),
-                  100.0 * double(r.disturbed_steps) / double(std::max<std::uint64_t>(r.rows, 1)), r.wall_s,
-                  static_cast<unsigned long long>(r.ground_steps), o.out.c_str());
+      std::printf(
+          "%s: %.1f simulated min, %d flights (Train %d, Validation %d, Test %d), %llu rows, "
+          "disturbance %s (%.1f %% of steps), %.1f s wall, ground steps %llu -> %s\n",
+          o.label.c_str(), o.minutes, r.flights, r.train, r.validation, r.test,
+          static_cast<unsigned long long>(r.rows), o.disturbance.c_str(),
+          100.0 * double(r.disturbed_steps) / double(std::max<std::uint64_t>(r.rows, 1)), r.wall_s,
+          static_cast<unsigned long long>(r.ground_steps), o.out.c_str());
     }
   }
 
   std::vector<std::string> common_sets(int epochs) const {
-    return {"epochs=" + std::to_string(epochs), "seq_len=" + std::to_string(c_.seq_len),
+    return {"epochs=" + std::to_string(epochs),  "seq_len=" + std::to_string(c_.seq_len),
             "batch=" + std::to_string(c_.batch), "threads=" + std::to_string(c_.threads),
-            "seed=" + std::to_string(c_.seed), "checkpoint_every=100000"};
+            "seed=" + std::to_string(c_.seed),   "checkpoint_every=100000"};
   }
 
   TrainJob controller_job(const Variant& v, int epochs) const {
@@ -258,7 +275,8 @@ class Demo {
     for (const auto& v : variants()) {
       // Augmented variants: first round on the disturbance data (the second round follows the DAgger
       // collection); the others get both rounds' epochs on the clean data at once.
-      TrainJob j = controller_job(v, v.augmented ? c_.controller_epochs : c_.controller_epochs + c_.retrain_epochs);
+      TrainJob j =
+          controller_job(v, v.augmented ? c_.controller_epochs : c_.controller_epochs + c_.retrain_epochs);
       j.data = {v.augmented ? p_.data_aug() : p_.data_clean()};
       j.out = p_.ctrl(v.key, v.augmented);
       j.title = "controller, " + v.label + (v.augmented ? ", round 1" : "");
@@ -276,7 +294,8 @@ class Demo {
       require(p_.ctrl(v.key, r1), second_round ? "dagger" : "train");
       const auto m = merge_files(p_.estimator(), p_.ctrl(v.key, r1), p_.merged(v.key, r1));
       std::printf("merge %-10s %s + %s -> %s (%s)\n", v.key.c_str(), p_.estimator().c_str(),
-                  p_.ctrl(v.key, r1).c_str(), p_.merged(v.key, r1).c_str(), sizes_str(m.layer_sizes()).c_str());
+                  p_.ctrl(v.key, r1).c_str(), p_.merged(v.key, r1).c_str(),
+                  sizes_str(m.layer_sizes()).c_str());
     }
   }
 
@@ -287,14 +306,15 @@ class Demo {
       const bool r1 = v.augmented && !second_round;
       require(p_.merged(v.key, r1), second_round ? "dagger" : "merge");
       const auto p = load_blob_or_explain(p_.merged(v.key, r1));
-      const auto seqs = test_sequences(p, (fs::path(v.augmented ? p_.data_aug() : p_.data_clean()) / "Test").string(),
-                                       c_.prune_steps);
+      const auto seqs = test_sequences(
+          p, (fs::path(v.augmented ? p_.data_aug() : p_.data_clean()) / "Test").string(), c_.prune_steps);
       const auto r = prune_file(p_.merged(v.key, r1), p_.pruned(v.key, r1), c_.prune_sizes, seqs);
-      std::printf("prune %-10s %s -> %s, dense additions/step %lld -> %lld, output retained %.2f %% on %zu "
-                  "Test flights, activity %.1f %% -> %.1f %%\n",
-                  v.key.c_str(), sizes_str(p.layer_sizes()).c_str(), sizes_str(r.pruned.layer_sizes()).c_str(),
-                  static_cast<long long>(r.dense_ops_before), static_cast<long long>(r.dense_ops_after),
-                  100.0 * r.retained, seqs.size(), 100.0 * r.activity_before, 100.0 * r.activity_after);
+      std::printf(
+          "prune %-10s %s -> %s, dense additions/step %lld -> %lld, output retained %.2f %% on %zu "
+          "Test flights, activity %.1f %% -> %.1f %%\n",
+          v.key.c_str(), sizes_str(p.layer_sizes()).c_str(), sizes_str(r.pruned.layer_sizes()).c_str(),
+          static_cast<long long>(r.dense_ops_before), static_cast<long long>(r.dense_ops_after),
+          100.0 * r.retained, seqs.size(), 100.0 * r.activity_before, 100.0 * r.activity_after);
     }
   }
 
@@ -317,11 +337,12 @@ class Demo {
       o.first_flight_id = 1000;
       fs::remove_all(o.out);
       const RecordResult r = record_dataset(*c, o);
-      std::printf("dagger: %s flew %.1f simulated min (%d flights), %llu rows of shadow-expert targets, "
-                  "PID fallback on %.2f %% of steps, ground steps %llu -> %s\n",
-                  flyer.c_str(), o.minutes, r.flights, static_cast<unsigned long long>(r.rows),
-                  100.0 * double(r.fallback_steps) / double(std::max<std::uint64_t>(r.rows, 1)),
-                  static_cast<unsigned long long>(r.ground_steps), o.out.c_str());
+      std::printf(
+          "dagger: %s flew %.1f simulated min (%d flights), %llu rows of shadow-expert targets, "
+          "PID fallback on %.2f %% of steps, ground steps %llu -> %s\n",
+          flyer.c_str(), o.minutes, r.flights, static_cast<unsigned long long>(r.rows),
+          100.0 * double(r.fallback_steps) / double(std::max<std::uint64_t>(r.rows, 1)),
+          static_cast<unsigned long long>(r.ground_steps), o.out.c_str());
     }
     for (const auto& v : variants()) {
       if (!v.augmented) continue;
@@ -381,11 +402,15 @@ class Demo {
 
   void print_eval(const Eval& e) {
     const auto& m = e.step.metrics.est_roll;
-    std::printf("steptest %-28s %d runs: RMSE %.2f deg (true roll %.2f), avg SD %.2f, rise 10-90 %.0f ms, "
-                "t50 %.0f ms, crashes %d, rate error > 35 deg/s on %llu steps, %.1f s wall\n",
-                e.label.c_str(), c_.runs, m.rmse_deg, e.step.metrics.true_roll.rmse_deg, m.avg_sd_deg,
-                1000 * m.rise_time_s, 1000 * m.time_to_half_s, e.step.crashes,
-                static_cast<unsigned long long>(e.step.fallback_steps), e.step.wall_s);
+    std::printf(
+        "steptest %-28s %d runs: RMSE %.2f deg (true roll %.2f), avg SD %.2f, rise 10-90 %.0f ms, "
+        "t50 %.0f ms, crashes %d, PID fallback would engage %llu times (%llu steps; rate error > 35 "
+        "deg/s on %llu steps), %.1f s wall\n",
+        e.label.c_str(), c_.runs, m.rmse_deg, e.step.metrics.true_roll.rmse_deg, m.avg_sd_deg,
+        1000 * m.rise_time_s, 1000 * m.time_to_half_s, e.step.crashes,
+        static_cast<unsigned long long>(e.step.fallback_engagements),
+        static_cast<unsigned long long>(e.step.fallback_steps),
+        static_cast<unsigned long long>(e.step.rate_error_steps), e.step.wall_s);
     std::fflush(stdout);
   }
 
@@ -401,9 +426,10 @@ class Demo {
       worst_final = std::max(worst_final, std::fabs(run.final_x_m));
       worst_err = std::max(worst_err, run.max_abs_x_error_m);
     }
-    std::printf("position test %-10s %zu runs: held %d/%zu (no crash, |x_end| < 0.25 m, |x - x_sp| < 1.5 m), "
-                "crashes %d, worst |x_end| %.3f m, worst |x - x_sp| %.2f m\n",
-                r.controller.c_str(), r.runs.size(), ok, r.runs.size(), r.crashes, worst_final, worst_err);
+    std::printf(
+        "position test %-10s %zu runs: held %d/%zu (no crash, |x_end| < 0.25 m, |x - x_sp| < 1.5 m), "
+        "crashes %d, worst |x_end| %.3f m, worst |x - x_sp| %.2f m\n",
+        r.controller.c_str(), r.runs.size(), ok, r.runs.size(), r.crashes, worst_final, worst_err);
   }
 
   // Fig. 4: one panel per controller, the runs overlaid, the mean bold; stacked in one SVG.
@@ -418,12 +444,13 @@ class Demo {
         s.push_back({"", r.roll.t_s, r.roll.est_deg, "#d7191c", 1.0, 0.35});
         est.push_back(r.roll.est_deg);
       }
-      s.push_back({"mean (estimated roll)", runs[0].roll.t_s, flight::mean_response(est), "#d7191c", 2.5, 1.0});
+      s.push_back(
+          {"mean (estimated roll)", runs[0].roll.t_s, flight::mean_response(est), "#d7191c", 2.5, 1.0});
       s.push_back({"setpoint", runs[0].roll.t_s, runs[0].roll.setpoint_deg, "#555555", 1.5, 1.0, true});
       flight::PlotOptions po;
       po.title = std::string(1, letters[k]) + ") " + evals[k].label + ": roll step response, " +
-                 std::to_string(runs.size()) + " runs (RMSE " + fmt("%.2f", evals[k].step.metrics.est_roll.rmse_deg) +
-                 " deg)";
+                 std::to_string(runs.size()) + " runs (RMSE " +
+                 fmt("%.2f", evals[k].step.metrics.est_roll.rmse_deg) + " deg)";
       po.x_label = "time [s]";
       po.y_label = "roll [deg]";
       po.y_min = -18;
@@ -555,7 +582,10 @@ class Demo {
       r.set("rmse_deg", m.est_roll.rmse_deg).set("rmse_true_deg", m.true_roll.rmse_deg);
       r.set("avg_sd_deg", m.est_roll.avg_sd_deg).set("rise_10_90_ms", 1000 * m.est_roll.rise_time_s);
       r.set("t50_ms", 1000 * m.est_roll.time_to_half_s).set("overshoot_pct", m.est_roll.overshoot_pct);
-      r.set("crashes", e.step.crashes).set("rate_error_steps", static_cast<long long>(e.step.fallback_steps));
+      r.set("crashes", e.step.crashes)
+          .set("rate_error_steps", static_cast<long long>(e.step.rate_error_steps));
+      r.set("fallback_engagements", static_cast<long long>(e.step.fallback_engagements));
+      r.set("fallback_steps", static_cast<long long>(e.step.fallback_steps));
       r.set("rmse_per_run", m.est_roll.rmse_per_run);
       for (const auto& [label, a] : e.step.activity) {
         r.set("activity", a.activity).set("additions_per_step", a.ops_per_step);
@@ -614,11 +644,12 @@ class Demo {
     std::vector<Row> rows;
     auto row_of = [&](const std::string& label, double pr, double ps, double prt) {
       const auto at = json.find("\"" + label + "\"");
-      if (at == std::string::npos) throw Error("results.json has no row `" + label + "`; rerun --from steptest");
+      if (at == std::string::npos)
+        throw Error("results.json has no row `" + label + "`; rerun --from steptest");
       rows.push_back({label, json_number(json, at, "rmse_deg"), json_number(json, at, "rmse_true_deg"),
                       json_number(json, at, "avg_sd_deg"), json_number(json, at, "rise_10_90_ms"),
                       json_number(json, at, "t50_ms"), json_number(json, at, "crashes"),
-                      json_number(json, at, "rate_error_steps"),
+                      json_number(json, at, "fallback_engagements"),
                       label == "PID" ? NAN : json_number(json, at, "activity"),
                       label == "PID" ? NAN : json_number(json, at, "additions_per_step"),
                       label == "PID" ? NAN : json_number(json, at, "dense_additions_per_step"), pr, ps, prt});
@@ -630,36 +661,51 @@ class Demo {
     const double held = json_number(json, pos_snn, "held"), pos_runs = json_number(json, pos_snn, "runs");
     const auto& f = rows.front();
     const double ratio = f.rmse / pid;
-    res_.targets_met = f.crashes == 0 && ratio <= 1.15 && held == pos_runs;
+    res_.targets_met = f.crashes == 0 && f.rate_err == 0 && ratio <= 1.15 && held == pos_runs;
 
     std::ostringstream t, md, html;
     char b[512];
     t << "Table I — roll step test (0 / +10 / -10 / 0 deg), " << c_.runs
       << " runs each, ours beside the paper's (real drone).\n"
-      << "RMSE and avg SD on the estimated roll (the expert's complementary filter, as on the paper's drone);\n"
+      << "RMSE and avg SD on the estimated roll (the expert's complementary filter, as on the paper's "
+         "drone);\n"
       << "rise = 10-90 % rise time, t50 = time to 50 % (paper's RT column compared to both).\n";
-    std::snprintf(b, sizeof b, "%-27s %11s %11s %9s %13s %8s %7s %7s %6s %8s %8s\n", "controller", "RMSE ours",
-                  "RMSE paper", "SD ours", "SD paper", "rise ms", "t50 ms", "RT pap.", "crash", "act. %",
-                  "adds/st");
+    std::snprintf(b, sizeof b, "%-27s %11s %11s %9s %13s %8s %7s %7s %6s %8s %8s\n", "controller",
+                  "RMSE ours", "RMSE paper", "SD ours", "SD paper", "rise ms", "t50 ms", "RT pap.", "crash",
+                  "act. %", "adds/st");
     t << b;
-    md << "| controller | RMSE ours [deg] | RMSE paper | ratio to PID | avg SD ours | avg SD paper | rise 10–90 % ours [ms] "
-          "| time to 50 % ours [ms] | RT paper [ms] | RMSE true roll [deg] | crashes | steps with rate error > 35 °/s "
-          "| activity [%] | additions/step (event) | additions/step (dense) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    html << "<table><tr><th>controller</th><th>RMSE ours</th><th>RMSE paper</th><th>ratio to PID</th><th>avg SD "
+    md << "| controller | RMSE ours [deg] | RMSE paper | ratio to PID | avg SD ours | avg SD paper | rise "
+          "10–90 % ours [ms] "
+          "| time to 50 % ours [ms] | RT paper [ms] | RMSE true roll [deg] | crashes | PID fallback would "
+          "engage (times) "
+          "| activity [%] | additions/step (event) | additions/step (dense) "
+          "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    html << "<table><tr><th>controller</th><th>RMSE ours</th><th>RMSE paper</th><th>ratio to PID</th><th>avg "
+            "SD "
             "ours</th><th>avg SD paper</th><th>rise 10–90 % [ms]</th><th>t50 [ms]</th><th>RT paper "
-            "[ms]</th><th>RMSE true roll</th><th>crashes</th><th>rate err &gt; 35 °/s steps</th><th>activity "
+            "[ms]</th><th>RMSE true roll</th><th>crashes</th><th>PID fallback would engage</th><th>activity "
             "%</th><th>additions/step</th><th>dense additions/step</th></tr>\n";
     for (const auto& r : rows) {
       std::snprintf(b, sizeof b, "%-27s %11s %11s %9s %13s %8s %7s %7s %6s %8s %8s\n", r.label.c_str(),
                     fmt("%.2f", r.rmse).c_str(), fmt("%.2f", r.p_rmse).c_str(), fmt("%.2f", r.sd).c_str(),
                     fmt("%.2f", r.p_sd).c_str(), fmt("%.0f", r.rt).c_str(), fmt("%.0f", r.t50).c_str(),
-                    fmt("%.0f", r.p_rt).c_str(), fmt("%.0f", r.crashes).c_str(), fmt("%.1f", 100 * r.act).c_str(),
-                    fmt("%.0f", r.adds).c_str());
+                    fmt("%.0f", r.p_rt).c_str(), fmt("%.0f", r.crashes).c_str(),
+                    fmt("%.1f", 100 * r.act).c_str(), fmt("%.0f", r.adds).c_str());
       t << b;
-      const std::string cells[] = {r.label, fmt("%.2f", r.rmse), fmt("%.2f", r.p_rmse), fmt("%.3f", r.rmse / pid),
-                                   fmt("%.2f", r.sd), fmt("%.2f", r.p_sd), fmt("%.0f", r.rt), fmt("%.0f", r.t50),
-                                   fmt("%.0f", r.p_rt), fmt("%.2f", r.rmse_true), fmt("%.0f", r.crashes),
-                                   fmt("%.0f", r.rate_err), fmt("%.1f", 100 * r.act), fmt("%.0f", r.adds),
+      const std::string cells[] = {r.label,
+                                   fmt("%.2f", r.rmse),
+                                   fmt("%.2f", r.p_rmse),
+                                   fmt("%.3f", r.rmse / pid),
+                                   fmt("%.2f", r.sd),
+                                   fmt("%.2f", r.p_sd),
+                                   fmt("%.0f", r.rt),
+                                   fmt("%.0f", r.t50),
+                                   fmt("%.0f", r.p_rt),
+                                   fmt("%.2f", r.rmse_true),
+                                   fmt("%.0f", r.crashes),
+                                   fmt("%.0f", r.rate_err),
+                                   fmt("%.1f", 100 * r.act),
+                                   fmt("%.0f", r.adds),
                                    fmt("%.0f", r.dense)};
       md << "|";
       html << "<tr>";
@@ -671,16 +717,19 @@ class Demo {
       html << "</tr>\n";
     }
     html << "</table>\n";
-    std::snprintf(b, sizeof b,
-                  "final SNN / PID RMSE: %.3f (paper 3.03 / 2.67 = 1.13; target <= 1.15, aim 1.05); crashes %0.f "
-                  "of %d runs; position step held in %.0f/%.0f runs -> targets %s\n",
-                  ratio, f.crashes, c_.runs, held, pos_runs, res_.targets_met ? "MET" : "NOT MET");
+    std::snprintf(
+        b, sizeof b,
+        "final SNN / PID RMSE: %.3f (paper 3.03 / 2.67 = 1.13; target <= 1.15, aim 1.05); crashes %0.f "
+        "of %d runs; PID fallback would engage %.0f times; position step held in %.0f/%.0f runs -> "
+        "targets %s\n",
+        ratio, f.crashes, c_.runs, f.rate_err, held, pos_runs, res_.targets_met ? "MET" : "NOT MET");
     t << b;
     md << "\n" << b;
     html << "<p>" << b << "</p>\n";
-    std::snprintf(b, sizeof b,
-                  "paper: 42,500 additions per step dense, about 7,500 at 15-20 %% activity (150-150-130 trained, "
-                  "150-100-80 deployed)\n");
+    std::snprintf(
+        b, sizeof b,
+        "paper: 42,500 additions per step dense, about 7,500 at 15-20 %% activity (150-150-130 trained, "
+        "150-100-80 deployed)\n");
     t << b;
     md << "\n" << b;
     res_.table = t.str();
@@ -697,10 +746,13 @@ class Demo {
     std::vector<flight::Series> est, ctrl;
     const char* colors[] = {"#d7191c", "#fdae61", "#2c7bb6", "#1a9641", "#7b3294", "#555555"};
     int ci = 0;
-    std::vector<std::pair<std::string, std::string>> curves = {{"estimator", (p_.work / "estimator.loss.csv").string()}};
+    std::vector<std::pair<std::string, std::string>> curves = {
+        {"estimator", (p_.work / "estimator.loss.csv").string()}};
     for (const auto& v : variants()) {
-      if (v.augmented) curves.push_back({v.label + " r1", (p_.work / ("controller_" + v.key + "_r1.loss.csv")).string()});
-      curves.push_back({v.label + (v.augmented ? " r2" : ""), (p_.work / ("controller_" + v.key + ".loss.csv")).string()});
+      if (v.augmented)
+        curves.push_back({v.label + " r1", (p_.work / ("controller_" + v.key + "_r1.loss.csv")).string()});
+      curves.push_back(
+          {v.label + (v.augmented ? " r2" : ""), (p_.work / ("controller_" + v.key + ".loss.csv")).string()});
     }
     for (const auto& [label, path] : curves) {
       if (!fs::exists(path)) continue;
@@ -746,36 +798,44 @@ class Demo {
     std::ostringstream h;
     h << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>snnpilot demo report</title>\n"
          "<style>body{font-family:sans-serif;max-width:1000px;margin:auto}table{border-collapse:collapse}"
-         "td,th{border:1px solid #999;padding:3px 6px;font-size:13px}pre{background:#f4f4f4;padding:6px}</style>"
+         "td,th{border:1px solid #999;padding:3px "
+         "6px;font-size:13px}pre{background:#f4f4f4;padding:6px}</style>"
          "</head><body>\n<h1>snnpilot demo: neuromorphic attitude estimation and control</h1>\n"
-         "<p>The paper's method end to end in the simulator: record (expert with disturbance injection) → train "
+         "<p>The paper's method end to end in the simulator: record (expert with disturbance injection) → "
+         "train "
          "estimator and controller separately → merge → prune to "
       << sizes_str(c_.prune_sizes)
-      << " → second data collection (SNN flying, expert in shadow) → retrain → evaluate. The SNN sees only IMU "
+      << " → second data collection (SNN flying, expert in shadow) → retrain → evaluate. The SNN sees only "
+         "IMU "
          "readings and setpoints.</p>\n<h2>Table I</h2>\n"
-      << table_html_ << "<p>Also as <a href=\"table.md\">Markdown</a>, <a href=\"table.json\">JSON</a>, <a "
-                        "href=\"table.txt\">text</a>. Final network: <a href=\"final.snnw\">final.snnw</a>.</p>\n"
+      << table_html_
+      << "<p>Also as <a href=\"table.md\">Markdown</a>, <a href=\"table.json\">JSON</a>, <a "
+         "href=\"table.txt\">text</a>. Final network: <a href=\"final.snnw\">final.snnw</a>.</p>\n"
       << "<h2>Attitude step responses (Fig. 4)</h2><img src=\"steptest.svg\" width=\"900\">\n"
       << "<h2>Position step (Fig. 3)</h2><img src=\"position.svg\" width=\"900\">\n"
-      << "<h2>Delay analysis (Fig. 2)</h2><img src=\"delay.svg\" width=\"900\"><pre>" << delay_text() << "</pre>\n"
+      << "<h2>Delay analysis (Fig. 2)</h2><img src=\"delay.svg\" width=\"900\"><pre>" << delay_text()
+      << "</pre>\n"
       << "<h2>Loss curves</h2><img src=\"loss.svg\" width=\"900\">\n<h2>Stage wall times</h2><pre>";
     for (const auto& s : res_.stages) h << s.stage << ": " << fmt("%.1f", s.wall_s) << " s\n";
     h << "report: (this stage)</pre>\n</body></html>\n";
     res_.report_index = (p_.report / "index.html").string();
     write_text(res_.report_index, h.str());
-    std::printf("report: %s (table.md, table.json, steptest.svg, position.svg, delay.svg, loss.svg, final.snnw)\n",
-                res_.report_index.c_str());
+    std::printf(
+        "report: %s (table.md, table.json, steptest.svg, position.svg, delay.svg, loss.svg, final.snnw)\n",
+        res_.report_index.c_str());
   }
 
   std::string delay_text() {
-    if (delay_text_.empty() && fs::exists(p_.report / "delay.json")) return read_text((p_.report / "delay.json").string());
+    if (delay_text_.empty() && fs::exists(p_.report / "delay.json"))
+      return read_text((p_.report / "delay.json").string());
     return delay_text_;
   }
 
   void write_stage_times() {
     flight::JsonObject j;
     for (const auto& s : res_.stages) j.set(s.stage, s.wall_s);
-    j.write((p_.work / ("stage_times_from_" + stage_names()[static_cast<int>(c_.from)].second + ".json")).string());
+    j.write((p_.work / ("stage_times_from_" + stage_names()[static_cast<int>(c_.from)].second + ".json"))
+                .string());
   }
 
   // Panels stacked vertically into one SVG document (each panel an <svg> nested at its y).

@@ -27,14 +27,6 @@ double wall_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// The firmware fork's fallback criterion (REFERENCE §5), evaluated on the shadow expert's rate setpoints.
-bool rate_error_exceeds(const expert::ExpertController& e, const Imu& imu, float lim) {
-  const auto& es = e.state();
-  return std::fabs(es.rate_desired_roll - imu.gyro_x_dps) > lim ||
-         std::fabs(es.rate_desired_pitch + imu.gyro_y_dps) > lim ||
-         std::fabs(es.rate_desired_yaw - imu.gyro_z_dps) > lim;
-}
-
 // The SNN controller network fed the expert's complementary-filter estimate instead of an SNN estimator's:
 // separates the controller's share of a split/merged SNN's error from the estimator's (`--estimator expert`).
 class ExpertEstimateSnnController final : public Controller {
@@ -215,7 +207,7 @@ StepTestResult run_step_test(Controller& c, const StepTestOptions& o) {
     const auto steps = static_cast<std::uint64_t>(std::llround(cmd.duration_s() / kControlDt));
     StepTestRun run;
     run.seed = sp.seed;
-    std::uint64_t would_fall_back = 0;
+    expert::FallbackMonitor own;  // the expert flying: the switch watched on its own rate setpoints
     for (std::uint64_t k = 0; k < steps; ++k) {
       const auto& r = loop.step();
       run.roll.t_s.push_back(r.t_s);
@@ -227,18 +219,19 @@ StepTestResult run_step_test(Controller& c, const StepTestOptions& o) {
       if (loop.sim_state().on_ground || std::fabs(r.pose.roll_deg) > o.crash_tilt_deg ||
           std::fabs(r.pose.pitch_deg) > o.crash_tilt_deg)
         run.crashed = true;
-      if (!lo.fallback) {
-        const expert::ExpertController* e =
-            is_expert ? dynamic_cast<expert::ExpertController*>(&c) : loop.shadow();
-        if (e && rate_error_exceeds(*e, r.imu, lo.fallback_rate_error_dps)) ++would_fall_back;
-      }
+      if (is_expert) own.update(lo.fallback_rule, dynamic_cast<expert::ExpertController&>(c).state(), r.imu);
       if (r.t_s >= 1.0)
         run.max_abs_x_error_m = std::max(run.max_abs_x_error_m, std::fabs(r.pose.x_m - run.x_sp_m.back()));
     }
-    run.fallback_steps = lo.fallback ? loop.fallback_steps() : would_fall_back;
+    const expert::FallbackMonitor& m = is_expert ? own : loop.fallback_monitor();
+    run.fallback_steps = m.engaged_steps;
+    run.fallback_engagements = m.engagements;
+    run.rate_error_steps = m.over_steps;
     run.final_x_m = run.x_m.empty() ? 0.0 : run.x_m.back();
     res.crashes += run.crashed ? 1 : 0;
     res.fallback_steps += run.fallback_steps;
+    res.fallback_engagements += run.fallback_engagements;
+    res.rate_error_steps += run.rate_error_steps;
     rolls.push_back(run.roll);
     res.runs.push_back(std::move(run));
   }

@@ -108,7 +108,8 @@ TrainResult train_network(const TrainJob& o) {
   Training run(cfg, std::move(train), std::move(val), std::move(initial));
   if (o.resume) {
     if (!std::filesystem::exists(ckpt))
-      throw Error(SourceLocation{ckpt, 0}, "--resume: no checkpoint here (train without --resume to start afresh)");
+      throw Error(SourceLocation{ckpt, 0},
+                  "--resume: no checkpoint here (train without --resume to start afresh)");
     run.load_checkpoint(ckpt);
     std::printf("%strain: resumed %s at epoch %d (best validation loss %.6g at epoch %d)\n", px, ckpt.c_str(),
                 run.epoch(), run.best_loss(), run.best_epoch());
@@ -121,8 +122,9 @@ TrainResult train_network(const TrainJob& o) {
   std::printf(
       "%strain: %s network, %zu parameters; %zu training sequences (%zu samples), %zu validation (%zu "
       "samples) from %s\n",
-      px, std::string(snn::to_string(cfg.kind)).c_str(), tensors_of<float>(run.best_params()).size(), run.train_sequences(), train_samples,
-      run.validation_sequences(), val_samples, join(o.data, " + ").c_str());
+      px, std::string(snn::to_string(cfg.kind)).c_str(), tensors_of<float>(run.best_params()).size(),
+      run.train_sequences(), train_samples, run.validation_sequences(), val_samples,
+      join(o.data, " + ").c_str());
   std::printf("%strain: %d epochs × %d batches × %d sequences × %d steps, %d threads, recipe %s\n", px,
               cfg.epochs, cfg.batches_per_epoch, cfg.batch, cfg.seq_len, cfg.threads, o.recipe.c_str());
   std::fflush(stdout);
@@ -158,17 +160,19 @@ TrainResult train_network(const TrainJob& o) {
     if (r.epoch % 10 == 0) write_history_csv(res.curve, run.history(), outputs);
   }
   write_history_csv(res.curve, run.history(), outputs);
-  write_plot(res.plot, run.history(),
-             o.title.empty() ? std::string(snn::to_string(cfg.kind)) + " training (" + o.recipe + ")" : o.title);
+  write_plot(
+      res.plot, run.history(),
+      o.title.empty() ? std::string(snn::to_string(cfg.kind)) + " training (" + o.recipe + ")" : o.title);
   // Normally written on the first improvement; make sure a model file exists whatever the history.
   if (!std::filesystem::exists(o.out)) save_blob_atomically(o.out, run.best_params());
   const EpochRecord* best = nullptr;
   for (const auto& r : run.history())
     if (r.epoch == run.best_epoch()) best = &r;
   res.train_time_s = run.history().empty() ? 0.0 : run.history().back().elapsed_s;
-  std::printf("%strain: best validation loss %.6g at epoch %d of %d, %s of training, %.1fk sample-steps/s mean\n",
-              px, run.best_loss(), run.best_epoch(), run.epoch(), duration(res.train_time_s).c_str(),
-              sps_n ? sps_sum / sps_n / 1e3 : 0.0);
+  std::printf(
+      "%strain: best validation loss %.6g at epoch %d of %d, %s of training, %.1fk sample-steps/s mean\n", px,
+      run.best_loss(), run.best_epoch(), run.epoch(), duration(res.train_time_s).c_str(),
+      sps_n ? sps_sum / sps_n / 1e3 : 0.0);
   if (best) {
     for (std::size_t k = 0; k < outputs.size(); ++k)
       std::printf("%s  %-24s validation RMSE %.4g %s, Pearson %.4f\n", px, outputs[k].c_str(),
@@ -186,7 +190,10 @@ TrainResult train_network(const TrainJob& o) {
   if (!o.json.empty()) {
     flight::JsonObject j;
     j.set("command", "train").set("network", std::string(snn::to_string(cfg.kind))).set("recipe", o.recipe);
-    j.set("data", join(o.data, ",")).set("out", o.out).set("epochs", run.epoch()).set("best_epoch", run.best_epoch());
+    j.set("data", join(o.data, ","))
+        .set("out", o.out)
+        .set("epochs", run.epoch())
+        .set("best_epoch", run.best_epoch());
     j.set("best_val_loss", run.best_loss()).set("train_time_s", res.train_time_s);
     j.set("sample_steps_per_s", sps_n ? sps_sum / sps_n : 0.0).set("threads", cfg.threads);
     j.set("train_sequences", static_cast<long long>(run.train_sequences()));
@@ -206,7 +213,8 @@ TrainResult train_network(const TrainJob& o) {
 
 snn::NetworkParams load_blob_or_explain(const std::string& file) {
   if (!std::filesystem::exists(file))
-    throw Error("`" + file + "` does not exist (train it with `snnpilot train` or run the stage that writes it)");
+    throw Error("`" + file +
+                "` does not exist (train it with `snnpilot train` or run the stage that writes it)");
   const snn::BlobReport r = snn::validate_blob(snn::read_file_bytes(file));
   if (!r.ok() || !r.params) {
     std::ostringstream o;
@@ -225,7 +233,8 @@ snn::NetworkParams merge_files(const std::string& est, const std::string& ctrl, 
   return m;
 }
 
-std::vector<snn::Matrix> test_sequences(const snn::NetworkParams& p, const std::string& folder, int max_steps) {
+std::vector<snn::Matrix> test_sequences(const snn::NetworkParams& p, const std::string& folder,
+                                        int max_steps) {
   if (!std::filesystem::is_directory(folder))
     throw Error("test flights: `" + folder + "` is not a folder (record a dataset with `snnpilot record`)");
   std::vector<std::string> files;

@@ -154,8 +154,9 @@ TEST(ClosedLoop, ShadowExpertLabelsAndFallbackRescues) {
   double max_tilt = 0;
   for (int k = 0; k < 2500; ++k)
     max_tilt = std::max(max_tilt, double(std::fabs(with_fallback.step().pose.roll_deg)));
-  // THEN the expert takes over whenever a rate error passes 35 deg/s and the drone stays up
+  // THEN the expert takes over once a rate error has stayed over 35 deg/s for 50 ms and the drone stays up
   EXPECT_GT(with_fallback.fallback_steps(), 0u);
+  EXPECT_GE(with_fallback.fallback_monitor().engagements, 1u);
   EXPECT_LT(max_tilt, 30.0);
   EXPECT_FALSE(with_fallback.sim_state().on_ground);
 }

@@ -19,7 +19,7 @@ void SimLoop::reset(std::uint64_t seed) {
   flying_.reset();
   if (shadow_) shadow_->reset();
   rec_ = StepRecord{};
-  fallback_steps_ = 0;
+  monitor_.reset();
 }
 
 void SimLoop::control_step() {
@@ -34,17 +34,12 @@ void SimLoop::control_step() {
   r.fell_back = false;
   if (shadow_) {
     const TorqueCommand expert_cmd = shadow_->step(r.imu, r.setpoint);
-    if (opt_.fallback) {
-      const auto& es = shadow_->state();
-      const float lim = opt_.fallback_rate_error_dps;
-      if (std::fabs(es.rate_desired_roll - r.imu.gyro_x_dps) > lim ||
-          std::fabs(es.rate_desired_pitch + r.imu.gyro_y_dps) > lim ||
-          std::fabs(es.rate_desired_yaw - r.imu.gyro_z_dps) > lim) {
-        r.flown = expert_cmd;
-        r.flown.flags |= kTorqueExpertFallback;
-        r.fell_back = true;
-        ++fallback_steps_;
-      }
+    if (r.setpoint.thrust <= 0) monitor_.reset();  // a new flight (the PIDs reset too)
+    const bool engaged = monitor_.update(opt_.fallback_rule, shadow_->state(), r.imu);
+    if (opt_.fallback && engaged) {
+      r.flown = expert_cmd;
+      r.flown.flags |= kTorqueExpertFallback;
+      r.fell_back = true;
     }
   }
   commander::disturbance_step(opt_.disturbance, disturbance_state_, r.disturbance);

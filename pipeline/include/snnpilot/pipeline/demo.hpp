@@ -17,35 +17,35 @@ const std::vector<std::pair<Stage, std::string>>& stage_names();
 Stage parse_stage(const std::string& name);
 
 struct DemoConfig {
-  std::string out = ".";          ///< demo_work/ and report/ are created in here
-  std::string work_dir;           ///< default <out>/demo_work
-  std::string report_dir;         ///< default <out>/report
+  std::string out = ".";   ///< demo_work/ and report/ are created in here
+  std::string work_dir;    ///< default <out>/demo_work
+  std::string report_dir;  ///< default <out>/report
   Stage from = Stage::record;
   std::uint64_t seed = 1;
   std::vector<std::string> sim_configs;
 
   // Data (simulated minutes of manual flight; the paper: 20 minutes)
-  double record_minutes = 10;     ///< per dataset: augmented (disturbances) and clean
-  double flight_minutes = 0.5;    ///< one CSV per flight; Validation and Test get ≈10 % of flights each
-  double dagger_minutes = 4;      ///< the second collection (the merged SNN flying, expert in shadow)
+  double record_minutes = 10;   ///< per dataset: augmented (disturbances) and clean
+  double flight_minutes = 0.5;  ///< one CSV per flight; Validation and Test get ≈10 % of flights each
+  double dagger_minutes = 4;    ///< the second collection (the merged SNN flying, expert in shadow)
   std::string disturbance = "paper";
 
   // Training (recipes in trainer/recipes; these override their keys)
   int estimator_epochs = 150;
-  int controller_epochs = 100;    ///< first round
-  int retrain_epochs = 50;        ///< on the union after the second collection (the un-augmented
-                                  ///< variants get controller_epochs + retrain_epochs in one go)
+  int controller_epochs = 100;  ///< first round
+  int retrain_epochs = 50;      ///< on the union after the second collection (the un-augmented
+                                ///< variants get controller_epochs + retrain_epochs in one go)
   int seq_len = 500;
   int batch = 16;
   int threads = 2;
   std::vector<std::string> estimator_sets, controller_sets;  ///< extra key=value overrides
   std::vector<int> prune_sizes{150, 100, 80};                ///< merged layers after pruning
-  int prune_steps = 6000;         ///< at most this many steps of each Test flight for the contributions
+  int prune_steps = 6000;  ///< at most this many steps of each Test flight for the contributions
 
   // Evaluation
   int runs = 10;
   int delay_max_shift = 12;
-  int shift = 6;                  ///< the time-shifted variants' target shift (paper ≈6)
+  int shift = 6;  ///< the time-shifted variants' target shift (paper ≈6)
 
   /// The paper's sizes, sequence length and epochs (REFERENCE §2): 20 min of data, seq 2000, 400 epochs.
   static DemoConfig full();

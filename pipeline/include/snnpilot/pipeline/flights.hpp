@@ -52,9 +52,9 @@ struct RecordOptions {
   /// Fly the shadow expert's command whenever a rate error exceeds 35 deg/s (the firmware fork's switch);
   /// only meaningful when the flying controller is not the expert.
   bool fallback = false;
-  bool progress = true;       ///< a \r progress line on stderr (rate, ETA)
+  bool progress = true;  ///< a \r progress line on stderr (rate, ETA)
   std::string label = "record";
-  int first_flight_id = 0;    ///< flight ids (and file names) start here
+  int first_flight_id = 0;  ///< flight ids (and file names) start here
 };
 
 struct RecordResult {
@@ -79,17 +79,19 @@ struct StepTestOptions {
   int runs = 10;
   std::string disturbance = "off";
   SimSetup sim;
-  bool fallback = false;         ///< as RecordOptions::fallback; fallback steps are counted either way
-  double crash_tilt_deg = 60;    ///< |roll| or |pitch| beyond this, or touching the ground, is a crash
+  bool fallback = false;       ///< as RecordOptions::fallback; fallback steps are counted either way
+  double crash_tilt_deg = 60;  ///< |roll| or |pitch| beyond this, or touching the ground, is a crash
 };
 
 struct StepTestRun {
-  flight::StepRun roll;               ///< t, roll setpoint, true roll, estimated roll (the shadow expert's)
-  std::vector<double> x_m, x_sp_m;    ///< position test: x and its setpoint (the commander's target)
+  flight::StepRun roll;             ///< t, roll setpoint, true roll, estimated roll (the shadow expert's)
+  std::vector<double> x_m, x_sp_m;  ///< position test: x and its setpoint (the commander's target)
   std::uint64_t seed = 0;
   bool crashed = false;
-  std::uint64_t fallback_steps = 0;   ///< steps on the PID fallback (or that would have been, fallback off)
-  double max_abs_x_error_m = 0;       ///< after the first second
+  std::uint64_t fallback_steps = 0;  ///< steps on the PID fallback (or that would have been, fallback off)
+  std::uint64_t fallback_engagements = 0;  ///< hand-overs to the expert (expert/fallback.hpp)
+  std::uint64_t rate_error_steps = 0;      ///< steps with a roll/pitch rate error over 35 deg/s (undebounced)
+  double max_abs_x_error_m = 0;            ///< after the first second
   double final_x_m = 0;
 };
 
@@ -99,7 +101,9 @@ struct StepTestResult {
   std::vector<StepTestRun> runs;
   flight::StepTestMetrics metrics;  ///< step profile only
   int crashes = 0;
-  std::uint64_t fallback_steps = 0;
+  std::uint64_t fallback_steps = 0;        ///< steps the runtime-assurance switch was engaged (all runs)
+  std::uint64_t fallback_engagements = 0;  ///< hand-overs to the expert (all runs)
+  std::uint64_t rate_error_steps = 0;      ///< steps over 35 deg/s, undebounced (all runs)
   /// Spiking figures per SNN stage over all runs (empty for the expert).
   std::vector<std::pair<std::string, snn_control::ActivityReport>> activity;
   double wall_s = 0;

@@ -20,12 +20,12 @@ struct TrainJob {
   std::vector<std::string> sets;  ///< recipe overrides "key=value"
   std::string init;               ///< start from this blob (same kind) instead of a fresh network
   bool resume = false;
-  std::string checkpoint;         ///< default <out>.ckpt
-  std::string curve, plot;        ///< default <out stem>.loss.csv / .loss.svg
+  std::string checkpoint;   ///< default <out>.ckpt
+  std::string curve, plot;  ///< default <out stem>.loss.csv / .loss.svg
   std::string json;
-  std::string title;              ///< loss plot title (default: kind and recipe)
-  bool quiet = false;             ///< no per-epoch line
-  std::string prefix;             ///< put before every printed line (the demo's stage name)
+  std::string title;   ///< loss plot title (default: kind and recipe)
+  bool quiet = false;  ///< no per-epoch line
+  std::string prefix;  ///< put before every printed line (the demo's stage name)
 };
 
 struct TrainResult {

@@ -14,6 +14,7 @@
 
 #include "snnpilot/commander/commander.hpp"
 #include "snnpilot/expert/expert.hpp"
+#include "snnpilot/expert/fallback.hpp"
 #include "snnpilot/sim/simulator.hpp"
 #include "snnpilot/types/controller.hpp"
 
@@ -23,10 +24,11 @@ struct SimLoopOptions {
   /// Run an expert beside a flying controller that is not the expert; its would-be torques become the
   /// training targets (the DAgger collection). Implied by `fallback`.
   bool shadow_expert = false;
-  /// Fly the shadow expert's command on any step where its rate error (rate setpoint minus measured
-  /// gyro, legacy pitch sign) exceeds `fallback_rate_error_dps` on an axis (the firmware fork's switch).
+  /// Fly the shadow expert's command while the runtime-assurance switch is engaged (expert/fallback.hpp:
+  /// the firmware fork's 35 °/s rate-error rule, roll/pitch, debounced). With a shadow and `fallback` off
+  /// the switch still runs and counts the steps it would have flown the expert.
   bool fallback = false;
-  float fallback_rate_error_dps = 35.0f;
+  expert::FallbackRule fallback_rule;
   commander::DisturbanceParams disturbance;  // added to the flown command (augmentation)
 };
 
@@ -62,7 +64,9 @@ class SimLoop {
   const StepRecord& last() const { return rec_; }
   const sim::State& sim_state() const { return sim_state_; }
   std::uint64_t control_steps() const { return sim_state_.tick / sim::kTicksPerControlStep; }
-  std::uint64_t fallback_steps() const { return fallback_steps_; }
+  /// Steps the switch was engaged (flown by the expert when `fallback`, counted only otherwise).
+  std::uint64_t fallback_steps() const { return monitor_.engaged_steps; }
+  const expert::FallbackMonitor& fallback_monitor() const { return monitor_; }
   const expert::ExpertController* shadow() const { return shadow_ ? &*shadow_ : nullptr; }
 
  private:
@@ -78,7 +82,7 @@ class SimLoop {
   commander::CommanderState commander_state_;
   commander::DisturbanceState disturbance_state_;
   StepRecord rec_;
-  std::uint64_t fallback_steps_ = 0;
+  expert::FallbackMonitor monitor_;
 };
 
 }  // namespace snnpilot::flight

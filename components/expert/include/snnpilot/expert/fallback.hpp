@@ -1,0 +1,53 @@
+// The runtime-assurance rule: when does the shadow expert take over from a learned controller?
+//
+// The firmware fork falls back to the PID "when a rate error exceeds 35 °/s" (REFERENCE §5). Taken literally
+// (any axis, any single step) it fires on the PID's own flights: a 10° roll step asks the attitude loop for
+// kp·10° = 60 °/s, so for ≈15 steps after every edge the rate error exceeds 35 °/s whoever flies; and on yaw
+// the shadow expert holds a yaw *angle* the SNN is never told (its input is the yaw-rate setpoint), so the
+// shadow's yaw-rate demand winds up with harmless yaw drift. The rule here is therefore:
+//   - roll and pitch only (yaw optional), rate error = |rate setpoint of the shadow expert − gyro| with the
+//     legacy pitch sign;
+//   - engage after the error has exceeded the limit for `engage_steps` consecutive steps (default 25 = 50 ms,
+//     longer than the PID's own step transient, far shorter than a divergence takes to become a crash);
+//   - release after it has stayed below the limit for `release_steps` (default 250 = 0.5 s).
+// One definition, used by the in-process SimLoop and by the DDS assurance path.
+#pragma once
+
+#include <cstdint>
+
+#include "snnpilot/common/params.hpp"
+#include "snnpilot/expert/expert.hpp"
+#include "snnpilot/types/messages.hpp"
+
+namespace snnpilot::expert {
+
+struct FallbackRule {
+  float limit_dps = 35.0f;  ///< deg/s [1, 2000]: the firmware fork's rate-error limit
+  int engage_steps =
+      25;  ///< 2 ms steps [1, 5000]: consecutive steps over the limit before the expert takes over
+  int release_steps = 250;  ///< 2 ms steps [1, 50000]: consecutive steps under the limit before it hands back
+  bool include_yaw = false;  ///< also watch the yaw-rate error (off: see the header comment)
+};
+
+/// Declarations of the rule's parameters (fallback.limit_dps, …) for components and commands.
+const ParamTable& fallback_param_table();
+FallbackRule fallback_rule_from(const ParamSet& set);
+
+/// Largest rate error [deg/s] over the watched axes: shadow expert's rate setpoints against the gyro.
+float rate_error_dps(const ExpertState& shadow, const Imu& imu, bool include_yaw);
+
+/// Explicit state of the switch (one per flight; reset() when thrust goes to 0).
+struct FallbackMonitor {
+  bool engaged = false;
+  int over = 0, under = 0;  ///< consecutive steps over / under the limit
+  float last_error_dps = 0;
+  std::uint64_t engagements = 0;  ///< hand-overs to the expert so far
+  std::uint64_t engaged_steps = 0;
+  std::uint64_t over_steps = 0;  ///< steps with the error over the limit (engaged or not)
+
+  /// One 500 Hz step; returns whether the expert flies this step.
+  bool update(const FallbackRule& rule, const ExpertState& shadow, const Imu& imu);
+  void reset() { *this = FallbackMonitor{}; }
+};
+
+}  // namespace snnpilot::expert

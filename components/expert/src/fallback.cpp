@@ -1,0 +1,58 @@
+#include "snnpilot/expert/fallback.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace snnpilot::expert {
+
+const ParamTable& fallback_param_table() {
+  static const ParamTable t = {
+      param_double("fallback.limit_dps", 35.0, "deg/s", 1.0, 2000.0,
+                   "rate error (shadow expert's rate setpoint - gyro) beyond which the expert may take over"),
+      param_int("fallback.engage_steps", 25, "steps", 1, 5000,
+                "consecutive 2 ms steps over the limit before the expert takes over"),
+      param_int("fallback.release_steps", 250, "steps", 1, 50000,
+                "consecutive 2 ms steps under the limit before control is handed back"),
+      param_bool("fallback.include_yaw", false,
+                 "also watch the yaw-rate error (the SNN is not told the yaw angle)"),
+  };
+  return t;
+}
+
+FallbackRule fallback_rule_from(const ParamSet& set) {
+  FallbackRule r;
+  r.limit_dps = static_cast<float>(set.get_double("fallback.limit_dps"));
+  r.engage_steps = static_cast<int>(set.get_int("fallback.engage_steps"));
+  r.release_steps = static_cast<int>(set.get_int("fallback.release_steps"));
+  r.include_yaw = set.get_bool("fallback.include_yaw");
+  return r;
+}
+
+float rate_error_dps(const ExpertState& s, const Imu& imu, bool include_yaw) {
+  float e = std::max(std::fabs(s.rate_desired_roll - imu.gyro_x_dps),
+                     std::fabs(s.rate_desired_pitch + imu.gyro_y_dps));  // legacy pitch sign
+  if (include_yaw) e = std::max(e, std::fabs(s.rate_desired_yaw - imu.gyro_z_dps));
+  return std::isfinite(e) ? e : 1e9f;  // a non-finite reading counts as over the limit
+}
+
+bool FallbackMonitor::update(const FallbackRule& rule, const ExpertState& shadow, const Imu& imu) {
+  last_error_dps = rate_error_dps(shadow, imu, rule.include_yaw);
+  if (last_error_dps > rule.limit_dps) {
+    ++over_steps;
+    ++over;
+    under = 0;
+  } else {
+    ++under;
+    over = 0;
+  }
+  if (!engaged && over >= rule.engage_steps) {
+    engaged = true;
+    ++engagements;
+  } else if (engaged && under >= rule.release_steps) {
+    engaged = false;
+  }
+  engaged_steps += engaged ? 1 : 0;
+  return engaged;
+}
+
+}  // namespace snnpilot::expert
