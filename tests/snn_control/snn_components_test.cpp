@@ -517,5 +517,6 @@ TEST(SnnCli, FlyAndSteptestRunEndToEndWithSnnControllersAndReportActivity) {
   EXPECT_THAT(step.out(), HasSubstr("snn controller v1: activity"));
   test::Process wrong({bin, "fly", "--controller", "split", "--model", c}, dir + "/wrong");
   EXPECT_EQ(wrong.wait_for(30s), std::optional<int>(1));
-  EXPECT_THAT(wrong.err(), HasSubstr("--controller split needs --estimator EST.snnw and --model CTRL.snnw"));
+  EXPECT_THAT(wrong.err(), HasSubstr("--controller split needs --estimator EST.snnw"));
+  EXPECT_THAT(wrong.err(), HasSubstr("--model CTRL.snnw"));
 }
