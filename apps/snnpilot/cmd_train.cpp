@@ -20,8 +20,8 @@
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/flight/json.hpp"
 #include "snnpilot/flight/svg_plot.hpp"
-#include "snnpilot/snn/blob.hpp"
 #include "snnpilot/pipeline/learn.hpp"
+#include "snnpilot/snn/blob.hpp"
 #include "snnpilot/trainer/training.hpp"
 
 namespace {
@@ -73,3 +73,24 @@ SNNPILOT_CLI_COMMANDS(50, "train", [](CLI::App& root) {
 });
 
 }  // namespace
+
+// snnpilot relabel: the dataset with its attitude columns replaced by an estimator network's output, so a
+// controller can be trained on the attitude the merged network will feed it.
+SNNPILOT_CLI_COMMANDS(51, "relabel", [](CLI::App& root) {
+  auto est = std::make_shared<std::string>();
+  auto in = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto* c = root.add_subcommand(
+      "relabel",
+      "copy a dataset with stateEstimate.roll/pitch replaced by an estimator network's open-loop output");
+  c->add_option("--estimator", *est, "estimator network (.snnw)")->required();
+  c->add_option("--data", *in, "dataset folder (Train/, Validation/, Test/)")->required();
+  c->add_option("--out", *out, "new dataset folder")->required();
+  c->callback([=] {
+    const auto r = pipeline::relabel_estimates(*est, *in, *out);
+    std::printf(
+        "relabel: %d flights, %llu rows -> %s; network vs complementary filter RMSE roll %.2f deg, pitch "
+        "%.2f deg\n",
+        r.flights, static_cast<unsigned long long>(r.rows), out->c_str(), r.rmse_roll_deg, r.rmse_pitch_deg);
+  });
+});

@@ -56,6 +56,7 @@ DemoConfig DemoConfig::full() {
   c.retrain_epochs = 100;
   c.seq_len = 2000;
   c.batch = 100;
+  c.estimator_sets = {"batch=32"};  // its recipe's 4000-step sequences (estimator.xml), a larger batch
   c.prune_steps = 0;
   return c;
 }
@@ -71,7 +72,9 @@ DemoConfig DemoConfig::miniature() {
   c.seq_len = 150;
   c.batch = 4;
   c.threads = 1;
-  c.estimator_sets = {"layer_sizes=12,12", "batches_per_epoch=2", "validate_every=1", "skip_steps=20"};
+  c.estimator_sets = {"layer_sizes=12,12", "batches_per_epoch=2", "validate_every=1",
+                      "seq_len=150",       "skip_steps=20",       "batch=4",
+                      "train_stride=50",   "validation_stride=75"};
   c.controller_sets = {"layer_sizes=10", "integrators=2", "batches_per_epoch=2", "validate_every=1",
                        "skip_steps=20"};
   c.prune_sizes = {12, 8, 6};
@@ -264,9 +267,9 @@ class Demo {
       j.recipe = std::string(SNNPILOT_SOURCE_DIR) + "/trainer/recipes/estimator.xml";
       j.data = {p_.data_aug()};
       j.out = p_.estimator();
-      j.sets = common_sets(c_.estimator_epochs);
-      j.sets.push_back("train_stride=" + std::to_string(std::max(50, c_.seq_len / 4)));
-      j.sets.push_back("validation_stride=" + std::to_string(std::max(50, c_.seq_len / 2)));
+      // The estimator keeps its recipe's sequences (long, with a skipped warm-up: estimator.xml says why).
+      j.sets = {"epochs=" + std::to_string(c_.estimator_epochs), "threads=" + std::to_string(c_.threads),
+                "seed=" + std::to_string(c_.seed), "checkpoint_every=100000"};
       for (const auto& s : c_.estimator_sets) j.sets.push_back(s);
       j.title = "estimator (IMU -> roll, pitch)";
       j.prefix = "[estimator] ";

@@ -261,3 +261,57 @@ snn::PruneResult prune_file(const std::string& in, const std::string& out, std::
 }
 
 }  // namespace snnpilot::pipeline
+
+namespace snnpilot::pipeline {
+namespace fs = std::filesystem;
+
+RelabelResult relabel_estimates(const std::string& estimator, const std::string& in, const std::string& out) {
+  const snn::NetworkParams p = load_blob_or_explain(estimator);
+  if (p.kind != snn::NetworkKind::estimator)
+    throw Error("`" + estimator + "` is a " + std::string(snn::to_string(p.kind)) +
+                " network; relabelling the attitude columns needs an estimator");
+  const auto net = snn::CompiledNetwork::compile(p);
+  const auto& outs = snn::network_spec(snn::NetworkKind::estimator).outputs;
+  int roll_row = -1, pitch_row = -1;
+  for (std::size_t k = 0; k < outs.size(); ++k) {
+    if (outs[k].name == "stateEstimate.roll") roll_row = static_cast<int>(k);
+    if (outs[k].name == "stateEstimate.pitch") pitch_row = static_cast<int>(k);
+  }
+  if (roll_row < 0 || pitch_row < 0)
+    throw Error("the estimator spec has no stateEstimate.roll/pitch outputs");
+  RelabelResult r;
+  double se_roll = 0, se_pitch = 0;
+  for (const char* split : {"Train", "Validation", "Test"}) {
+    const fs::path dir = fs::path(in) / split;
+    if (!fs::exists(dir)) continue;
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(dir))
+      if (e.path().extension() == ".csv") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) {
+      std::vector<TrainingSample> rows = recorder::read_flight_csv(f.string());
+      const snn::Matrix y = replay::run_open_loop(*net, rows);
+      recorder::FlightCsvWriter w;
+      w.open((fs::path(out) / split / f.filename()).string());
+      for (std::size_t t = 0; t < rows.size(); ++t) {
+        const auto c = static_cast<Eigen::Index>(t);
+        const double dr = double(y(roll_row, c)) - rows[t].stateEstimate_roll;
+        const double dp = double(y(pitch_row, c)) - rows[t].stateEstimate_pitch;
+        se_roll += dr * dr;
+        se_pitch += dp * dp;
+        rows[t].stateEstimate_roll = y(roll_row, c);
+        rows[t].stateEstimate_pitch = y(pitch_row, c);
+        w.write(rows[t]);
+      }
+      w.close();
+      ++r.flights;
+      r.rows += rows.size();
+    }
+  }
+  if (r.rows == 0) throw Error("relabel: no flight CSVs in " + in + "/{Train,Validation,Test}");
+  r.rmse_roll_deg = std::sqrt(se_roll / double(r.rows));
+  r.rmse_pitch_deg = std::sqrt(se_pitch / double(r.rows));
+  return r;
+}
+
+}  // namespace snnpilot::pipeline

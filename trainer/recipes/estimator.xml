@@ -10,10 +10,18 @@
   <param name="output_scales" value="0.05, 0.05"/>
   <param name="integral_removal" value="none"/>
   <param name="target_shift" value="2"/>            <!-- public config: 2 steps -->
-  <param name="seq_len" value="1000"/>              <!-- paper: 2000; 1000 trains twice as many updates per second -->
-  <param name="train_stride" value="250"/>
-  <param name="validation_stride" value="1000"/>
-  <param name="skip_steps" value="100"/>            <!-- public config: first 100 steps not scored -->
+  <!-- The complementary filter's roll/pitch is, in flight, a leaky integral of the gyro (τ ≈ 1.25 s:
+       twoKp = 0.8; a quadrotor's accelerometer sees thrust, not gravity direction). A sequence that starts
+       mid-flight from a zero state cannot know the attitude it starts at, so the first 2000 steps (4 s ≈ 3τ)
+       are run but not scored, and the synaptic currents start with time constants up to 3 s. Measured (60
+       epochs, validation roll RMSE): on 10 simulated minutes 4.8° with the default leaks (≈16 ms) and
+       seq 1000 / skip 100, 3.8° with these leaks, 3.1° with seq 3000 / skip 1000; on 30 minutes with
+       seq 4000 / skip 2000, 2.1°. -->
+  <param name="synapse_tau_ms" value="4, 3000"/>
+  <param name="seq_len" value="4000"/>              <!-- paper: 2000 -->
+  <param name="train_stride" value="500"/>
+  <param name="validation_stride" value="4000"/>
+  <param name="skip_steps" value="2000"/>           <!-- public config: 100 -->
   <param name="loss_mse" value="0"/>
   <param name="loss_smooth_l1" value="1"/>          <!-- public config: smooth-L1 -->
   <param name="loss_pearson" value="0"/>
@@ -24,9 +32,9 @@
   <param name="lr_schedule" value="cosine"/>
   <param name="lr_min" value="1e-4"/>
   <param name="clip_norm" value="1"/>
-  <param name="batch" value="32"/>
+  <param name="batch" value="8"/>
   <param name="batches_per_epoch" value="10"/>
-  <param name="epochs" value="400"/>                <!-- the paper's 400; 150 reach ≈1.3° RMSE -->
+  <param name="epochs" value="400"/>                <!-- the paper's 400 -->
   <param name="validate_every" value="2"/>
   <param name="checkpoint_every" value="10"/>
   <param name="threads" value="2"/>

@@ -35,7 +35,7 @@ struct DemoConfig {
   int controller_epochs = 100;  ///< first round
   int retrain_epochs = 50;      ///< on the union after the second collection (the un-augmented
                                 ///< variants get controller_epochs + retrain_epochs in one go)
-  int seq_len = 500;
+  int seq_len = 500;            ///< controllers; the estimator keeps its recipe's (estimator.xml)
   int batch = 16;
   int threads = 2;
   std::vector<std::string> estimator_sets, controller_sets;  ///< extra key=value overrides

@@ -3,6 +3,7 @@
 // `snnpilot train|merge|prune` and `snnpilot demo` call these same functions.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -56,5 +57,17 @@ std::vector<snn::Matrix> test_sequences(const snn::NetworkParams& p, const std::
 /// Prunes `in` to `sizes` (empty: default_prune_sizes) by contribution on `sequences`, writes `out`.
 snn::PruneResult prune_file(const std::string& in, const std::string& out, std::vector<int> sizes,
                             const std::vector<snn::Matrix>& sequences);
+
+struct RelabelResult {
+  int flights = 0;
+  std::uint64_t rows = 0;
+  double rmse_roll_deg = 0, rmse_pitch_deg = 0;  ///< network against the complementary filter it replaced
+};
+
+/// Copies every flight CSV of `in` (Train/, Validation/, Test/) to `out` with stateEstimate.roll/pitch
+/// replaced by the estimator network's open-loop output, run as the deck runs it (from the flight's
+/// start, reset at thrust 0). A controller trained on the copy learns from the attitude it is fed once
+/// merged with that estimator, not from the complementary filter's cleaner one.
+RelabelResult relabel_estimates(const std::string& estimator, const std::string& in, const std::string& out);
 
 }  // namespace snnpilot::pipeline
