@@ -1,40 +1,57 @@
 // snnpilot_latency: IMU -> torque round trip over Fast DDS, the way the 500 Hz loop uses it.
 //
-// The pinger publishes `setpoint` and `imu` for step k (the sizes of the real messages) and waits for the
+// The pinger publishes `setpoint` and `imu` for step k (the real message types) and waits for the
 // `torque` of step k; the time from writing the imu to taking the torque is the latency. The other end is
-//   --mode raw        a bare DataReader listener that writes the torque at once (the floor: Fast DDS alone)
-//   --mode component  a registered component (default `bench_echo`; e.g. `merged_snn --param model=F`) run
-//                     in the component framework, as a pipeline runs it
+//   --mode raw        bare DataReader listeners (imu and setpoint, as the SNN reads) that write the torque
+//                     at once from the imu listener: the floor, Fast DDS alone
+//   --mode component  a registered component (default `bench_echo`; e.g. `merged_snn -p model=F`) run in
+//                     the component framework, as a pipeline runs it
 // --transport intra (one process, one participant) | shm (two processes, default profile) | udp (two
 // processes, UDP-only profile). --rate 500 paces the pings; --rate 0 sends the next ping as soon as the
 // torque arrived (flat out). A ping without its torque within --timeout-ms counts as lost.
+//
+// --open-loop sends at --rate without waiting for the torques (e.g. --rate 10000: the loss check); a seq
+// whose torque never comes back is lost. --blob F pushes the weight blob F (re-versioned each time) every
+// --blob-every-ms on `weights` while the stream runs: the delivery time is write -> the far side has it
+// (raw: its listener's ack on `blob_ack`; component: the first torque computed with the new version, so
+// validation and the swap are included). A step is late when its torque arrives more than --late-us
+// after the step was due. --table runs the whole benchmark (README.md) and writes markdown and JSON.
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <signal.h>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <mutex>
+#include <sstream>
 #include <thread>
 #include <vector>
 
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <CLI/CLI.hpp>
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/framework/container.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/AttitudeSetpoint.h"
+#include "snnpilot/msg/ComponentStatus.h"
 #include "snnpilot/msg/Imu.h"
 #include "snnpilot/msg/TorqueCommand.h"
+#include "snnpilot/msg/WeightBlob.h"
+#include "snnpilot/snn/blob.hpp"
 
 using namespace snnpilot;
 using namespace snnpilot::framework;
@@ -46,18 +63,29 @@ namespace {
 /// Echo component: one torque per imu, same seq (the framework's own overhead, no computation).
 class BenchEcho : public Component {
  public:
-  static ParamTable parameters() { return {}; }
+  static ParamTable parameters() {
+    return {param_bool("inline", false, "inline dispatch of imu (SubscribeOptions::inline_dispatch)")};
+  }
 
  protected:
   void on_configure() override {
     pub_ = create_publisher<msg::TorqueCommand>("torque", QosProfile::Command);
-    create_subscription<msg::Imu>("imu", QosProfile::Sensor, [this](const msg::Imu& m) {
-      msg::TorqueCommand t;
-      t.seq(m.seq());
-      t.roll(m.gyro_x_dps());
-      t.source("bench_echo");
-      pub_.publish(t);
-    });
+    SubscribeOptions o;
+    o.qos = QosProfile::Sensor;
+    o.inline_dispatch = params().get_bool("inline");
+    create_subscription<msg::Imu>(
+        "imu",
+        [this](const msg::Imu& m) {
+          msg::TorqueCommand t;
+          t.seq(m.seq());
+          t.roll(m.gyro_x_dps());
+          t.source("bench_echo");
+          pub_.publish(t);
+        },
+        o);
+    // The setpoints reach it too (as they reach the SNN), and are dropped.
+    create_subscription<msg::AttitudeSetpoint>("setpoint", QosProfile::Command,
+                                               [](const msg::AttitudeSetpoint&) {});
   }
 
  private:
@@ -67,15 +95,27 @@ SNNPILOT_REGISTER_COMPONENT(BenchEcho, "bench_echo", "benchmark: one torque per 
 
 struct Options {
   std::string mode = "raw", transport = "intra", role = "ping", vehicle, component = "bench_echo", json;
+  std::string profiles, blob;
   std::vector<std::string> params;
-  double rate_hz = 500, timeout_ms = 50;
+  double rate_hz = 500, timeout_ms = 50, blob_every_ms = 500, late_us = 2000;
   long steps = 100000, warmup = 200;
   int domain = -1;
+  bool open_loop = false;
+  // --table
+  bool table = false;
+  std::string model, out = "latency_table";
+  long loss_steps = 100000, blob_steps = 10000;
+  std::vector<std::string> transports{"intra", "shm", "udp"};
 };
 
-std::string profile_file(const std::string& transport) {
+std::string profile_file(const Options& o) {
+  if (!o.profiles.empty()) return o.profiles;
   return std::string(SNNPILOT_SOURCE_DIR) +
-         (transport == "udp" ? "/config/dds_udp.xml" : "/config/dds_default.xml");
+         (o.transport == "udp" ? "/config/dds_udp.xml" : "/config/dds_default.xml");
+}
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
 }
 
 /// Raw echo: take the imu in the listener thread, write the torque immediately.
@@ -95,12 +135,44 @@ struct RawEcho : DataReaderListener {
   }
 };
 
-/// The pinger's torque listener: stamps the arrival of each seq.
+/// Takes the setpoints (the SNN reads them too: the same traffic reaches the far side).
+struct RawSink : DataReaderListener {
+  void on_data_available(DataReader* r) override {
+    msg::AttitudeSetpoint m;
+    SampleInfo info;
+    while (r->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK) {
+    }
+  }
+};
+
+/// Raw blob receiver: acks each whole blob at once on `blob_ack` (seq = version).
+struct RawBlobAck : DataReaderListener {
+  DataWriter* out = nullptr;
+  void on_data_available(DataReader* r) override {
+    msg::WeightBlob b;
+    SampleInfo info;
+    while (r->take_next_sample(&b, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      msg::TorqueCommand t;
+      t.seq(b.version());
+      t.weights_version(b.version());
+      t.thrust(static_cast<float>(b.data().size()));
+      t.source("blob_ack");
+      out->write(&t);
+    }
+  }
+};
+
+/// The pinger's torque listener: stamps the arrival of each seq, and of the first torque of each
+/// weights version (component mode blob runs).
 struct PongListener : DataReaderListener {
   std::mutex m;
   std::condition_variable cv;
   std::uint64_t last_seq = ~0ull;
   Clock::time_point at;
+  std::vector<std::int64_t>* arrival_ns = nullptr;  // per seq, 0: not (yet) received
+  std::uint64_t last_version = 0;
+  std::map<std::uint64_t, std::int64_t> version_first_ns;
   void on_data_available(DataReader* r) override {
     msg::TorqueCommand t;
     SampleInfo info;
@@ -111,8 +183,52 @@ struct PongListener : DataReaderListener {
         std::lock_guard<std::mutex> lock(m);
         last_seq = t.seq();
         at = now;
+        if (arrival_ns && t.seq() < arrival_ns->size() && (*arrival_ns)[t.seq()] == 0)
+          (*arrival_ns)[t.seq()] = now.time_since_epoch().count();
+        if (t.weights_version() != last_version) {
+          last_version = t.weights_version();
+          version_first_ns.emplace(t.weights_version(), now.time_since_epoch().count());
+        }
       }
       cv.notify_all();
+    }
+  }
+};
+
+/// Blob acks (raw mode): version -> arrival.
+struct AckListener : DataReaderListener {
+  std::mutex m;
+  std::map<std::uint64_t, std::int64_t> at_ns;
+  void on_data_available(DataReader* r) override {
+    msg::TorqueCommand t;
+    SampleInfo info;
+    while (r->take_next_sample(&t, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      std::lock_guard<std::mutex> lock(m);
+      at_ns.emplace(t.seq(), now_ns());
+    }
+  }
+};
+
+/// The far component's status: its own measurement of the SNN step (step_us_mean over 200 ms windows).
+struct StatusListener : DataReaderListener {
+  std::mutex m;
+  std::vector<double> step_us_mean;
+  double step_us_max = 0, inline_steps = 0, inline_fallbacks = 0, late_inputs = 0, incomplete = 0;
+  void on_data_available(DataReader* r) override {
+    msg::ComponentStatus s;
+    SampleInfo info;
+    while (r->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      std::lock_guard<std::mutex> lock(m);
+      for (const auto& v : s.values()) {
+        if (v.name() == "step_us_mean" && v.value() > 0) step_us_mean.push_back(v.value());
+        if (v.name() == "step_us_max") step_us_max = std::max(step_us_max, v.value());
+        if (v.name() == "inline_steps") inline_steps = v.value();
+        if (v.name() == "inline_fallbacks") inline_fallbacks = v.value();
+        if (v.name() == "late_inputs") late_inputs = v.value();
+        if (v.name() == "incomplete_seqs") incomplete = v.value();
+      }
     }
   }
 };
@@ -131,15 +247,19 @@ struct Endpoints {
   }
 };
 
-DataWriter* writer(Endpoints& e, const std::string& topic, QosProfile q, TopicDataType* (*)(), Topic* t) {
-  auto* w = e.participant->publisher()->create_datawriter(t, e.participant->writer_qos(q));
+template <class PST>
+DataWriter* writer(Endpoints& e, const std::string& topic, QosProfile q) {
+  auto* w = e.participant->publisher()->create_datawriter(e.participant->topic<PST>(topic),
+                                                          e.participant->writer_qos(q));
   if (!w) throw Error("cannot create writer on " + topic);
   e.writers.push_back(w);
   return w;
 }
 
-DataReader* reader(Endpoints& e, const std::string& topic, QosProfile q, Topic* t, DataReaderListener* l) {
-  auto* r = e.participant->subscriber()->create_datareader(t, e.participant->reader_qos(q), l);
+template <class PST>
+DataReader* reader(Endpoints& e, const std::string& topic, QosProfile q, DataReaderListener* l) {
+  auto* r = e.participant->subscriber()->create_datareader(e.participant->topic<PST>(topic),
+                                                           e.participant->reader_qos(q), l);
   if (!r) throw Error("cannot create reader on " + topic);
   e.readers.push_back(r);
   return r;
@@ -147,97 +267,478 @@ DataReader* reader(Endpoints& e, const std::string& topic, QosProfile q, Topic* 
 
 std::atomic<bool> g_stop{false};
 
+void wait_stop() {
+  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+}
+
 // The echo side of two-process runs (and of intra runs, in a thread of the same participant).
 void run_echo(const Options& o, std::shared_ptr<Participant> participant) {
   if (o.mode == "raw") {
     Endpoints e(participant);
     RawEcho echo;
+    RawSink sink;
+    RawBlobAck ack;
     const std::string imu = dds_topic_name(o.vehicle, "imu"), torque = dds_topic_name(o.vehicle, "torque");
-    echo.out = writer(e, torque, QosProfile::Command, nullptr,
-                      participant->topic<msg::TorqueCommandPubSubType>(torque));
-    reader(e, imu, QosProfile::Sensor, participant->topic<msg::ImuPubSubType>(imu), &echo);
-    while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    echo.out = writer<msg::TorqueCommandPubSubType>(e, torque, QosProfile::Command);
+    ack.out =
+        writer<msg::TorqueCommandPubSubType>(e, dds_topic_name(o.vehicle, "blob_ack"), QosProfile::Command);
+    reader<msg::ImuPubSubType>(e, imu, QosProfile::Sensor, &echo);
+    reader<msg::AttitudeSetpointPubSubType>(e, dds_topic_name(o.vehicle, "setpoint"), QosProfile::Command,
+                                            &sink);
+    reader<msg::WeightBlobPubSubType>(e, dds_topic_name(o.vehicle, "weights"), QosProfile::Weights, &ack);
+    wait_stop();
     return;
   }
   PipelineSpec spec;
   spec.vehicle = o.vehicle;
   spec.components.push_back(component_from_args(o.component, "echo", o.params, {}));
-  spec.dds.profiles_file = profile_file(o.transport);
+  spec.dds.profiles_file = profile_file(o);
   spec.dds.domain_id = o.domain >= 0 ? o.domain : domain_from_env(0);
   Container c(std::move(spec));
   c.start();
-  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  wait_stop();
   c.stop();
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return NAN;
+  const auto k = static_cast<std::size_t>(std::min<double>(v.size() - 1, std::floor(p * (v.size() - 1))));
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+  return v[k];
 }
 
 struct Result {
   std::vector<double> rtt_us;
-  long lost = 0;
-  double wall_s = 0;
+  long sent = 0, lost = 0, late = 0;
+  double wall_s = 0, max_from_due_us = 0;
+  // blobs
+  long blobs_sent = 0, blobs_delivered = 0;
+  std::size_t blob_bytes = 0;
+  std::vector<double> blob_ms;
+  // far component's status
+  double step_us_mean = NAN, step_us_max = NAN, inline_steps = NAN, inline_fallbacks = NAN;
 };
+
+/// The blobs to push, prepared before the run (serialising 300 KB is not what is measured).
+std::vector<msg::WeightBlob> prepare_blobs(const Options& o, long count) {
+  std::vector<msg::WeightBlob> out;
+  if (o.blob.empty() || count <= 0) return out;
+  snn::NetworkParams p = snn::read_blob(snn::read_file_bytes(o.blob));
+  const std::uint64_t base = p.version;
+  for (long i = 1; i <= count; ++i) {
+    p.version = base + static_cast<std::uint64_t>(i);
+    msg::WeightBlob b;
+    b.seq(static_cast<std::uint64_t>(i));
+    b.model_name(p.name.substr(0, 64));
+    b.kind(std::string(snn::to_string(p.kind)));
+    b.version(p.version);
+    b.data(snn::write_blob(p));
+    out.push_back(std::move(b));
+  }
+  return out;
+}
 
 Result run_ping(const Options& o, std::shared_ptr<Participant> participant) {
   Endpoints e(participant);
   PongListener pong;
+  AckListener acks;
+  StatusListener status;
   const std::string imu = dds_topic_name(o.vehicle, "imu"), sp = dds_topic_name(o.vehicle, "setpoint"),
                     torque = dds_topic_name(o.vehicle, "torque");
-  auto* imu_w = writer(e, imu, QosProfile::Sensor, nullptr, participant->topic<msg::ImuPubSubType>(imu));
-  auto* sp_w =
-      writer(e, sp, QosProfile::Command, nullptr, participant->topic<msg::AttitudeSetpointPubSubType>(sp));
-  reader(e, torque, QosProfile::Command, participant->topic<msg::TorqueCommandPubSubType>(torque), &pong);
+  auto* imu_w = writer<msg::ImuPubSubType>(e, imu, QosProfile::Sensor);
+  auto* sp_w = writer<msg::AttitudeSetpointPubSubType>(e, sp, QosProfile::Command);
+  auto* torque_r = reader<msg::TorqueCommandPubSubType>(e, torque, QosProfile::Command, &pong);
+  reader<msg::ComponentStatusPubSubType>(e, dds_topic_name(o.vehicle, "status"), QosProfile::Status, &status);
+  const long total = o.steps + o.warmup;
+  const auto period = o.rate_hz > 0 ? std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / o.rate_hz))
+                                    : std::chrono::nanoseconds(0);
+  // Blobs: one every blob_every_ms of the measured part.
+  const double measured_s = period.count() > 0 ? static_cast<double>(o.steps) * 1e-9 * period.count() : 0;
+  std::vector<msg::WeightBlob> blobs =
+      prepare_blobs(o, static_cast<long>(measured_s * 1000.0 / o.blob_every_ms));
+  DataWriter* blob_w = nullptr;
+  if (!blobs.empty()) {
+    blob_w = writer<msg::WeightBlobPubSubType>(e, dds_topic_name(o.vehicle, "weights"), QosProfile::Weights);
+    reader<msg::TorqueCommandPubSubType>(e, dds_topic_name(o.vehicle, "blob_ack"), QosProfile::Command,
+                                         &acks);
+  }
   // Wait until the echo side matched both ways.
   const auto deadline = Clock::now() + std::chrono::seconds(20);
   for (;;) {
-    PublicationMatchedStatus ps;
+    PublicationMatchedStatus ps, ss_w, bs;
     imu_w->get_publication_matched_status(ps);
+    sp_w->get_publication_matched_status(ss_w);
+    if (blob_w) blob_w->get_publication_matched_status(bs);
     SubscriptionMatchedStatus ss;
-    e.readers[0]->get_subscription_matched_status(ss);
-    if (ps.current_count > 0 && ss.current_count > 0) break;
+    torque_r->get_subscription_matched_status(ss);
+    if (ps.current_count > 0 && ss_w.current_count > 0 && ss.current_count > 0 &&
+        (!blob_w || bs.current_count > 0))
+      break;
     if (Clock::now() > deadline) throw Error("the echo side never matched");
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   Result r;
+  std::vector<std::int64_t> sent_ns(static_cast<std::size_t>(total), 0),
+      due_ns(static_cast<std::size_t>(total), 0), arrival_ns(static_cast<std::size_t>(total), 0);
+  {
+    std::lock_guard<std::mutex> lock(pong.m);
+    pong.arrival_ns = &arrival_ns;
+  }
+  std::vector<std::int64_t> blob_write_ns(blobs.size(), 0);
+  std::size_t next_blob = 0;
   r.rtt_us.reserve(static_cast<std::size_t>(o.steps));
-  const auto period = o.rate_hz > 0 ? std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / o.rate_hz))
-                                    : std::chrono::nanoseconds(0);
   auto next = Clock::now();
   const auto t0 = Clock::now();
-  for (long k = 0; k < o.steps + o.warmup; ++k) {
+  Clock::time_point blob_due = Clock::time_point::max();
+  for (long k = 0; k < total; ++k) {
     if (period.count() > 0) {
       std::this_thread::sleep_until(next);
+      due_ns[static_cast<std::size_t>(k)] = next.time_since_epoch().count();
       next += period;
     }
+    if (k == o.warmup && !blobs.empty())
+      blob_due = Clock::now() + std::chrono::microseconds(static_cast<std::int64_t>(o.blob_every_ms * 500));
     msg::AttitudeSetpoint s;
     s.seq(static_cast<std::uint64_t>(k));
     s.thrust(36000);
     sp_w->write(&s);
     msg::Imu m;
     m.seq(static_cast<std::uint64_t>(k));
-    m.gyro_x_dps(static_cast<float>(k % 100));
+    m.gyro_x_dps(static_cast<float>(k % 100) * 0.1f);
     m.acc_z_g(1);
     const auto sent = Clock::now();
+    sent_ns[static_cast<std::size_t>(k)] = sent.time_since_epoch().count();
+    if (period.count() == 0) due_ns[static_cast<std::size_t>(k)] = sent_ns[static_cast<std::size_t>(k)];
     imu_w->write(&m);
+    // A blob goes out right after a step's imu (the writer is asynchronous: this returns at once).
+    if (next_blob < blobs.size() && sent >= blob_due) {
+      blob_write_ns[next_blob] = now_ns();
+      blob_w->write(&blobs[next_blob]);
+      ++next_blob;
+      blob_due += std::chrono::microseconds(static_cast<std::int64_t>(o.blob_every_ms * 1000));
+    }
+    if (o.open_loop) continue;
     std::unique_lock<std::mutex> lock(pong.m);
-    const bool got =
-        pong.cv.wait_for(lock, std::chrono::microseconds(static_cast<std::int64_t>(o.timeout_ms * 1000)),
-                         [&] { return pong.last_seq == static_cast<std::uint64_t>(k); });
-    if (k < o.warmup) continue;
-    if (!got) {
+    pong.cv.wait_for(lock, std::chrono::microseconds(static_cast<std::int64_t>(o.timeout_ms * 1000)),
+                     [&] { return pong.last_seq == static_cast<std::uint64_t>(k); });
+  }
+  r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  // Stragglers (open loop, the last blob's verdict).
+  std::this_thread::sleep_for(std::chrono::milliseconds(o.open_loop || !blobs.empty() ? 1000 : 50));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));  // one more status period
+  {
+    std::lock_guard<std::mutex> lock(pong.m);
+    pong.arrival_ns = nullptr;
+  }
+  const auto limit_ns = static_cast<std::int64_t>(o.timeout_ms * 1e6);
+  for (long k = o.warmup; k < total; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    ++r.sent;
+    // Closed loop: a torque later than the timeout was given up on (lost), as the loop would.
+    if (arrival_ns[i] == 0 || (!o.open_loop && arrival_ns[i] - sent_ns[i] > limit_ns)) {
       ++r.lost;
       continue;
     }
-    r.rtt_us.push_back(std::chrono::duration<double, std::micro>(pong.at - sent).count());
+    r.rtt_us.push_back(1e-3 * static_cast<double>(arrival_ns[i] - sent_ns[i]));
+    const double from_due = 1e-3 * static_cast<double>(arrival_ns[i] - due_ns[i]);
+    r.max_from_due_us = std::max(r.max_from_due_us, from_due);
+    if (period.count() > 0 && from_due > o.late_us) ++r.late;
   }
-  r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  // Blob delivery.
+  r.blobs_sent = static_cast<long>(next_blob);
+  if (!blobs.empty()) r.blob_bytes = blobs[0].data().size();
+  for (std::size_t i = 0; i < next_blob; ++i) {
+    const std::uint64_t v = blobs[i].version();
+    std::int64_t got = 0;
+    if (o.mode == "raw") {
+      std::lock_guard<std::mutex> lock(acks.m);
+      if (auto it = acks.at_ns.find(v); it != acks.at_ns.end()) got = it->second;
+    } else {
+      std::lock_guard<std::mutex> lock(pong.m);
+      if (auto it = pong.version_first_ns.find(v); it != pong.version_first_ns.end()) got = it->second;
+    }
+    if (got == 0) continue;
+    ++r.blobs_delivered;
+    r.blob_ms.push_back(1e-6 * static_cast<double>(got - blob_write_ns[i]));
+  }
+  {
+    std::lock_guard<std::mutex> lock(status.m);
+    if (!status.step_us_mean.empty()) {
+      double s = 0;
+      for (double v : status.step_us_mean) s += v;
+      r.step_us_mean = s / static_cast<double>(status.step_us_mean.size());
+      r.step_us_max = status.step_us_max;
+      r.inline_steps = status.inline_steps;
+      r.inline_fallbacks = status.inline_fallbacks;
+    }
+  }
   return r;
 }
 
-double percentile(std::vector<double>& v, double p) {
-  if (v.empty()) return NAN;
-  const auto k = static_cast<std::size_t>(std::min<double>(v.size() - 1, std::floor(p * (v.size() - 1))));
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
-  return v[k];
+std::string num(double v, int prec = 1) {
+  if (std::isnan(v)) return "null";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", prec, v);
+  return b;
+}
+
+std::string rate_name(double hz) {
+  return hz > 0 ? std::to_string(static_cast<int>(hz)) : "flat";
+}
+
+/// One measurement (a row) as flat JSON.
+std::string row_json(const Options& o, Result& r) {
+  const auto& v = r.rtt_us;
+  std::ostringstream j;
+  j << "{\"mode\":\"" << (o.mode == "raw" ? "raw" : o.component) << "\",\"transport\":\"" << o.transport
+    << "\",\"rate_hz\":" << o.rate_hz << ",\"open_loop\":" << (o.open_loop ? "true" : "false")
+    << ",\"steps\":" << o.steps << ",\"sent\":" << r.sent << ",\"received\":" << v.size()
+    << ",\"p50_us\":" << num(percentile(v, 0.5)) << ",\"p99_us\":" << num(percentile(v, 0.99))
+    << ",\"p999_us\":" << num(percentile(v, 0.999))
+    << ",\"max_us\":" << num(v.empty() ? NAN : *std::max_element(v.begin(), v.end()))
+    << ",\"lost\":" << r.lost << ",\"late\":" << r.late << ",\"late_us\":" << o.late_us
+    << ",\"max_from_due_us\":" << num(r.max_from_due_us) << ",\"wall_s\":" << num(r.wall_s, 2)
+    << ",\"step_us_mean\":" << num(r.step_us_mean, 2) << ",\"step_us_max\":" << num(r.step_us_max, 1)
+    << ",\"inline_steps\":" << num(r.inline_steps, 0)
+    << ",\"inline_fallbacks\":" << num(r.inline_fallbacks, 0) << ",\"blobs_sent\":" << r.blobs_sent
+    << ",\"blobs_delivered\":" << r.blobs_delivered << ",\"blob_bytes\":" << r.blob_bytes
+    << ",\"blob_p50_ms\":" << num(percentile(r.blob_ms, 0.5), 2) << ",\"blob_max_ms\":"
+    << num(r.blob_ms.empty() ? NAN : *std::max_element(r.blob_ms.begin(), r.blob_ms.end()), 2) << "}";
+  return j.str();
+}
+
+int run_one(Options& o) {
+  if (o.vehicle.empty()) o.vehicle = "lat" + std::to_string(::getpid());
+  DdsConfig cfg;
+  cfg.profiles_file = profile_file(o);
+  cfg.domain_id = o.domain >= 0 ? o.domain : domain_from_env(0);
+  if (o.role == "echo") {
+    signal(SIGTERM, [](int) { g_stop = true; });
+    signal(SIGINT, [](int) { g_stop = true; });
+    run_echo(o, o.mode == "raw" ? std::make_shared<Participant>(cfg) : nullptr);
+    return 0;
+  }
+  prctl(PR_SET_TIMERSLACK, 1000UL);  // 1 us: a 10 kHz schedule with the default 50 us slack drifts
+  auto participant = std::make_shared<Participant>(cfg);
+  pid_t child = -1;
+  std::thread echo_thread;
+  if (o.transport == "intra") {
+    if (o.mode == "raw") {
+      echo_thread = std::thread([&] { run_echo(o, participant); });
+    } else {
+      // The component runs in this process on the same participant.
+      echo_thread = std::thread([&] {
+        PipelineSpec spec;
+        spec.components.push_back(component_from_args(o.component, "echo", o.params, {}));
+        ComponentContext ctx;
+        const auto* info = ComponentRegistry::instance().find(o.component);
+        auto c = info->create();
+        ctx.participant = participant;
+        ctx.name = "echo";
+        ctx.type = o.component;
+        ctx.vehicle = o.vehicle;
+        ctx.params = spec.components[0].params;
+        auto t = c->configure(ctx);
+        if (!t.ok || !c->activate().ok) {
+          std::cerr << "latency: component failed: " << t.error << "\n";
+          std::exit(1);
+        }
+        wait_stop();
+        c->shutdown();
+      });
+    }
+  } else {
+    std::vector<std::string> args{"/proc/self/exe", "--role",      "echo",      "--mode",
+                                  o.mode,           "--transport", o.transport, "--vehicle",
+                                  o.vehicle,        "--component", o.component};
+    if (o.domain >= 0) args.insert(args.end(), {"--domain", std::to_string(o.domain)});
+    if (!o.profiles.empty()) args.insert(args.end(), {"--profiles", o.profiles});
+    for (const auto& p : o.params) args.insert(args.end(), {"--param", p});
+    child = fork();
+    if (child == 0) {
+      std::vector<char*> a;
+      for (auto& s : args) a.push_back(s.data());
+      a.push_back(nullptr);
+      execv("/proc/self/exe", a.data());
+      _exit(127);
+    }
+  }
+  auto stop_echo = [&] {
+    g_stop = true;
+    if (echo_thread.joinable()) echo_thread.join();
+    if (child > 0) {
+      kill(child, SIGTERM);
+      waitpid(child, nullptr, 0);
+      child = -1;
+    }
+  };
+  Result r;
+  try {
+    r = run_ping(o, participant);
+  } catch (...) {
+    stop_echo();
+    throw;
+  }
+  stop_echo();
+  auto& v = r.rtt_us;
+  std::printf(
+      "latency: mode %-10s transport %-5s rate %5s%s steps %ld  p50 %7.1f us  p99 %7.1f us  p99.9 %7.1f us  "
+      "max %8.1f us  lost %ld  late %ld",
+      o.mode == "raw" ? "raw" : o.component.c_str(), o.transport.c_str(), rate_name(o.rate_hz).c_str(),
+      o.open_loop ? " open" : "", o.steps, percentile(v, 0.5), percentile(v, 0.99), percentile(v, 0.999),
+      v.empty() ? NAN : *std::max_element(v.begin(), v.end()), r.lost, r.late);
+  if (!std::isnan(r.step_us_mean)) std::printf("  step %.1f us (max %.0f)", r.step_us_mean, r.step_us_max);
+  if (r.blobs_sent > 0)
+    std::printf("  blobs %ld/%ld of %zu B in p50 %.2f ms max %.2f ms", r.blobs_delivered, r.blobs_sent,
+                r.blob_bytes, percentile(r.blob_ms, 0.5),
+                r.blob_ms.empty() ? NAN : *std::max_element(r.blob_ms.begin(), r.blob_ms.end()));
+  std::printf("  (%.1f s)\n", r.wall_s);
+  std::fflush(stdout);
+  if (!o.json.empty()) std::ofstream(o.json) << row_json(o, r) << "\n";
+  return r.rtt_us.empty() ? 1 : 0;
+}
+
+// ---- --table ------------------------------------------------------------------------------------------
+
+/// A number from our own flat JSON (null -> NaN).
+double field(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\":");
+  if (at == std::string::npos) return NAN;
+  const char* p = json.c_str() + at + key.size() + 3;
+  if (std::strncmp(p, "null", 4) == 0) return NAN;
+  return std::strtod(p, nullptr);
+}
+
+std::string loadavg() {
+  std::ifstream f("/proc/loadavg");
+  std::string a, b, c;
+  f >> a >> b >> c;
+  return a + " " + b + " " + c;
+}
+
+/// Runs one row in a fresh process (a clean participant each time); its JSON, or "" on failure.
+std::string run_row(const Options& base, const std::vector<std::string>& extra, const std::string& tag) {
+  const std::string json = base.out + "." + tag + ".json";
+  std::vector<std::string> args{"/proc/self/exe", "--json", json};
+  if (base.domain >= 0) args.insert(args.end(), {"--domain", std::to_string(base.domain)});
+  args.insert(args.end(), extra.begin(), extra.end());
+  std::fflush(stdout);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> a;
+    for (auto& s : args) a.push_back(s.data());
+    a.push_back(nullptr);
+    execv("/proc/self/exe", a.data());
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  std::ifstream f(json);
+  std::string line;
+  std::getline(f, line);
+  if (line.empty()) std::fprintf(stderr, "latency: row %s failed (exit %d)\n", tag.c_str(), status);
+  return line;
+}
+
+int run_table(const Options& o) {
+  if (o.model.empty())
+    throw Error("--table needs --model F.snnw (make one: snnpilot weights init --kind merged)");
+  const std::string model_param = "model=" + o.model;
+  const std::string load_before = loadavg();
+  std::vector<std::string> rows_json;
+  std::ostringstream md;
+  md << "## IMU -> torque latency (" << o.steps << " steps per row; load average before: " << load_before
+     << ")\n\n"
+     << "| transport | rate | path | p50 us | p99 us | p99.9 us | max us | lost | late >2 ms | pipeline/raw "
+        "p50 "
+        "| SNN step us (mean/max) |\n|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  auto cell = [](double v, int prec = 1) { return std::isnan(v) ? std::string("-") : num(v, prec); };
+  for (const auto& t : o.transports) {
+    for (double rate : {500.0, 0.0}) {
+      const std::vector<std::string> common{"--transport", t,         "--rate",
+                                            num(rate, 0),  "--steps", std::to_string(o.steps)};
+      std::vector<std::string> raw = common, comp = common;
+      raw.insert(raw.end(), {"--mode", "raw"});
+      comp.insert(comp.end(), {"--mode", "component", "--component", "merged_snn", "-p", model_param});
+      const std::string tag = t + "_" + rate_name(rate);
+      const std::string jr = run_row(o, raw, tag + "_raw"), jc = run_row(o, comp, tag + "_snn");
+      rows_json.push_back(jr.empty() ? "null" : jr);
+      rows_json.push_back(jc.empty() ? "null" : jc);
+      const double ratio = field(jc, "p50_us") / field(jr, "p50_us");
+      for (const auto* j : {&jr, &jc}) {
+        const bool is_raw = j == &jr;
+        md << "| " << t << " | " << rate_name(rate) << " | " << (is_raw ? "raw Fast DDS" : "merged_snn")
+           << " | " << cell(field(*j, "p50_us")) << " | " << cell(field(*j, "p99_us")) << " | "
+           << cell(field(*j, "p999_us")) << " | " << cell(field(*j, "max_us")) << " | "
+           << cell(field(*j, "lost"), 0) << " | " << (rate > 0 ? cell(field(*j, "late"), 0) : "-") << " | "
+           << (is_raw ? "" : cell(ratio, 2)) << " | "
+           << (is_raw ? "" : cell(field(*j, "step_us_mean"), 1) + " / " + cell(field(*j, "step_us_max"), 0))
+           << " |\n";
+      }
+    }
+  }
+  md << "\n## Loss at 10 kHz (open loop, " << o.loss_steps
+     << " steps; lost = imu sent whose torque never came back)\n\n"
+     << "| transport | path | sent | lost | p50 us | p99 us | max us |\n|---|---|---:|---:|---:|---:|---:|\n";
+  for (const auto& t : o.transports) {
+    if (t == "intra") continue;
+    for (const bool raw : {true, false}) {
+      std::vector<std::string> a{
+          "--transport", t, "--rate", "10000", "--open-loop", "--steps", std::to_string(o.loss_steps)};
+      if (raw)
+        a.insert(a.end(), {"--mode", "raw"});
+      else
+        a.insert(a.end(), {"--mode", "component", "--component", "merged_snn", "-p", model_param});
+      const std::string j = run_row(o, a, t + "_10k_" + (raw ? "raw" : "snn"));
+      rows_json.push_back(j.empty() ? "null" : j);
+      md << "| " << t << " | " << (raw ? "raw Fast DDS" : "merged_snn") << " | " << cell(field(j, "sent"), 0)
+         << " | " << cell(field(j, "lost"), 0) << " | " << cell(field(j, "p50_us")) << " | "
+         << cell(field(j, "p99_us")) << " | " << cell(field(j, "max_us")) << " |\n";
+    }
+  }
+  if (!o.blob.empty()) {
+    md << "\n## Weight blob during a 500 Hz stream (" << o.blob_steps << " steps, a blob every "
+       << num(o.blob_every_ms, 0)
+       << " ms; raw: write -> far listener's ack; merged_snn: write -> first torque of the new version, "
+          "validation included; late = torque > "
+       << num(o.late_us, 0) << " us after its step was due)\n\n"
+       << "| transport | path | blob bytes | delivered | p50 ms | max ms | steps late | lost | max us after "
+          "due "
+          "|\n|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const auto& t : o.transports) {
+      for (const bool raw : {true, false}) {
+        std::vector<std::string> a{"--transport",     t,
+                                   "--rate",          "500",
+                                   "--steps",         std::to_string(o.blob_steps),
+                                   "--blob",          o.blob,
+                                   "--blob-every-ms", num(o.blob_every_ms, 0),
+                                   "--late-us",       num(o.late_us, 0)};
+        if (!o.profiles.empty()) a.insert(a.end(), {"--profiles", o.profiles});
+        if (raw)
+          a.insert(a.end(), {"--mode", "raw"});
+        else
+          a.insert(a.end(), {"--mode", "component", "--component", "merged_snn", "-p", model_param});
+        const std::string j = run_row(o, a, t + "_blob_" + (raw ? "raw" : "snn"));
+        rows_json.push_back(j.empty() ? "null" : j);
+        md << "| " << t << " | " << (raw ? "raw Fast DDS" : "merged_snn") << " | "
+           << cell(field(j, "blob_bytes"), 0) << " | " << cell(field(j, "blobs_delivered"), 0) << "/"
+           << cell(field(j, "blobs_sent"), 0) << " | " << cell(field(j, "blob_p50_ms"), 2) << " | "
+           << cell(field(j, "blob_max_ms"), 2) << " | " << cell(field(j, "late"), 0) << " | "
+           << cell(field(j, "lost"), 0) << " | " << cell(field(j, "max_from_due_us")) << " |\n";
+      }
+    }
+  }
+  const std::string load_after = loadavg();
+  md << "\nload average after: " << load_after << "; " << std::thread::hardware_concurrency() << " CPUs\n";
+  std::ofstream(o.out + ".md") << md.str();
+  std::ofstream js(o.out + ".json");
+  js << "{\"load_before\":\"" << load_before << "\",\"load_after\":\"" << load_after << "\",\"rows\":[\n";
+  for (std::size_t i = 0; i < rows_json.size(); ++i)
+    js << rows_json[i] << (i + 1 < rows_json.size() ? ",\n" : "\n");
+  js << "]}\n";
+  std::cout << "\n" << md.str() << "\nwrote " << o.out << ".md and " << o.out << ".json\n";
+  return 0;
 }
 
 }  // namespace
@@ -249,94 +750,30 @@ int main(int argc, char** argv) {
   app.add_option("--transport", o.transport, "intra | shm | udp")
       ->check(CLI::IsMember({"intra", "shm", "udp"}));
   app.add_option("--rate", o.rate_hz, "pings per second (0: flat out)");
-  app.add_option("--steps", o.steps, "measured round trips");
-  app.add_option("--timeout-ms", o.timeout_ms, "a torque later than this counts as lost");
+  app.add_option("--steps", o.steps, "measured round trips (per row with --table)");
+  app.add_option("--warmup", o.warmup, "round trips before measuring");
+  app.add_option("--timeout-ms", o.timeout_ms, "a torque later than this counts as lost (closed loop)");
+  app.add_flag("--open-loop", o.open_loop, "send at --rate without waiting for each torque (loss check)");
   app.add_option("--component", o.component, "component type at the far end (mode component)");
   app.add_option("-p,--param", o.params, "its parameters, key=value");
+  app.add_option("--blob", o.blob, ".snnw to push (re-versioned) on `weights` during the run");
+  app.add_option("--blob-every-ms", o.blob_every_ms, "period of the blob pushes");
+  app.add_option("--late-us", o.late_us, "a torque later than this after its step was due is late");
+  app.add_option("--profiles", o.profiles, "Fast DDS XML profiles file (default: by --transport)");
   app.add_option("--json", o.json, "write the figures as JSON");
   app.add_option("--domain", o.domain, "DDS domain");
   app.add_option("--vehicle", o.vehicle, "topic namespace (default: unique per run)");
   app.add_option("--role", o.role, "internal: ping | echo")->check(CLI::IsMember({"ping", "echo"}));
+  app.add_flag("--table", o.table, "run the whole benchmark table (README.md)");
+  app.add_option("--model", o.model, "--table: merged .snnw the merged_snn rows fly");
+  app.add_option("--out", o.out, "--table: output prefix (writes PREFIX.md, PREFIX.json)");
+  app.add_option("--loss-steps", o.loss_steps, "--table: steps of the 10 kHz loss rows");
+  app.add_option("--blob-steps", o.blob_steps, "--table: steps of the blob rows (needs --blob)");
+  app.add_option("--transports", o.transports, "--table: which transports")->delimiter(',');
   CLI11_PARSE(app, argc, argv);
   try {
-    if (o.vehicle.empty()) o.vehicle = "lat" + std::to_string(::getpid());
-    DdsConfig cfg;
-    cfg.profiles_file = profile_file(o.transport);
-    cfg.domain_id = o.domain >= 0 ? o.domain : domain_from_env(0);
-    if (o.role == "echo") {
-      signal(SIGTERM, [](int) { g_stop = true; });
-      signal(SIGINT, [](int) { g_stop = true; });
-      run_echo(o, o.mode == "raw" ? std::make_shared<Participant>(cfg) : nullptr);
-      return 0;
-    }
-    auto participant = std::make_shared<Participant>(cfg);
-    pid_t child = -1;
-    std::thread echo_thread;
-    if (o.transport == "intra") {
-      if (o.mode == "raw") {
-        echo_thread = std::thread([&] { run_echo(o, participant); });
-      } else {
-        // The component runs in this process's container on the same participant.
-        echo_thread = std::thread([&] {
-          PipelineSpec spec;
-          spec.vehicle = o.vehicle;
-          spec.components.push_back(component_from_args(o.component, "echo", o.params, {}));
-          ComponentContext ctx;
-          const auto* info = ComponentRegistry::instance().find(o.component);
-          auto c = info->create();
-          ctx.participant = participant;
-          ctx.name = "echo";
-          ctx.type = o.component;
-          ctx.vehicle = o.vehicle;
-          ctx.params = spec.components[0].params;
-          auto t = c->configure(ctx);
-          if (!t.ok || !c->activate().ok) {
-            std::cerr << "latency: component failed: " << t.error << "\n";
-            std::exit(1);
-          }
-          while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-          c->shutdown();
-        });
-      }
-    } else {
-      std::vector<std::string> args{"/proc/self/exe", "--role",      "echo",      "--mode",
-                                    o.mode,           "--transport", o.transport, "--vehicle",
-                                    o.vehicle,        "--component", o.component};
-      if (o.domain >= 0) args.insert(args.end(), {"--domain", std::to_string(o.domain)});
-      for (const auto& p : o.params) args.insert(args.end(), {"--param", p});
-      child = fork();
-      if (child == 0) {
-        std::vector<char*> a;
-        for (auto& s : args) a.push_back(s.data());
-        a.push_back(nullptr);
-        execv("/proc/self/exe", a.data());
-        _exit(127);
-      }
-    }
-    Result r = run_ping(o, participant);
-    g_stop = true;
-    if (echo_thread.joinable()) echo_thread.join();
-    if (child > 0) {
-      kill(child, SIGTERM);
-      waitpid(child, nullptr, 0);
-    }
-    auto v = r.rtt_us;
-    const double p50 = percentile(v, 0.5), p99 = percentile(v, 0.99), p999 = percentile(v, 0.999),
-                 mx = v.empty() ? NAN : *std::max_element(v.begin(), v.end());
-    std::printf(
-        "latency: mode %-9s transport %-5s rate %6s  steps %ld  p50 %7.1f us  p99 %7.1f us  p99.9 %7.1f us  "
-        "max %8.1f us  lost %ld  (%.1f s)\n",
-        o.mode == "raw" ? "raw" : o.component.c_str(), o.transport.c_str(),
-        o.rate_hz > 0 ? std::to_string(static_cast<int>(o.rate_hz)).c_str() : "flat", o.steps, p50, p99, p999,
-        mx, r.lost, r.wall_s);
-    if (!o.json.empty()) {
-      std::ofstream j(o.json);
-      j << "{\"mode\":\"" << (o.mode == "raw" ? "raw" : o.component) << "\",\"transport\":\"" << o.transport
-        << "\",\"rate_hz\":" << o.rate_hz << ",\"steps\":" << o.steps << ",\"p50_us\":" << p50
-        << ",\"p99_us\":" << p99 << ",\"p999_us\":" << p999 << ",\"max_us\":" << mx << ",\"lost\":" << r.lost
-        << ",\"wall_s\":" << r.wall_s << "}\n";
-    }
-    return r.rtt_us.empty() ? 1 : 0;
+    if (o.table) return run_table(o);
+    return run_one(o);
   } catch (const std::exception& e) {
     std::cerr << "latency: error: " << e.what() << "\n";
     return 1;

@@ -15,6 +15,23 @@ constexpr std::size_t kMaxStatusValues = 32;  // bound of ComponentStatus.values
 constexpr std::size_t kMaxErrorText = 255;    // bound of ComponentStatus.last_error
 constexpr auto kStatusPeriod = std::chrono::seconds(1);
 
+// The components whose callback lock this thread holds, innermost first (a chain of inline callbacks in
+// one process nests: A's callback publishes, B's inline callback runs inside A's write). A linked list on
+// the stack: no allocation on the message path.
+struct Held {
+  const Component* component;
+  Held* outer;
+};
+thread_local Held* t_held = nullptr;
+
+struct HeldGuard {
+  explicit HeldGuard(const Component* c) : held{c, t_held} { t_held = &held; }
+  ~HeldGuard() { t_held = held.outer; }
+  HeldGuard(const HeldGuard&) = delete;
+  HeldGuard& operator=(const HeldGuard&) = delete;
+  Held held;
+};
+
 std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
              std::chrono::system_clock::now().time_since_epoch())
@@ -66,6 +83,7 @@ Transition Component::configure(ComponentContext context) {
                                ", not unconfigured");
   context_ = std::move(context);
   if (!context_.participant) return Transition::failure("configure: no DDS participant");
+  inline_queued_.store(0);
   try {
     status_writer_ =
         make_writer(resolve_topic("status"), QosProfile::Status,
@@ -112,8 +130,12 @@ Transition Component::deactivate() {
     return Transition::failure(std::string("deactivate: component is ") + to_string(state()) +
                                ", not active");
   set_state(snnpilot::msg::INACTIVE);
-  // Let a callback that is running finish before on_deactivate sees the state.
+  // Let a callback that is running finish before on_deactivate sees the state: the executor's, and an
+  // inline one on a delivering thread (it holds the callback lock; new ones see INACTIVE under it).
   executor_.run_sync([] {});
+  if (!held_by_this_thread()) {
+    std::lock_guard<std::mutex> wait_inline(callback_mutex_);
+  }
   try {
     on_deactivate();
   } catch (const std::exception& e) {
@@ -171,7 +193,8 @@ void Component::add_reader(std::unique_ptr<ReaderEntry> entry, Topic* topic, Qos
   entry->reader = r;
   if (entry->deadline.count() > 0 && !watchdog_timer_) {
     watchdog_timer_ = true;
-    executor_.add_timer(std::chrono::milliseconds(1), [this] { check_watchdogs(); });
+    executor_.add_timer(std::chrono::milliseconds(1),
+                        [this] { run_exclusive([this] { check_watchdogs(); }); });
   }
   readers_.push_back(std::move(entry));
 }
@@ -192,8 +215,55 @@ void Component::check_watchdogs() {
 
 void Component::create_timer(std::chrono::nanoseconds period, std::function<void()> callback) {
   executor_.add_timer(period, [this, cb = std::move(callback)] {
-    if (active()) cb();
+    run_exclusive([&] {
+      if (active()) cb();
+    });
   });
+}
+
+bool Component::held_by_this_thread() const {
+  for (const Held* h = t_held; h; h = h->outer)
+    if (h->component == this) return true;
+  return false;
+}
+
+void Component::run_exclusive(const std::function<void()>& f) {
+  if (held_by_this_thread()) {  // already inside this component's callback on this thread
+    f();
+    return;
+  }
+  std::lock_guard<std::mutex> lock(callback_mutex_);
+  HeldGuard held(this);
+  f();
+}
+
+bool Component::try_run_inline(const std::function<void()>& f) {
+  // Inside our own callback (we published to ourselves): running now would nest the callback in itself.
+  if (held_by_this_thread()) return false;
+  // Earlier samples still queued: this one goes behind them.
+  if (inline_queued_.load() > 0) return false;
+  // try_lock, never lock: a delivering thread that waited here could hold Fast DDS locks (and other
+  // components' callback locks) that the lock's holder needs — the AB-BA deadlock of a cycle of inline
+  // components in one process. Not waiting makes every such cycle impossible.
+  if (!callback_mutex_.try_lock()) return false;
+  std::lock_guard<std::mutex> lock(callback_mutex_, std::adopt_lock);
+  if (inline_queued_.load() > 0) return false;  // a fallback was queued between the check and the lock
+  HeldGuard held(this);
+  inline_runs_.fetch_add(1);
+  f();
+  return true;
+}
+
+void Component::post_inline_fallback(std::function<void()> f) {
+  inline_queued_.fetch_add(1);
+  inline_fallbacks_.fetch_add(1);
+  const bool queued = executor_.post([this, f = std::move(f)] {
+    run_exclusive([&] {
+      f();
+      inline_queued_.fetch_sub(1);  // under the lock: the next inline sample sees it only after f ran
+    });
+  });
+  if (!queued) inline_queued_.fetch_sub(1);  // stopped: the component is going away
 }
 
 void Component::set_state(LifecycleState s) {

@@ -33,6 +33,9 @@ ParamTable SnnComponent::common_parameters() {
           "be signed by it; empty: signatures are not checked"),
       param_string("step_mode", "event", "inference path: event (spiking columns only) or dense",
                    {"event", "dense"}),
+      param_bool("inline_inputs", true,
+                 "step on the thread that delivers imu/setpoint/attitude (saves a thread wake-up per "
+                 "message, ~10-80 us); false: queue them to the component's executor thread"),
       param_double("imu_deadline_ms", 50.0, "ms", 0.0, 10000.0,
                    "an imu stream silent this long (after it started) is stale input; 0: no deadline"),
       param_double(
@@ -79,16 +82,29 @@ void SnnComponent::on_configure() {
 
   // The imu watchdog is a timer, not a DDS deadline: a requested deadline matches only writers that
   // offer one at least as tight, and the bridges' imu writers offer none.
-  create_subscription<msg::Imu>("imu", QosProfile::Sensor, [this](const msg::Imu& m) { on_imu(m); });
+  // Inputs inline (framework SubscribeOptions::inline_dispatch): the step is short (tens of us), never
+  // blocks (weights are validated on their own thread, swapped through the slot) and publishes one
+  // torque — the kind of callback inline dispatch is for. Still one callback at a time with the timers.
+  const bool inline_inputs = p.get_bool("inline_inputs");
+  auto input_options = [&](QosProfile qos) {
+    framework::SubscribeOptions o;
+    o.qos = qos;
+    o.inline_dispatch = inline_inputs;
+    return o;
+  };
+  create_subscription<msg::Imu>(
+      "imu", [this](const msg::Imu& m) { on_imu(m); }, input_options(QosProfile::Sensor));
   if (deadline_ms_ > 0) {
     const auto check = std::chrono::microseconds(std::max<std::int64_t>(1000, deadline_ms_ * 1000 / 4));
     create_timer(check, [this] { check_deadline(); });
   }
-  create_subscription<msg::AttitudeSetpoint>("setpoint", QosProfile::Command,
-                                             [this](const msg::AttitudeSetpoint& m) { on_setpoint(m); });
+  create_subscription<msg::AttitudeSetpoint>(
+      "setpoint", [this](const msg::AttitudeSetpoint& m) { on_setpoint(m); },
+      input_options(QosProfile::Command));
   if (reads_attitude_)
-    create_subscription<msg::AttitudeEstimate>("attitude", QosProfile::Sensor,
-                                               [this](const msg::AttitudeEstimate& m) { on_attitude(m); });
+    create_subscription<msg::AttitudeEstimate>(
+        "attitude", [this](const msg::AttitudeEstimate& m) { on_attitude(m); },
+        input_options(QosProfile::Sensor));
   create_timer(kStatusFlushPeriod, [this] { flush_status(); });
   create_timer(kSubscribePeriod, [this] { subscribe_weights_once(); });
 
@@ -128,7 +144,8 @@ void SnnComponent::stop_worker() {
   if (worker_.joinable()) worker_.join();
 }
 
-// ---- inputs and the step (executor thread) -----------------------------------------------------------
+// ---- inputs and the step (one at a time: executor, or inline on the delivering thread)
+// -----------------------------------------------------------
 
 SnnComponent::Pending* SnnComponent::slot_for(std::uint64_t seq) {
   if (stepped_any_ && seq <= last_seq_) {
@@ -298,6 +315,8 @@ void SnnComponent::flush_status() {
   set_status_value("blobs_accepted", static_cast<double>(accepted_.load()));
   set_status_value("blobs_rejected", static_cast<double>(rejected_.load()));
   set_status_value("validation_ms", last_validation_ms_.load());
+  set_status_value("inline_steps", static_cast<double>(inline_runs()));
+  set_status_value("inline_fallbacks", static_cast<double>(inline_fallbacks()));
 }
 
 // ---- weights ------------------------------------------------------------------------------------------

@@ -96,6 +96,24 @@ struct SubscribeOptions {
   /// silently never match writers that offer none.
   std::chrono::nanoseconds deadline{0};
   std::function<void()> on_deadline_missed;
+  /// Run the callback on the thread that delivers the sample (a DDS receive thread, or in one process
+  /// the publisher's own thread) instead of queuing it to the component's executor: saves one thread
+  /// wake-up per message. The component's callbacks stay one at a time: an inline callback holds the
+  /// component's callback lock, which every executor callback and timer holds too.
+  ///
+  /// The inline path never *waits* for that lock. When the component is busy (an executor callback or
+  /// timer is running, or the delivering thread is already inside this component's callback, e.g. a
+  /// component publishing to itself), or samples it queued earlier are still waiting, the sample is
+  /// queued to the executor as without this option, so the order per component is kept. Because no
+  /// delivering thread ever blocks on a component lock, a chain of inline components in one process
+  /// (A's callback publishes, Fast DDS delivers synchronously into B's inline callback, which publishes
+  /// back to A, …) cannot deadlock, in any lock order.
+  ///
+  /// The rule for the callback itself: short and non-blocking — no sleeping, no waiting on another
+  /// component or thread, no file I/O. It runs while Fast DDS holds the reader's (and, in one process,
+  /// the writer's) internal locks, and it delays every other sample that thread delivers.
+  /// Only for stream profiles (sensor, command); state topics (weights, status) are always queued.
+  bool inline_dispatch = false;
 };
 
 class Component {
@@ -122,6 +140,9 @@ class Component {
   std::uint64_t received_count() const { return received_.load(); }
   std::uint64_t published_count() const { return published_.load(); }
   std::uint64_t error_count() const { return errors_.load(); }
+  /// Samples of inline_dispatch subscriptions run on the delivering thread / queued instead (busy).
+  std::uint64_t inline_runs() const { return inline_runs_.load(); }
+  std::uint64_t inline_fallbacks() const { return inline_fallbacks_.load(); }
 
  protected:
   // What a concrete component implements. Throwing Error (or any std::exception) from on_configure
@@ -150,7 +171,9 @@ class Component {
   /// A periodic callback on the component's thread, firing only while active.
   void create_timer(std::chrono::nanoseconds period, std::function<void()> callback);
   /// Runs work on the component's thread (e.g. from a helper thread).
-  bool post(std::function<void()> work) { return executor_.post(std::move(work)); }
+  bool post(std::function<void()> work) {
+    return executor_.post([this, w = std::move(work)] { run_exclusive(w); });
+  }
 
   /// Records an error: counted, shown as last_error on status (published at once) and logged.
   void report_error(const std::string& message);
@@ -175,6 +198,14 @@ class Component {
                                                   eprosima::fastdds::dds::Topic* topic);
   void add_reader(std::unique_ptr<ReaderEntry> entry, eprosima::fastdds::dds::Topic* topic, QosProfile qos);
   void check_watchdogs();
+  /// Runs `f` holding the callback lock (waits for it: executor thread and lifecycle calls only).
+  void run_exclusive(const std::function<void()>& f);
+  /// Runs `f` now when the callback lock is free and nothing this component queued inline is waiting;
+  /// false (nothing run) otherwise. Never waits.
+  bool try_run_inline(const std::function<void()>& f);
+  /// Queues `f` to the executor as part of the inline stream (counted, so later samples keep order).
+  void post_inline_fallback(std::function<void()> f);
+  bool held_by_this_thread() const;
   void set_state(LifecycleState s);
   void publish_status();
   void destroy_entities();
@@ -191,6 +222,12 @@ class Component {
   std::atomic<std::uint64_t> received_{0};
   std::atomic<std::uint64_t> published_{0};
   std::atomic<std::uint64_t> errors_{0};
+  /// Held by every callback and timer of the component (executor or inline): they never overlap.
+  std::mutex callback_mutex_;
+  /// Inline-stream samples queued to the executor and not yet run (keeps their order with later ones).
+  std::atomic<int> inline_queued_{0};
+  std::atomic<std::uint64_t> inline_runs_{0}, inline_fallbacks_{0};
+
   mutable std::mutex status_mutex_;
   std::string last_error_;
   std::vector<std::pair<std::string, double>> values_;
@@ -271,6 +308,29 @@ void Component::create_subscription(const std::string& topic, std::function<void
   entry->deadline = options.deadline;
   entry->keep_until_active = options.qos == QosProfile::Weights || options.qos == QosProfile::Status;
   ReaderEntry* e = entry.get();
+  if (options.inline_dispatch && !entry->keep_until_active) {
+    entry->drain = [this, e, cb = std::move(callback)](eprosima::fastdds::dds::DataReader* r) {
+      eprosima::fastdds::dds::SampleInfo info;
+      T sample;
+      while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;
+        received_.fetch_add(1);
+        e->last_sample_ns.store(steady_ns());
+        if (!active()) continue;  // an inactive component does not react
+        // The state is checked again under the lock: deactivate() takes it after setting INACTIVE.
+        if (try_run_inline([&] {
+              if (active()) cb(sample);
+            }))
+          continue;
+        post_inline_fallback([this, &cb, s = std::make_shared<T>(std::move(sample))] {
+          if (active()) cb(*s);
+        });
+        sample = T{};
+      }
+    };
+    add_reader(std::move(entry), participant().topic<PST>(dds_name), options.qos);
+    return;
+  }
   entry->drain = [this, e, cb = std::move(callback)](eprosima::fastdds::dds::DataReader* r) {
     if (e->keep_until_active && !active()) return;  // stays in the reader until activate()
     eprosima::fastdds::dds::SampleInfo info;
@@ -282,7 +342,9 @@ void Component::create_subscription(const std::string& topic, std::function<void
       e->last_sample_ns.store(steady_ns());
       if (!active()) continue;  // an inactive component does not react
       executor_.post([this, &cb, sample] {
-        if (active()) cb(*sample);
+        run_exclusive([&] {
+          if (active()) cb(*sample);
+        });
       });
     }
   };

@@ -8,7 +8,10 @@
 //              dropped by a component that is not ACTIVE yet.
 //   inputs     imu, setpoint (and attitude for controller_snn) are paired by seq in a small ring; a seq
 //              steps once, when all its inputs are there, in any arrival order; seqs at or below the last
-//              stepped one are late and dropped (counted).
+//              stepped one are late and dropped (counted). With `inline_inputs` (default) they are
+//              handled on the thread that delivers them (framework SubscribeOptions::inline_dispatch),
+//              still one at a time with the timers and the executor; status inline_steps /
+//              inline_fallbacks count how many ran inline and how many were queued (component busy).
 //   weights    the executor only copies the bytes to the validation thread (latest wins); that thread runs
 //              check_weights() against the running set and, when it passes, SnnStage::swap() — the slot
 //              publishes the new set for every step that starts afterwards, so the swap falls between two
@@ -114,7 +117,7 @@ class SnnComponent : public framework::Component {
   float last_thrust_ = 0;
   std::int64_t deadline_ms_ = 0;
 
-  // Counters (executor thread), flushed to status by a timer.
+  // Counters (under the callback lock), flushed to status by a timer.
   std::uint64_t steps_ = 0, late_ = 0, incomplete_ = 0, stale_steps_ = 0, deadline_misses_ = 0;
   std::atomic<bool> stale_{false};
 
