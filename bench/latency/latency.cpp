@@ -678,23 +678,31 @@ int run_table(const Options& o) {
       }
     }
   }
+  const std::string src = SNNPILOT_SOURCE_DIR;
   md << "\n## Loss at 10 kHz (open loop, " << o.loss_steps
-     << " steps; lost = imu sent whose torque never came back)\n\n"
-     << "| transport | path | sent | lost | p50 us | p99 us | max us |\n|---|---|---:|---:|---:|---:|---:|\n";
+     << " steps; lost = imu sent whose torque never came back; shipped QoS, and the same QoS with a "
+        "1000-deep "
+        "history, bench/latency/dds_deep_*.xml)\n\n"
+     << "| transport | QoS | path | sent | lost | p50 us | p99 us | max us "
+        "|\n|---|---|---|---:|---:|---:|---:|---:|\n";
   for (const auto& t : o.transports) {
     if (t == "intra") continue;
-    for (const bool raw : {true, false}) {
-      std::vector<std::string> a{
-          "--transport", t, "--rate", "10000", "--open-loop", "--steps", std::to_string(o.loss_steps)};
-      if (raw)
-        a.insert(a.end(), {"--mode", "raw"});
-      else
-        a.insert(a.end(), {"--mode", "component", "--component", "merged_snn", "-p", model_param});
-      const std::string j = run_row(o, a, t + "_10k_" + (raw ? "raw" : "snn"));
-      rows_json.push_back(j.empty() ? "null" : j);
-      md << "| " << t << " | " << (raw ? "raw Fast DDS" : "merged_snn") << " | " << cell(field(j, "sent"), 0)
-         << " | " << cell(field(j, "lost"), 0) << " | " << cell(field(j, "p50_us")) << " | "
-         << cell(field(j, "p99_us")) << " | " << cell(field(j, "max_us")) << " |\n";
+    for (const bool deep : {false, true}) {
+      for (const bool raw : {true, false}) {
+        std::vector<std::string> a{
+            "--transport", t, "--rate", "10000", "--open-loop", "--steps", std::to_string(o.loss_steps)};
+        if (deep) a.insert(a.end(), {"--profiles", src + "/bench/latency/dds_deep_" + t + ".xml"});
+        if (raw)
+          a.insert(a.end(), {"--mode", "raw"});
+        else
+          a.insert(a.end(), {"--mode", "component", "--component", "merged_snn", "-p", model_param});
+        const std::string j = run_row(o, a, t + "_10k_" + (deep ? "deep_" : "") + (raw ? "raw" : "snn"));
+        rows_json.push_back(j.empty() ? "null" : j);
+        md << "| " << t << " | " << (deep ? "depth 1000" : "shipped") << " | "
+           << (raw ? "raw Fast DDS" : "merged_snn") << " | " << cell(field(j, "sent"), 0) << " | "
+           << cell(field(j, "lost"), 0) << " | " << cell(field(j, "p50_us")) << " | "
+           << cell(field(j, "p99_us")) << " | " << cell(field(j, "max_us")) << " |\n";
+      }
     }
   }
   if (!o.blob.empty()) {
@@ -703,10 +711,12 @@ int run_table(const Options& o) {
        << " ms; raw: write -> far listener's ack; merged_snn: write -> first torque of the new version, "
           "validation included; late = torque > "
        << num(o.late_us, 0) << " us after its step was due)\n\n"
-       << "| transport | path | blob bytes | delivered | p50 ms | max ms | steps late | lost | max us after "
-          "due "
-          "|\n|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
-    for (const auto& t : o.transports) {
+       << "| transport | profile | path | blob bytes | delivered | p50 ms | max ms | steps late | lost | max "
+          "us "
+          "after due |\n|---|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
+    const std::vector<std::pair<std::string, std::string>> links{
+        {"shm", ""}, {"udp", src + "/config/dds_udp.xml"}, {"udp", src + "/config/dds_flow.xml"}};
+    for (const auto& [t, prof] : links) {
       for (const bool raw : {true, false}) {
         std::vector<std::string> a{"--transport",     t,
                                    "--rate",          "500",
@@ -714,14 +724,15 @@ int run_table(const Options& o) {
                                    "--blob",          o.blob,
                                    "--blob-every-ms", num(o.blob_every_ms, 0),
                                    "--late-us",       num(o.late_us, 0)};
-        if (!o.profiles.empty()) a.insert(a.end(), {"--profiles", o.profiles});
+        if (!prof.empty()) a.insert(a.end(), {"--profiles", prof});
         if (raw)
           a.insert(a.end(), {"--mode", "raw"});
         else
           a.insert(a.end(), {"--mode", "component", "--component", "merged_snn", "-p", model_param});
-        const std::string j = run_row(o, a, t + "_blob_" + (raw ? "raw" : "snn"));
+        const std::string pname = prof.empty() ? "dds_default.xml" : prof.substr(prof.rfind('/') + 1);
+        const std::string j = run_row(o, a, t + "_blob_" + pname + "_" + (raw ? "raw" : "snn"));
         rows_json.push_back(j.empty() ? "null" : j);
-        md << "| " << t << " | " << (raw ? "raw Fast DDS" : "merged_snn") << " | "
+        md << "| " << t << " | " << pname << " | " << (raw ? "raw Fast DDS" : "merged_snn") << " | "
            << cell(field(j, "blob_bytes"), 0) << " | " << cell(field(j, "blobs_delivered"), 0) << "/"
            << cell(field(j, "blobs_sent"), 0) << " | " << cell(field(j, "blob_p50_ms"), 2) << " | "
            << cell(field(j, "blob_max_ms"), 2) << " | " << cell(field(j, "late"), 0) << " | "

@@ -1,0 +1,80 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- Bench only (bench/README.md, 10 kHz loss rows): builtin transports (shared memory + UDPv4). The streams keep their QoS
+     (sensor best effort, command reliable) but with a 1000-deep history on both ends, so a stall of the
+     receiving process up to 100 ms at 10 kHz does not overwrite a sample before it is taken: what is
+     left as loss is the transport's. -->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+
+    <participant profile_name="snnpilot_bench_shm">
+      <rtps>
+        <name>snnpilot_bench</name>
+        <useBuiltinTransports>true</useBuiltinTransports>
+      </rtps>
+    </participant>
+    <data_writer profile_name="snnpilot.sensor">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1000</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="snnpilot.sensor">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1000</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+    </data_reader>
+    <data_writer profile_name="snnpilot.command">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1000</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="snnpilot.command">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1000</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+    </data_reader>
+  </profiles>
+</dds>
