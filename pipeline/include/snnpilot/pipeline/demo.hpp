@@ -25,7 +25,7 @@ struct DemoConfig {
   std::vector<std::string> sim_configs;
 
   // Data (simulated minutes of manual flight; the paper: 20 minutes)
-  double record_minutes = 10;   ///< per dataset: augmented (disturbances) and clean
+  double record_minutes = 30;   ///< per dataset: augmented (disturbances) and clean (cheap: ≈400× real time)
   double flight_minutes = 0.5;  ///< one CSV per flight; Validation and Test get ≈10 % of flights each
   double dagger_minutes = 4;    ///< the second collection (the merged SNN flying, expert in shadow)
   std::string disturbance = "paper";
