@@ -31,9 +31,9 @@ struct DemoConfig {
   std::string disturbance = "paper";
 
   // Training (recipes in trainer/recipes; these override their keys)
-  int estimator_epochs = 150;
-  int controller_epochs = 100;  ///< first round
-  int retrain_epochs = 50;      ///< on the union after the second collection (the un-augmented
+  int estimator_epochs = 220;
+  int controller_epochs = 200;  ///< first round
+  int retrain_epochs = 100;     ///< on the union after the second collection (the un-augmented
                                 ///< variants get controller_epochs + retrain_epochs in one go)
   int seq_len = 500;            ///< controllers; the estimator keeps its recipe's (estimator.xml)
   int batch = 16;
