@@ -29,10 +29,7 @@ double wall_since(std::chrono::steady_clock::time_point t0) {
 
 // The firmware fork's fallback criterion (REFERENCE §5), evaluated on the shadow expert's rate setpoints.
 bool rate_error_exceeds(const expert::ExpertController& e, const Imu& imu, float lim) {
-  const auto& es = e.state();
-  return std::fabs(es.rate_desired_roll - imu.gyro_x_dps) > lim ||
-         std::fabs(es.rate_desired_pitch + imu.gyro_y_dps) > lim ||
-         std::fabs(es.rate_desired_yaw - imu.gyro_z_dps) > lim;
+  return expert::rate_error_dps(e.state(), imu) > lim;
 }
 
 }  // namespace

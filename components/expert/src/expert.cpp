@@ -1,5 +1,6 @@
 #include "snnpilot/expert/expert.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -190,6 +191,25 @@ TrainingSample expert_sample(const ExpertState& s) {
   r.pid_rate_pitch_outD = s.pitch_rate.out_d;
   r.pid_rate_yaw_outD = s.yaw_rate.out_d;
   return r;
+}
+
+float rate_error_dps(float rate_desired_roll, float rate_desired_pitch, float rate_desired_yaw,
+                     float gyro_x_dps, float gyro_y_dps, float gyro_z_dps) {
+  const float e[3] = {std::fabs(rate_desired_roll - gyro_x_dps), std::fabs(rate_desired_pitch + gyro_y_dps),
+                      std::fabs(rate_desired_yaw - gyro_z_dps)};
+  for (float v : e)
+    if (std::isnan(v)) return v;
+  return std::max({e[0], e[1], e[2]});
+}
+
+float rate_error_dps(const ExpertState& s, const Imu& imu) {
+  return rate_error_dps(s.rate_desired_roll, s.rate_desired_pitch, s.rate_desired_yaw, imu.gyro_x_dps,
+                        imu.gyro_y_dps, imu.gyro_z_dps);
+}
+
+float rate_error_dps(const TrainingSample& row) {
+  return rate_error_dps(row.controller_rollRate, row.controller_pitchRate, row.controller_yawRate, row.gyro_x,
+                        row.gyro_y, row.gyro_z);
 }
 
 }  // namespace snnpilot::expert

@@ -35,11 +35,7 @@ void SimLoop::control_step() {
   if (shadow_) {
     const TorqueCommand expert_cmd = shadow_->step(r.imu, r.setpoint);
     if (opt_.fallback) {
-      const auto& es = shadow_->state();
-      const float lim = opt_.fallback_rate_error_dps;
-      if (std::fabs(es.rate_desired_roll - r.imu.gyro_x_dps) > lim ||
-          std::fabs(es.rate_desired_pitch + r.imu.gyro_y_dps) > lim ||
-          std::fabs(es.rate_desired_yaw - r.imu.gyro_z_dps) > lim) {
+      if (expert::rate_error_dps(shadow_->state(), r.imu) > opt_.fallback_rate_error_dps) {
         r.flown = expert_cmd;
         r.flown.flags |= kTorqueExpertFallback;
         r.fell_back = true;

@@ -48,6 +48,20 @@ TorqueCommand expert_step(const ExpertParams& p, ExpertState& s, const Imu& imu,
 /// The training-sample row of the last step (timestamp = seq · 2 ms; flight_id left 0).
 TrainingSample expert_sample(const ExpertState& s);
 
+/// The firmware fork's runtime-assurance limit (REFERENCE §5): above it the PID takes over.
+constexpr float kFallbackRateErrorDps = 35.0f;
+
+/// The fork's rate error, deg/s: the largest |rate setpoint − measured rate| over the three axes, on the
+/// rate loop's own inputs (gyro.x, −gyro.y, gyro.z: the legacy pitch sign). The rate setpoints are the
+/// expert's attitude-loop outputs, so this is only defined beside a (shadow) expert. NaN when an input is.
+/// The one definition: the in-process SimLoop fallback and the `assurance` component both call it.
+float rate_error_dps(float rate_desired_roll, float rate_desired_pitch, float rate_desired_yaw,
+                     float gyro_x_dps, float gyro_y_dps, float gyro_z_dps);
+/// From the expert's state after its step on `imu`.
+float rate_error_dps(const ExpertState& s, const Imu& imu);
+/// From the expert's training row (controller.*Rate are its rate setpoints, gyro.* the step's imu).
+float rate_error_dps(const TrainingSample& row);
+
 class ExpertController final : public Controller {
  public:
   explicit ExpertController(const ExpertParams& params = default_expert_params()) : p_(params) {}

@@ -23,10 +23,11 @@ struct SimLoopOptions {
   /// Run an expert beside a flying controller that is not the expert; its would-be torques become the
   /// training targets (the DAgger collection). Implied by `fallback`.
   bool shadow_expert = false;
-  /// Fly the shadow expert's command on any step where its rate error (rate setpoint minus measured
-  /// gyro, legacy pitch sign) exceeds `fallback_rate_error_dps` on an axis (the firmware fork's switch).
+  /// Fly the shadow expert's command on any step where its rate error (expert::rate_error_dps: rate
+  /// setpoint minus measured gyro, legacy pitch sign, largest axis) exceeds `fallback_rate_error_dps`
+  /// (the firmware fork's switch; the DDS `assurance` component applies the same rule).
   bool fallback = false;
-  float fallback_rate_error_dps = 35.0f;
+  float fallback_rate_error_dps = expert::kFallbackRateErrorDps;
   commander::DisturbanceParams disturbance;  // added to the flown command (augmentation)
 };
 

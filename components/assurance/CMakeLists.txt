@@ -1,0 +1,2 @@
+# assurance: the runtime-assurance switch between the SNN's torque and the shadow expert's (DDS component).
+snnpilot_add_component(NAME snnpilot_assurance_component SOURCES assurance.cpp LIBS snnpilot::expert)

@@ -1,0 +1,2 @@
+# ground_link: the air side's view of the ground station's setpoints (DDS component).
+snnpilot_add_component(NAME snnpilot_ground_link_component SOURCES ground_link.cpp)

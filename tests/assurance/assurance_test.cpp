@@ -1,0 +1,246 @@
+// assurance (the firmware fork's 35 deg/s switch) and ground_link (one setpoint per pose, a failsafe when
+// the ground goes quiet), each over real Fast DDS with test publishers and collectors on its topics.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "snnpilot/expert/expert.hpp"
+#include "snnpilot/framework/registry.hpp"
+#include "snnpilot/msg/AttitudeSetpoint.h"
+#include "snnpilot/msg/Pose.h"
+#include "snnpilot/msg/TorqueCommand.h"
+#include "snnpilot/msg/TrainingSample.h"
+#include "test_components.hpp"
+#include "test_util.hpp"
+
+using namespace snnpilot;
+using namespace snnpilot::framework;
+using namespace std::chrono_literals;
+using ::testing::HasSubstr;
+
+namespace {
+
+double status_value(const Component& c, const std::string& name) {
+  const auto s = c.status();  // the values live in it
+  for (const auto& v : s.values())
+    if (v.name() == name) return v.value();
+  return std::nan("");
+}
+
+class DdsFixture : public ::testing::Test {
+ protected:
+  ComponentContext ctx(const std::string& name, const std::string& type = "test", RawParams raw = {}) {
+    ComponentContext c;
+    c.participant = participant_;
+    c.name = name;
+    c.type = type;
+    c.vehicle = vehicle_;
+    if (type != "test")
+      c.params = resolve_params(ComponentRegistry::instance().find(type)->params, raw, type);
+    return c;
+  }
+  std::unique_ptr<Component> make(const std::string& type, RawParams raw = {}) {
+    auto c = ComponentRegistry::instance().find(type)->create();
+    EXPECT_TRUE(c->configure(ctx(type, type, std::move(raw))).ok);
+    return c;
+  }
+  template <class C>
+  void up(C& c, const std::string& name) {
+    ASSERT_TRUE(c.configure(ctx(name)).ok);
+    ASSERT_TRUE(c.activate().ok);
+  }
+  std::shared_ptr<Participant> participant_ = std::make_shared<Participant>(DdsConfig{});
+  std::string vehicle_ = test::unique_vehicle("ra");
+};
+
+msg::TorqueCommand torque(std::uint64_t seq, float roll, const std::string& source, std::uint64_t version) {
+  msg::TorqueCommand t;
+  t.seq(seq);
+  t.roll(roll);
+  t.thrust(40000);
+  t.source(source);
+  t.weights_version(version);
+  return t;
+}
+
+// The expert's row with rate setpoints (roll, pitch, yaw) and a gyro reading.
+msg::TrainingSample row(std::uint64_t seq, float rd_roll, float rd_pitch, float rd_yaw, float gx, float gy,
+                        float gz) {
+  msg::TrainingSample s;
+  s.seq(seq);
+  s.controller_rollRate(rd_roll);
+  s.controller_pitchRate(rd_pitch);
+  s.controller_yawRate(rd_yaw);
+  s.gyro_x(gx);
+  s.gyro_y(gy);
+  s.gyro_z(gz);
+  return s;
+}
+
+}  // namespace
+
+TEST(RateError, IsTheLargestAxisErrorWithTheLegacyPitchSign) {
+  // rate loop inputs are (gyro.x, -gyro.y, gyro.z): a pitch setpoint of 20 with gyro.y = +30 is 50 off
+  EXPECT_FLOAT_EQ(expert::rate_error_dps(0, 20, 0, 0, 30, 0), 50.0f);
+  EXPECT_FLOAT_EQ(expert::rate_error_dps(0, 20, 0, 0, -20, 0), 0.0f);
+  EXPECT_FLOAT_EQ(expert::rate_error_dps(10, 0, -5, -30, 0, 3), 40.0f);
+  EXPECT_TRUE(std::isnan(expert::rate_error_dps(0, 0, 0, NAN, 0, 0)));
+  EXPECT_FLOAT_EQ(expert::kFallbackRateErrorDps, 35.0f);
+}
+
+TEST(RateError, TheExpertsRowGivesWhatItsStateGives) {
+  // GIVEN an expert stepped a few times with a gyro that disagrees with its setpoints
+  expert::ExpertController e;
+  Imu imu;
+  imu.acc_z_g = 1;
+  AttitudeSetpoint sp;
+  sp.thrust = 40000;
+  sp.roll_deg = 8;
+  for (std::uint64_t k = 0; k < 20; ++k) {
+    imu.seq = k;
+    imu.gyro_x_dps = -12.0f * static_cast<float>(k);
+    imu.gyro_y_dps = 3.0f;
+    sp.seq = k;
+    e.step(imu, sp);
+  }
+  // THEN the DDS assurance's input (the row) and SimLoop's (state + imu) give the same error
+  const float from_state = expert::rate_error_dps(e.state(), imu);
+  EXPECT_GT(from_state, 35.0f);
+  EXPECT_EQ(expert::rate_error_dps(e.sample()), from_state);
+}
+
+TEST_F(DdsFixture, AssuranceHandsTheStepToTheExpertAboveTheLimitAndSaysSo) {
+  // GIVEN the switch between an SNN and a shadow expert, and its output observed
+  auto sw = make("assurance");
+  test::Collector<msg::TorqueCommand> out(QosProfile::Command, "torque");
+  test::Sender<msg::TorqueCommand> snn(QosProfile::Command, "torque_snn");
+  test::Sender<msg::TorqueCommand> shadow(QosProfile::Command, "torque_expert");
+  test::Sender<msg::TrainingSample> rows(QosProfile::Record, "sample");
+  up(out, "out");
+  up(snn, "snn");
+  up(shadow, "shadow");
+  up(rows, "rows");
+  ASSERT_TRUE(sw->activate().ok);
+  ASSERT_TRUE(snn.pub.wait_for_matched(1, 10s) && shadow.pub.wait_for_matched(1, 10s) &&
+              rows.pub.wait_for_matched(1, 10s));
+  // WHEN step 0 has a rate error of 34.9 deg/s, step 1 of 50 (pitch, legacy sign), step 2 of 10 with its
+  // inputs in another order
+  snn.send(torque(0, 100, "merged", 7));
+  shadow.send(torque(0, -1, "expert", 0));
+  rows.send(row(0, 34.9f, 0, 0, 0, 0, 0));
+  ASSERT_TRUE(test::eventually([&] { return out.count() == 1; }, 5s));
+  snn.send(torque(1, 200, "merged", 7));
+  shadow.send(torque(1, -2, "expert", 0));
+  rows.send(row(1, 0, 20, 0, 0, 30, 0));
+  ASSERT_TRUE(test::eventually([&] { return out.count() == 2; }, 5s));
+  EXPECT_EQ(status_value(*sw, "on_expert"), 1.0);  // while the expert flies, status says so
+  rows.send(row(2, 0, 0, 10, 0, 0, 0));
+  shadow.send(torque(2, -3, "expert", 0));
+  snn.send(torque(2, 300, "merged", 8));
+  ASSERT_TRUE(test::eventually([&] { return out.count() == 3; }, 5s));
+  // THEN exactly one torque per step: the SNN's, the expert's flagged as the fallback, the SNN's again
+  const auto got = out.got();
+  EXPECT_EQ(got[0].seq(), 0u);
+  EXPECT_EQ(got[0].roll(), 100);
+  EXPECT_EQ(got[0].source(), "merged");
+  EXPECT_EQ(got[0].weights_version(), 7u);
+  EXPECT_EQ(got[0].flags() & kTorqueExpertFallback, 0u);
+  EXPECT_EQ(got[1].seq(), 1u);
+  EXPECT_EQ(got[1].roll(), -2);
+  EXPECT_EQ(got[1].source(), "expert");
+  EXPECT_NE(got[1].flags() & kTorqueExpertFallback, 0u);
+  EXPECT_EQ(got[2].roll(), 300);
+  EXPECT_EQ(got[2].weights_version(), 8u);
+  EXPECT_EQ(got[2].flags() & kTorqueExpertFallback, 0u);
+  // AND its figures count it
+  ASSERT_TRUE(test::eventually([&] { return status_value(*sw, "steps") == 3.0; }, 2s));
+  EXPECT_EQ(status_value(*sw, "expert_steps"), 1.0);
+  EXPECT_EQ(status_value(*sw, "switches_to_expert"), 1.0);
+  EXPECT_EQ(status_value(*sw, "on_expert"), 0.0);
+  // AND a late duplicate of a decided step changes nothing
+  snn.send(torque(1, 999, "merged", 7));
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(out.count(), 3u);
+  sw->shutdown();
+}
+
+TEST_F(DdsFixture, AssuranceLetsTheSnnFlyUncheckedWhenTheShadowIsMissing) {
+  // GIVEN the switch with a 30 ms expert timeout and no expert at all
+  auto sw = make("assurance", {{"expert_timeout_ms", RawParam{"30", {}}}});
+  test::Collector<msg::TorqueCommand> out(QosProfile::Command, "torque");
+  test::Sender<msg::TorqueCommand> snn(QosProfile::Command, "torque_snn");
+  up(out, "out");
+  up(snn, "snn");
+  ASSERT_TRUE(sw->activate().ok);
+  ASSERT_TRUE(snn.pub.wait_for_matched(1, 10s));
+  // WHEN the SNN's torque arrives
+  snn.send(torque(0, 5, "merged", 3));
+  // THEN it goes out after the timeout, and the missing shadow is reported
+  ASSERT_TRUE(test::eventually([&] { return out.count() == 1; }, 5s));
+  EXPECT_EQ(out.got()[0].roll(), 5);
+  EXPECT_THAT(std::string(sw->status().last_error()), HasSubstr("no shadow expert"));
+  sw->shutdown();
+}
+
+TEST_F(DdsFixture, GroundLinkForwardsHoldsAndFailsSafeWhenTheGroundGoesQuiet) {
+  // GIVEN the ground link (hold after 20 ms, lost after 150 ms) between a pose source and a "ground"
+  auto link =
+      make("ground_link", {{"hold_after_ms", RawParam{"20", {}}}, {"lost_after_ms", RawParam{"150", {}}}});
+  test::Collector<msg::AttitudeSetpoint> out(QosProfile::Command, "setpoint");
+  test::Sender<msg::Pose> bridge(QosProfile::Sensor, "pose");
+  test::Sender<msg::AttitudeSetpoint> ground(QosProfile::Command, "setpoint_ground");
+  up(out, "out");
+  up(bridge, "bridge");
+  up(ground, "ground");
+  ASSERT_TRUE(link->activate().ok);
+  ASSERT_TRUE(bridge.pub.wait_for_matched(1, 10s) && ground.pub.wait_for_matched(1, 10s));
+  auto pose = [](std::uint64_t seq) {
+    msg::Pose p;
+    p.seq(seq);
+    return p;
+  };
+  auto sp = [](std::uint64_t seq, float roll) {
+    msg::AttitudeSetpoint s;
+    s.seq(seq);
+    s.roll_deg(roll);
+    s.yaw_rate_dps(30);
+    s.thrust(41000);
+    return s;
+  };
+  // WHEN the ground answers poses 0 and 1, then stays silent for poses 2..
+  bridge.send(pose(0));
+  ground.send(sp(0, 10));
+  ASSERT_TRUE(test::eventually([&] { return out.count() == 1; }, 5s));
+  bridge.send(pose(1));
+  ground.send(sp(1, 10));
+  ASSERT_TRUE(test::eventually([&] { return out.count() == 2; }, 5s));
+  bridge.send(pose(2));  // no answer: held after 20 ms
+  ASSERT_TRUE(test::eventually([&] { return out.count() == 3; }, 5s));
+  for (std::uint64_t k = 3; k < 120; ++k) {
+    bridge.send(pose(k));
+    std::this_thread::sleep_for(2ms);
+  }
+  // THEN the ground is reported lost, and every pose still got exactly one setpoint: the ground's, the
+  // last one held, then the level failsafe at the last thrust
+  ASSERT_TRUE(test::eventually([&] { return out.count() == 120; }, 5s)) << out.count();
+  EXPECT_EQ(status_value(*link, "ground_lost"), 1.0);
+  EXPECT_THAT(std::string(link->status().last_error()), HasSubstr("ground lost"));
+  const auto got = out.got();
+  for (std::uint64_t k = 0; k < got.size(); ++k) EXPECT_EQ(got[k].seq(), k);
+  EXPECT_EQ(got[2].roll_deg(), 10);     // held
+  EXPECT_EQ(got.back().roll_deg(), 0);  // failsafe: level
+  EXPECT_EQ(got.back().yaw_rate_dps(), 0);
+  EXPECT_EQ(got.back().thrust(), 41000);
+  // AND when the ground answers again (too late for the failsafe step it answers) it is back, and the
+  // next step flies its setpoint
+  bridge.send(pose(120));
+  ground.send(sp(120, -10));
+  ASSERT_TRUE(test::eventually([&] { return status_value(*link, "ground_lost") == 0.0; }, 5s));
+  bridge.send(pose(121));
+  ground.send(sp(121, -10));
+  ASSERT_TRUE(test::eventually([&] { return out.count() == 122; }, 5s));
+  EXPECT_EQ(out.got().back().seq(), 121u);
+  EXPECT_EQ(out.got().back().roll_deg(), -10);
+  link->shutdown();
+}
