@@ -28,7 +28,7 @@ class SampleSender : public Component {
   Publisher<msg::TrainingSample> pub;
 
  protected:
-  void on_configure() override { pub = create_publisher<msg::TrainingSample>("sample", QosProfile::Command); }
+  void on_configure() override { pub = create_publisher<msg::TrainingSample>("sample", QosProfile::Record); }
 };
 
 class BlobCollector : public Component {

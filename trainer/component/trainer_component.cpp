@@ -83,7 +83,7 @@ class TrainerComponent : public framework::Component {
       post([this, ev] { publish(*ev); });
     });
     weights_ = create_publisher<msg::WeightBlob>("weights", framework::QosProfile::Weights);
-    create_subscription<msg::TrainingSample>("sample", framework::QosProfile::Command,
+    create_subscription<msg::TrainingSample>("sample", framework::QosProfile::Record,
                                              [this](const msg::TrainingSample& m) { on_sample(m); });
     set_status_value("samples", static_cast<double>(data_->samples()));
     set_status_value("version", static_cast<double>(trainer_->version()));

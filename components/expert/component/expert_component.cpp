@@ -1,5 +1,6 @@
 // expert: the Crazyflie's complementary filter + cascaded PID as a component. Steps once per seq when the
 // imu and the setpoint of that seq are both here; publishes torque, attitude and the training sample.
+#include <array>
 #include <optional>
 
 #include "snnpilot/expert/expert.hpp"
@@ -32,40 +33,48 @@ class ExpertComponent : public Component {
     expert_params_ = expert_params_from(params());
     torque_pub_ = create_publisher<msg::TorqueCommand>("torque", QosProfile::Command);
     attitude_pub_ = create_publisher<msg::AttitudeEstimate>("attitude", QosProfile::Sensor);
-    sample_pub_ = create_publisher<msg::TrainingSample>("sample", QosProfile::Command);
+    sample_pub_ = create_publisher<msg::TrainingSample>("sample", QosProfile::Record);
     create_subscription<msg::Imu>("imu", QosProfile::Sensor, [this](const msg::Imu& m) {
-      imu_ = from_msg(m);
-      try_step();
+      const Imu imu = from_msg(m);
+      imus_[imu.seq % kRing] = imu;
+      if (setpoint_ && setpoint_->seq == imu.seq) try_step(imu, *setpoint_);
     });
     create_subscription<msg::AttitudeSetpoint>("setpoint", QosProfile::Command,
                                                [this](const msg::AttitudeSetpoint& m) {
                                                  setpoint_ = from_msg(m);
-                                                 try_step();
+                                                 const auto& imu = imus_[setpoint_->seq % kRing];
+                                                 if (imu && imu->seq == setpoint_->seq)
+                                                   try_step(*imu, *setpoint_);
                                                });
   }
   void on_activate() override {
     state_ = ExpertState{};
     last_seq_.reset();
+    imus_.fill(std::nullopt);
+    setpoint_.reset();
   }
 
  private:
-  void try_step() {
-    if (!imu_ || !setpoint_ || imu_->seq != setpoint_->seq) return;
-    if (last_seq_ && *last_seq_ == imu_->seq) return;                 // one step per seq
-    if (last_seq_ && imu_->seq < *last_seq_) state_ = ExpertState{};  // a new flight started over
-    last_seq_ = imu_->seq;
-    TorqueCommand cmd = expert_step(expert_params_, state_, *imu_, *setpoint_);
+  // Imus are kept by seq for kRing steps: when the setpoint comes from far (a ground station), the imu
+  // of the next steps may arrive before the setpoint of this one (realtime mode).
+  static constexpr std::size_t kRing = 32;
+
+  void try_step(const Imu& imu, const AttitudeSetpoint& setpoint) {
+    if (last_seq_ && *last_seq_ == imu.seq) return;                 // one step per seq
+    if (last_seq_ && imu.seq < *last_seq_) state_ = ExpertState{};  // a new flight started over
+    last_seq_ = imu.seq;
+    TorqueCommand cmd = expert_step(expert_params_, state_, imu, setpoint);
     torque_pub_.publish(to_msg(cmd, "expert"));
     AttitudeEstimate est = state_.estimate;  // refreshed at 250 Hz; published every step with this seq
-    est.seq = imu_->seq;
-    est.stamp_ns = imu_->stamp_ns;
+    est.seq = imu.seq;
+    est.stamp_ns = imu.stamp_ns;
     attitude_pub_.publish(to_msg(est, "expert", 0));
     sample_pub_.publish(to_msg(expert_sample(state_), params().get_string("flown_by")));
   }
 
   ExpertParams expert_params_;
   ExpertState state_;
-  std::optional<Imu> imu_;
+  std::array<std::optional<Imu>, kRing> imus_{};
   std::optional<AttitudeSetpoint> setpoint_;
   std::optional<std::uint64_t> last_seq_;
   Publisher<msg::TorqueCommand> torque_pub_;

@@ -16,14 +16,17 @@ const char* to_string(QosProfile p) {
       return "weights";
     case QosProfile::Status:
       return "status";
+    case QosProfile::Record:
+      return "record";
   }
   return "?";
 }
 
 QosProfile qos_from_string(const std::string& s) {
-  for (auto p : {QosProfile::Sensor, QosProfile::Command, QosProfile::Weights, QosProfile::Status})
+  for (auto p :
+       {QosProfile::Sensor, QosProfile::Command, QosProfile::Weights, QosProfile::Status, QosProfile::Record})
     if (s == to_string(p)) return p;
-  throw Error("unknown QoS profile `" + s + "` (known: sensor, command, weights, status)");
+  throw Error("unknown QoS profile `" + s + "` (known: sensor, command, weights, status, record)");
 }
 
 std::string xml_profile_name(QosProfile p) {
@@ -52,6 +55,18 @@ void fill(Qos& q, QosProfile p) {
       q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
       q.history().kind = KEEP_LAST_HISTORY_QOS;
       q.history().depth = 1;
+      break;
+    case QosProfile::Record:
+      // KEEP_LAST, not KEEP_ALL: a full KEEP_ALL history would block the 500 Hz writer; this one drops
+      // the oldest sample only after kRecordDepth unacknowledged ones (30 s of outage).
+      q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+      q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+      q.history().kind = KEEP_LAST_HISTORY_QOS;
+      q.history().depth = kRecordDepth;
+      q.resource_limits().max_instances = 1;
+      q.resource_limits().max_samples = kRecordDepth;
+      q.resource_limits().max_samples_per_instance = kRecordDepth;
+      q.resource_limits().allocated_samples = 256;  // grows as needed
       break;
   }
 }

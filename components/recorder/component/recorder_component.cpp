@@ -29,7 +29,7 @@ class RecorderComponent : public Component {
   void on_configure() override {
     dir_ = fs::path(params().get_string("out")) / params().get_string("split");
     fs::create_directories(dir_);
-    create_subscription<msg::TrainingSample>("sample", QosProfile::Command,
+    create_subscription<msg::TrainingSample>("sample", QosProfile::Record,
                                              [this](const msg::TrainingSample& m) { on_sample(m); });
   }
   void on_deactivate() override { close_flight(); }

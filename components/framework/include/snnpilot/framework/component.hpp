@@ -205,8 +205,8 @@ struct Component::ReaderEntry : public eprosima::fastdds::dds::DataReaderListene
   Component* owner = nullptr;
   eprosima::fastdds::dds::DataReader* reader = nullptr;
   std::string topic;
-  /// State topics (weights, status: TRANSIENT_LOCAL) keep what arrives before activation in the reader
-  /// and deliver it on activation — a late joiner's blob is not lost in the configure→activate gap.
+  /// State topics (weights, status, record: TRANSIENT_LOCAL) keep what arrives before activation in the
+  /// reader and deliver it on activation — a late joiner's blob is not lost in the configure→activate gap.
   /// Streams (sensor, command) drop what arrives while inactive: an old sample is worth nothing.
   bool keep_until_active = false;
   std::function<void(eprosima::fastdds::dds::DataReader*)> drain;  // typed take loop
@@ -269,7 +269,8 @@ void Component::create_subscription(const std::string& topic, std::function<void
   entry->topic = dds_name;
   entry->on_deadline_missed = std::move(options.on_deadline_missed);
   entry->deadline = options.deadline;
-  entry->keep_until_active = options.qos == QosProfile::Weights || options.qos == QosProfile::Status;
+  entry->keep_until_active = options.qos == QosProfile::Weights || options.qos == QosProfile::Status ||
+                             options.qos == QosProfile::Record;
   ReaderEntry* e = entry.get();
   entry->drain = [this, e, cb = std::move(callback)](eprosima::fastdds::dds::DataReader* r) {
     if (e->keep_until_active && !active()) return;  // stays in the reader until activate()

@@ -12,12 +12,15 @@ enum class QosProfile {
   Command,  // setpoints, torques, samples: reliable, keep-last `kCommandDepth`, volatile
   Weights,  // parameter blobs: reliable, TRANSIENT_LOCAL, keep-last 1 — late joiners get the newest
   Status,   // ComponentStatus: reliable, TRANSIENT_LOCAL, keep-last 1 per component
+  Record,   // training samples: reliable, TRANSIENT_LOCAL, keep-last `kRecordDepth` — a recorder or
+            // trainer that was cut off or restarted catches up on everything still in the writer's history
 };
 
 constexpr int kCommandDepth = 16;
+constexpr int kRecordDepth = 15000;  // 30 s at 500 Hz: the longest outage a reader catches up on
 
 const char* to_string(QosProfile p);
-/// Parses "sensor", "command", "weights", "status"; throws Error otherwise.
+/// Parses "sensor", "command", "weights", "status", "record"; throws Error otherwise.
 QosProfile qos_from_string(const std::string& s);
 
 /// The code defaults of each profile. A Fast DDS XML profile file may override them with
