@@ -14,6 +14,7 @@ using framework::Container;
 
 struct RunOptions {
   std::string pipeline;
+  std::vector<std::string> sets;  // COMPONENT.PARAM=VALUE
   std::string dds;
   std::string vehicle;
   int domain = -1;
@@ -42,7 +43,38 @@ void add_common_options(CLI::App* cmd, RunOptions& o) {
       ->check(CLI::NonNegativeNumber);
 }
 
+// --set COMPONENT.PARAM=VALUE: one parameter of one component of the pipeline, checked against the
+// component's table like a <param> in the file (e.g. the model file of air.xml: --set snn.model=F).
+void apply_sets(framework::PipelineSpec& spec, const std::vector<std::string>& sets) {
+  for (const auto& kv : sets) {
+    auto [key, raw] = parse_key_value(kv, "--set");
+    const auto dot = key.find('.');
+    if (dot == std::string::npos || dot == 0 || dot + 1 == key.size())
+      throw Error("--set " + kv + ": expected COMPONENT.PARAM=VALUE (e.g. --set snn.model=merged.snnw)");
+    const std::string name = key.substr(0, dot), param = key.substr(dot + 1);
+    framework::ComponentSpec* cs = nullptr;
+    std::string names;
+    for (auto& c : spec.components) {
+      names += (names.empty() ? "" : ", ") + c.name;
+      if (c.name == name) cs = &c;
+    }
+    if (!cs)
+      throw Error("--set " + kv + ": the pipeline has no component `" + name + "` (it has: " + names + ")");
+    const auto* info = framework::ComponentRegistry::instance().find(cs->type);
+    const ParamSpec* ps = nullptr;
+    for (const auto& p : info->params)
+      if (p.name == param) ps = &p;
+    if (!ps)
+      throw Error("--set " + kv + ": component `" + name + "` (" + cs->type + ") has no parameter `" + param +
+                  "` (see snnpilot component " + cs->type + " --describe)");
+    raw.where = {"--set " + kv, 0};
+    const ParamSet one = resolve_params({*ps}, {{param, raw}}, "component `" + name + "` (" + cs->type + ")");
+    cs->params.set(param, one.values().at(param), raw.where);
+  }
+}
+
 void apply_overrides(framework::PipelineSpec& spec, const RunOptions& o) {
+  apply_sets(spec, o.sets);
   if (!o.dds.empty()) {
     spec.dds.profiles_file = framework::resolve_profiles_file(o.dds, "");
     spec.dds.participant_profile.clear();
@@ -73,6 +105,9 @@ SNNPILOT_CLI_COMMANDS(10, "pipelines", [](CLI::App& root) {
       root.add_subcommand("run", "Run a pipeline file: its components in this process, over Fast DDS");
   run->add_option("pipeline", run_opts->pipeline, "pipeline XML file (pipelines/*.xml)")->required();
   add_common_options(run, *run_opts);
+  run->add_option("--set", run_opts->sets,
+                  "COMPONENT.PARAM=VALUE: override one component parameter of the file (repeatable), e.g. "
+                  "--set snn.model=models/merged.snnw");
   run->callback([run_opts] {
     auto spec = framework::load_pipeline(run_opts->pipeline);
     apply_overrides(spec, *run_opts);
