@@ -35,7 +35,7 @@ class GroundLink : public Component {
         param_double("hold_after_ms", 5.0, "ms", 0.1, 10000.0,
                      "while the ground is present, a pose waits this long for the ground's setpoint of its "
                      "seq, then the last one is held for that step"),
-        param_double("lost_after_ms", 100.0, "ms", 1.0, 60000.0,
+        param_double("lost_after_ms", 250.0, "ms", 1.0, 60000.0,
                      "no ground setpoint for this long while poses keep coming: the ground is lost"),
         param_string("on_loss", "level",
                      "setpoint flown while the ground is lost: level (roll 0, pitch 0, yaw rate 0, last "
@@ -155,7 +155,7 @@ class GroundLink : public Component {
     set_status_value("failsafe_steps", static_cast<double>(lost_steps_));
   }
 
-  std::chrono::microseconds hold_after_{5000}, lost_after_{100000};
+  std::chrono::microseconds hold_after_{5000}, lost_after_{250000};
   bool level_on_loss_ = true;
   Publisher<msg::AttitudeSetpoint> out_;
   std::optional<std::uint64_t> pending_;

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "netns_link.hpp"
 #include "process.hpp"
 #include "test_util.hpp"
 
@@ -21,31 +22,10 @@ std::string log_prefix(const std::string& name) {
   return (dir / name).string();
 }
 
-/// The two namespaces for one test; removed on destruction.
-class Link {
- public:
-  Link() : prefix_("snn" + std::to_string(::getpid() % 100000)) {
-    const std::string cmd =
-        source_path("scripts/netns-link") + " up " + prefix_ + " 2>" + log_prefix("netns") + ".err";
-    rc_ = std::system(cmd.c_str());
-  }
-  ~Link() { std::system((source_path("scripts/netns-link") + " down " + prefix_).c_str()); }
-  bool ok() const { return rc_ == 0; }
-  std::vector<std::string> in(const std::string& side, std::vector<std::string> argv) const {
-    std::vector<std::string> out{"/usr/sbin/ip", "netns", "exec", prefix_ + "_" + side};
-    out.insert(out.end(), argv.begin(), argv.end());
-    return out;
-  }
-
- private:
-  std::string prefix_;
-  int rc_ = -1;
-};
-
 }  // namespace
 
 TEST(TwoHosts, TalkerAndListenerAcrossTheVethLinkWithTheTwoHostProfile) {
-  Link link;
+  Link link(log_prefix("netns"));
   if (!link.ok())
     GTEST_SKIP() << "network namespaces cannot be made here (needs root): see " << log_prefix("netns");
   const std::string dds = source_path("config/dds_two_hosts.xml");

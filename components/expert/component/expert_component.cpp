@@ -23,6 +23,9 @@ class ExpertComponent : public Component {
     ParamTable t = {
         param_string("flown_by", "expert",
                      "recorded as flown_by in samples: `expert`, or the flying model's name when in shadow"),
+        param_double("sample_drain_s", 3.0, "s", 0.0, 600.0,
+                     "on stop, wait up to this long for the recorder/trainer to acknowledge every sample "
+                     "(a ground station still catching up after a cut link)"),
     };
     for (const auto& p : expert_param_table()) t.push_back(p);
     return t;
@@ -46,6 +49,13 @@ class ExpertComponent : public Component {
                                                  if (imu && imu->seq == setpoint_->seq)
                                                    try_step(*imu, *setpoint_);
                                                });
+  }
+  void on_deactivate() override {
+    const auto drain =
+        std::chrono::milliseconds(static_cast<std::int64_t>(params().get_double("sample_drain_s") * 1e3));
+    if (drain.count() > 0 && !sample_pub_.wait_for_acknowledgments(drain))
+      warn("stopping with samples not acknowledged by every reader after " +
+           std::to_string(params().get_double("sample_drain_s")) + " s");
   }
   void on_activate() override {
     state_ = ExpertState{};

@@ -75,6 +75,11 @@ void fill(Qos& q, QosProfile p) {
 DataWriterQos default_writer_qos(QosProfile p) {
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;
   fill(q, p);
+  if (p == QosProfile::Record) {
+    // Repair after an outage goes one ACKNACK (≤ 256 samples) per heartbeat: the default 3 s period
+    // would repair ~85 samples/s, less than the 500 Hz the writer adds. 20 ms repairs up to ~12 k/s.
+    q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 20'000'000);
+  }
   if (p == QosProfile::Weights) {
     // A blob is large and rare: let it go out from a background thread (the XML profile of a real link
     // adds a flow controller) so it never holds up a 500 Hz writer.

@@ -78,6 +78,8 @@ class Publisher {
   int matched() const;
   /// Waits until at least `n` subscribers match (for tests and start-up); false on timeout.
   bool wait_for_matched(int n, std::chrono::milliseconds timeout) const;
+  /// Waits until every matched reliable subscriber acknowledged what was written; false on timeout.
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) const;
   explicit operator bool() const { return writer_ != nullptr; }
   const std::string& topic() const { return topic_; }
 
@@ -246,6 +248,15 @@ bool Publisher<T>::wait_for_matched(int n, std::chrono::milliseconds timeout) co
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   return true;
+}
+
+template <class T>
+bool Publisher<T>::wait_for_acknowledgments(std::chrono::milliseconds timeout) const {
+  if (!writer_) return true;
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+  return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+             static_cast<std::int32_t>(ns / 1000000000), static_cast<std::uint32_t>(ns % 1000000000))) ==
+         ReturnCode_t::RETCODE_OK;
 }
 
 template <class T>
