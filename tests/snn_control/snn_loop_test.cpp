@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
 #include <map>
 
@@ -104,4 +105,59 @@ TEST(SnnLoop, SplitSnnOverDdsFliesBitIdenticalToTheSimLoop) {
   expect_same_flight({component_from_args("estimator_snn", "est", {"model=" + est}, {}),
                       component_from_args("controller_snn", "ctl", {"model=" + ctl}, {})},
                      2, ref);
+}
+
+TEST(SnnLoop, AssuranceOverDdsHandsTheSameStepsToTheExpertAsTheSimLoopFallback) {
+  // GIVEN an (untrained) merged network, flown in the in-process SimLoop with the firmware fork's fallback
+  const std::string dir = test::temp_dir("loopa");
+  const auto model = test::write_to(dir, "m.snnw", test::blob(NetworkKind::merged, 1, 3));
+  snn_control::MergedSnnController snn(snn_control::load_network_file(model, NetworkKind::merged));
+  constexpr int kSteps = 600;
+  RawParams overrides;
+  overrides["seed"] = RawParam{"3", {"test", 0}};
+  const sim::Simulator sim(sim::load_sim_params({kConfig}, overrides));
+  const auto cp = commander::default_commander_params();
+  const commander::Commander cmd(cp, commander::make_profile("step", cp), sim.hover_command());
+  flight::SimLoopOptions o;
+  o.fallback = true;
+  flight::SimLoop loop(sim, cmd, snn, 3, o);
+  std::vector<flight::StepRecord> ref;
+  for (int i = 0; i < kSteps; ++i) ref.push_back(loop.step());
+  // WHEN the air pipeline's loop flies it over DDS in lockstep: merged_snn -> torque_snn, the expert in
+  // shadow -> torque_expert + sample, assurance -> torque -> bridge_sim
+  PipelineSpec spec;
+  spec.vehicle = test::unique_vehicle("assure");
+  spec.components.push_back(component_from_args("test_snn_torque_log", "torques", {}, {}));
+  spec.components.push_back(
+      component_from_args("merged_snn", "snn", {"model=" + model}, {"torque=torque_snn"}));
+  spec.components.push_back(
+      component_from_args("expert", "expert", {}, {"torque=torque_expert", "attitude=attitude_expert"}));
+  spec.components.push_back(component_from_args("assurance", "assurance", {}, {}));
+  spec.components.push_back(component_from_args("commander", "commander", {"seed=3", "profile=step"}, {}));
+  spec.components.push_back(component_from_args(
+      "bridge_sim", "bridge",
+      {"seed=3", "seconds=" + std::to_string(kSteps * 0.002), "mode=lockstep", "min_imu_subscribers=2"}, {}));
+  Container c(std::move(spec));
+  c.start();
+  ASSERT_EQ(c.wait(60s, false), 0);
+  const auto got = static_cast<SnnTorqueLog*>(c.find("torques"))->got();
+  c.stop();
+  // THEN every step flies the same command, and the expert took the same steps, flagged
+  ASSERT_EQ(got.size(), static_cast<std::size_t>(kSteps));
+  int to_expert = 0;
+  for (int k = 0; k < kSteps; ++k) {
+    const auto t = from_msg(got[k]);
+    const auto& r = ref[k].flown;
+    ASSERT_EQ(t.seq, static_cast<std::uint64_t>(k));
+    ASSERT_TRUE(same_bits(t.roll, r.roll) && same_bits(t.pitch, r.pitch) && same_bits(t.yaw, r.yaw))
+        << "step " << k << ": roll " << t.roll << " vs " << r.roll;
+    ASSERT_EQ((t.flags & kTorqueExpertFallback) != 0, ref[k].fell_back) << "step " << k;
+    EXPECT_EQ(got[k].source() == "expert", ref[k].fell_back) << "step " << k;
+    to_expert += ref[k].fell_back;
+  }
+  // (the untrained network both stays under and goes over the limit in this flight)
+  EXPECT_GT(to_expert, 0);
+  EXPECT_LT(to_expert, kSteps);
+  std::printf("[ figures ] assurance vs SimLoop fallback: %d of %d steps to the expert, all identical\n",
+              to_expert, kSteps);
 }
