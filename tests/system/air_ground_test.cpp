@@ -111,6 +111,29 @@ std::size_t count_of(const std::string& text, const std::string& what) {
   return n;
 }
 
+/// `base` (a profiles file) plus `snnpilot.command` writer and reader profiles `depth` deep, with 20 ms
+/// heartbeats: an observation channel that loses nothing.
+void write_deep_command_profile(const std::string& base, const std::string& out, int depth) {
+  std::ifstream in(base);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string xml = ss.str();
+  const std::string d = std::to_string(depth);
+  const std::string topic = "<topic><historyQos><kind>KEEP_LAST</kind><depth>" + d +
+                            "</depth></historyQos><resourceLimitsQos><max_samples>" + d +
+                            "</max_samples><max_instances>1</max_instances><max_samples_per_instance>" + d +
+                            "</max_samples_per_instance><allocated_samples>1000</allocated_samples>"
+                            "</resourceLimitsQos></topic>";
+  const std::string qos = "<qos><reliability><kind>RELIABLE</kind></reliability></qos>";
+  const std::string add = "<data_writer profile_name=\"snnpilot.command\">" + qos + topic +
+                          "<times><heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></"
+                          "heartbeatPeriod></times></data_writer>\n"
+                          "<data_reader profile_name=\"snnpilot.command\">" +
+                          qos + topic + "</data_reader>\n";
+  xml.insert(xml.find("</profiles>"), add);
+  std::ofstream(out) << xml;
+}
+
 ComponentContext ctx(std::shared_ptr<Participant> p, const std::string& name, const std::string& vehicle) {
   ComponentContext c;
   c.participant = std::move(p);
@@ -140,8 +163,14 @@ TEST(MultiProcess, HotReloadOf100BlobsDuringALockstepFlight) {
     blobs.push_back(std::move(b));
   }
   const std::string vehicle = unique_vehicle("reload");
+  // The observation channel (torques to this process) must not lose a torque however slowly this process
+  // is scheduled (ctest -j2 on 2 cores), or a gap would be the observer's, not the flight's: both processes
+  // use the one-host profile plus command writers and readers deep enough for the whole flight, with 20 ms
+  // heartbeats so a sample the shared-memory port dropped is repaired. Nothing else of the flight changes.
+  const int kSteps = 20000;  // 40 s of flight at 500 Hz
   DdsConfig cfg;
-  cfg.profiles_file = source_path("config/dds_one_host.xml");
+  cfg.profiles_file = (dir / "observer.xml").string();
+  write_deep_command_profile(source_path("config/dds_one_host.xml"), cfg.profiles_file, kSteps + 1000);
   auto participant = std::make_shared<Participant>(cfg);
   Collector<msg::TorqueCommand> torques(QosProfile::Command, "torque");
   Collector<msg::Pose> poses(QosProfile::Sensor, "pose");  // the bridge waits for it: torque 0 is seen
@@ -150,7 +179,6 @@ TEST(MultiProcess, HotReloadOf100BlobsDuringALockstepFlight) {
     ASSERT_TRUE(c->configure(ctx(participant, "test", vehicle)).ok);
     ASSERT_TRUE(c->activate().ok);
   }
-  const int kSteps = 20000;  // 40 s of flight at 500 Hz
   Process flight({snnpilot_binary(), "run", source_path("pipelines/sim_merged_snn.xml"), "--vehicle", vehicle,
                   "--dds", cfg.profiles_file, "--set", "snn.model=" + model, "--set",
                   "bridge.seconds=" + std::to_string(kSteps * 0.002), "--set",
@@ -171,7 +199,8 @@ TEST(MultiProcess, HotReloadOf100BlobsDuringALockstepFlight) {
   const auto code = flight.wait_for(120s);
   ASSERT_TRUE(code.has_value()) << "the flight did not end\n" << flight.err();
   ASSERT_EQ(*code, 0) << flight.err();
-  ASSERT_TRUE(eventually([&] { return torques.count() >= static_cast<std::size_t>(kSteps); }, 10s));
+  ASSERT_TRUE(eventually([&] { return torques.count() >= static_cast<std::size_t>(kSteps); }, 10s))
+      << torques.count() << " torques seen";
 
   // THEN no step was missed: the bridge counted no miss, and every step has exactly one torque, in order
   const std::string log = flight.err();
