@@ -23,7 +23,7 @@ class ExpertComponent : public Component {
     ParamTable t = {
         param_string("flown_by", "expert",
                      "recorded as flown_by in samples: `expert`, or the flying model's name when in shadow"),
-        param_double("sample_drain_s", 3.0, "s", 0.0, 600.0,
+        param_double("sample_drain_s", 5.0, "s", 0.0, 600.0,
                      "on stop, wait up to this long for the recorder/trainer to acknowledge every sample "
                      "(a ground station still catching up after a cut link)"),
     };
@@ -51,6 +51,11 @@ class ExpertComponent : public Component {
                                                });
   }
   void on_deactivate() override {
+    info("published " + std::to_string(samples_) + " samples" +
+         (samples_ ? " (seqs " + std::to_string(first_seq_) + ".." + std::to_string(last_published_) + ", " +
+                         std::to_string(skipped_) + " seqs not stepped: no setpoint within " +
+                         std::to_string(kRing) + " steps of their imu)"
+                   : std::string()));
     const auto drain =
         std::chrono::milliseconds(static_cast<std::int64_t>(params().get_double("sample_drain_s") * 1e3));
     if (drain.count() > 0 && !sample_pub_.wait_for_acknowledgments(drain))
@@ -60,6 +65,7 @@ class ExpertComponent : public Component {
   void on_activate() override {
     state_ = ExpertState{};
     last_seq_.reset();
+    samples_ = skipped_ = 0;
     imus_.fill(std::nullopt);
     setpoint_.reset();
   }
@@ -67,11 +73,16 @@ class ExpertComponent : public Component {
  private:
   // Imus are kept by seq for kRing steps: when the setpoint comes from far (a ground station), the imu
   // of the next steps may arrive before the setpoint of this one (realtime mode).
-  static constexpr std::size_t kRing = 32;
+  static constexpr std::size_t kRing = 128;  // 256 ms at 500 Hz
 
   void try_step(const Imu& imu, const AttitudeSetpoint& setpoint) {
-    if (last_seq_ && *last_seq_ == imu.seq) return;                 // one step per seq
-    if (last_seq_ && imu.seq < *last_seq_) state_ = ExpertState{};  // a new flight started over
+    if (last_seq_ && *last_seq_ == imu.seq) return;  // one step per seq
+    if (last_seq_ && imu.seq < *last_seq_) {
+      state_ = ExpertState{};  // a new flight started over
+      samples_ = skipped_ = 0;
+      last_seq_.reset();
+    }
+    const std::optional<std::uint64_t> previous = last_seq_;
     last_seq_ = imu.seq;
     TorqueCommand cmd = expert_step(expert_params_, state_, imu, setpoint);
     torque_pub_.publish(to_msg(cmd, "expert"));
@@ -79,7 +90,13 @@ class ExpertComponent : public Component {
     est.seq = imu.seq;
     est.stamp_ns = imu.stamp_ns;
     attitude_pub_.publish(to_msg(est, "expert", 0));
-    sample_pub_.publish(to_msg(expert_sample(state_), params().get_string("flown_by")));
+    // Counted only when written (a step racing the deactivation is not published).
+    if (sample_pub_.publish(to_msg(expert_sample(state_), params().get_string("flown_by")))) {
+      if (samples_ == 0) first_seq_ = imu.seq;
+      if (samples_ > 0 && previous && imu.seq > *previous + 1) skipped_ += imu.seq - *previous - 1;
+      last_published_ = imu.seq;
+      ++samples_;
+    }
   }
 
   ExpertParams expert_params_;
@@ -87,6 +104,8 @@ class ExpertComponent : public Component {
   std::array<std::optional<Imu>, kRing> imus_{};
   std::optional<AttitudeSetpoint> setpoint_;
   std::optional<std::uint64_t> last_seq_;
+  std::uint64_t first_seq_ = 0, last_published_ = 0, samples_ = 0,
+                skipped_ = 0;  // this flight's samples, for the stop log
   Publisher<msg::TorqueCommand> torque_pub_;
   Publisher<msg::AttitudeEstimate> attitude_pub_;
   Publisher<msg::TrainingSample> sample_pub_;
