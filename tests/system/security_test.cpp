@@ -116,7 +116,17 @@ TEST_F(SecurityTest, AirMayNotPublishWeights) {
   EXPECT_FALSE(t.ok);
   EXPECT_THAT(t.error, ::testing::HasSubstr("cannot create a writer on rt/" + vehicle_ + "/weights"));
   rogue_writer.shutdown();
-  // while torque, which air may publish, is fine
+  // nor the ground's commands of pipelines/air.xml (setpoint_ground)
+  Sender<msg::WeightBlob> fake_ground(QosProfile::Command, "setpoint_ground");
+  EXPECT_FALSE(fake_ground.configure(ctx(air, "fake_ground")).ok);
+  fake_ground.shutdown();
+  // while its own topics of air.xml are fine
+  for (const char* topic : {"torque_snn", "torque_expert", "attitude_expert"}) {
+    Sender<msg::WeightBlob> w(QosProfile::Command, topic);
+    EXPECT_TRUE(w.configure(ctx(air, std::string("w_") + topic)).ok) << topic;
+    w.shutdown();
+  }
+  // as is torque
   Sender<msg::WeightBlob> torque_writer(QosProfile::Command, "torque");
   EXPECT_TRUE(torque_writer.configure(ctx(air, "torque_writer")).ok);
   torque_writer.shutdown();

@@ -13,11 +13,15 @@ namespace snnpilot::framework {
 
 namespace fs = std::filesystem;
 
+// pipelines/air.xml keeps its internal topics on the air identity: the SNN's and the expert's torques and
+// the expert's attitude (torque_snn, torque_expert, attitude_expert), and the ground link's `setpoint`; the
+// ground's commands arrive as setpoint_ground, which only the ground may publish.
 std::vector<std::string> air_publish_topics() {
-  return {"rt/*/imu", "rt/*/pose", "rt/*/attitude", "rt/*/torque", "rt/*/sample", "rt/*/status"};
+  return {"rt/*/imu",      "rt/*/pose",   "rt/*/attitude", "rt/*/attitude_*", "rt/*/torque",
+          "rt/*/torque_*", "rt/*/sample", "rt/*/status",   "rt/*/setpoint"};
 }
 std::vector<std::string> ground_publish_topics() {
-  return {"rt/*/setpoint", "rt/*/weights", "rt/*/status"};
+  return {"rt/*/setpoint", "rt/*/setpoint_ground", "rt/*/weights", "rt/*/status"};
 }
 
 int run_program(const std::vector<std::string>& argv, std::string& output) {
