@@ -30,7 +30,7 @@ TEST(Fallback, RateErrorUsesTheLegacyPitchSignAndIgnoresYawByDefault) {
   EXPECT_FLOAT_EQ(rate_error_dps(wanting(10, 20, 100), imu, true), 100.0f);
   EXPECT_FLOAT_EQ(rate_error_dps(wanting(50, 20, 0), imu, false), 40.0f);
   imu.gyro_x_dps = NAN;
-  EXPECT_GT(rate_error_dps(wanting(0, 0, 0), imu, false), 1e6f);  // unreadable counts as over
+  EXPECT_TRUE(std::isnan(rate_error_dps(wanting(0, 0, 0), imu, false)));
 }
 
 TEST(Fallback, EngagesOnlyAfterTheErrorPersistsAndReleasesAfterItStaysLow) {
@@ -51,6 +51,12 @@ TEST(Fallback, EngagesOnlyAfterTheErrorPersistsAndReleasesAfterItStaysLow) {
   for (int k = 0; k < 249; ++k) EXPECT_TRUE(m.update(rule, calm, imu)) << k;
   EXPECT_FALSE(m.update(rule, calm, imu));
   EXPECT_EQ(m.engaged_steps, 250u);
+  // AND an unreadable step (NaN) neither engages nor releases it
+  FallbackMonitor n;
+  for (int k = 0; k < 24; ++k) n.update(rule, 100.0f);
+  for (int k = 0; k < 100; ++k) EXPECT_FALSE(n.update(rule, NAN));
+  EXPECT_TRUE(n.update(rule, 100.0f));
+  for (int k = 0; k < 1000; ++k) EXPECT_TRUE(n.update(rule, NAN));
   // AND the yaw error alone never engages it unless asked to
   for (int k = 0; k < 100; ++k) EXPECT_FALSE(m.update(rule, wanting(0, 0, 300), imu));
   rule.include_yaw = true;

@@ -28,16 +28,13 @@ FallbackRule fallback_rule_from(const ParamSet& set) {
   return r;
 }
 
-float rate_error_dps(const ExpertState& s, const Imu& imu, bool include_yaw) {
-  float e = std::max(std::fabs(s.rate_desired_roll - imu.gyro_x_dps),
-                     std::fabs(s.rate_desired_pitch + imu.gyro_y_dps));  // legacy pitch sign
-  if (include_yaw) e = std::max(e, std::fabs(s.rate_desired_yaw - imu.gyro_z_dps));
-  return std::isfinite(e) ? e : 1e9f;  // a non-finite reading counts as over the limit
-}
-
-bool FallbackMonitor::update(const FallbackRule& rule, const ExpertState& shadow, const Imu& imu) {
-  last_error_dps = rate_error_dps(shadow, imu, rule.include_yaw);
-  if (last_error_dps > rule.limit_dps) {
+bool FallbackMonitor::update(const FallbackRule& rule, float error_dps) {
+  last_error_dps = error_dps;
+  if (std::isnan(error_dps)) {
+    engaged_steps += engaged ? 1 : 0;
+    return engaged;
+  }
+  if (error_dps > rule.limit_dps) {
     ++over_steps;
     ++over;
     under = 0;

@@ -5,8 +5,8 @@
 // kp·10° = 60 °/s, so for ≈15 steps after every edge the rate error exceeds 35 °/s whoever flies; and on yaw
 // the shadow expert holds a yaw *angle* the SNN is never told (its input is the yaw-rate setpoint), so the
 // shadow's yaw-rate demand winds up with harmless yaw drift. The rule here is therefore:
-//   - roll and pitch only (yaw optional), rate error = |rate setpoint of the shadow expert − gyro| with the
-//     legacy pitch sign;
+//   - roll and pitch only (yaw optional), rate error = expert::rate_error_dps: |rate setpoint of the shadow
+//     expert − gyro| with the legacy pitch sign;
 //   - engage after the error has exceeded the limit for `engage_steps` consecutive steps (default 25 = 50 ms,
 //     longer than the PID's own step transient, far shorter than a divergence takes to become a crash);
 //   - release after it has stayed below the limit for `release_steps` (default 250 = 0.5 s).
@@ -33,9 +33,6 @@ struct FallbackRule {
 const ParamTable& fallback_param_table();
 FallbackRule fallback_rule_from(const ParamSet& set);
 
-/// Largest rate error [deg/s] over the watched axes: shadow expert's rate setpoints against the gyro.
-float rate_error_dps(const ExpertState& shadow, const Imu& imu, bool include_yaw);
-
 /// Explicit state of the switch (one per flight; reset() when thrust goes to 0).
 struct FallbackMonitor {
   bool engaged = false;
@@ -45,8 +42,14 @@ struct FallbackMonitor {
   std::uint64_t engaged_steps = 0;
   std::uint64_t over_steps = 0;  ///< steps with the error over the limit (engaged or not)
 
-  /// One 500 Hz step; returns whether the expert flies this step.
-  bool update(const FallbackRule& rule, const ExpertState& shadow, const Imu& imu);
+  /// One 500 Hz step on the step's rate error (expert::rate_error_dps); returns whether the expert flies
+  /// this step. A NaN error (an unreadable imu: the SNN then holds its stale-input safe command, and the
+  /// expert's own step is poisoned too) changes nothing.
+  bool update(const FallbackRule& rule, float rate_error_dps);
+  /// The same from the shadow expert's state after its step on `imu`.
+  bool update(const FallbackRule& rule, const ExpertState& shadow, const Imu& imu) {
+    return update(rule, rate_error_dps(shadow, imu, rule.include_yaw));
+  }
   void reset() { *this = FallbackMonitor{}; }
 };
 

@@ -78,6 +78,8 @@ class Publisher {
   int matched() const;
   /// Waits until at least `n` subscribers match (for tests and start-up); false on timeout.
   bool wait_for_matched(int n, std::chrono::milliseconds timeout) const;
+  /// Waits until every matched reliable subscriber acknowledged what was written; false on timeout.
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) const;
   explicit operator bool() const { return writer_ != nullptr; }
   const std::string& topic() const { return topic_; }
 
@@ -242,8 +244,8 @@ struct Component::ReaderEntry : public eprosima::fastdds::dds::DataReaderListene
   Component* owner = nullptr;
   eprosima::fastdds::dds::DataReader* reader = nullptr;
   std::string topic;
-  /// State topics (weights, status: TRANSIENT_LOCAL) keep what arrives before activation in the reader
-  /// and deliver it on activation — a late joiner's blob is not lost in the configure→activate gap.
+  /// State topics (weights, status, record: TRANSIENT_LOCAL) keep what arrives before activation in the
+  /// reader and deliver it on activation — a late joiner's blob is not lost in the configure→activate gap.
   /// Streams (sensor, command) drop what arrives while inactive: an old sample is worth nothing.
   bool keep_until_active = false;
   std::function<void(eprosima::fastdds::dds::DataReader*)> drain;  // typed take loop
@@ -286,6 +288,15 @@ bool Publisher<T>::wait_for_matched(int n, std::chrono::milliseconds timeout) co
 }
 
 template <class T>
+bool Publisher<T>::wait_for_acknowledgments(std::chrono::milliseconds timeout) const {
+  if (!writer_) return true;
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+  return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+             static_cast<std::int32_t>(ns / 1000000000), static_cast<std::uint32_t>(ns % 1000000000))) ==
+         ReturnCode_t::RETCODE_OK;
+}
+
+template <class T>
 Publisher<T> Component::create_publisher(const std::string& topic, QosProfile qos) {
   using PST = typename PubSubTypeOf<T>::type;
   const std::string dds_name = resolve_topic(topic);
@@ -306,7 +317,8 @@ void Component::create_subscription(const std::string& topic, std::function<void
   entry->topic = dds_name;
   entry->on_deadline_missed = std::move(options.on_deadline_missed);
   entry->deadline = options.deadline;
-  entry->keep_until_active = options.qos == QosProfile::Weights || options.qos == QosProfile::Status;
+  entry->keep_until_active = options.qos == QosProfile::Weights || options.qos == QosProfile::Status ||
+                             options.qos == QosProfile::Record;
   ReaderEntry* e = entry.get();
   if (options.inline_dispatch && !entry->keep_until_active) {
     entry->drain = [this, e, cb = std::move(callback)](eprosima::fastdds::dds::DataReader* r) {
