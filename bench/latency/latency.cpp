@@ -3,7 +3,8 @@
 // The pinger publishes `setpoint` and `imu` for step k (the real message types) and waits for the
 // `torque` of step k; the time from writing the imu to taking the torque is the latency. The other end is
 //   --mode raw        bare DataReader listeners (imu and setpoint, as the SNN reads) that write the torque
-//                     at once from the imu listener: the floor, Fast DDS alone
+//                     as soon as both messages of a seq are in (the SNN's pairing, nothing else): the floor,
+//                     Fast DDS alone
 //   --mode component  a registered component (default `bench_echo`; e.g. `merged_snn -p model=F`) run in
 //                     the component framework, as a pipeline runs it
 // --transport intra (one process, one participant) | shm (two processes, default profile) | udp (two
@@ -118,30 +119,56 @@ std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
 }
 
-/// Raw echo: take the imu in the listener thread, write the torque immediately.
-struct RawEcho : DataReaderListener {
+/// Raw echo: answers a seq once both its imu and its setpoint are here (the SNN steps on the pair, so the
+/// floor does the same exchange), in whichever listener thread completes the pair. A small ring by seq, one
+/// mutex: the least a pairing receiver does.
+struct RawPair {
+  static constexpr std::size_t kRing = 1024;
+  struct Slot {
+    std::uint64_t seq = ~0ull;
+    bool imu = false, setpoint = false;
+    float gyro_x = 0;
+  };
+  std::mutex m;
+  std::vector<Slot> ring = std::vector<Slot>(kRing);
   DataWriter* out = nullptr;
-  void on_data_available(DataReader* r) override {
-    msg::Imu m;
-    SampleInfo info;
-    while (r->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      msg::TorqueCommand t;
-      t.seq(m.seq());
-      t.roll(m.gyro_x_dps());
-      t.source("raw_echo");
-      out->write(&t);
+  void arrived(std::uint64_t seq, bool is_imu, float gyro_x) {
+    bool done = false;
+    {
+      std::lock_guard<std::mutex> lock(m);
+      Slot& s = ring[seq % kRing];
+      if (s.seq != seq) s = Slot{seq};
+      (is_imu ? s.imu : s.setpoint) = true;
+      if (is_imu) s.gyro_x = gyro_x;
+      done = s.imu && s.setpoint;
+      if (done) s = Slot{};
     }
+    if (!done) return;
+    msg::TorqueCommand t;
+    t.seq(seq);
+    t.roll(gyro_x);
+    t.source("raw_echo");
+    out->write(&t);
   }
 };
 
-/// Takes the setpoints (the SNN reads them too: the same traffic reaches the far side).
+struct RawEcho : DataReaderListener {
+  RawPair* pair = nullptr;
+  void on_data_available(DataReader* r) override {
+    msg::Imu m;
+    SampleInfo info;
+    while (r->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK)
+      if (info.valid_data) pair->arrived(m.seq(), true, m.gyro_x_dps());
+  }
+};
+
 struct RawSink : DataReaderListener {
+  RawPair* pair = nullptr;
   void on_data_available(DataReader* r) override {
     msg::AttitudeSetpoint m;
     SampleInfo info;
-    while (r->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK) {
-    }
+    while (r->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK)
+      if (info.valid_data) pair->arrived(m.seq(), false, 0.0f);
   }
 };
 
@@ -275,11 +302,13 @@ void wait_stop() {
 void run_echo(const Options& o, std::shared_ptr<Participant> participant) {
   if (o.mode == "raw") {
     Endpoints e(participant);
+    RawPair pair;
     RawEcho echo;
     RawSink sink;
+    echo.pair = sink.pair = &pair;
     RawBlobAck ack;
     const std::string imu = dds_topic_name(o.vehicle, "imu"), torque = dds_topic_name(o.vehicle, "torque");
-    echo.out = writer<msg::TorqueCommandPubSubType>(e, torque, QosProfile::Command);
+    pair.out = writer<msg::TorqueCommandPubSubType>(e, torque, QosProfile::Command);
     ack.out =
         writer<msg::TorqueCommandPubSubType>(e, dds_topic_name(o.vehicle, "blob_ack"), QosProfile::Command);
     reader<msg::ImuPubSubType>(e, imu, QosProfile::Sensor, &echo);

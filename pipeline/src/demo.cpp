@@ -152,6 +152,21 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
+// Causal moving mean over `n` columns (the first columns average what there is).
+constexpr int kDelayAverageSteps = 4;
+snn::Matrix moving_mean(const snn::Matrix& x, int n) {
+  snn::Matrix y(x.rows(), x.cols());
+  for (Eigen::Index r = 0; r < x.rows(); ++r) {
+    double sum = 0;
+    for (Eigen::Index t = 0; t < x.cols(); ++t) {
+      sum += x(r, t);
+      if (t >= n) sum -= x(r, t - n);
+      y(r, t) = static_cast<float>(sum / double(std::min<Eigen::Index>(t + 1, n)));
+    }
+  }
+  return y;
+}
+
 // ---- stages --------------------------------------------------------------------------------------------
 
 class Demo {
@@ -513,7 +528,14 @@ class Demo {
       const snn::Matrix target = replay::logged_targets(net->params().spec(), rows);
       std::vector<std::string> names;
       for (const auto& o : net->params().spec().outputs) names.push_back(o.name);
-      const auto d = replay::delay_analysis(out, target, rows, names, c_.delay_max_shift);
+      const auto d_raw = replay::delay_analysis(out, target, rows, names, c_.delay_max_shift);
+      // The expert's estimator runs at 250 Hz, so its rate-PID target alternates from one 2 ms step to the
+      // next (and the D term carries the gyro's vibration noise): r per shift then zig-zags with the shift's
+      // parity. Both series get the same causal 4-step (8 ms) mean, which leaves their relative delay as it
+      // is; the unaveraged figures stay in delay.json (`mean_r_unaveraged`).
+      const auto d =
+          replay::delay_analysis(moving_mean(out, kDelayAverageSteps),
+                                 moving_mean(target, kDelayAverageSteps), rows, names, c_.delay_max_shift);
       flight::Series s;
       s.label = v.label;
       for (std::size_t i = 0; i < d.shifts.size(); ++i) {
@@ -524,18 +546,21 @@ class Demo {
       s.width = 2;
       top.push_back(s);
       flight::JsonObject jv;
-      jv.set("mean_r", d.mean).set("best_shift", d.best_shift);
+      jv.set("mean_r", d.mean).set("best_shift", d.best_shift).set("average_steps", kDelayAverageSteps);
+      jv.set("mean_r_unaveraged", d_raw.mean).set("best_shift_unaveraged", d_raw.best_shift);
       j.set(v.key, jv);
       txt << v.label << ": best shift " << d.best_shift << " steps (" << 2 * d.best_shift << " ms), r";
       for (double r : d.mean) txt << " " << fmt("%.3f", r);
       txt << "\n";
       if (v.key == "baseline") {
-        base_out = out;
-        base_target = target;
+        base_out = moving_mean(out, kDelayAverageSteps);
+        base_target = moving_mean(target, kDelayAverageSteps);
       }
     }
     flight::PlotOptions po;
-    po.title = "Delay analysis: Pearson r of the SNN output at t + d and the PID target at t (Test flights)";
+    po.title =
+        "Delay analysis: Pearson r of the SNN output at t + d and the PID target at t (Test flights; "
+        "both averaged over 8 ms)";
     po.x_label = "shift d [steps of 2 ms]";
     po.y_label = "Pearson r (mean over roll, pitch, yaw)";
     po.height_px = 320;
@@ -544,7 +569,7 @@ class Demo {
     const Eigen::Index n = base_out.cols();
     const Eigen::Index len = std::min<Eigen::Index>(300, n / 2), t0 = std::max<Eigen::Index>(0, n / 4);
     std::vector<flight::Series> bottom;
-    flight::Series tg{"PID target (roll)"};
+    flight::Series tg{"PID target (roll, 8 ms mean)"};
     tg.color = "#000000";
     tg.width = 2;
     for (Eigen::Index t = 0; t < len; ++t) {
@@ -564,7 +589,7 @@ class Demo {
       bottom.push_back(s);
     }
     flight::PlotOptions pb;
-    pb.title = "Baseline SNN roll output shifted by d vs the PID target";
+    pb.title = "Baseline SNN roll output shifted by d vs the PID target (both averaged over 8 ms)";
     pb.x_label = "time [s]";
     pb.y_label = "roll torque (pid_rate units)";
     pb.height_px = 320;

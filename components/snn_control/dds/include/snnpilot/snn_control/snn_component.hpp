@@ -69,7 +69,7 @@ class SnnComponent : public framework::Component {
   void on_shutdown() override;
 
  private:
-  static constexpr std::size_t kRing = 32;  // seqs awaiting their other inputs (64 ms at 500 Hz)
+  static constexpr std::size_t kRing = 512;  // seqs awaiting their other inputs (1 s at 500 Hz, 51 ms at 10 kHz)
   struct Pending {
     std::uint64_t seq = ~0ull;
     bool has_imu = false, has_setpoint = false, has_attitude = false, imu_bad = false;
