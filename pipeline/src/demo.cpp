@@ -782,8 +782,12 @@ class Demo {
       curves.push_back(
           {v.label + (v.augmented ? " r2" : ""), (p_.work / ("controller_" + v.key + ".loss.csv")).string()});
     }
+    double r1_epochs = 0;  // the second round is drawn after the first: its epochs continue r1's
     for (const auto& [label, path] : curves) {
       if (!fs::exists(path)) continue;
+      const bool r1 = label.size() > 3 && label.compare(label.size() - 3, 3, " r1") == 0;
+      const bool r2 = label.size() > 3 && label.compare(label.size() - 3, 3, " r2") == 0;
+      const double x0 = r2 ? r1_epochs : 0.0;
       std::ifstream in(path);
       std::string line;
       std::getline(in, line);  // header: epoch,train_loss,val_loss,...
@@ -794,13 +798,14 @@ class Demo {
         std::getline(ss, e, ',');
         std::getline(ss, a, ',');
         std::getline(ss, v, ',');
-        tr.x.push_back(std::atof(e.c_str()));
+        tr.x.push_back(x0 + std::atof(e.c_str()));
         tr.y.push_back(std::atof(a.c_str()));
         if (!v.empty() && v != "nan") {
-          va.x.push_back(std::atof(e.c_str()));
+          va.x.push_back(x0 + std::atof(e.c_str()));
           va.y.push_back(std::atof(v.c_str()));
         }
       }
+      if (r1 && !tr.x.empty()) r1_epochs = tr.x.back();
       const bool is_est = label == "estimator";
       tr.color = va.color = is_est ? "#1f77b4" : colors[ci++ % 6];
       tr.opacity = 0.4;
@@ -816,7 +821,8 @@ class Demo {
     po.height_px = 320;
     po.title = "Estimator training loss (smooth-L1)";
     std::vector<std::string> panels{flight::svg_line_plot(est, po)};
-    po.title = "Controller training loss (MSE + 0.5 (1 - Pearson)); r2 continues r1 on the union";
+    po.title =
+        "Controller training loss (MSE + 0.5 (1 - Pearson)); r2 (after the second collection) continues r1";
     po.height_px = 420;
     panels.push_back(flight::svg_line_plot(ctrl, po));
     write_text((p_.report / "loss.svg").string(), stack_svgs(panels, 900, 0, {320, 420}));

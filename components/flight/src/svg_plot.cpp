@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -104,11 +106,23 @@ std::string svg_line_plot(const std::vector<Series>& series, const PlotOptions& 
     os << "<line x1=\"" << ml << "\" y1=\"" << num(py(t)) << "\" x2=\"" << ml + pw << "\" y2=\"" << num(py(t))
        << "\" stroke=\"white\"/>\n";
     const double label = o.log_y ? std::pow(10.0, t) : t;
-    os << "<text x=\"" << ml - 6 << "\" y=\"" << num(py(t) + 4) << "\" text-anchor=\"end\">" << num(label)
-       << "</text>\n";
+    char lb[32];
+    std::snprintf(lb, sizeof lb, "%.3g", label);  // log ticks fall between decades: 3 digits are enough
+    os << "<text x=\"" << ml - 6 << "\" y=\"" << num(py(t) + 4) << "\" text-anchor=\"end\">"
+       << (o.log_y ? std::string(lb) : num(label)) << "</text>\n";
   }
-  os << "<defs><clipPath id=\"plot\"><rect x=\"" << ml << "\" y=\"" << mt << "\" width=\"" << pw
-     << "\" height=\"" << ph << "\"/></clipPath></defs>\n<g clip-path=\"url(#plot)\">\n";
+  // A clip id of its own: stacked into one document (stack_svgs), plots sharing an id would all be clipped
+  // to the first one's rectangle (a lower panel of another height then loses its low values).
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a of what makes this plot this plot
+  auto mix = [&](const std::string& t) {
+    for (unsigned char c : t) h = (h ^ c) * 1099511628211ull;
+  };
+  mix(o.title);
+  mix(std::to_string(W) + "x" + std::to_string(H) + "/" + std::to_string(series.size()));
+  for (const auto& s : series) mix(s.label + "/" + std::to_string(s.x.size()));
+  const std::string clip = "plot" + std::to_string(h % 1000000007ull);
+  os << "<defs><clipPath id=\"" << clip << "\"><rect x=\"" << ml << "\" y=\"" << mt << "\" width=\"" << pw
+     << "\" height=\"" << ph << "\"/></clipPath></defs>\n<g clip-path=\"url(#" << clip << ")\">\n";
   for (const auto& s : series) {
     std::ostringstream pts;
     bool have_last = false;
@@ -151,9 +165,12 @@ std::string svg_line_plot(const std::vector<Series>& series, const PlotOptions& 
   os << "<text transform=\"translate(18," << mt + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
      << escape(o.y_label) << "</text>\n";
   double ly = mt + 14;
+  std::size_t longest = 0;
+  for (const auto& s : series) longest = std::max(longest, s.label.size());
+  // Wide enough for the longest label (≈6.5 px a character at 12 px), never left of the plot.
+  const double lx = std::max(ml + 10.0, ml + pw - 40.0 - 6.5 * double(longest));
   for (const auto& s : series) {
     if (s.label.empty()) continue;
-    const double lx = ml + pw - 150;
     os << "<line x1=\"" << lx << "\" y1=\"" << ly - 4 << "\" x2=\"" << lx + 24 << "\" y2=\"" << ly - 4
        << "\" stroke=\"" << escape(s.color) << "\" stroke-width=\"" << std::max(s.width, 2.0) << "\""
        << (s.dashed ? " stroke-dasharray=\"6,4\"" : "") << "/>\n";
