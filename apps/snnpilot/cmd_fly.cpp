@@ -288,6 +288,7 @@ struct RecordOptions {
   double flight_minutes = 2.5;
   std::string out = "data";
   bool fallback = false;
+  std::vector<std::string> commander_sets;
 };
 
 void run_record(const RecordOptions& o, const char* command = "record") {
@@ -297,6 +298,7 @@ void run_record(const RecordOptions& o, const char* command = "record") {
   ro.flight_minutes = o.flight_minutes;
   ro.disturbance = o.f.disturbance;
   ro.out = o.out;
+  ro.commander_sets = o.commander_sets;
   ro.sim = sim_setup(o.f);
   ro.fallback = o.fallback;
   ro.label = command;
@@ -389,6 +391,9 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
     c->add_option("--flight-minutes", o->flight_minutes, "length of one flight (one file)")
         ->check(CLI::Range(0.01, 1000.0));
     c->add_option("--out", o->out, "dataset folder (Train/, Validation/, Test/ inside)");
+    c->add_option(
+        "--commander-set", o->commander_sets,
+        "override a commander parameter, e.g. manual.max_bw_radps=5 (repeatable; components/commander)");
     c->callback([o] { run_record(*o); });
   }
   {

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/params.hpp"
 #include "snnpilot/expert/expert.hpp"
 #include "snnpilot/flight/sim_loop.hpp"
 #include "snnpilot/recorder/dataset.hpp"
@@ -114,9 +115,21 @@ std::vector<std::pair<std::string, const snn_control::SnnStage*>> snn_stages(Con
   return stages;
 }
 
+commander::CommanderParams commander_params_with(const std::vector<std::string>& sets,
+                                                 const std::string& source) {
+  if (sets.empty()) return commander::default_commander_params();
+  RawParams raw;
+  for (const auto& kv : sets) {
+    auto [k, v] = parse_key_value(kv, source + " " + kv);
+    raw[k] = v;
+  }
+  return commander::commander_params_from(
+      resolve_params(commander::commander_param_table(), raw, "commander"));
+}
+
 RecordResult record_dataset(Controller& flying, const RecordOptions& o) {
   RecordResult res;
-  const auto cp = commander::default_commander_params();
+  const auto cp = commander_params_with(o.commander_sets);
   const bool is_expert = dynamic_cast<expert::ExpertController*>(&flying) != nullptr;
   const int flights = std::max(1, static_cast<int>(std::ceil(o.minutes / o.flight_minutes - 1e-9)));
   const double total_s = o.minutes * 60.0;

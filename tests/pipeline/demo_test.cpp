@@ -182,3 +182,20 @@ TEST(StepTest, SplitWithExpertEstimatorFeedsTheComplementaryFilterToTheControlle
   // AND the estimate matters (it is not fed zeros)
   EXPECT_GT(differing_from_zero_estimate, 100);
 }
+
+TEST(Record, CommanderSetsOverrideThePilotAndNameMistakes) {
+  // GIVEN a slower manual pilot asked for on the command line THEN the parameters say so
+  const auto p = pipeline::commander_params_with({"manual.max_bw_radps=5", "manual.min_bw_radps=0.5"});
+  EXPECT_DOUBLE_EQ(p.manual_max_bw_radps, 5.0);
+  EXPECT_DOUBLE_EQ(p.manual_min_bw_radps, 0.5);
+  EXPECT_DOUBLE_EQ(pipeline::commander_params_with({}).manual_max_bw_radps,
+                   commander::default_commander_params().manual_max_bw_radps);
+  // GIVEN a key the commander does not have THEN the error names it, where it came from and the known keys
+  try {
+    pipeline::commander_params_with({"manual.max_bw=5"});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--commander-set manual.max_bw=5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("manual.max_bw_radps"), std::string::npos) << e.what();
+  }
+}

@@ -55,7 +55,13 @@ struct RecordOptions {
   bool progress = true;  ///< a \r progress line on stderr (rate, ETA)
   std::string label = "record";
   int first_flight_id = 0;  ///< flight ids (and file names) start here
+  /// Commander parameters overridden for this recording ("manual.max_bw_radps=5"; commander README).
+  std::vector<std::string> commander_sets;
 };
+
+/// The commander's parameters with `sets` ("key=value", named `source` in errors) applied.
+commander::CommanderParams commander_params_with(const std::vector<std::string>& sets,
+                                                 const std::string& source = "--commander-set");
 
 struct RecordResult {
   int flights = 0;
