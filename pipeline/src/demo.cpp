@@ -49,6 +49,7 @@ Stage parse_stage(const std::string& name) {
 DemoConfig DemoConfig::full() {
   DemoConfig c;
   c.record_minutes = 20;
+  c.slow_minutes = 10;
   c.flight_minutes = 2.5;
   c.dagger_minutes = 10;
   c.estimator_epochs = 400;
@@ -64,6 +65,7 @@ DemoConfig DemoConfig::full() {
 DemoConfig DemoConfig::miniature() {
   DemoConfig c;
   c.record_minutes = 0.2;
+  c.slow_minutes = 0.2;
   c.flight_minutes = 0.04;  // 5 flights: Train 3, Validation 1, Test 1
   c.dagger_minutes = 0.12;
   c.estimator_epochs = 2;
@@ -115,6 +117,7 @@ struct Paths {
   std::string data_aug() const { return (work / "data_augmented").string(); }
   std::string data_clean() const { return (work / "data_clean").string(); }
   std::string data_dagger() const { return (work / "data_dagger").string(); }
+  std::string data_slow() const { return (work / "data_slow").string(); }
   std::string estimator() const { return (work / "estimator.snnw").string(); }
   std::string ctrl(const std::string& v, bool round1 = false) const {
     return (work / ("controller_" + v + (round1 ? "_r1" : "") + ".snnw")).string();
@@ -235,15 +238,19 @@ class Demo {
   // 1. The expert flies the manual profile: with the paper's disturbances (augmented) and without.
   void record() {
     expert::ExpertController expert;
-    for (const bool aug : {true, false}) {
+    // augmented, clean, and (for the estimator) a slower pilot with disturbances
+    for (const int kind : {0, 1, 2}) {
+      if (kind == 2 && c_.slow_minutes <= 0) continue;
+      const bool aug = kind != 1;
       RecordOptions o;
-      o.minutes = c_.record_minutes;
+      o.minutes = kind == 2 ? c_.slow_minutes : c_.record_minutes;
       o.flight_minutes = c_.flight_minutes;
       o.disturbance = aug ? c_.disturbance : "off";
-      o.out = aug ? p_.data_aug() : p_.data_clean();
+      o.out = kind == 0 ? p_.data_aug() : kind == 1 ? p_.data_clean() : p_.data_slow();
       o.sim = sim_;
-      o.sim.seed = c_.seed + (aug ? 0 : 10000);  // different flights, not the same ones undisturbed
-      o.label = aug ? "record (augmented)" : "record (clean)";
+      o.sim.seed = c_.seed + 10000 * std::uint64_t(kind);  // different flights, not the same ones undisturbed
+      o.label = kind == 0 ? "record (augmented)" : kind == 1 ? "record (clean)" : "record (slow pilot)";
+      if (kind == 2) o.commander_sets = c_.slow_commander_sets;
       fs::remove_all(o.out);
       const RecordResult r = record_dataset(expert, o);
       std::printf(
@@ -281,6 +288,7 @@ class Demo {
       TrainJob j;
       j.recipe = std::string(SNNPILOT_SOURCE_DIR) + "/trainer/recipes/estimator.xml";
       j.data = {p_.data_aug()};
+      if (c_.slow_minutes > 0) j.data.push_back(p_.data_slow());
       j.out = p_.estimator();
       // The estimator keeps its recipe's sequences (long, with a skipped warm-up: estimator.xml says why).
       j.sets = {"epochs=" + std::to_string(c_.estimator_epochs), "threads=" + std::to_string(c_.threads),

@@ -25,10 +25,16 @@ struct DemoConfig {
   std::vector<std::string> sim_configs;
 
   // Data (simulated minutes of manual flight; the paper: 20 minutes)
-  double record_minutes = 30;   ///< per dataset: augmented (disturbances) and clean (cheap: ≈400× real time)
+  double record_minutes = 30;  ///< per dataset: augmented (disturbances) and clean (cheap: ≈400× real time)
   double flight_minutes = 0.5;  ///< one CSV per flight; Validation and Test get ≈10 % of flights each
   double dagger_minutes = 4;    ///< the second collection (the merged SNN flying, expert in shadow)
   std::string disturbance = "paper";
+  /// A third recording for the estimator only: the same pilot with a slower stick (and the disturbances),
+  /// so attitudes held for a second or more — as in the step test — are in its data. The complementary
+  /// filter's estimate decays towards level during a held tilt (the accelerometer sees thrust, not
+  /// gravity); an estimator that never saw long holds under-reads them (measured in pipeline/README.md).
+  double slow_minutes = 15;
+  std::vector<std::string> slow_commander_sets{"manual.min_bw_radps=0.5", "manual.max_bw_radps=5"};
 
   // Training (recipes in trainer/recipes; these override their keys)
   int estimator_epochs = 220;
