@@ -21,12 +21,12 @@ struct DemoOptions {
   std::uint64_t seed = 1;
   int runs = 0;
   std::vector<std::string> sim_configs;
-  double record_minutes = 0, dagger_minutes = 0;
+  double record_minutes = 0, dagger_minutes = 0, slow_minutes = -1;
   int estimator_epochs = 0, controller_epochs = 0, retrain_epochs = 0, seq_len = 0;
 };
 
 void run(const DemoOptions& o) {
-  pipeline::DemoConfig c = o.full ? pipeline::DemoConfig::full()
+  pipeline::DemoConfig c = o.full        ? pipeline::DemoConfig::full()
                            : o.miniature ? pipeline::DemoConfig::miniature()
                                          : pipeline::DemoConfig{};
   c.out = o.out;
@@ -35,17 +35,21 @@ void run(const DemoOptions& o) {
   c.sim_configs = o.sim_configs;
   if (o.runs) c.runs = o.runs;
   if (o.record_minutes > 0) c.record_minutes = o.record_minutes;
+  if (o.slow_minutes >= 0) c.slow_minutes = o.slow_minutes;
   if (o.dagger_minutes > 0) c.dagger_minutes = o.dagger_minutes;
   if (o.estimator_epochs) c.estimator_epochs = o.estimator_epochs;
   if (o.controller_epochs) c.controller_epochs = o.controller_epochs;
   if (o.retrain_epochs) c.retrain_epochs = o.retrain_epochs;
   if (o.seq_len) c.seq_len = o.seq_len;
-  std::printf("snnpilot demo (%s): data %.1f + %.1f simulated min, second collection %.1f min; estimator %d "
-              "epochs, controllers %d + %d epochs, sequences of %d steps, batch %d; %d step-test runs; from "
-              "stage `%s`; work in %s/demo_work, report in %s/report\n",
-              o.full ? "--full, the paper's sizes" : o.miniature ? "miniature" : "quick default",
-              c.record_minutes, c.record_minutes, c.dagger_minutes, c.estimator_epochs, c.controller_epochs,
-              c.retrain_epochs, c.seq_len, c.batch, c.runs, o.from.c_str(), c.out.c_str(), c.out.c_str());
+  std::printf(
+      "snnpilot demo (%s): data %.1f + %.1f simulated min, second collection %.1f min; estimator %d "
+      "epochs, controllers %d + %d epochs, sequences of %d steps, batch %d; %d step-test runs; from "
+      "stage `%s`; work in %s/demo_work, report in %s/report\n",
+      o.full        ? "--full, the paper's sizes"
+      : o.miniature ? "miniature"
+                    : "quick default",
+      c.record_minutes, c.record_minutes, c.dagger_minutes, c.estimator_epochs, c.controller_epochs,
+      c.retrain_epochs, c.seq_len, c.batch, c.runs, o.from.c_str(), c.out.c_str(), c.out.c_str());
   std::fflush(stdout);
   const auto r = pipeline::run_demo(c);
   if (!r.report_index.empty())
@@ -62,12 +66,15 @@ SNNPILOT_CLI_COMMANDS(90, "demo", [](CLI::App& root) {
       "the paper's method end to end: record, train, merge, prune, second collection, step tests, report/");
   d->add_flag("--full", o->full, "the paper's data size, sequence length and epochs (hours on 2 cores)");
   d->add_flag("--miniature", o->miniature, "tiny networks and seconds of data (the CI test; seconds)");
-  d->add_option("--from", o->from, "resume at this stage: record, train, merge, prune, dagger, steptest, report");
+  d->add_option("--from", o->from,
+                "resume at this stage: record, train, merge, prune, dagger, steptest, report");
   d->add_option("--out", o->out, "folder for demo_work/ and report/ (default: the current one)");
   d->add_option("--seed", o->seed, "seed of every flight and of training");
   d->add_option("--runs", o->runs, "step-test runs per controller (default 10)")->check(CLI::Range(1, 1000));
   d->add_option("--sim-config", o->sim_configs, "XML overriding simulator parameters; repeatable");
   d->add_option("--record-minutes", o->record_minutes, "simulated minutes per dataset (augmented, clean)");
+  d->add_option("--slow-minutes", o->slow_minutes,
+                "simulated minutes of a slower-stick recording added to the estimator's data (default 0)");
   d->add_option("--dagger-minutes", o->dagger_minutes, "simulated minutes of the second collection");
   d->add_option("--estimator-epochs", o->estimator_epochs, "estimator epochs");
   d->add_option("--controller-epochs", o->controller_epochs, "controller epochs, first round");

@@ -49,7 +49,6 @@ Stage parse_stage(const std::string& name) {
 DemoConfig DemoConfig::full() {
   DemoConfig c;
   c.record_minutes = 20;
-  c.slow_minutes = 10;
   c.flight_minutes = 2.5;
   c.dagger_minutes = 10;
   c.estimator_epochs = 400;

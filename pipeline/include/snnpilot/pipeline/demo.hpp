@@ -29,11 +29,10 @@ struct DemoConfig {
   double flight_minutes = 0.5;  ///< one CSV per flight; Validation and Test get ≈10 % of flights each
   double dagger_minutes = 4;    ///< the second collection (the merged SNN flying, expert in shadow)
   std::string disturbance = "paper";
-  /// A third recording for the estimator only: the same pilot with a slower stick (and the disturbances),
-  /// so attitudes held for a second or more — as in the step test — are in its data. The complementary
-  /// filter's estimate decays towards level during a held tilt (the accelerometer sees thrust, not
-  /// gravity); an estimator that never saw long holds under-reads them (measured in pipeline/README.md).
-  double slow_minutes = 15;
+  /// A third recording for the estimator only (0: none): the same pilot with a slower stick (and the
+  /// disturbances), so attitudes held for a second or more — as in the step test — are in its data. Off by
+  /// default: it did not measurably help (pipeline/README.md has the figures).
+  double slow_minutes = 0;
   std::vector<std::string> slow_commander_sets{"manual.min_bw_radps=0.5", "manual.max_bw_radps=5"};
 
   // Training (recipes in trainer/recipes; these override their keys)
