@@ -297,7 +297,24 @@ TEST_F(InlineDispatchTest, ChainOfTwoInlineComponentsInOneProcessNeverDeadlocks)
       << ping.handled << " of " << expected_ping << ", " << pong.handled << " of " << expected_pong;
   EXPECT_EQ(ping.overlaps.load(), 0);
   EXPECT_EQ(pong.overlaps.load(), 0);
-  EXPECT_GT(pong.nested.load(), 0) << "no hop was delivered synchronously: the nested case went untested";
+  // Whether Fast DDS delivers a hop inside the other's write is up to its threads (under a loaded ctest -j2
+  // it may not in a whole round): more single chains until one nests, so the nested case is always tested.
+  for (int round = 0; pong.nested.load() == 0 && round < 50; ++round) {
+    const int hp = ping.handled, hq = pong.handled;
+    Msg m;
+    m.seq(0);
+    kick.send(m);
+    ASSERT_TRUE(eventually(
+        [&] {
+          return ping.handled == hp + static_cast<int>(kLast / 2 + 1) &&
+                 pong.handled == hq + static_cast<int>(kLast / 2);
+        },
+        20s));
+  }
+  EXPECT_EQ(ping.overlaps.load(), 0);
+  EXPECT_EQ(pong.overlaps.load(), 0);
+  EXPECT_GT(pong.nested.load(), 0)
+      << "no hop was delivered synchronously in 50 more chains: the nested case went untested";
   std::printf("chain: ping inline %llu queued %llu, pong inline %llu queued %llu, nested hops %d\n",
               static_cast<unsigned long long>(ping.inline_runs()),
               static_cast<unsigned long long>(ping.inline_fallbacks()),
