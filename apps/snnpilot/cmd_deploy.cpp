@@ -5,6 +5,7 @@
 #include "cli.hpp"
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/deploy/teensy.hpp"
+#include "snnpilot/pipeline/learn.hpp"
 #include "snnpilot/snn/blob.hpp"
 
 namespace {
@@ -22,19 +23,8 @@ struct DeployOptions {
   std::uint64_t bench_seed = 7;
 };
 
-snn::NetworkParams load_model(const std::string& file) {
-  const snn::BlobReport r = snn::validate_blob(snn::read_file_bytes(file));
-  if (!r.ok() || !r.params) {
-    std::ostringstream o;
-    o << "`" << file << "` is not a valid parameter blob:";
-    for (auto& p : r.problems) o << "\n  " << snn::to_string(p.issue) << ": " << p.message;
-    throw Error(o.str());
-  }
-  return *r.params;
-}
-
 void run_deploy(const DeployOptions& o) {
-  const snn::NetworkParams p = load_model(o.model);
+  const snn::NetworkParams p = pipeline::load_blob_or_explain(o.model);
   deploy::GenerateOptions g;
   g.sketch = o.sketch;
   g.serial = o.serial;

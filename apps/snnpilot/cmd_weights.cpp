@@ -7,11 +7,11 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "snnpilot/pipeline/learn.hpp"
 #include "snnpilot/snn/blob.hpp"
 #include "snnpilot/snn/init.hpp"
 #include "snnpilot/snn/merge.hpp"
 #include "snnpilot/snn/prune.hpp"
-#include "snnpilot/pipeline/learn.hpp"
 
 namespace {
 
@@ -60,14 +60,7 @@ BlobReport validate_file(const std::string& file) {
 }
 
 NetworkParams load_or_explain(const std::string& file) {
-  const BlobReport r = validate_file(file);
-  if (!r.ok() || !r.params) {
-    std::ostringstream o;
-    o << "`" << file << "` is not a valid parameter blob:";
-    for (auto& p : r.problems) o << "\n  " << to_string(p.issue) << ": " << p.message;
-    throw std::runtime_error(o.str());
-  }
-  return *r.params;
+  return snnpilot::pipeline::load_blob_or_explain(file);
 }
 
 void print_info(const std::string& file, const BlobReport& r) {
