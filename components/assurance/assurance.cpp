@@ -2,9 +2,9 @@
 //
 // Per control step (seq) it joins three inputs: the SNN's torque (`torque_snn`), the shadow expert's
 // torque (`torque_expert`) and the shadow expert's training row (`sample`, which carries the expert's rate
-// setpoints and the step's gyro). When the expert's rate error (expert::rate_error_dps, the definition the
-// in-process SimLoop fallback uses) exceeds `rate_error_limit_dps`, the expert's torque goes out on
-// `torque`, flagged kTorqueExpertFallback; otherwise the SNN's, unchanged. A step decides once, whatever
+// setpoints and the step's gyro). While expert::FallbackMonitor (the rule the in-process SimLoop fallback
+// steps, parameters `fallback.*`) is engaged, the expert's torque goes out on `torque`, flagged
+// kTorqueExpertFallback; otherwise the SNN's, unchanged. A step decides once, whatever
 // the arrival order. An SNN torque whose expert inputs do not come within `expert_timeout_ms` goes out
 // unchecked (counted, reported): a missing shadow must not stop the flight.
 #include <algorithm>
@@ -45,7 +45,6 @@ class Assurance : public Component {
  protected:
   void on_configure() override {
     rule_ = expert::fallback_rule_from(params());
-    limit_dps_ = rule_.limit_dps;
     monitor_.reset();
     timeout_ = std::chrono::microseconds(
         static_cast<std::int64_t>(params().get_double("expert_timeout_ms") * 1000.0));
@@ -59,7 +58,7 @@ class Assurance : public Component {
     create_timer(std::chrono::milliseconds(1), [this] { check_timeouts(); });
     create_timer(kStatusPeriod, [this] { flush_status(); });
     set_status_value("on_expert", 0);
-    set_status_value("rate_error_limit_dps", limit_dps_);
+    set_status_value("rate_error_limit_dps", rule_.limit_dps);
   }
   void on_activate() override {
     monitor_.reset();
@@ -195,7 +194,7 @@ class Assurance : public Component {
       std::snprintf(line, sizeof line,
                     "rate error %.1f deg/s > %.0f at seq %llu: the shadow expert flies (%llu switches since "
                     "the last line)",
-                    last_rate_error_, limit_dps_, static_cast<unsigned long long>(seq),
+                    last_rate_error_, rule_.limit_dps, static_cast<unsigned long long>(seq),
                     static_cast<unsigned long long>(unlogged_switches_));
     else
       std::snprintf(line, sizeof line, "rate error %.1f deg/s at seq %llu: the SNN flies again",
@@ -218,7 +217,6 @@ class Assurance : public Component {
 
   expert::FallbackRule rule_;
   expert::FallbackMonitor monitor_;
-  float limit_dps_ = expert::kFallbackRateErrorDps;
   std::chrono::microseconds timeout_{20000};
   Publisher<msg::TorqueCommand> out_;
   std::array<Slot, kRing> ring_{};
