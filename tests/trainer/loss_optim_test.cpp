@@ -58,6 +58,31 @@ TEST(Loss, SkipStepsAreNotScored) {
   EXPECT_NEAR(v.total(o), 0.0, 1e-8);
 }
 
+TEST(Loss, EachSequenceCanSkipItsOwnSteps) {
+  // GIVEN 2 sequences of 40 steps, wrong by 10 on steps 0..19 of both and by 1 on steps 20..39
+  const Mat<double> tgt = sine(1, 40, 2, 0.1);
+  Mat<double> y = tgt;
+  for (int t = 0; t < 40; ++t)
+    for (int b = 0; b < 2; ++b) y(0, t * 2 + b) += t < 20 ? 10.0 : 1.0;
+  LossOptions o;
+  o.pearson_weight = 0.0;
+  // WHEN sequence 0 skips 20 steps and sequence 1 skips 0
+  Mat<double> g;
+  const LossValue v = sequence_loss<double>(y, tgt, 40, 2, 60.0, {20, 0}, 2, o, &g);
+  // THEN the MSE is the mean over the 20 + 40 scored steps: (20·1 + 20·100 + 20·1) / 60
+  EXPECT_NEAR(v.mse, (20.0 + 2000.0 + 20.0) / 60.0, 1e-12);
+  // AND no gradient reaches the skipped steps of sequence 0, while sequence 1's first steps have one
+  EXPECT_EQ(g(0, 5 * 2 + 0), 0.0);
+  EXPECT_NE(g(0, 5 * 2 + 1), 0.0);
+  // AND equal skips give exactly the uniform-skip loss
+  o.skip_steps = 20;
+  o.pearson_weight = 0.5;
+  const LossValue u = sequence_loss<double>(y, tgt, 40, 2, 2, o, nullptr);
+  const LossValue w = sequence_loss<double>(y, tgt, 40, 2, 40.0, {20, 20}, 2, o, nullptr);
+  EXPECT_EQ(u.mse, w.mse);
+  EXPECT_EQ(u.rho, w.rho);
+}
+
 TEST(Loss, GradientMatchesFiniteDifferences) {
   // GIVEN random outputs and targets and every loss term on
   std::mt19937_64 rng(5);

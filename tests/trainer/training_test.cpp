@@ -63,6 +63,36 @@ TrainConfig small_config() {
   return make_config(raw, "test");
 }
 
+// A flight of the delay task whose targets are `bad` (far off anything the network outputs) on
+// steps [from, to) of the flight.
+FlightSet spoiled_flight(const TrainConfig& cfg, int length, int from, int to) {
+  FlightSet set = delay_task(cfg, 1, length, 7);
+  Flight f = set.flights()[0];
+  f.targets.middleCols(from, to - from).setConstant(50.0f);
+  FlightSet out(cfg.columns);
+  out.add(std::move(f));
+  return out;
+}
+
+TEST(Training, FlightStartSequencesSkipTheirOwnStepCount) {
+  // GIVEN validation windows of 200 steps at 0 and 200 of one 400-step flight (skip_steps 20)
+  TrainConfig cfg = small_config();
+  auto loss_with = [&](int flight_start_skip, int from, int to) {
+    cfg.flight_start_skip_steps = flight_start_skip;
+    Training run(cfg, delay_task(cfg, 1, 400, 1), spoiled_flight(cfg, 400, from, to), initial_params(cfg));
+    return run.validate(tensors_of<float>(initial_params(cfg))).loss;
+  };
+  const double clean = loss_with(-1, 0, 0);
+  // WHEN the targets are spoiled on steps 30..150 of the flight (inside the first window)
+  // THEN the loss sees it with the common skip, and not when flight-start windows skip 150 steps
+  EXPECT_GT(loss_with(-1, 30, 150), 100 * clean);
+  EXPECT_NEAR(loss_with(150, 30, 150), loss_with(150, 0, 0), 1e-12);
+  // AND a window that does not start the flight keeps the common skip: steps 230..350 still count
+  EXPECT_GT(loss_with(150, 230, 350), 100 * clean);
+  // AND the first window is scored from step 150 on, not from 20: spoiling 150..160 counts
+  EXPECT_GT(loss_with(150, 150, 160), 10 * loss_with(150, 0, 0));
+}
+
 TEST(Training, LearnsAFixedDelayAndAGain) {
   // GIVEN a small estimator (24-24) and synthetic flights where the answer is a delay and a gain
   const TrainConfig cfg = small_config();

@@ -1,9 +1,12 @@
 #include "snnpilot/trainer/engine.hpp"
 
+#include <algorithm>
 #include <condition_variable>
 #include <exception>
 #include <mutex>
 #include <thread>
+
+#include "snnpilot/common/error.hpp"
 #if defined(__x86_64__) || defined(__i386__)
 #include <xmmintrin.h>
 #define SNNPILOT_HAVE_MXCSR 1
@@ -116,6 +119,7 @@ struct BpttEngine<S>::Chunk {
   Mat<S> inputs, targets, grad_y;
   NetTensors<S> grad;
   LossValue loss;
+  std::vector<int> skips;  ///< per sequence of the chunk: unscored steps (capacity kept between passes)
 };
 
 template <class S>
@@ -147,6 +151,15 @@ LossValue BpttEngine<S>::run(const NetTensors<S>& params, const SequenceBatch<S>
   const int workers = std::min(pool_.size(), std::max(B, 1));
   if (y && (y->rows() != arch_.n_outputs || y->cols() != static_cast<Eigen::Index>(T) * B))
     y->resize(arch_.n_outputs, static_cast<Eigen::Index>(T) * B);
+  if (!batch.skip.empty() && batch.skip.size() != static_cast<std::size_t>(B))
+    throw Error("bptt: the batch has " + std::to_string(batch.skip.size()) + " skip counts for " +
+                std::to_string(B) + " sequences");
+  auto skip_of = [&](int b) {
+    const int k = batch.skip.empty() ? loss.skip_steps : batch.skip[static_cast<std::size_t>(b)];
+    return std::min(std::max(k, 0), T);
+  };
+  double total_scored = 0;
+  for (int b = 0; b < B; ++b) total_scored += T - skip_of(b);
   auto job = [&](int w) {
     if (w >= workers) return;
     const DenormalsOff ftz(options_.flush_denormals && std::is_same_v<S, float>);
@@ -164,7 +177,10 @@ LossValue BpttEngine<S>::run(const NetTensors<S>& params, const SequenceBatch<S>
           batch.targets.middleCols(static_cast<Eigen::Index>(t) * B + b0, bw);
     }
     const Mat<S>& out = c.worker.forward(arch_, params, c.inputs, T, bw, options_);
-    c.loss = sequence_loss<S>(out, c.targets, T, bw, B, loss, grad ? &c.grad_y : nullptr);
+    c.skips.resize(static_cast<std::size_t>(bw));
+    for (int b = 0; b < bw; ++b) c.skips[static_cast<std::size_t>(b)] = skip_of(b0 + b);
+    c.loss =
+        sequence_loss<S>(out, c.targets, T, bw, total_scored, c.skips, B, loss, grad ? &c.grad_y : nullptr);
     if (grad) {
       if (c.grad.layers.size() != params.layers.size() || c.grad.size() != params.size()) c.grad = params;
       c.grad.set_constant(S(0));

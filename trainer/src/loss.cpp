@@ -1,6 +1,8 @@
 #include "snnpilot/trainer/loss.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "snnpilot/common/error.hpp"
 
@@ -9,25 +11,37 @@ namespace snnpilot::trainer {
 template <class S>
 LossValue sequence_loss(const Mat<S>& y, const Mat<S>& target, int steps, int batch, int total_batch,
                         const LossOptions& o, Mat<S>* grad) {
+  const int skip = std::min(std::max(o.skip_steps, 0), steps);
+  const std::vector<int> skips(static_cast<std::size_t>(std::max(batch, 0)), skip);
+  return sequence_loss(y, target, steps, batch, static_cast<double>(steps - skip) * total_batch, skips,
+                       total_batch, o, grad);
+}
+
+template <class S>
+LossValue sequence_loss(const Mat<S>& y, const Mat<S>& target, int steps, int batch, double total_scored,
+                        const std::vector<int>& skips, int total_batch, const LossOptions& o, Mat<S>* grad) {
   const Eigen::Index cols = static_cast<Eigen::Index>(steps) * batch;
   if (y.cols() != cols || target.cols() != cols || y.rows() != target.rows())
     throw Error("loss: outputs " + std::to_string(y.rows()) + "×" + std::to_string(y.cols()) +
                 " and targets " + std::to_string(target.rows()) + "×" + std::to_string(target.cols()) +
                 " differ");
-  const int skip = std::min(std::max(o.skip_steps, 0), steps);
-  const int scored = steps - skip;
+  if (skips.size() != static_cast<std::size_t>(batch))
+    throw Error("loss: " + std::to_string(skips.size()) + " skip counts for " + std::to_string(batch) +
+                " sequences");
+  auto skip_of = [&](int b) { return std::min(std::max(skips[static_cast<std::size_t>(b)], 0), steps); };
   const int n_out = static_cast<int>(y.rows());
   LossValue r;
   if (grad) {
     if (grad->rows() != y.rows() || grad->cols() != cols) grad->resize(y.rows(), cols);
     grad->setZero();
   }
-  if (scored <= 0) return r;
-  const double n_el = double(scored) * total_batch * n_out;
+  if (total_scored <= 0) return r;
+  const double n_el = total_scored * n_out;
   const double n_seq = double(total_batch) * n_out;
   const double beta = o.smooth_l1_beta;
-  for (int t = skip; t < steps; ++t) {
+  for (int t = 0; t < steps; ++t) {
     for (int b = 0; b < batch; ++b) {
+      if (t < skip_of(b)) continue;
       const Eigen::Index c = static_cast<Eigen::Index>(t) * batch + b;
       for (int k = 0; k < n_out; ++k) {
         const double d = double(y(k, c)) - double(target(k, c));
@@ -52,6 +66,8 @@ LossValue sequence_loss(const Mat<S>& y, const Mat<S>& target, int steps, int ba
   }
   if (o.pearson_weight == 0.0) return r;
   for (int b = 0; b < batch; ++b) {
+    const int skip = skip_of(b), scored = steps - skip;
+    if (scored <= 0) continue;
     for (int k = 0; k < n_out; ++k) {
       double my = 0, mt = 0;
       for (int t = skip; t < steps; ++t) {
@@ -91,5 +107,9 @@ template LossValue sequence_loss<float>(const Mat<float>&, const Mat<float>&, in
                                         const LossOptions&, Mat<float>*);
 template LossValue sequence_loss<double>(const Mat<double>&, const Mat<double>&, int, int, int,
                                          const LossOptions&, Mat<double>*);
+template LossValue sequence_loss<float>(const Mat<float>&, const Mat<float>&, int, int, double,
+                                        const std::vector<int>&, int, const LossOptions&, Mat<float>*);
+template LossValue sequence_loss<double>(const Mat<double>&, const Mat<double>&, int, int, double,
+                                         const std::vector<int>&, int, const LossOptions&, Mat<double>*);
 
 }  // namespace snnpilot::trainer

@@ -70,6 +70,9 @@ const ParamTable& recipe_table() {
                 "a validation sequence starts every this many samples"),
       param_int("skip_steps", 100, "steps", 0, 100000,
                 "first steps of every sequence not scored by the loss"),
+      param_int("flight_start_skip_steps", -1, "steps", -1, 100000,
+                "first steps not scored in a sequence that starts at a flight's first sample, where "
+                "the zero state is the drone's at take-off (-1: skip_steps)"),
       // Loss.
       param_double("loss_mse", 1.0, "", 0.0, 1e6, "weight of the MSE"),
       param_double("loss_smooth_l1", 0.0, "", 0.0, 1e6, "weight of the smooth-L1 loss"),
@@ -185,6 +188,12 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
     throw Error(where("skip_steps"), "skip_steps (" + std::to_string(c.loss.skip_steps) +
                                          ") leaves nothing of a sequence of seq_len " +
                                          std::to_string(c.seq_len) + " steps to score");
+  c.flight_start_skip_steps = static_cast<int>(p.get_int("flight_start_skip_steps"));
+  if (c.flight_start_skip_steps >= c.seq_len)
+    throw Error(where("flight_start_skip_steps"), "flight_start_skip_steps (" +
+                                                      std::to_string(c.flight_start_skip_steps) +
+                                                      ") leaves nothing of a sequence of seq_len " +
+                                                      std::to_string(c.seq_len) + " steps to score");
   c.loss.mse_weight = p.get_double("loss_mse");
   c.loss.smooth_l1_weight = p.get_double("loss_smooth_l1");
   c.loss.smooth_l1_beta = p.get_double("smooth_l1_beta");

@@ -229,6 +229,7 @@ EpochRecord Training::run_epoch() {
       sel[static_cast<std::size_t>(b)] = train_windows_[static_cast<std::size_t>(pick)];
     }
     train_.fill(sel, cfg_.seq_len, batch_);
+    set_skips(sel, batch_);
     const auto tb = Clock::now();
     const LossValue lv = engine_->loss_and_gradient(params_, batch_, cfg_.loss, grad_);
     norm_sum += optimizer_->step(params_, grad_, masks_, r.lr);
@@ -259,11 +260,19 @@ EpochRecord Training::run_epoch() {
   return r;
 }
 
+void Training::set_skips(const std::vector<Window>& windows, SequenceBatch<float>& batch) const {
+  const int T = cfg_.seq_len;
+  const int at_start =
+      cfg_.flight_start_skip_steps >= 0 ? cfg_.flight_start_skip_steps : cfg_.loss.skip_steps;
+  batch.skip.resize(windows.size());
+  for (std::size_t b = 0; b < windows.size(); ++b)
+    batch.skip[b] = std::min(windows[b].start == 0 ? at_start : cfg_.loss.skip_steps, T);
+}
+
 Validation Training::validate(const NetTensors<float>& params) {
   Validation v;
   const int n_out = arch_.n_outputs;
   const int T = cfg_.seq_len;
-  const int skip = std::min(cfg_.loss.skip_steps, T);
   std::vector<double> se(n_out, 0.0), sy(n_out, 0.0), st(n_out, 0.0), syy(n_out, 0.0), stt(n_out, 0.0),
       syt(n_out, 0.0);
   double count = 0.0, loss = 0.0;
@@ -274,11 +283,13 @@ Validation Training::validate(const NetTensors<float>& params) {
     sel.assign(val_windows_.begin() + static_cast<std::ptrdiff_t>(b0),
                val_windows_.begin() + static_cast<std::ptrdiff_t>(std::min(total, b0 + B)));
     val_.fill(sel, T, val_batch_);
+    set_skips(sel, val_batch_);
     const LossValue lv = val_engine_->evaluate(params, val_batch_, cfg_.loss, &val_y_);
     loss += lv.total(cfg_.loss) * double(sel.size()) / double(total);
     const int nb = static_cast<int>(sel.size());
-    for (int t = skip; t < T; ++t)
+    for (int t = 0; t < T; ++t)
       for (int b = 0; b < nb; ++b) {
+        if (t < val_batch_.skip[static_cast<std::size_t>(b)]) continue;
         const Eigen::Index c = static_cast<Eigen::Index>(t) * nb + b;
         for (int k = 0; k < n_out; ++k) {
           const double y = val_y_(k, c), g = val_batch_.targets(k, c);

@@ -45,6 +45,8 @@ struct SequenceBatch {
   int batch = 0;
   Mat<S> inputs;   ///< n_inputs × steps·batch, column t·batch + b
   Mat<S> targets;  ///< n_outputs × steps·batch
+  /// Per sequence, the first steps the loss does not score; empty: LossOptions::skip_steps for all.
+  std::vector<int> skip;
 };
 
 /// One thread's forward and backward pass over a chunk of sequences.

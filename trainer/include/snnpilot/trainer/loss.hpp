@@ -6,6 +6,8 @@
 //   total      w_mse·MSE + w_l1·smooth-L1 + w_p·(1 − ρ̄)   (the paper: MSE + ½(1 − ρ))
 #pragma once
 
+#include <vector>
+
 #include "snnpilot/trainer/tensors.hpp"
 
 namespace snnpilot::trainer {
@@ -41,5 +43,13 @@ struct LossValue {
 template <class S>
 LossValue sequence_loss(const Mat<S>& y, const Mat<S>& target, int steps, int batch, int total_batch,
                         const LossOptions& options, Mat<S>* grad);
+
+/// The same with a skip per sequence: sequence b is scored from step skips[b] (options.skip_steps is
+/// not used). `total_scored` = Σ over the whole batch (all chunks) of the scored steps per sequence, the
+/// MSE/smooth-L1 denominator (÷ outputs); the Pearson mean is over total_batch sequences as above.
+template <class S>
+LossValue sequence_loss(const Mat<S>& y, const Mat<S>& target, int steps, int batch, double total_scored,
+                        const std::vector<int>& skips, int total_batch, const LossOptions& options,
+                        Mat<S>* grad);
 
 }  // namespace snnpilot::trainer

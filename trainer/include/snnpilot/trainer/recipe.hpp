@@ -30,6 +30,9 @@ struct TrainConfig {
   int seq_len = 1000;
   int train_stride = 250;
   int validation_stride = 1000;
+  /// Sequences that start at a flight's first sample skip this many steps instead of loss.skip_steps
+  /// (-1: the same). There the network's zero state matches the drone's (the deck resets it at take-off).
+  int flight_start_skip_steps = -1;
   int batch = 32;
   int batches_per_epoch = 10;
   int epochs = 100;

@@ -84,6 +84,9 @@ class Training {
 
  private:
   void check_fits(const snn::NetworkParams& p, const std::string& what) const;
+  /// The loss's unscored steps per sequence: skip_steps, or flight_start_skip_steps for a window at a
+  /// flight's first sample.
+  void set_skips(const std::vector<Window>& windows, SequenceBatch<float>& batch) const;
   TrainConfig cfg_;
   FlightSet train_, val_;
   std::vector<Window> train_windows_, val_windows_;
