@@ -192,3 +192,43 @@ TEST(Disturbance, FirmwareVariantHitsAllAxesWithItsOwnBounds) {
   EXPECT_EQ(any, together);
   EXPECT_EQ(p.duration_steps, 101);
 }
+
+TEST(Commander, ManualDwellBoundsHowLongTheStickRestsOnATarget) {
+  // GIVEN a fast stick (10 rad/s) that rests 0.15–0.4 s on a target (the default dwell at that speed)
+  // and the same stick told to rest 1.5–2.5 s (a pilot who holds tilts)
+  auto cp = default_commander_params();
+  cp.manual_min_bw_radps = cp.manual_max_bw_radps = 10.0;
+  cp.manual_hold_probability = 0.0;
+  auto holding = cp;
+  holding.manual_min_dwell_s = 1.5;
+  holding.manual_max_dwell_s = 2.5;
+  auto resting_share = [](const CommanderParams& p) {
+    const Commander c(p, make_profile("manual", p), 40000);
+    auto s = c.initial_state(11);
+    float prev = 0;
+    int resting = 0;
+    const int n = 60 * 500;
+    for (int k = 0; k < n; ++k) {
+      const float roll = c.step(s, k, hover_pose()).roll_deg;
+      resting += k > 0 && std::fabs(roll - prev) < 0.002f;  // < 1 deg/s: the stick is at its target
+      prev = roll;
+    }
+    return double(resting) / n;
+  };
+  // WHEN each flies a minute THEN the holding pilot's stick rests about half the time, twice as much as the
+  // default's
+  const double held = resting_share(holding), default_share = resting_share(cp);
+  EXPECT_GT(held, 0.45);
+  EXPECT_LT(default_share, 0.5 * held) << "holding " << held;
+  // AND a minimum above the maximum is refused with both values
+  try {
+    RawParams raw;
+    raw["manual.min_dwell_s"] = RawParam{"3", {"test", 1}};
+    raw["manual.max_dwell_s"] = RawParam{"2", {"test", 2}};
+    commander_params_from(resolve_params(commander_param_table(), raw, "commander"));
+    FAIL() << "min_dwell > max_dwell accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("manual.min_dwell_s (3"));
+    EXPECT_THAT(e.what(), HasSubstr("manual.max_dwell_s (2"));
+  }
+}

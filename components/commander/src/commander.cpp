@@ -62,6 +62,9 @@ const ParamTable& commander_param_table() {
       param_double("manual.min_bw_radps", 1.0, "rad/s", 0.1, 100, "slowest stick bandwidth"),
       param_double("manual.max_bw_radps", 15.0, "rad/s", 0.1, 100, "fastest stick bandwidth"),
       param_double("manual.hold_probability", 0.2, "", 0, 1, "chance a segment is a short level hold"),
+      param_double("manual.min_dwell_s", 0.15, "s", 0.01, 60,
+                   "shortest time the stick rests on one target (drawn as 1–4 stick time constants)"),
+      param_double("manual.max_dwell_s", 3.0, "s", 0.01, 60, "longest time the stick rests on one target"),
       param_double("manual.room_kp_deg_per_m", 4.0, "deg/m", 0, 100,
                    "how hard the pilot steers back to the room centre"),
       param_double("manual.room_kd_deg_per_mps", 6.0, "deg/(m/s)", 0, 100, "pilot's damping of drift"),
@@ -101,6 +104,12 @@ CommanderParams commander_params_from(const ParamSet& s) {
   p.manual_min_bw_radps = s.get_double("manual.min_bw_radps");
   p.manual_max_bw_radps = s.get_double("manual.max_bw_radps");
   p.manual_hold_probability = s.get_double("manual.hold_probability");
+  p.manual_min_dwell_s = s.get_double("manual.min_dwell_s");
+  p.manual_max_dwell_s = s.get_double("manual.max_dwell_s");
+  if (p.manual_min_dwell_s > p.manual_max_dwell_s)
+    throw Error("commander: manual.min_dwell_s (" + std::to_string(p.manual_min_dwell_s) +
+                " s) exceeds manual.max_dwell_s (" + std::to_string(p.manual_max_dwell_s) +
+                " s); raise the maximum or lower the minimum");
   p.manual_room_kp_deg_per_m = s.get_double("manual.room_kp_deg_per_m");
   p.manual_room_kd_deg_per_mps = s.get_double("manual.room_kd_deg_per_mps");
   p.manual_z_min_m = s.get_double("manual.z_min_m");
@@ -217,7 +226,8 @@ void Commander::manual_excitation(CommanderState& s, double dt) const {
     m.dwell_left_s = 0;
   }
   if (m.dwell_left_s <= 0) {
-    m.dwell_left_s = std::clamp(r.uniform(1.0, 4.0) / m.bw_radps, 0.15, 3.0);
+    m.dwell_left_s =
+        std::clamp(r.uniform(1.0, 4.0) / m.bw_radps, p_.manual_min_dwell_s, p_.manual_max_dwell_s);
     if (m.hold) {
       m.target[0] = m.target[1] = m.target[2] = 0;
     } else {

@@ -35,6 +35,7 @@ struct CommanderParams {
   // manual flight
   double manual_max_angle_deg, manual_max_yaw_rate_dps, manual_min_bw_radps, manual_max_bw_radps;
   double manual_hold_probability, manual_room_kp_deg_per_m, manual_room_kd_deg_per_mps;
+  double manual_min_dwell_s = 0.15, manual_max_dwell_s = 3.0;  ///< s; the stick's rest on one target
   double manual_z_min_m, manual_z_max_m;
   double manual_seconds, hover_seconds;
 };
