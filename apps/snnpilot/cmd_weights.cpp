@@ -226,6 +226,9 @@ void add_prune(CLI::App& root) {
   prune_cmd->add_option("--seed", *seed, "seed of the synthetic test sequences");
   prune_cmd->add_option("--sequences", *n_seq, "number of synthetic test sequences");
   prune_cmd->add_option("--steps", *steps, "steps per test sequence");
+  auto no_refit = std::make_shared<bool>(false);
+  prune_cmd->add_flag("--no-refit", *no_refit,
+                      "plain removal: do not refit the weights that read a pruned layer (snn/prune.hpp)");
   auto test = std::make_shared<std::string>();
   prune_cmd->add_option("--test", *test,
                         "prune on the recorded flights of this folder (e.g. data/Test; the paper's way; "
@@ -243,7 +246,9 @@ void add_prune(CLI::App& root) {
     const std::string source = test->empty() ? std::to_string(*n_seq) + " synthetic sequences of " +
                                                    std::to_string(*steps) + " steps"
                                              : std::to_string(seqs.size()) + " recorded flights of " + *test;
-    const PruneResult r = prune(p, target, seqs);
+    PruneOptions po;
+    po.refit = !*no_refit;
+    const PruneResult r = prune(p, target, seqs, po);
     save_blob_file(*out, r.pruned);
     std::printf("wrote %s: %s %s -> %s, dense additions/step %lld -> %lld\n", out->c_str(),
                 std::string(to_string(p.kind)).c_str(), sizes_str(p.layer_sizes()).c_str(),
@@ -251,8 +256,9 @@ void add_prune(CLI::App& root) {
                 static_cast<long long>(r.dense_ops_after));
     std::printf(
         "output vs. the unpruned network on %s: MSE %.6g, "
-        "retained %.2f %% (1 - MSE/variance), activity %.1f %% -> %.1f %%\n",
-        source.c_str(), r.mse, 100.0 * r.retained, 100.0 * r.activity_before, 100.0 * r.activity_after);
+        "retained %.2f %% (1 - MSE/variance; plain removal %.2f %%, %s), activity %.1f %% -> %.1f %%\n",
+        source.c_str(), r.mse, 100.0 * r.retained, 100.0 * r.retained_without_refit,
+        r.refitted ? "refitted" : "refit not used", 100.0 * r.activity_before, 100.0 * r.activity_after);
     std::fflush(stdout);
     if (!json->empty()) {
       std::ofstream f(*json);
@@ -266,6 +272,8 @@ void add_prune(CLI::App& root) {
       f.precision(10);
       f << "  \"mse\": " << r.mse << ",\n  \"reference_variance\": " << r.reference_variance << ",\n";
       f << "  \"retained\": " << r.retained << ",\n";
+      f << "  \"retained_without_refit\": " << r.retained_without_refit << ",\n";
+      f << "  \"refitted\": " << (r.refitted ? "true" : "false") << ",\n";
       f << "  \"activity_before\": " << r.activity_before << ",\n  \"activity_after\": " << r.activity_after
         << ",\n";
       f << "  \"dense_ops_before\": " << r.dense_ops_before

@@ -336,10 +336,11 @@ class Demo {
       const auto r = prune_file(p_.merged(v.key, r1), p_.pruned(v.key, r1), c_.prune_sizes, seqs);
       std::printf(
           "prune %-10s %s -> %s, dense additions/step %lld -> %lld, output retained %.2f %% on %zu "
-          "Test flights, activity %.1f %% -> %.1f %%\n",
+          "Test flights (plain removal %.2f %%%s), activity %.1f %% -> %.1f %%\n",
           v.key.c_str(), sizes_str(p.layer_sizes()).c_str(), sizes_str(r.pruned.layer_sizes()).c_str(),
           static_cast<long long>(r.dense_ops_before), static_cast<long long>(r.dense_ops_after),
-          100.0 * r.retained, seqs.size(), 100.0 * r.activity_before, 100.0 * r.activity_after);
+          100.0 * r.retained, seqs.size(), 100.0 * r.retained_without_refit,
+          r.refitted ? ", weights refitted" : "", 100.0 * r.activity_before, 100.0 * r.activity_after);
     }
   }
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include <Eigen/Cholesky>
+
 #include "snnpilot/snn/errors.hpp"
 #include "snnpilot/snn/init.hpp"
 
@@ -25,7 +27,119 @@ std::int64_t dense_ops(const NetworkParams& p) {
   return n;
 }
 
+// Output of `candidate` against `reference` over the sequences: squared error and reference variance summed
+// over outputs (network units × output_scale), and the activities.
+struct Comparison {
+  double se = 0.0, var = 0.0, act_ref = 0.0, act_cand = 0.0;
+  std::int64_t steps = 0;
+};
+
+double mean_activity(const std::vector<double>& per_layer, const std::vector<int>& sizes) {
+  double w = 0, n = 0;
+  for (std::size_t l = 0; l < per_layer.size(); ++l) {
+    w += per_layer[l] * sizes[l];
+    n += sizes[l];
+  }
+  return n > 0 ? w / n : 0.0;
+}
+
+Comparison compare(const NetworkParams& reference, const NetworkParams& candidate,
+                   const std::vector<Matrix>& sequences) {
+  auto full = CompiledNetwork::compile(reference);
+  auto small = CompiledNetwork::compile(candidate);
+  const int n_out = reference.n_outputs();
+  std::vector<double> se(n_out, 0.0), sum(n_out, 0.0), sum2(n_out, 0.0);
+  Comparison c;
+  const Vector& scale = reference.output_scale;
+  for (const Matrix& seq : sequences) {
+    std::vector<double> a1, a2;
+    const Matrix yf = run_sequence(*full, seq, &a1);
+    const Matrix yp = run_sequence(*small, seq, &a2);
+    for (Eigen::Index t = 0; t < yf.cols(); ++t) {
+      for (int o = 0; o < n_out; ++o) {
+        const double f = double(yf(o, t)) * scale[o];
+        const double p = double(yp(o, t)) * scale[o];
+        se[o] += (p - f) * (p - f);
+        sum[o] += f;
+        sum2[o] += f * f;
+      }
+    }
+    c.act_ref += mean_activity(a1, reference.layer_sizes()) * double(seq.cols());
+    c.act_cand += mean_activity(a2, candidate.layer_sizes()) * double(seq.cols());
+    c.steps += seq.cols();
+  }
+  for (int o = 0; o < n_out; ++o) {
+    const double mean = c.steps > 0 ? sum[o] / double(c.steps) : 0.0;
+    c.se += se[o];
+    c.var += std::max(0.0, sum2[o] - double(c.steps) * mean * mean);
+  }
+  return c;
+}
+
+double retained_of(const Comparison& c) {
+  return c.var > 0 ? 1.0 - c.se / c.var : (c.se == 0 ? 1.0 : 0.0);
+}
+
+// W (post × N) reading a layer whose kept neurons are K: W·G[:, K]·(G[K, K] + λI)⁻¹, written into the
+// columns K of a zero matrix (keep_neurons then takes those columns).
+Matrix refit_columns(const Matrix& w, const Eigen::MatrixXd& gram, const std::vector<int>& kept,
+                     double ridge) {
+  const auto k = static_cast<Eigen::Index>(kept.size());
+  Eigen::MatrixXd gk(gram.rows(), k), gkk(k, k);
+  for (Eigen::Index a = 0; a < k; ++a) gk.col(a) = gram.col(kept[static_cast<std::size_t>(a)]);
+  for (Eigen::Index a = 0; a < k; ++a) gkk.row(a) = gk.row(kept[static_cast<std::size_t>(a)]);
+  const double lambda = ridge * std::max(gkk.diagonal().mean(), 1.0);
+  gkk.diagonal().array() += lambda;
+  // W' = W·G_K·G_KK⁻¹  ⇔  G_KK·W'ᵀ = G_Kᵀ·Wᵀ (G_KK symmetric positive definite with the ridge)
+  const Eigen::MatrixXd rhs = gk.transpose() * w.cast<double>().transpose();
+  const Eigen::MatrixXd wt = gkk.ldlt().solve(rhs);
+  Matrix out = Matrix::Zero(w.rows(), w.cols());
+  for (Eigen::Index a = 0; a < k; ++a)
+    out.col(kept[static_cast<std::size_t>(a)]) = wt.row(a).transpose().cast<float>();
+  return out;
+}
+
 }  // namespace
+
+std::vector<Eigen::MatrixXd> spike_gram(const NetworkParams& params, const std::vector<Matrix>& sequences) {
+  auto net = CompiledNetwork::compile(params);
+  std::vector<Eigen::MatrixXd> g;
+  for (const auto& l : params.layers) g.push_back(Eigen::MatrixXd::Zero(l.size(), l.size()));
+  NetworkState st = net->make_state();
+  Vector x(net->n_inputs()), y(net->n_outputs());
+  for (const Matrix& seq : sequences) {
+    st.reset();
+    for (Eigen::Index t = 0; t < seq.cols(); ++t) {
+      x = seq.col(t);
+      net->step_event(st, {x.data(), static_cast<std::size_t>(x.size())},
+                      {y.data(), static_cast<std::size_t>(y.size())});
+      for (std::size_t l = 0; l < g.size(); ++l) {
+        const auto& ls = st.layers[l];
+        for (std::int32_t a = 0; a < ls.n_active; ++a)
+          for (std::int32_t b = 0; b < ls.n_active; ++b) g[l](ls.active[a], ls.active[b]) += 1.0;
+      }
+    }
+  }
+  return g;
+}
+
+NetworkParams keep_neurons_refitted(const NetworkParams& params, const std::vector<std::vector<int>>& keep,
+                                    const std::vector<Matrix>& sequences, double ridge) {
+  if (keep.size() != params.layers.size()) throw SnnError("keep_neurons: one index list per layer needed");
+  const auto gram = spike_gram(params, sequences);
+  NetworkParams fit = params;
+  const std::size_t n = fit.layers.size();
+  for (std::size_t l = 0; l < n; ++l) {
+    if (static_cast<int>(keep[l].size()) == params.layers[l].size()) continue;  // nothing removed here
+    for (int idx : keep[l])
+      if (idx < 0 || idx >= params.layers[l].size()) throw SnnError("keep_neurons: index out of range");
+    const Matrix& reads = l + 1 < n ? params.layers[l + 1].w_ff : params.readout.w;
+    (l + 1 < n ? fit.layers[l + 1].w_ff : fit.readout.w) = refit_columns(reads, gram[l], keep[l], ridge);
+    if (fit.layers[l].recurrent())
+      fit.layers[l].w_rec = refit_columns(params.layers[l].w_rec, gram[l], keep[l], ridge);
+  }
+  return keep_neurons(fit, keep);
+}
 
 std::vector<int> default_prune_sizes(NetworkKind kind) {
   if (kind == NetworkKind::merged) return {150, 100, 80};
@@ -107,7 +221,7 @@ NetworkParams keep_neurons(const NetworkParams& params, const std::vector<std::v
 }
 
 PruneResult prune(const NetworkParams& params, const std::vector<int>& sizes,
-                  const std::vector<Matrix>& sequences) {
+                  const std::vector<Matrix>& sequences, const PruneOptions& options) {
   params.check();
   const auto current = params.layer_sizes();
   if (sizes.size() != current.size()) {
@@ -133,51 +247,27 @@ PruneResult prune(const NetworkParams& params, const std::vector<int>& sizes,
     std::sort(order.begin(), order.end());
     r.kept.push_back(std::move(order));
   }
-  r.pruned = keep_neurons(params, r.kept);
-  auto full = CompiledNetwork::compile(params);
-  auto small = CompiledNetwork::compile(r.pruned);
-  // Per output: squared error against the unpruned output and the variance of the unpruned output.
-  const int n_out = params.n_outputs();
-  std::vector<double> se(n_out, 0.0), sum(n_out, 0.0), sum2(n_out, 0.0);
-  double act_full = 0.0, act_small = 0.0;
-  std::int64_t steps = 0;
-  const Vector& scale = params.output_scale;
-  for (const Matrix& seq : sequences) {
-    std::vector<double> a1, a2;
-    const Matrix yf = run_sequence(*full, seq, &a1);
-    const Matrix yp = run_sequence(*small, seq, &a2);
-    for (Eigen::Index t = 0; t < yf.cols(); ++t) {
-      for (int o = 0; o < n_out; ++o) {
-        const double f = double(yf(o, t)) * scale[o];
-        const double p = double(yp(o, t)) * scale[o];
-        se[o] += (p - f) * (p - f);
-        sum[o] += f;
-        sum2[o] += f * f;
-      }
+  const NetworkParams plain = keep_neurons(params, r.kept);
+  const Comparison without = compare(params, plain, sequences);
+  r.retained_without_refit = retained_of(without);
+  r.pruned = plain;
+  Comparison chosen = without;
+  if (options.refit && !sequences.empty()) {
+    NetworkParams refitted = keep_neurons_refitted(params, r.kept, sequences, options.ridge);
+    const Comparison with = compare(params, refitted, sequences);
+    // Keep the refit only when it preserves the output better on the same sequences.
+    if (retained_of(with) > retained_of(without)) {
+      r.pruned = std::move(refitted);
+      r.refitted = true;
+      chosen = with;
     }
-    double n1 = 0, n2 = 0, w1 = 0, w2 = 0;
-    for (std::size_t l = 0; l < a1.size(); ++l) {
-      w1 += a1[l] * current[l];
-      n1 += current[l];
-      w2 += a2[l] * sizes[l];
-      n2 += sizes[l];
-    }
-    act_full += w1 / n1 * double(seq.cols());
-    act_small += w2 / n2 * double(seq.cols());
-    steps += seq.cols();
   }
-  if (steps > 0) {
-    double se_total = 0.0, var_total = 0.0;
-    for (int o = 0; o < n_out; ++o) {
-      const double mean = sum[o] / double(steps);
-      se_total += se[o];
-      var_total += std::max(0.0, sum2[o] - double(steps) * mean * mean);
-    }
-    r.mse = se_total / double(steps * n_out);
-    r.reference_variance = var_total / double(steps * n_out);
-    r.retained = var_total > 0 ? 1.0 - se_total / var_total : (se_total == 0 ? 1.0 : 0.0);
-    r.activity_before = act_full / double(steps);
-    r.activity_after = act_small / double(steps);
+  if (chosen.steps > 0) {
+    r.mse = chosen.se / double(chosen.steps * params.n_outputs());
+    r.reference_variance = chosen.var / double(chosen.steps * params.n_outputs());
+    r.retained = retained_of(chosen);
+    r.activity_before = chosen.act_ref / double(chosen.steps);
+    r.activity_after = chosen.act_cand / double(chosen.steps);
   }
   r.dense_ops_before = dense_ops(params);
   r.dense_ops_after = dense_ops(r.pruned);

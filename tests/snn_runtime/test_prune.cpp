@@ -73,6 +73,59 @@ TEST(Prune, RemovingSilentNeuronsChangesNothing) {
   EXPECT_EQ(r.retained, 1.0);
 }
 
+// Output of `b` against `a` on the sequences: 1 − Σ squared difference / Σ variance of a's output.
+double retained(const NetworkParams& a, const NetworkParams& b, const std::vector<Matrix>& seqs) {
+  auto na = CompiledNetwork::compile(a), nb = CompiledNetwork::compile(b);
+  double se = 0, s1 = 0, s2 = 0, n = 0;
+  for (const Matrix& x : seqs) {
+    const Matrix ya = run_sequence(*na, x), yb = run_sequence(*nb, x);
+    se += (ya - yb).cast<double>().squaredNorm();
+    s1 += ya.cast<double>().sum();
+    s2 += ya.cast<double>().squaredNorm();
+    n += double(ya.size());
+  }
+  return 1.0 - se / (s2 - s1 * s1 / n);
+}
+
+TEST(Prune, RefitHandsARemovedTwinsWeightsToTheKeptOne) {
+  // GIVEN a controller whose neurons 65..129 are twins of 0..64 (same incoming weights, leaks and
+  // threshold, so they spike together) with outgoing weights of their own
+  NetworkParams p = tuned_params(NetworkKind::controller);
+  LifLayerParams& L = p.layers[0];
+  for (int k = 0; k < 65; ++k) {
+    const int t = k + 65;
+    L.w_ff.row(t) = L.w_ff.row(k);
+    L.w_rec.row(t) = L.w_rec.row(k);
+    L.leak_i[t] = L.leak_i[k];
+    L.leak_v[t] = L.leak_v[k];
+    L.threshold[t] = L.threshold[k];
+    L.integrator[t] = L.integrator[k];
+  }
+  const auto seqs = sequences(NetworkKind::controller, 2, 800, 8);
+  std::vector<std::vector<int>> keep(1);
+  for (int k = 0; k < 65; ++k) keep[0].push_back(k);
+  // WHEN the twins are removed, plainly and with the refit
+  const NetworkParams plain = keep_neurons(p, keep);
+  const NetworkParams fitted = keep_neurons_refitted(p, keep, seqs, 1e-9);
+  // THEN plain removal loses the twins' share of every current, and the refit gives it to the kept
+  // neuron: the output is the unpruned network's (retained ≈ 1; its weights are the summed columns)
+  const double r_plain = retained(p, plain, seqs), r_fit = retained(p, fitted, seqs);
+  EXPECT_LT(r_plain, 0.9);
+  EXPECT_GT(r_fit, 0.999) << "plain removal " << r_plain;
+  const int active = 3;  // a neuron that fires on these sequences (checked below)
+  EXPECT_NEAR(fitted.readout.w(0, active), p.readout.w(0, active) + p.readout.w(0, active + 65), 1e-3);
+  // AND prune() uses the refit when it retains more, and says how much plain removal would have kept
+  const PruneResult r = prune(p, {65}, seqs);
+  EXPECT_GE(r.retained, r.retained_without_refit);
+  EXPECT_LE(r.retained_without_refit, 1.0);
+  PruneOptions off;
+  off.refit = false;
+  const PruneResult r_off = prune(p, {65}, seqs, off);
+  EXPECT_FALSE(r_off.refitted);
+  EXPECT_EQ(r_off.retained, r_off.retained_without_refit);
+  EXPECT_GT(spike_gram(p, seqs)[0](active, active), 10.0);
+}
+
 TEST(Prune, BadSizesAreRejectedWithTheLayerSizes) {
   const NetworkParams& p = tuned_params(NetworkKind::merged);
   const auto seqs = sequences(NetworkKind::merged, 1, 10, 6);

@@ -2,6 +2,13 @@
 // Σ_t Σ_outgoing |s_j(t) · w| (its spikes times the absolute weights of all its outgoing synapses: the
 // next layer's w_ff column or the readout column, and its own w_rec column), normalise per layer to the
 // largest, and keep the highest-scoring neurons of each layer up to the target size.
+//
+// Refit (on by default; not in the paper): a removed neuron's spikes were part of the input current of
+// every neuron it projected to. Each matrix that reads a pruned layer (the next layer's w_ff, the layer's
+// own w_rec, the readout) is replaced by the least-squares fit over the kept neurons of the current the
+// full matrix delivered on the same sequences: W' = W·G[:, K]·(G[K, K] + λI)⁻¹ with G = Σ_t s(t)s(t)ᵀ the
+// layer's spike Gram matrix (unpruned network) and λ = ridge × mean diagonal of G[K, K]. A removed
+// neuron that fired with kept ones hands its weights to them instead of its share being lost.
 #pragma once
 
 #include <vector>
@@ -17,6 +24,12 @@ std::vector<std::vector<double>> neuron_contributions(const NetworkParams& param
 /// A copy of params that keeps, per layer, the neurons listed in keep[l] (increasing indices).
 NetworkParams keep_neurons(const NetworkParams& params, const std::vector<std::vector<int>>& keep);
 
+/// keep_neurons with the refit of the header comment: the weights that read a pruned layer are fitted, by
+/// ridge least squares (λ = ridge × mean diagonal), to the current the full weights delivered over the
+/// sequences (the unpruned network's spikes).
+NetworkParams keep_neurons_refitted(const NetworkParams& params, const std::vector<std::vector<int>>& keep,
+                                    const std::vector<Matrix>& sequences, double ridge = 1e-3);
+
 struct PruneResult {
   NetworkParams pruned;
   std::vector<std::vector<int>> kept;              ///< per layer, kept neuron indices of the original
@@ -27,15 +40,26 @@ struct PruneResult {
   double reference_variance = 0.0;
   /// Fraction of the output retained: 1 − mse / reference_variance (1 = identical outputs).
   double retained = 0.0;
+  /// The same fraction for plain removal (no refit); equals `retained` when refit is off.
+  double retained_without_refit = 0.0;
+  bool refitted = false;
   double activity_before = 0.0;
   double activity_after = 0.0;
   std::int64_t dense_ops_before = 0;  ///< synaptic additions per step of the dense path
   std::int64_t dense_ops_after = 0;
 };
 
+struct PruneOptions {
+  bool refit = true;    ///< least-squares refit of the weights that read a pruned layer (header comment)
+  double ridge = 1e-3;  ///< λ relative to the mean diagonal of the kept neurons' Gram matrix
+};
+
 /// Throws SnnError when sizes has the wrong length or a size is < 1 or larger than the layer.
 PruneResult prune(const NetworkParams& params, const std::vector<int>& sizes,
-                  const std::vector<Matrix>& sequences);
+                  const std::vector<Matrix>& sequences, const PruneOptions& options = {});
+
+/// Per layer, Σ over the sequences' steps of s(t)·s(t)ᵀ (the spike Gram matrix; state reset per sequence).
+std::vector<Eigen::MatrixXd> spike_gram(const NetworkParams& params, const std::vector<Matrix>& sequences);
 
 /// The paper's deployed sizes for a kind (merged: 150-100-80); the trained sizes for the others.
 std::vector<int> default_prune_sizes(NetworkKind kind);
