@@ -16,7 +16,13 @@
 // --blob-every-ms on `weights` while the stream runs: the delivery time is write -> the far side has it
 // (raw: its listener's ack on `blob_ack`; component: the first torque computed with the new version, so
 // validation and the swap are included). A step is late when its torque arrives more than --late-us
-// after the step was due. --table runs the whole benchmark (README.md) and writes markdown and JSON.
+// after the step was due; each late step is put down to one cause: its round trip (imu write -> torque
+// taken) took more than one period, or the pinger woke more than --wake-late-us after the step was due,
+// or the pinger was still waiting for an earlier torque when the step fell due (behind), or none of these
+// alone (other). Blob rows also count the steps due inside a blob window (one period before a blob's
+// write until its delivery + --blob-window-ms) apart from the rest, so a blob's own effect shows against
+// the background rate. --spin-us S makes the pinger sleep until S us before a step and spin the rest (0:
+// sleep_until alone). --table runs the whole benchmark (README.md) and writes markdown and JSON.
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -40,6 +46,7 @@
 #include <mutex>
 #include <sstream>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -98,7 +105,8 @@ struct Options {
   std::string mode = "raw", transport = "intra", role = "ping", vehicle, component = "bench_echo", json;
   std::string profiles, blob;
   std::vector<std::string> params;
-  double rate_hz = 500, timeout_ms = 50, blob_every_ms = 500, late_us = 2000;
+  double rate_hz = 500, timeout_ms = 50, blob_every_ms = 500, late_us = 2000, wake_late_us = 500,
+         blob_window_ms = 50, spin_us = 0;
   long steps = 100000, warmup = 200;
   int domain = -1;
   bool open_loop = false;
@@ -107,6 +115,7 @@ struct Options {
   std::string model, out = "latency_table";
   long loss_steps = 100000, blob_steps = 10000;
   std::vector<std::string> transports{"intra", "shm", "udp"};
+  std::vector<std::string> sections{"500", "flat", "loss", "blob"};
 };
 
 std::string profile_file(const Options& o) {
@@ -340,10 +349,21 @@ struct Result {
   std::vector<double> rtt_us;
   long sent = 0, lost = 0, late = 0;
   double wall_s = 0, max_from_due_us = 0;
+  // Paced runs, over every measured step: the pinger asleep at a step's due time and woken more than
+  // --wake-late-us after it (woke_late, and the largest such delay); the pinger still busy with an earlier
+  // step when this one fell due (behind); a round trip longer than one period (rtt_over).
+  long woke_late = 0, behind = 0, rtt_over = 0;
+  double max_wake_us = 0;
+  // The late steps, each put down to one cause, in this order: its round trip > one period; else the
+  // pinger woke late; else the pinger was behind; else other (e.g. a slow setpoint write, or a wake-up and
+  // a round trip each under its threshold but together over --late-us).
+  long late_rtt = 0, late_wake = 0, late_behind = 0, late_other = 0;
   // blobs
   long blobs_sent = 0, blobs_delivered = 0;
   std::size_t blob_bytes = 0;
   std::vector<double> blob_ms;
+  // Steps due inside a blob window and the rest: how many, how many late, how many round trips > period.
+  long in_steps = 0, in_late = 0, in_rtt_over = 0, out_steps = 0, out_late = 0, out_rtt_over = 0;
   // far component's status
   double step_us_mean = NAN, step_us_max = NAN, inline_steps = NAN, inline_fallbacks = NAN;
 };
@@ -365,6 +385,18 @@ std::vector<msg::WeightBlob> prepare_blobs(const Options& o, long count) {
     out.push_back(std::move(b));
   }
   return out;
+}
+
+/// Sleeps until `t`; with `spin_us` > 0 sleeps until that long before `t` and spins the rest (the
+/// kernel's wake-up from a sleep is often late by more than a 500 Hz budget allows on a loaded VM).
+void wait_until(Clock::time_point t, double spin_us) {
+  if (spin_us <= 0) {
+    std::this_thread::sleep_until(t);
+    return;
+  }
+  std::this_thread::sleep_until(t - std::chrono::nanoseconds(static_cast<std::int64_t>(spin_us * 1000)));
+  while (Clock::now() < t) {
+  }
 }
 
 Result run_ping(const Options& o, std::shared_ptr<Participant> participant) {
@@ -409,7 +441,9 @@ Result run_ping(const Options& o, std::shared_ptr<Participant> participant) {
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   Result r;
   std::vector<std::int64_t> sent_ns(static_cast<std::size_t>(total), 0),
-      due_ns(static_cast<std::size_t>(total), 0), arrival_ns(static_cast<std::size_t>(total), 0);
+      due_ns(static_cast<std::size_t>(total), 0), arrival_ns(static_cast<std::size_t>(total), 0),
+      woke_ns(static_cast<std::size_t>(total), 0);
+  std::vector<char> was_behind(static_cast<std::size_t>(total), 0);
   {
     std::lock_guard<std::mutex> lock(pong.m);
     pong.arrival_ns = &arrival_ns;
@@ -422,7 +456,11 @@ Result run_ping(const Options& o, std::shared_ptr<Participant> participant) {
   Clock::time_point blob_due = Clock::time_point::max();
   for (long k = 0; k < total; ++k) {
     if (period.count() > 0) {
-      std::this_thread::sleep_until(next);
+      // Behind: the step fell due while the pinger still waited for an earlier torque; its wake-up
+      // says nothing about the scheduler then.
+      was_behind[static_cast<std::size_t>(k)] = Clock::now() >= next;
+      wait_until(next, o.spin_us);
+      woke_ns[static_cast<std::size_t>(k)] = now_ns();
       due_ns[static_cast<std::size_t>(k)] = next.time_since_epoch().count();
       next += period;
     }
@@ -460,23 +498,13 @@ Result run_ping(const Options& o, std::shared_ptr<Participant> participant) {
     std::lock_guard<std::mutex> lock(pong.m);
     pong.arrival_ns = nullptr;
   }
-  const auto limit_ns = static_cast<std::int64_t>(o.timeout_ms * 1e6);
-  for (long k = o.warmup; k < total; ++k) {
-    const auto i = static_cast<std::size_t>(k);
-    ++r.sent;
-    // Closed loop: a torque later than the timeout was given up on (lost), as the loop would.
-    if (arrival_ns[i] == 0 || (!o.open_loop && arrival_ns[i] - sent_ns[i] > limit_ns)) {
-      ++r.lost;
-      continue;
-    }
-    r.rtt_us.push_back(1e-3 * static_cast<double>(arrival_ns[i] - sent_ns[i]));
-    const double from_due = 1e-3 * static_cast<double>(arrival_ns[i] - due_ns[i]);
-    r.max_from_due_us = std::max(r.max_from_due_us, from_due);
-    if (period.count() > 0 && from_due > o.late_us) ++r.late;
-  }
-  // Blob delivery.
+  // Blob delivery (first: the windows it opens classify the steps below).
   r.blobs_sent = static_cast<long>(next_blob);
   if (!blobs.empty()) r.blob_bytes = blobs[0].data().size();
+  // Window of blob i: from one period before its write (the step whose period it was written in) to its
+  // delivery + --blob-window-ms; an undelivered blob's window runs until the next blob is due.
+  std::vector<std::pair<std::int64_t, std::int64_t>> windows;
+  const auto margin_ns = static_cast<std::int64_t>(o.blob_window_ms * 1e6);
   for (std::size_t i = 0; i < next_blob; ++i) {
     const std::uint64_t v = blobs[i].version();
     std::int64_t got = 0;
@@ -487,9 +515,56 @@ Result run_ping(const Options& o, std::shared_ptr<Participant> participant) {
       std::lock_guard<std::mutex> lock(pong.m);
       if (auto it = pong.version_first_ns.find(v); it != pong.version_first_ns.end()) got = it->second;
     }
+    windows.emplace_back(
+        blob_write_ns[i] - period.count(),
+        got ? got + margin_ns : blob_write_ns[i] + static_cast<std::int64_t>(o.blob_every_ms * 1e6));
     if (got == 0) continue;
     ++r.blobs_delivered;
     r.blob_ms.push_back(1e-6 * static_cast<double>(got - blob_write_ns[i]));
+  }
+  auto in_window = [&](std::int64_t t) {
+    for (const auto& [a, b] : windows)
+      if (t >= a && t <= b) return true;
+    return false;
+  };
+  const auto limit_ns = static_cast<std::int64_t>(o.timeout_ms * 1e6);
+  const double period_us = 1e-3 * static_cast<double>(period.count());
+  for (long k = o.warmup; k < total; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    ++r.sent;
+    const bool paced = period.count() > 0;
+    const bool behind = paced && was_behind[i];
+    const double wake_us = paced ? 1e-3 * static_cast<double>(woke_ns[i] - due_ns[i]) : 0;
+    const bool woke_late = paced && !behind && wake_us > o.wake_late_us;
+    if (paced && !behind) r.max_wake_us = std::max(r.max_wake_us, wake_us);
+    r.woke_late += woke_late;
+    r.behind += behind;
+    const bool windowed = !windows.empty() && in_window(due_ns[i]);
+    (windowed ? r.in_steps : r.out_steps) += 1;
+    // Closed loop: a torque later than the timeout was given up on (lost), as the loop would.
+    if (arrival_ns[i] == 0 || (!o.open_loop && arrival_ns[i] - sent_ns[i] > limit_ns)) {
+      ++r.lost;
+      continue;
+    }
+    const double rtt = 1e-3 * static_cast<double>(arrival_ns[i] - sent_ns[i]);
+    r.rtt_us.push_back(rtt);
+    const bool rtt_over = paced && rtt > period_us;
+    r.rtt_over += rtt_over;
+    const double from_due = 1e-3 * static_cast<double>(arrival_ns[i] - due_ns[i]);
+    r.max_from_due_us = std::max(r.max_from_due_us, from_due);
+    const bool late = paced && from_due > o.late_us;
+    (windowed ? r.in_rtt_over : r.out_rtt_over) += rtt_over;
+    (windowed ? r.in_late : r.out_late) += late;
+    if (!late) continue;
+    ++r.late;
+    if (rtt_over)
+      ++r.late_rtt;
+    else if (woke_late)
+      ++r.late_wake;
+    else if (behind)
+      ++r.late_behind;
+    else
+      ++r.late_other;
   }
   {
     std::lock_guard<std::mutex> lock(status.m);
@@ -527,9 +602,17 @@ std::string row_json(const Options& o, Result& r) {
     << ",\"p999_us\":" << num(percentile(v, 0.999))
     << ",\"max_us\":" << num(v.empty() ? NAN : *std::max_element(v.begin(), v.end()))
     << ",\"lost\":" << r.lost << ",\"late\":" << r.late << ",\"late_us\":" << o.late_us
-    << ",\"max_from_due_us\":" << num(r.max_from_due_us) << ",\"wall_s\":" << num(r.wall_s, 2)
-    << ",\"step_us_mean\":" << num(r.step_us_mean, 2) << ",\"step_us_max\":" << num(r.step_us_max, 1)
-    << ",\"inline_steps\":" << num(r.inline_steps, 0)
+    << ",\"max_from_due_us\":" << num(r.max_from_due_us) << ",\"spin_us\":" << num(o.spin_us, 0)
+    << ",\"wake_late_us\":" << num(o.wake_late_us, 0) << ",\"woke_late\":" << r.woke_late
+    << ",\"max_wake_us\":" << num(r.max_wake_us) << ",\"behind\":" << r.behind
+    << ",\"rtt_over_period\":" << r.rtt_over << ",\"late_rtt\":" << r.late_rtt
+    << ",\"late_wake\":" << r.late_wake << ",\"late_behind\":" << r.late_behind
+    << ",\"late_other\":" << r.late_other << ",\"blob_window_ms\":" << num(o.blob_window_ms, 0)
+    << ",\"in_window_steps\":" << r.in_steps << ",\"in_window_late\":" << r.in_late
+    << ",\"in_window_rtt_over\":" << r.in_rtt_over << ",\"out_window_steps\":" << r.out_steps
+    << ",\"out_window_late\":" << r.out_late << ",\"out_window_rtt_over\":" << r.out_rtt_over
+    << ",\"wall_s\":" << num(r.wall_s, 2) << ",\"step_us_mean\":" << num(r.step_us_mean, 2)
+    << ",\"step_us_max\":" << num(r.step_us_max, 1) << ",\"inline_steps\":" << num(r.inline_steps, 0)
     << ",\"inline_fallbacks\":" << num(r.inline_fallbacks, 0) << ",\"blobs_sent\":" << r.blobs_sent
     << ",\"blobs_delivered\":" << r.blobs_delivered << ",\"blob_bytes\":" << r.blob_bytes
     << ",\"blob_p50_ms\":" << num(percentile(r.blob_ms, 0.5), 2) << ",\"blob_max_ms\":"
@@ -617,11 +700,22 @@ int run_one(Options& o) {
       o.mode == "raw" ? "raw" : o.component.c_str(), o.transport.c_str(), rate_name(o.rate_hz).c_str(),
       o.open_loop ? " open" : "", o.steps, percentile(v, 0.5), percentile(v, 0.99), percentile(v, 0.999),
       v.empty() ? NAN : *std::max_element(v.begin(), v.end()), r.lost, r.late);
+  if (o.rate_hz > 0)
+    std::printf(
+        " (rtt > period %ld, woke late %ld, behind %ld, other %ld)  all steps: woke > %.0f us late %ld "
+        "(max %.0f us), rtt > period %ld%s",
+        r.late_rtt, r.late_wake, r.late_behind, r.late_other, o.wake_late_us, r.woke_late, r.max_wake_us,
+        r.rtt_over, o.spin_us > 0 ? ("  spin " + num(o.spin_us, 0) + " us").c_str() : "");
   if (!std::isnan(r.step_us_mean)) std::printf("  step %.1f us (max %.0f)", r.step_us_mean, r.step_us_max);
-  if (r.blobs_sent > 0)
+  if (r.blobs_sent > 0) {
     std::printf("  blobs %ld/%ld of %zu B in p50 %.2f ms max %.2f ms", r.blobs_delivered, r.blobs_sent,
                 r.blob_bytes, percentile(r.blob_ms, 0.5),
                 r.blob_ms.empty() ? NAN : *std::max_element(r.blob_ms.begin(), r.blob_ms.end()));
+    std::printf(
+        "  in blob windows: %ld steps, %ld late, %ld rtt > period; outside: %ld steps, %ld late, %ld "
+        "rtt > period",
+        r.in_steps, r.in_late, r.in_rtt_over, r.out_steps, r.out_late, r.out_rtt_over);
+  }
   std::printf("  (%.1f s)\n", r.wall_s);
   std::fflush(stdout);
   if (!o.json.empty()) std::ofstream(o.json) << row_json(o, r) << "\n";
@@ -673,20 +767,40 @@ std::string run_row(const Options& base, const std::vector<std::string>& extra, 
 int run_table(const Options& o) {
   if (o.model.empty())
     throw Error("--table needs --model F.snnw (make one: snnpilot weights init --kind merged)");
+  auto has = [&](const char* section) {
+    return std::find(o.sections.begin(), o.sections.end(), section) != o.sections.end();
+  };
   const std::string model_param = "model=" + o.model;
   const std::string load_before = loadavg();
+  // Every row is paced the same way and judged by the same thresholds.
+  const std::vector<std::string> pacing{"--spin-us",      num(o.spin_us, 0),
+                                        "--wake-late-us", num(o.wake_late_us, 0),
+                                        "--late-us",      num(o.late_us, 0)};
+  const std::string wake_mode =
+      o.spin_us > 0 ? "sleep_until the step - " + num(o.spin_us, 0) + " us, then spin" : "sleep_until";
+  const std::string late_name = "late > " + num(o.late_us, 0) + " us",
+                    wake_name = "woke > " + num(o.wake_late_us, 0) + " us late";
   std::vector<std::string> rows_json;
   std::ostringstream md;
-  md << "## IMU -> torque latency (" << o.steps << " steps per row; load average before: " << load_before
-     << ")\n\n"
-     << "| transport | rate | path | p50 us | p99 us | p99.9 us | max us | lost | late >2 ms | pipeline/raw "
-        "p50 "
-        "| SNN step us (mean/max) |\n|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   auto cell = [](double v, int prec = 1) { return std::isnan(v) ? std::string("-") : num(v, prec); };
+  auto per_1000 = [&](double n, double of) { return of > 0 ? cell(1000.0 * n / of, 2) : std::string("-"); };
+  std::vector<double> rates;
+  if (has("500")) rates.push_back(500.0);
+  if (has("flat")) rates.push_back(0.0);
+  // (transport, path, json) of the 500 Hz rows, for the late-by-cause table
+  std::vector<std::tuple<std::string, std::string, std::string>> paced_rows;
+  if (!rates.empty()) {
+    md << "## IMU -> torque latency (" << o.steps << " steps per row; load average before: " << load_before
+       << "; pinger wake-up: " << wake_mode << ")\n\n"
+       << "| transport | rate | path | p50 us | p99 us | p99.9 us | max us | lost | " << late_name
+       << " after due | pipeline/raw p50 | SNN step us (mean/max) |\n"
+       << "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  }
   for (const auto& t : o.transports) {
-    for (double rate : {500.0, 0.0}) {
-      const std::vector<std::string> common{"--transport", t,         "--rate",
-                                            num(rate, 0),  "--steps", std::to_string(o.steps)};
+    for (double rate : rates) {
+      std::vector<std::string> common{"--transport", t,         "--rate",
+                                      num(rate, 0),  "--steps", std::to_string(o.steps)};
+      common.insert(common.end(), pacing.begin(), pacing.end());
       std::vector<std::string> raw = common, comp = common;
       raw.insert(raw.end(), {"--mode", "raw"});
       comp.insert(comp.end(), {"--mode", "component", "--component", "merged_snn", "-p", model_param});
@@ -697,62 +811,77 @@ int run_table(const Options& o) {
       const double ratio = field(jc, "p50_us") / field(jr, "p50_us");
       for (const auto* j : {&jr, &jc}) {
         const bool is_raw = j == &jr;
-        md << "| " << t << " | " << rate_name(rate) << " | " << (is_raw ? "raw Fast DDS" : "merged_snn")
-           << " | " << cell(field(*j, "p50_us")) << " | " << cell(field(*j, "p99_us")) << " | "
-           << cell(field(*j, "p999_us")) << " | " << cell(field(*j, "max_us")) << " | "
-           << cell(field(*j, "lost"), 0) << " | " << (rate > 0 ? cell(field(*j, "late"), 0) : "-") << " | "
-           << (is_raw ? "" : cell(ratio, 2)) << " | "
+        const std::string path = is_raw ? "raw Fast DDS" : "merged_snn";
+        if (rate > 0) paced_rows.emplace_back(t, path, *j);
+        md << "| " << t << " | " << rate_name(rate) << " | " << path << " | " << cell(field(*j, "p50_us"))
+           << " | " << cell(field(*j, "p99_us")) << " | " << cell(field(*j, "p999_us")) << " | "
+           << cell(field(*j, "max_us")) << " | " << cell(field(*j, "lost"), 0) << " | "
+           << (rate > 0 ? cell(field(*j, "late"), 0) : "-") << " | " << (is_raw ? "" : cell(ratio, 2))
+           << " | "
            << (is_raw ? "" : cell(field(*j, "step_us_mean"), 1) + " / " + cell(field(*j, "step_us_max"), 0))
            << " |\n";
       }
     }
   }
+  if (!paced_rows.empty()) {
+    md << "\n## Late 500 Hz steps by cause (the rows above; each late step counted once, in this order: its "
+          "round trip (imu write -> torque taken) > one period (2000 us); else the pinger "
+       << wake_name
+       << " after the step was due; else the pinger was still waiting for an earlier torque when the step "
+          "fell due (behind); else other. The last three columns count every measured step.)\n\n"
+       << "| transport | path | " << late_name << " after due | of which: round trip > 2000 us | pinger "
+       << wake_name << " | pinger behind | other | all steps: pinger " << wake_name
+       << " | max wake-up delay us | all steps: round trip > 2000 us |\n"
+       << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const auto& [t, path, j] : paced_rows)
+      md << "| " << t << " | " << path << " | " << cell(field(j, "late"), 0) << " | "
+         << cell(field(j, "late_rtt"), 0) << " | " << cell(field(j, "late_wake"), 0) << " | "
+         << cell(field(j, "late_behind"), 0) << " | " << cell(field(j, "late_other"), 0) << " | "
+         << cell(field(j, "woke_late"), 0) << " | " << cell(field(j, "max_wake_us")) << " | "
+         << cell(field(j, "rtt_over_period"), 0) << " |\n";
+  }
   const std::string src = SNNPILOT_SOURCE_DIR;
-  md << "\n## Loss at 10 kHz (open loop, " << o.loss_steps
-     << " steps; lost = imu sent whose torque never came back; shipped QoS, and the same QoS with a "
-        "1000-deep "
-        "history, bench/latency/dds_deep_*.xml)\n\n"
-     << "| transport | QoS | path | sent | lost | p50 us | p99 us | max us "
-        "|\n|---|---|---|---:|---:|---:|---:|---:|\n";
-  for (const auto& t : o.transports) {
-    if (t == "intra") continue;
-    for (const bool deep : {false, true}) {
-      for (const bool raw : {true, false}) {
-        std::vector<std::string> a{
-            "--transport", t, "--rate", "10000", "--open-loop", "--steps", std::to_string(o.loss_steps)};
-        if (deep) a.insert(a.end(), {"--profiles", src + "/bench/latency/dds_deep_" + t + ".xml"});
-        if (raw)
-          a.insert(a.end(), {"--mode", "raw"});
-        else
-          a.insert(a.end(), {"--mode", "component", "--component", "merged_snn", "-p", model_param});
-        const std::string j = run_row(o, a, t + "_10k_" + (deep ? "deep_" : "") + (raw ? "raw" : "snn"));
-        rows_json.push_back(j.empty() ? "null" : j);
-        md << "| " << t << " | " << (deep ? "depth 1000" : "shipped") << " | "
-           << (raw ? "raw Fast DDS" : "merged_snn") << " | " << cell(field(j, "sent"), 0) << " | "
-           << cell(field(j, "lost"), 0) << " | " << cell(field(j, "p50_us")) << " | "
-           << cell(field(j, "p99_us")) << " | " << cell(field(j, "max_us")) << " |\n";
+  if (has("loss")) {
+    md << "\n## Loss at 10 kHz (open loop, " << o.loss_steps
+       << " steps; lost = imu sent whose torque never came back; shipped QoS, and the same QoS with a "
+          "1000-deep history, bench/latency/dds_deep_*.xml)\n\n"
+       << "| transport | QoS | path | sent | lost | p50 us | p99 us | max us "
+          "|\n|---|---|---|---:|---:|---:|---:|---:|\n";
+    for (const auto& t : o.transports) {
+      if (t == "intra") continue;
+      for (const bool deep : {false, true}) {
+        for (const bool raw : {true, false}) {
+          std::vector<std::string> a{
+              "--transport", t, "--rate", "10000", "--open-loop", "--steps", std::to_string(o.loss_steps)};
+          // (paced by sleep_until alone: spinning 200 us ahead of a 100 us period would be a busy loop)
+          if (deep) a.insert(a.end(), {"--profiles", src + "/bench/latency/dds_deep_" + t + ".xml"});
+          if (raw)
+            a.insert(a.end(), {"--mode", "raw"});
+          else
+            a.insert(a.end(), {"--mode", "component", "--component", "merged_snn", "-p", model_param});
+          const std::string j = run_row(o, a, t + "_10k_" + (deep ? "deep_" : "") + (raw ? "raw" : "snn"));
+          rows_json.push_back(j.empty() ? "null" : j);
+          md << "| " << t << " | " << (deep ? "depth 1000" : "shipped") << " | "
+             << (raw ? "raw Fast DDS" : "merged_snn") << " | " << cell(field(j, "sent"), 0) << " | "
+             << cell(field(j, "lost"), 0) << " | " << cell(field(j, "p50_us")) << " | "
+             << cell(field(j, "p99_us")) << " | " << cell(field(j, "max_us")) << " |\n";
+        }
       }
     }
   }
-  if (!o.blob.empty()) {
-    md << "\n## Weight blob during a 500 Hz stream (" << o.blob_steps << " steps, a blob every "
-       << num(o.blob_every_ms, 0)
-       << " ms; raw: write -> far listener's ack; merged_snn: write -> first torque of the new version, "
-          "validation included; late = torque > "
-       << num(o.late_us, 0) << " us after its step was due)\n\n"
-       << "| transport | profile | path | blob bytes | delivered | p50 ms | max ms | steps late | lost | max "
-          "us "
-          "after due |\n|---|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
+  if (has("blob") && !o.blob.empty()) {
     const std::vector<std::pair<std::string, std::string>> links{
         {"shm", ""}, {"udp", src + "/config/dds_udp.xml"}, {"udp", src + "/config/dds_flow.xml"}};
+    std::vector<std::tuple<std::string, std::string, std::string, std::string>> blob_rows;
     for (const auto& [t, prof] : links) {
       for (const bool raw : {true, false}) {
-        std::vector<std::string> a{"--transport",     t,
-                                   "--rate",          "500",
-                                   "--steps",         std::to_string(o.blob_steps),
-                                   "--blob",          o.blob,
-                                   "--blob-every-ms", num(o.blob_every_ms, 0),
-                                   "--late-us",       num(o.late_us, 0)};
+        std::vector<std::string> a{"--transport",      t,
+                                   "--rate",           "500",
+                                   "--steps",          std::to_string(o.blob_steps),
+                                   "--blob",           o.blob,
+                                   "--blob-every-ms",  num(o.blob_every_ms, 0),
+                                   "--blob-window-ms", num(o.blob_window_ms, 0)};
+        a.insert(a.end(), pacing.begin(), pacing.end());
         if (!prof.empty()) a.insert(a.end(), {"--profiles", prof});
         if (raw)
           a.insert(a.end(), {"--mode", "raw"});
@@ -761,19 +890,50 @@ int run_table(const Options& o) {
         const std::string pname = prof.empty() ? "dds_default.xml" : prof.substr(prof.rfind('/') + 1);
         const std::string j = run_row(o, a, t + "_blob_" + pname + "_" + (raw ? "raw" : "snn"));
         rows_json.push_back(j.empty() ? "null" : j);
-        md << "| " << t << " | " << pname << " | " << (raw ? "raw Fast DDS" : "merged_snn") << " | "
-           << cell(field(j, "blob_bytes"), 0) << " | " << cell(field(j, "blobs_delivered"), 0) << "/"
-           << cell(field(j, "blobs_sent"), 0) << " | " << cell(field(j, "blob_p50_ms"), 2) << " | "
-           << cell(field(j, "blob_max_ms"), 2) << " | " << cell(field(j, "late"), 0) << " | "
-           << cell(field(j, "lost"), 0) << " | " << cell(field(j, "max_from_due_us")) << " |\n";
+        blob_rows.emplace_back(t, pname, raw ? "raw Fast DDS" : "merged_snn", j);
       }
+    }
+    md << "\n## Weight blob during a 500 Hz stream (" << o.blob_steps << " steps, a blob every "
+       << num(o.blob_every_ms, 0)
+       << " ms; raw: write -> far listener's ack; merged_snn: write -> first torque of the new version, "
+          "validation included)\n\n"
+       << "| transport | profile | path | blob bytes | delivered | p50 ms | max ms | lost | " << late_name
+       << " after due (rtt / woke / behind / other) | max us after due |\n"
+       << "|---|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const auto& [t, pname, path, j] : blob_rows)
+      md << "| " << t << " | " << pname << " | " << path << " | " << cell(field(j, "blob_bytes"), 0) << " | "
+         << cell(field(j, "blobs_delivered"), 0) << "/" << cell(field(j, "blobs_sent"), 0) << " | "
+         << cell(field(j, "blob_p50_ms"), 2) << " | " << cell(field(j, "blob_max_ms"), 2) << " | "
+         << cell(field(j, "lost"), 0) << " | " << cell(field(j, "late"), 0) << " ("
+         << cell(field(j, "late_rtt"), 0) << " / " << cell(field(j, "late_wake"), 0) << " / "
+         << cell(field(j, "late_behind"), 0) << " / " << cell(field(j, "late_other"), 0) << ") | "
+         << cell(field(j, "max_from_due_us")) << " |\n";
+    md << "\n## 500 Hz steps inside blob windows and outside (the blob rows above; a window runs from one "
+          "period before a blob's write to its delivery + "
+       << num(o.blob_window_ms, 0)
+       << " ms; a step is inside when it fell due inside one; rates per 1000 steps)\n\n"
+       << "| transport | profile | path | steps inside | " << late_name
+       << " inside | per 1000 | steps outside | " << late_name
+       << " outside | per 1000 | round trip > 2000 us inside | per 1000 | round trip > 2000 us outside | per "
+          "1000 |\n"
+       << "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const auto& [t, pname, path, j] : blob_rows) {
+      const double in = field(j, "in_window_steps"), out = field(j, "out_window_steps");
+      md << "| " << t << " | " << pname << " | " << path << " | " << cell(in, 0) << " | "
+         << cell(field(j, "in_window_late"), 0) << " | " << per_1000(field(j, "in_window_late"), in) << " | "
+         << cell(out, 0) << " | " << cell(field(j, "out_window_late"), 0) << " | "
+         << per_1000(field(j, "out_window_late"), out) << " | " << cell(field(j, "in_window_rtt_over"), 0)
+         << " | " << per_1000(field(j, "in_window_rtt_over"), in) << " | "
+         << cell(field(j, "out_window_rtt_over"), 0) << " | "
+         << per_1000(field(j, "out_window_rtt_over"), out) << " |\n";
     }
   }
   const std::string load_after = loadavg();
   md << "\nload average after: " << load_after << "; " << std::thread::hardware_concurrency() << " CPUs\n";
   std::ofstream(o.out + ".md") << md.str();
   std::ofstream js(o.out + ".json");
-  js << "{\"load_before\":\"" << load_before << "\",\"load_after\":\"" << load_after << "\",\"rows\":[\n";
+  js << "{\"load_before\":\"" << load_before << "\",\"load_after\":\"" << load_after
+     << "\",\"spin_us\":" << num(o.spin_us, 0) << ",\"rows\":[\n";
   for (std::size_t i = 0; i < rows_json.size(); ++i)
     js << rows_json[i] << (i + 1 < rows_json.size() ? ",\n" : "\n");
   js << "]}\n";
@@ -798,7 +958,14 @@ int main(int argc, char** argv) {
   app.add_option("-p,--param", o.params, "its parameters, key=value");
   app.add_option("--blob", o.blob, ".snnw to push (re-versioned) on `weights` during the run");
   app.add_option("--blob-every-ms", o.blob_every_ms, "period of the blob pushes");
-  app.add_option("--late-us", o.late_us, "a torque later than this after its step was due is late");
+  app.add_option("--late-us", o.late_us, "a torque later than this after its step was due is late (us)");
+  app.add_option("--wake-late-us", o.wake_late_us,
+                 "the pinger woke late: more than this after the step was due (us)");
+  app.add_option("--spin-us", o.spin_us,
+                 "sleep until this long before each step, spin the rest (us; 0: sleep_until alone)")
+      ->check(CLI::Range(0.0, 1000.0));
+  app.add_option("--blob-window-ms", o.blob_window_ms,
+                 "a blob's window ends this long after its delivery (ms)");
   app.add_option("--profiles", o.profiles, "Fast DDS XML profiles file (default: by --transport)");
   app.add_option("--json", o.json, "write the figures as JSON");
   app.add_option("--domain", o.domain, "DDS domain");
@@ -810,6 +977,9 @@ int main(int argc, char** argv) {
   app.add_option("--loss-steps", o.loss_steps, "--table: steps of the 10 kHz loss rows");
   app.add_option("--blob-steps", o.blob_steps, "--table: steps of the blob rows (needs --blob)");
   app.add_option("--transports", o.transports, "--table: which transports")->delimiter(',');
+  app.add_option("--sections", o.sections, "--table: which tables: 500, flat, loss, blob")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"500", "flat", "loss", "blob"}));
   CLI11_PARSE(app, argc, argv);
   try {
     if (o.table) return run_table(o);
