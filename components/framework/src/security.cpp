@@ -151,7 +151,7 @@ std::string profile(const fs::path& dir, const std::string& who, const std::vect
                     const std::string& suffix) {
   // Fast DDS takes file://PATH (an absolute path gives three slashes).
   const auto file = [&](const std::string& f) { return "file://" + (dir / f).string(); };
-  std::string transport, builtin, use_builtin = "true";
+  std::string transport, builtin, weights_writer, use_builtin = "true";
   if (!peers.empty()) {
     transport =
         "    <transport_descriptors>\n      <transport_descriptor>\n"
@@ -161,16 +161,40 @@ std::string profile(const fs::path& dir, const std::string& who, const std::vect
     for (const auto& p : peers) transport += "          <address>" + p + "</address>\n";
     transport +=
         "        </interfaceWhiteList>\n      </transport_descriptor>\n    </transport_descriptors>\n";
+    // The rest of the link's set-up is config/dds_two_hosts.xml's (its comments say why): a 20 s lease
+    // that rides out a short cut, 4 MB socket buffers, and the weights writer throttled.
     builtin =
-        "        <builtin>\n          "
+        "        <builtin>\n"
+        "          <discovery_config>\n"
+        "            <leaseDuration><sec>20</sec></leaseDuration>\n"
+        "            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>\n"
+        "          </discovery_config>\n          "
         "<metatrafficUnicastLocatorList><locator/></metatrafficUnicastLocatorList>\n"
         "          <initialPeersList>\n";
     for (const auto& p : peers)
       builtin += "            <locator><udpv4><address>" + p + "</address></udpv4></locator>\n";
     builtin +=
         "          </initialPeersList>\n        </builtin>\n"
+        "        <sendSocketBufferSize>4194304</sendSocketBufferSize>\n"
+        "        <listenSocketBufferSize>4194304</listenSocketBufferSize>\n"
         "        <userTransports><transport_id>snnpilot_link</transport_id></userTransports>\n";
     use_builtin = "false";
+    weights_writer =
+        "    <!-- the `weights` QoS profile for this link (every policy restated: an XML profile\n"
+        "         replaces the code's): reliable, TRANSIENT_LOCAL, keep last 1, asynchronous through a\n"
+        "         128 KB / 5 ms throughput controller so a blob never starves the 500 Hz topics -->\n"
+        "    <data_writer profile_name=\"snnpilot.weights\">\n"
+        "      <qos>\n"
+        "        <reliability><kind>RELIABLE</kind></reliability>\n"
+        "        <durability><kind>TRANSIENT_LOCAL</kind></durability>\n"
+        "        <publishMode><kind>ASYNCHRONOUS</kind></publishMode>\n"
+        "      </qos>\n"
+        "      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>\n"
+        "      <throughputController>\n"
+        "        <bytesPerPeriod>131072</bytesPerPeriod>\n"
+        "        <periodMillisecs>5</periodMillisecs>\n"
+        "      </throughputController>\n"
+        "    </data_writer>\n";
   }
   return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
          "<!-- snnpilot " +
@@ -190,8 +214,8 @@ std::string profile(const fs::path& dir, const std::string& who, const std::vect
          property("dds.sec.access.builtin.Access-Permissions.governance", file("governance.p7s")) +
          property("dds.sec.access.builtin.Access-Permissions.permissions", file("permissions.p7s")) +
          property("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC") +
-         "          </properties>\n        </propertiesPolicy>\n      </rtps>\n    </participant>\n"
-         "  </profiles>\n</dds>\n";
+         "          </properties>\n        </propertiesPolicy>\n      </rtps>\n    </participant>\n" +
+         weights_writer + "  </profiles>\n</dds>\n";
 }
 
 }  // namespace
