@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -358,12 +359,10 @@ TEST(TwoHosts, AirAndGroundPipelinesFlyAcrossTheLinkAndCatchUpAfterAFiveSecondCu
   // AND so has the trainer's dataset (the same samples, its own reader)
   expect_exactly_the_published(steps_of(read_csv_tree(dir / "online")), pub, "trainer");
   // AND the step test was flown on the ground's setpoints (the rows are the air's expert's, with the setpoint
-  // it stepped on): +10 deg from 2 s, -10 deg from 3.5 s. How well the attitude follows is printed, not
-  // asserted: with an untrained SNN and the bridge in realtime on a loaded machine (missed 2 ms deadlines
-  // hold the last torque) it depends on the load; the lockstep test SnnLoop.AssuranceOverDds… asserts the
-  // control itself, bit for bit.
+  // it stepped on): +10 deg from 2 s, -10 deg from 3.5 s
   const auto& sp = r.col.at("controller.roll");
   const auto& roll = r.col.at("stateEstimate.roll");
+  const auto& pitch = r.col.at("stateEstimate.pitch");
   auto mean_over = [&](const std::vector<double>& v, double t0, double t1) {
     double s = 0;
     int n = 0;
@@ -384,15 +383,47 @@ TEST(TwoHosts, AirAndGroundPipelinesFlyAcrossTheLinkAndCatchUpAfterAFiveSecondCu
   EXPECT_GT(share_at(10.0, 2.1, 3.4), 0.9);  // (a held or failsafe setpoint may replace a few)
   EXPECT_GT(share_at(-10.0, 3.6, 4.9), 0.9);
   EXPECT_GT(share_at(0.0, 0.2, 1.9), 0.9);
+  // AND the flight controlled across the link tracked the ground's step test: the estimated roll against
+  // the commander's profile (0, +10 deg from 2 s, -10 deg from 3.5 s) on its plateaus — level 1..2 s,
+  // then each step from 0.3 s after its edge to the next edge (the rise left out: it is the controller's
+  // and the load's, not the link's). Measured 1.88-1.98 deg in 6 runs (untrained SNN, the shadow expert
+  // flying most steps, realtime bridge missing 16-27 % of its deadlines on a loaded 2-CPU machine). A roll
+  // that stayed level (setpoints lost on the way: the ground link flies a level failsafe) gives about
+  // 10·sqrt(2.4/3.4) = 8.4 deg (tried: with the commander's steps set to 0 deg this test measured 8.64 and
+  // failed here), so 4 deg fails it with a margin both ways. And the step test kept control: roll and pitch
+  // within 25 deg until 5.5 s (measured at most 15.0 deg). After it (the cut, the SNN handed control back
+  // by the assurance) the estimated tilt reached 100-180 deg in every one of these runs and mostly came
+  // back: printed, not asserted — a finding about the untrained SNN under this load, not about the link
+  // (the lockstep test SnnLoop.AssuranceOverDds… asserts the control itself, bit for bit).
+  auto commanded = [](double t) { return t >= 2.0 && t < 3.5 ? 10.0 : (t >= 3.5 && t < 5.0 ? -10.0 : 0.0); };
+  auto on_plateau = [](double t) {
+    return (t >= 1.0 && t < 2.0) || (t >= 2.3 && t < 3.5) || (t >= 3.8 && t < 5.0);
+  };
+  double se = 0, max_tilt_step_test = 0, max_tilt_after = 0;
+  int n_plateau = 0;
+  for (std::size_t k = 0; k < roll.size(); ++k) {
+    const double t = r.col.at("timestamp")[k] / 1000.0;
+    const double tilt = std::max(std::abs(roll[k]), std::abs(pitch[k]));
+    double& max_tilt = t < 5.5 ? max_tilt_step_test : max_tilt_after;
+    max_tilt = std::max(max_tilt, tilt);
+    if (!on_plateau(t)) continue;
+    se += (roll[k] - commanded(t)) * (roll[k] - commanded(t));
+    ++n_plateau;
+  }
+  ASSERT_GT(n_plateau, 1400);  // 3.4 s at 500 Hz, less seqs the expert never stepped
+  const double rmse = std::sqrt(se / n_plateau);
+  EXPECT_LT(rmse, 4.0) << "the roll did not follow the ground's step test";
+  EXPECT_LT(max_tilt_step_test, 25.0) << "the step test lost control";
   const double up = mean_over(roll, 2.7, 3.5), down = mean_over(roll, 4.2, 5.0);
   const long long expert_steps = capture(alog, "summary: [0-9]+ steps, ([0-9]+) flown by the shadow expert");
   std::printf(
       "[ figures ] two hosts: %d steps at 500 Hz across the link; %lld steps on the failsafe during the "
       "5 s cut; ground record %zu rows, steps %lld..%lld = every sample the air published; roll +10 step: "
-      "%.2f deg, -10 step: "
-      "%.2f deg; shadow expert flew %lld steps; bridge misses %lld; %lld seqs not stepped\n",
+      "%.2f deg, -10 step: %.2f deg; roll RMSE vs the step test on its plateaus %.2f deg; max |roll|, "
+      "|pitch| %.1f deg in the step test, %.1f deg after it (printed, not asserted); shadow expert flew "
+      "%lld steps; bridge misses %lld; %lld seqs not stepped\n",
       kSteps, failsafe, steps.size(), static_cast<long long>(steps.front()),
-      static_cast<long long>(steps.back()), up, down, expert_steps,
+      static_cast<long long>(steps.back()), up, down, rmse, max_tilt_step_test, max_tilt_after, expert_steps,
       capture(alog, "simulated [0-9]+ steps, ([0-9]+) misses"), pub.not_stepped);
 }
 
