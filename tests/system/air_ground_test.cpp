@@ -391,10 +391,10 @@ TEST(TwoHosts, AirAndGroundPipelinesFlyAcrossTheLinkAndCatchUpAfterAFiveSecondCu
   // that stayed level (setpoints lost on the way: the ground link flies a level failsafe) gives about
   // 10·sqrt(2.4/3.4) = 8.4 deg (tried: with the commander's steps set to 0 deg this test measured 8.64 and
   // failed here), so 4 deg fails it with a margin both ways. And the step test kept control: roll and pitch
-  // within 25 deg until 5.5 s (measured at most 15.0 deg). After it (the cut, the SNN handed control back
-  // by the assurance) the estimated tilt reached 100-180 deg in every one of these runs and mostly came
-  // back: printed, not asserted — a finding about the untrained SNN under this load, not about the link
-  // (the lockstep test SnnLoop.AssuranceOverDds… asserts the control itself, bit for bit).
+  // within 25 deg until 5.5 s (measured at most 15.0 deg). After it, around the cut, the estimated tilt
+  // reached 100-180 deg in every one of these runs (in the one looked at, 0.2 s after the assurance gave
+  // control back to the untrained SNN), the same with level setpoints: printed, not asserted, to be
+  // looked into (the lockstep test SnnLoop.AssuranceOverDds… asserts the control itself, bit for bit).
   auto commanded = [](double t) { return t >= 2.0 && t < 3.5 ? 10.0 : (t >= 3.5 && t < 5.0 ? -10.0 : 0.0); };
   auto on_plateau = [](double t) {
     return (t >= 1.0 && t < 2.0) || (t >= 2.3 && t < 3.5) || (t >= 3.8 && t < 5.0);
