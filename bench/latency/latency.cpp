@@ -22,7 +22,8 @@
 // alone (other). Blob rows also count the steps due inside a blob window (one period before a blob's
 // write until its delivery + --blob-window-ms) apart from the rest, so a blob's own effect shows against
 // the background rate. --spin-us S makes the pinger sleep until S us before a step and spin the rest (0:
-// sleep_until alone). --table runs the whole benchmark (README.md) and writes markdown and JSON.
+// sleep_until alone; default 200: fewer late wake-ups, RESULTS.md). --table runs the whole benchmark
+// (README.md) and writes markdown and JSON.
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -106,7 +107,7 @@ struct Options {
   std::string profiles, blob;
   std::vector<std::string> params;
   double rate_hz = 500, timeout_ms = 50, blob_every_ms = 500, late_us = 2000, wake_late_us = 500,
-         blob_window_ms = 50, spin_us = 0;
+         blob_window_ms = 50, spin_us = 200;
   long steps = 100000, warmup = 200;
   int domain = -1;
   bool open_loop = false;
@@ -843,7 +844,8 @@ int run_table(const Options& o) {
   const std::string src = SNNPILOT_SOURCE_DIR;
   if (has("loss")) {
     md << "\n## Loss at 10 kHz (open loop, " << o.loss_steps
-       << " steps; lost = imu sent whose torque never came back; shipped QoS, and the same QoS with a "
+       << " steps, paced by sleep_until alone; lost = imu sent whose torque never came back; shipped QoS, "
+          "and the same QoS with a "
           "1000-deep history, bench/latency/dds_deep_*.xml)\n\n"
        << "| transport | QoS | path | sent | lost | p50 us | p99 us | max us "
           "|\n|---|---|---|---:|---:|---:|---:|---:|\n";
@@ -853,7 +855,8 @@ int run_table(const Options& o) {
         for (const bool raw : {true, false}) {
           std::vector<std::string> a{
               "--transport", t, "--rate", "10000", "--open-loop", "--steps", std::to_string(o.loss_steps)};
-          // (paced by sleep_until alone: spinning 200 us ahead of a 100 us period would be a busy loop)
+          // paced by sleep_until alone: spinning ahead of a 100 us period would be a busy loop
+          a.insert(a.end(), {"--spin-us", "0"});
           if (deep) a.insert(a.end(), {"--profiles", src + "/bench/latency/dds_deep_" + t + ".xml"});
           if (raw)
             a.insert(a.end(), {"--mode", "raw"});
@@ -963,6 +966,7 @@ int main(int argc, char** argv) {
                  "the pinger woke late: more than this after the step was due (us)");
   app.add_option("--spin-us", o.spin_us,
                  "sleep until this long before each step, spin the rest (us; 0: sleep_until alone)")
+      ->capture_default_str()
       ->check(CLI::Range(0.0, 1000.0));
   app.add_option("--blob-window-ms", o.blob_window_ms,
                  "a blob's window ends this long after its delivery (ms)");

@@ -4,6 +4,8 @@
 # check; a weight blob pushed during a 500 Hz stream. Writes OUT.md and OUT.json (bench/README.md).
 #
 #   bench/latency/run_table.sh [--steps N] [--loss-steps N] [--blob-steps N] [--out PREFIX] [--build DIR]
+#                              [-- MORE]   (MORE goes to snnpilot_latency --table, e.g. --sections 500,blob
+#                                           --spin-us 200; see bench/README.md)
 #
 # 100,000 steps at 500 Hz is 200 s a row (about 30 min in all); --steps 5000 gives a quick look.
 set -euo pipefail
@@ -20,6 +22,7 @@ while [[ $# -gt 0 ]]; do
     --blob-steps) blob_steps="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
     --build) build="$2"; shift 2 ;;
+    --) shift; break ;;
     *) echo "run_table.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -34,4 +37,4 @@ trap 'rm -rf "$work"' EXIT
 "$snnpilot" weights init --kind merged --seed 7 --out "$work/merged.snnw"
 echo "load average: $(cat /proc/loadavg)"
 "$latency" --table --model "$work/merged.snnw" --blob "$work/merged.snnw" --steps "$steps" \
-  --loss-steps "$loss_steps" --blob-steps "$blob_steps" --out "$out"
+  --loss-steps "$loss_steps" --blob-steps "$blob_steps" --out "$out" "$@"
