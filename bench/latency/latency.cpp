@@ -18,12 +18,12 @@
 // validation and the swap are included). A step is late when its torque arrives more than --late-us
 // after the step was due; each late step is put down to one cause: its round trip (imu write -> torque
 // taken) took more than one period, or the pinger woke more than --wake-late-us after the step was due,
-// or the pinger was still waiting for an earlier torque when the step fell due (behind), or none of these
-// alone (other). Blob rows also count the steps due inside a blob window (one period before a blob's
-// write until its delivery + --blob-window-ms) apart from the rest, so a blob's own effect shows against
-// the background rate. --spin-us S makes the pinger sleep until S us before a step and spin the rest (0:
-// sleep_until alone; default 200: fewer late wake-ups, RESULTS.md). --table runs the whole benchmark
-// (README.md) and writes markdown and JSON.
+// or the pinger was still busy with an earlier step when this one fell due (behind: waiting for a late
+// torque, or woken late for the step before), or none of these alone (other). Blob rows also count the steps
+// due inside a blob window (one period before a blob's write until its delivery + --blob-window-ms) apart
+// from the rest, so a blob's own effect shows against the background rate. --spin-us S makes the pinger sleep
+// until S us before a step and spin the rest (0: sleep_until alone; default 200: fewer late wake-ups,
+// RESULTS.md). --table runs the whole benchmark (README.md) and writes markdown and JSON.
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -457,8 +457,8 @@ Result run_ping(const Options& o, std::shared_ptr<Participant> participant) {
   Clock::time_point blob_due = Clock::time_point::max();
   for (long k = 0; k < total; ++k) {
     if (period.count() > 0) {
-      // Behind: the step fell due while the pinger still waited for an earlier torque; its wake-up
-      // says nothing about the scheduler then.
+      // Behind: the step fell due while the pinger was still busy with an earlier one (its late torque,
+      // or a late wake-up for it); this step's wake-up says nothing about the scheduler then.
       was_behind[static_cast<std::size_t>(k)] = Clock::now() >= next;
       wait_until(next, o.spin_us);
       woke_ns[static_cast<std::size_t>(k)] = now_ns();
