@@ -828,8 +828,9 @@ int run_table(const Options& o) {
     md << "\n## Late 500 Hz steps by cause (the rows above; each late step counted once, in this order: its "
           "round trip (imu write -> torque taken) > one period (2000 us); else the pinger "
        << wake_name
-       << " after the step was due; else the pinger was still waiting for an earlier torque when the step "
-          "fell due (behind); else other. The last three columns count every measured step.)\n\n"
+       << " after the step was due; else the pinger was still busy with an earlier step when this one fell "
+          "due (behind: a late torque or a late wake-up before it); else other. The last three columns "
+          "count every measured step.)\n\n"
        << "| transport | path | " << late_name << " after due | of which: round trip > 2000 us | pinger "
        << wake_name << " | pinger behind | other | all steps: pinger " << wake_name
        << " | max wake-up delay us | all steps: round trip > 2000 us |\n"
