@@ -41,6 +41,7 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -772,6 +773,9 @@ int run_table(const Options& o) {
     return std::find(o.sections.begin(), o.sections.end(), section) != o.sections.end();
   };
   const std::string model_param = "model=" + o.model;
+  // (each row writes its JSON beside the table: the folder must exist before the first row)
+  if (const auto dir = std::filesystem::path(o.out).parent_path(); !dir.empty())
+    std::filesystem::create_directories(dir);
   const std::string load_before = loadavg();
   // Every row is paced the same way and judged by the same thresholds.
   const std::vector<std::string> pacing{"--spin-us",      num(o.spin_us, 0),
