@@ -146,6 +146,7 @@ TEST(Recipe, RepositoryRecipesLoadWithReferenceValues) {
   // THEN they carry REFERENCE §2: scalings, shift, loss, integral removal, integrators
   EXPECT_EQ(e.kind, snn::NetworkKind::estimator);
   EXPECT_FLOAT_EQ(e.columns.input_scales[5], 0.3f);
+  EXPECT_FLOAT_EQ(e.columns.input_scales[0], 0.2f);  // not the paper's 0.01: estimator.xml says why
   EXPECT_EQ(e.columns.target_shift, 2);
   EXPECT_EQ(e.loss.smooth_l1_weight, 1.0);
   EXPECT_EQ(c.kind, snn::NetworkKind::controller);

@@ -5,7 +5,14 @@
 <recipe name="estimator">
   <param name="network" value="estimator"/>
   <param name="inputs" value="gyro.x, gyro.y, gyro.z, acc.x, acc.y, acc.z"/>
-  <param name="input_scales" value="0.01, 0.01, 0.01, 1.0, 1.0, 0.3"/>
+  <!-- Gyro ×0.2, not the paper's ×0.01. In a held tilt the filter's estimate rests on a gyro rate of only
+       ≈4 deg/s (the acc correction pulls it back; the PID keeps it at the setpoint), 0.04 input units at
+       ×0.01: the network under-read held tilts by 3-4 deg and the merged SNN drifted during every hold.
+       Measured (`snnpilot steptest --runs 10`, the demo's controller merged with estimators trained
+       220 epochs on the demo's data, pruned to 150-100-80; seeds 1 / 2): gyro ×0.01 4.05 deg; ×0.05 3.76 / 3.79;
+       ×0.1 3.45 / 3.30; ×0.2 3.01 / 3.22; ×0.4 3.12 (PID 2.72). The validation RMSE moves the other way
+       (1.5 deg at ×0.01, 1.8 at ×0.2): it is dominated by fast manoeuvres, not by holds. -->
+  <param name="input_scales" value="0.2, 0.2, 0.2, 1.0, 1.0, 0.3"/>
   <param name="outputs" value="stateEstimate.pitch, stateEstimate.roll"/>
   <param name="output_scales" value="0.05, 0.05"/>
   <param name="integral_removal" value="none"/>
