@@ -99,12 +99,10 @@ Matrix refit_columns(const Matrix& w, const Eigen::MatrixXd& gram, const std::ve
   return out;
 }
 
-}  // namespace
-
-std::vector<Eigen::MatrixXd> spike_gram(const NetworkParams& params, const std::vector<Matrix>& sequences) {
+// Runs the network over every sequence (state reset at each start) and calls f(state) after each step.
+template <class F>
+void for_each_step(const NetworkParams& params, const std::vector<Matrix>& sequences, F&& f) {
   auto net = CompiledNetwork::compile(params);
-  std::vector<Eigen::MatrixXd> g;
-  for (const auto& l : params.layers) g.push_back(Eigen::MatrixXd::Zero(l.size(), l.size()));
   NetworkState st = net->make_state();
   Vector x(net->n_inputs()), y(net->n_outputs());
   for (const Matrix& seq : sequences) {
@@ -113,13 +111,23 @@ std::vector<Eigen::MatrixXd> spike_gram(const NetworkParams& params, const std::
       x = seq.col(t);
       net->step_event(st, {x.data(), static_cast<std::size_t>(x.size())},
                       {y.data(), static_cast<std::size_t>(y.size())});
-      for (std::size_t l = 0; l < g.size(); ++l) {
-        const auto& ls = st.layers[l];
-        for (std::int32_t a = 0; a < ls.n_active; ++a)
-          for (std::int32_t b = 0; b < ls.n_active; ++b) g[l](ls.active[a], ls.active[b]) += 1.0;
-      }
+      f(static_cast<const NetworkState&>(st));
     }
   }
+}
+
+}  // namespace
+
+std::vector<Eigen::MatrixXd> spike_gram(const NetworkParams& params, const std::vector<Matrix>& sequences) {
+  std::vector<Eigen::MatrixXd> g;
+  for (const auto& l : params.layers) g.push_back(Eigen::MatrixXd::Zero(l.size(), l.size()));
+  for_each_step(params, sequences, [&](const NetworkState& st) {
+    for (std::size_t l = 0; l < g.size(); ++l) {
+      const auto& ls = st.layers[l];
+      for (std::int32_t a = 0; a < ls.n_active; ++a)
+        for (std::int32_t b = 0; b < ls.n_active; ++b) g[l](ls.active[a], ls.active[b]) += 1.0;
+    }
+  });
   return g;
 }
 
@@ -150,22 +158,13 @@ std::vector<int> default_prune_sizes(NetworkKind kind) {
 
 std::vector<std::vector<double>> neuron_contributions(const NetworkParams& params,
                                                       const std::vector<Matrix>& sequences) {
-  auto net = CompiledNetwork::compile(params);
   const std::size_t n_layers = params.layers.size();
   // Σ_t s_j(t) per neuron, then times Σ |outgoing weights| (|s·w| = s·|w| since s ∈ {0, 1}).
   std::vector<Eigen::VectorXd> spikes(n_layers);
   for (std::size_t l = 0; l < n_layers; ++l) spikes[l] = Eigen::VectorXd::Zero(params.layers[l].size());
-  NetworkState st = net->make_state();
-  Vector x(net->n_inputs()), y(net->n_outputs());
-  for (const Matrix& seq : sequences) {
-    st.reset();
-    for (Eigen::Index t = 0; t < seq.cols(); ++t) {
-      x = seq.col(t);
-      net->step_event(st, {x.data(), static_cast<std::size_t>(x.size())},
-                      {y.data(), static_cast<std::size_t>(y.size())});
-      for (std::size_t l = 0; l < n_layers; ++l) spikes[l] += st.layers[l].s.cast<double>();
-    }
-  }
+  for_each_step(params, sequences, [&](const NetworkState& st) {
+    for (std::size_t l = 0; l < n_layers; ++l) spikes[l] += st.layers[l].s.cast<double>();
+  });
   std::vector<std::vector<double>> out(n_layers);
   for (std::size_t l = 0; l < n_layers; ++l) {
     const LifLayerParams& p = params.layers[l];
