@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -11,6 +12,7 @@
 #include "snnpilot/framework/container.hpp"
 #include "snnpilot/framework/convert.hpp"
 #include "snnpilot/framework/registry.hpp"
+#include "snnpilot/msg/Imu.h"
 #include "snnpilot/msg/Pose.h"
 #include "snnpilot/msg/TorqueCommand.h"
 #include "snnpilot/recorder/dataset.hpp"
@@ -78,6 +80,26 @@ struct TorqueLog : test::Collector<msg::TorqueCommand> {
   static ParamTable parameters() { return {}; }
 };
 SNNPILOT_REGISTER_COMPONENT(PoseLog, "test_pose_log", "test");
+
+// A controller that always runs one step behind: the imu of step t is answered with the command of step t-1
+// (hover thrust, a constant roll torque), so every command reaches the bridge after its step has gone.
+struct OneStepBehind : Component {
+  static constexpr float kRoll = 1500;
+  static ParamTable parameters() { return {}; }
+  void on_configure() override {
+    out_ = create_publisher<msg::TorqueCommand>("torque", QosProfile::Command);
+    create_subscription<msg::Imu>("imu", QosProfile::Sensor, [this](const msg::Imu& m) {
+      if (m.seq() == 0) return;
+      TorqueCommand t;
+      t.seq = m.seq() - 1;
+      t.roll = kRoll;
+      t.thrust = 40000;
+      out_.publish(to_msg(t, "test"));
+    });
+  }
+  Publisher<msg::TorqueCommand> out_;
+};
+SNNPILOT_REGISTER_COMPONENT(OneStepBehind, "test_one_step_behind", "test");
 SNNPILOT_REGISTER_COMPONENT(TorqueLog, "test_torque_log", "test");
 
 bool same_bits(double a, double b) {
@@ -179,6 +201,36 @@ TEST(Lockstep, RealtimeModeKeepsTheWallClock) {
   EXPECT_GE(wall, 0.38);
   EXPECT_LT(status_value(c.find("bridge"), "misses"), 100);
   c.stop();
+}
+
+TEST(Lockstep, RealtimeFliesALateTorqueRatherThanHoldingAnOlderOne) {
+  // GIVEN realtime mode and a controller whose every command comes one step late (as the air loop when
+  // the ground link holds each setpoint until the next pose)
+  PipelineSpec spec;
+  spec.vehicle = test::unique_vehicle("behind");
+  spec.components.push_back(component_from_args("test_pose_log", "poses", {}, {}));
+  spec.components.push_back(component_from_args("test_one_step_behind", "late", {}, {}));
+  spec.components.push_back(component_from_args(
+      "bridge_sim", "bridge", {"seed=3", "seconds=0.3", "mode=realtime", "min_pose_subscribers=1"}, {}));
+  Container c(std::move(spec));
+  c.start();
+  EXPECT_EQ(c.wait(30s, false), 0);
+  auto* bridge = c.find("bridge");
+  const double misses = status_value(bridge, "misses"), late = status_value(bridge, "late_torques_flown"),
+               longest = status_value(bridge, "longest_hold_steps");
+  const auto poses = static_cast<PoseLog*>(c.find("poses"))->got();
+  c.stop();
+  // THEN every step is a miss, yet the late commands were flown: the drone rolls the way they push it
+  // (were they dropped, the bridge would hold its zero start command: motors off, no roll torque)
+  EXPECT_EQ(misses, 150);
+  EXPECT_GT(late, 0);
+  ASSERT_FALSE(poses.empty());
+  const Pose last = from_msg(poses.back());
+  EXPECT_GT(last.rate_x_dps, 50.0f) << "roll " << last.roll_deg;
+  std::printf(
+      "[ figures ] one step behind, realtime 0.3 s: %.0f late torques flown, longest hold %.0f steps, final "
+      "roll rate %.0f deg/s, roll %.1f deg\n",
+      late, longest, last.rate_x_dps, last.roll_deg);
 }
 
 TEST(Recorder, WritesOneCompleteCsvPerFlight) {

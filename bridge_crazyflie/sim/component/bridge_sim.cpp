@@ -4,9 +4,14 @@
 //  - mode=lockstep: only when that torque has arrived, or, after `deadline_ms`, with the last torque held
 //    (a miss, counted). Deterministic: the same seed gives the same trajectory as the in-process SimLoop,
 //    bit for bit, because both call the same Simulator functions in the same order.
-//  - mode=realtime: every 2 ms of wall clock, with whatever torque of step t arrived by then (else a miss).
+//  - mode=realtime: every 2 ms of wall clock, with step t's torque if it arrived by then; else (a miss) with
+//    the newest torque that did arrive, as a vehicle flies the last command it received: a torque of an
+//    earlier step that came late replaces an older held one, so a loop running one step behind flies a
+//    command one step old instead of holding a single stale torque for as long as the lag lasts.
 // The deck's reply delay (torque_delay_steps) is inside the simulator, as in SimLoop.
+#include <algorithm>
 #include <chrono>
+#include <string>
 
 #include "snnpilot/commander/commander.hpp"
 #include "snnpilot/framework/convert.hpp"
@@ -77,6 +82,8 @@ class BridgeSim : public Component {
     state_ = sim_->initial_state(seed_);
     disturbance_state_ = commander::disturbance_initial_state(seed_);
     last_torque_ = TorqueCommand{};
+    have_torque_ = fresh_ = false;
+    late_flown_ = hold_run_ = longest_hold_ = 0;
     started_ = false;
     waiting_ = false;
     done_ = false;
@@ -103,8 +110,11 @@ class BridgeSim : public Component {
       return;
     }
     if (realtime_) {
-      // One control step per 2 ms tick: use step t's torque if it came, else hold the last one.
+      // One control step per 2 ms tick: step t's torque if it came, else the newest one that did.
       if (waiting_) ++misses_;
+      hold_run_ = fresh_ ? 0 : hold_run_ + 1;
+      longest_hold_ = std::max(longest_hold_, hold_run_);
+      fresh_ = false;
       advance(last_torque_);
     } else if (waiting_ && Clock::now() - wait_start_ > deadline_) {
       ++misses_;
@@ -113,10 +123,20 @@ class BridgeSim : public Component {
   }
 
   void on_torque(const msg::TorqueCommand& m) {
-    if (!started_ || done_ || !waiting_ || m.seq() != step_) return;  // an old or foreign command
+    if (!started_ || done_) return;
+    if (realtime_ && m.seq() < step_ && (!have_torque_ || m.seq() > last_torque_.seq)) {
+      // Late for its step (a miss), but newer than the held torque: flown from the next tick on.
+      last_torque_ = from_msg(m);
+      have_torque_ = fresh_ = true;
+      ++late_flown_;
+      return;
+    }
+    if (!waiting_ || m.seq() != step_) return;  // an old, repeated or foreign command
     last_torque_ = from_msg(m);
+    have_torque_ = true;
     if (realtime_) {
       waiting_ = false;  // applied on the next 2 ms tick
+      fresh_ = true;
       return;
     }
     advance(last_torque_);
@@ -145,7 +165,12 @@ class BridgeSim : public Component {
     if (end_step_ != 0 && sim_->control_step(state_) >= end_step_) {
       done_ = true;
       update_status();
-      info("simulated " + std::to_string(steps_done_) + " steps, " + std::to_string(misses_) + " misses");
+      std::string line =
+          "simulated " + std::to_string(steps_done_) + " steps, " + std::to_string(misses_) + " misses";
+      if (realtime_)
+        line += " (" + std::to_string(late_flown_) + " late torques flown; longest run on one held torque " +
+                std::to_string(longest_hold_) + " steps)";
+      info(line);
       request_shutdown(0);
       return;
     }
@@ -155,6 +180,10 @@ class BridgeSim : public Component {
   void update_status() {
     set_status_value("step", static_cast<double>(steps_done_));
     set_status_value("misses", static_cast<double>(misses_));
+    if (realtime_) {
+      set_status_value("late_torques_flown", static_cast<double>(late_flown_));
+      set_status_value("longest_hold_steps", static_cast<double>(longest_hold_));
+    }
     set_status_value("sim_time_s", static_cast<double>(steps_done_) * 0.002);
     if (started_) {
       const double wall = std::chrono::duration<double>(Clock::now() - wall_start_).count();
@@ -174,6 +203,10 @@ class BridgeSim : public Component {
   Publisher<msg::Pose> pose_pub_;
   TorqueCommand last_torque_;
   std::uint64_t step_ = 0, steps_done_ = 0, misses_ = 0;
+  bool have_torque_ = false;      // a torque arrived this flight (last_torque_ is one, not the zero start)
+  bool fresh_ = false;            // realtime: a torque arrived since the last tick (on time or late)
+  std::uint64_t late_flown_ = 0;  // realtime: late torques that replaced a held one
+  std::uint64_t hold_run_ = 0, longest_hold_ = 0;  // realtime: ticks in a row on one held torque
   bool started_ = false, waiting_ = false, done_ = false;
   Clock::time_point activated_at_, wall_start_, wait_start_;
 };
