@@ -390,11 +390,13 @@ TEST(TwoHosts, AirAndGroundPipelinesFlyAcrossTheLinkAndCatchUpAfterAFiveSecondCu
   // flying most steps, realtime bridge missing 16-27 % of its deadlines on a loaded 2-CPU machine). A roll
   // that stayed level (setpoints lost on the way: the ground link flies a level failsafe) gives about
   // 10·sqrt(2.4/3.4) = 8.4 deg (tried: with the commander's steps set to 0 deg this test measured 8.64 and
-  // failed here), so 4 deg fails it with a margin both ways. And the step test kept control: roll and pitch
-  // within 25 deg until 5.5 s (measured at most 15.0 deg). After it, around the cut, the estimated tilt
-  // reached 100-180 deg in every one of these runs (in the one looked at, 0.2 s after the assurance gave
-  // control back to the untrained SNN), the same with level setpoints: printed, not asserted, to be
-  // looked into (the lockstep test SnnLoop.AssuranceOverDds… asserts the control itself, bit for bit).
+  // failed here), so 4 deg fails it with a margin both ways. And control was kept over the whole flight,
+  // the cut and the catch-up after it included: roll and pitch within 25 deg (measured: step test at most
+  // 15.4 deg, after it 5.9-7.5 deg in 8 runs; the same network and rule in the lockstep SimLoop stay within
+  // 16 deg over these 14 s). After the step test the estimated tilt used to reach 100-180 deg in every run:
+  // while the air loop ran one step behind (ground_link holding each setpoint until the next pose: the first
+  // 250 ms of the cut, and 1.5 s of the catch-up after it) the realtime bridge dropped every late torque
+  // and held one saturated command for 125 and 777 steps; it now flies the late ones (bridge_sim README).
   auto commanded = [](double t) { return t >= 2.0 && t < 3.5 ? 10.0 : (t >= 3.5 && t < 5.0 ? -10.0 : 0.0); };
   auto on_plateau = [](double t) {
     return (t >= 1.0 && t < 2.0) || (t >= 2.3 && t < 3.5) || (t >= 3.8 && t < 5.0);
@@ -414,17 +416,19 @@ TEST(TwoHosts, AirAndGroundPipelinesFlyAcrossTheLinkAndCatchUpAfterAFiveSecondCu
   const double rmse = std::sqrt(se / n_plateau);
   EXPECT_LT(rmse, 4.0) << "the roll did not follow the ground's step test";
   EXPECT_LT(max_tilt_step_test, 25.0) << "the step test lost control";
+  EXPECT_LT(max_tilt_after, 25.0) << "control was lost after the step test (the cut is from about 6 s)";
   const double up = mean_over(roll, 2.7, 3.5), down = mean_over(roll, 4.2, 5.0);
   const long long expert_steps = capture(alog, "summary: [0-9]+ steps, ([0-9]+) flown by the shadow expert");
   std::printf(
       "[ figures ] two hosts: %d steps at 500 Hz across the link; %lld steps on the failsafe during the "
       "5 s cut; ground record %zu rows, steps %lld..%lld = every sample the air published; roll +10 step: "
       "%.2f deg, -10 step: %.2f deg; roll RMSE vs the step test on its plateaus %.2f deg; max |roll|, "
-      "|pitch| %.1f deg in the step test, %.1f deg after it (printed, not asserted); shadow expert flew "
-      "%lld steps; bridge misses %lld; %lld seqs not stepped\n",
+      "|pitch| %.1f deg in the step test, %.1f deg after it; shadow expert flew %lld steps; bridge misses "
+      "%lld (%lld late torques flown, longest hold %lld steps); %lld seqs not stepped\n",
       kSteps, failsafe, steps.size(), static_cast<long long>(steps.front()),
       static_cast<long long>(steps.back()), up, down, rmse, max_tilt_step_test, max_tilt_after, expert_steps,
-      capture(alog, "simulated [0-9]+ steps, ([0-9]+) misses"), pub.not_stepped);
+      capture(alog, "simulated [0-9]+ steps, ([0-9]+) misses"), capture(alog, "misses \\(([0-9]+) late"),
+      capture(alog, "longest run on one held torque ([0-9]+) steps"), pub.not_stepped);
 }
 
 TEST(MultiProcess, TrainerKilledMidTrainingResumesFromItsDatasetAndTheFlightGoesOn) {
