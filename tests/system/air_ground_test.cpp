@@ -354,8 +354,10 @@ TEST(TwoHosts, AirAndGroundPipelinesFlyAcrossTheLinkAndCatchUpAfterAFiveSecondCu
   const Rows r = read_csv_tree(rec);
   const auto steps = steps_of(r);
   expect_exactly_the_published(steps, pub, "recorder");
-  EXPECT_LE(steps.front(), 50);         // from the start of the flight
-  EXPECT_GE(steps.back(), kSteps - 5);  // to its end
+  EXPECT_LE(steps.front(), 50);  // from the start of the flight
+  // to its end: the air loop may run a step or more behind the bridge when the ground answers late, so the
+  // last steps before the bridge stops may find no setpoint in time (seen: 22 under a loaded ctest -j2)
+  EXPECT_GE(steps.back(), kSteps - 50);
   // AND so has the trainer's dataset (the same samples, its own reader)
   expect_exactly_the_published(steps_of(read_csv_tree(dir / "online")), pub, "trainer");
   // AND the step test was flown on the ground's setpoints (the rows are the air's expert's, with the setpoint
