@@ -134,6 +134,8 @@ std::vector<Eigen::MatrixXd> spike_gram(const NetworkParams& params, const std::
 NetworkParams keep_neurons_refitted(const NetworkParams& params, const std::vector<std::vector<int>>& keep,
                                     const std::vector<Matrix>& sequences, double ridge) {
   if (keep.size() != params.layers.size()) throw SnnError("keep_neurons: one index list per layer needed");
+  if (sequences.empty())
+    throw SnnError("keep_neurons_refitted: no sequences to fit on; use keep_neurons for plain removal");
   const auto gram = spike_gram(params, sequences);
   NetworkParams fit = params;
   const std::size_t n = fit.layers.size();

@@ -115,9 +115,11 @@ TEST(Prune, RefitHandsARemovedTwinsWeightsToTheKeptOne) {
   const int active = 3;  // a neuron that fires on these sequences (checked below)
   EXPECT_NEAR(fitted.readout.w(0, active), p.readout.w(0, active) + p.readout.w(0, active + 65), 1e-3);
   // AND prune() uses the refit when it retains more, and says how much plain removal would have kept
+  // (it picks by contribution, so not necessarily one neuron of each pair: the refit helps, it cannot be
+  // exact)
   const PruneResult r = prune(p, {65}, seqs);
-  EXPECT_GE(r.retained, r.retained_without_refit);
-  EXPECT_LE(r.retained_without_refit, 1.0);
+  EXPECT_TRUE(r.refitted) << "refit " << r.retained << ", plain " << r.retained_without_refit;
+  EXPECT_GT(r.retained, r.retained_without_refit + 0.05);
   PruneOptions off;
   off.refit = false;
   const PruneResult r_off = prune(p, {65}, seqs, off);

@@ -69,10 +69,11 @@ const ParamTable& recipe_table() {
       param_int("validation_stride", 1000, "steps", 1, 100000,
                 "a validation sequence starts every this many samples"),
       param_int("skip_steps", 100, "steps", 0, 100000,
-                "first steps of every sequence not scored by the loss"),
+                "first steps of every sequence not scored by the loss (see flight_start_skip_steps)"),
       param_int("flight_start_skip_steps", -1, "steps", -1, 100000,
                 "first steps not scored in a sequence that starts at a flight's first sample, where "
-                "the zero state is the drone's at take-off (-1: skip_steps)"),
+                "the zero state is the drone's at take-off (-1: skip_steps); assumes a flight file starts at "
+                "take-off"),
       // Loss.
       param_double("loss_mse", 1.0, "", 0.0, 1e6, "weight of the MSE"),
       param_double("loss_smooth_l1", 0.0, "", 0.0, 1e6, "weight of the smooth-L1 loss"),

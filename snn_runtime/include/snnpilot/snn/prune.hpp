@@ -7,7 +7,7 @@
 // every neuron it projected to. Each matrix that reads a pruned layer (the next layer's w_ff, the layer's
 // own w_rec, the readout) is replaced by the least-squares fit over the kept neurons of the current the
 // full matrix delivered on the same sequences: W' = W·G[:, K]·(G[K, K] + λI)⁻¹ with G = Σ_t s(t)s(t)ᵀ the
-// layer's spike Gram matrix (unpruned network) and λ = ridge × mean diagonal of G[K, K]. A removed
+// layer's spike Gram matrix (unpruned network) and λ = ridge × max(1, mean diagonal of G[K, K]). A removed
 // neuron that fired with kept ones hands its weights to them instead of its share being lost.
 #pragma once
 
