@@ -356,7 +356,7 @@ TEST(TwoHosts, AirAndGroundPipelinesFlyAcrossTheLinkAndCatchUpAfterAFiveSecondCu
   expect_exactly_the_published(steps, pub, "recorder");
   EXPECT_LE(steps.front(), 50);  // from the start of the flight
   // to its end: the air loop may run a step or more behind the bridge when the ground answers late, so the
-  // last steps before the bridge stops may find no setpoint in time (seen: 22 under a loaded ctest -j2)
+  // last steps before the bridge stops may find no setpoint in time (seen: 26 under a loaded ctest -j2)
   EXPECT_GE(steps.back(), kSteps - 50);
   // AND so has the trainer's dataset (the same samples, its own reader)
   expect_exactly_the_published(steps_of(read_csv_tree(dir / "online")), pub, "trainer");
