@@ -223,7 +223,8 @@ TEST(Lockstep, RealtimeFliesALateTorqueRatherThanHoldingAnOlderOne) {
   // THEN every step is a miss, yet the late commands were flown: the drone rolls the way they push it
   // (were they dropped, the bridge would hold its zero start command: motors off, no roll torque)
   EXPECT_EQ(misses, 150);
-  EXPECT_GT(late, 0);
+  EXPECT_GE(late, 100);    // most steps' commands flew one step late (149 measured; a dropped late torque: 0)
+  EXPECT_LE(longest, 25);  // and none was held for long (1 measured; the old bridge: the whole flight)
   ASSERT_FALSE(poses.empty());
   const Pose last = from_msg(poses.back());
   EXPECT_GT(last.rate_x_dps, 50.0f) << "roll " << last.roll_deg;
