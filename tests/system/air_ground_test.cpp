@@ -136,12 +136,6 @@ void expect_exactly_the_published(const std::vector<std::int64_t>& steps, const 
   for (std::size_t k = 1; k < steps.size(); ++k) ASSERT_LT(steps[k - 1], steps[k]) << who << ": step twice";
 }
 
-std::size_t count_of(const std::string& text, const std::string& what) {
-  std::size_t n = 0;
-  for (auto p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
-  return n;
-}
-
 /// `base` (a profiles file) plus `snnpilot.command` writer and reader profiles `depth` deep, with 20 ms
 /// heartbeats: an observation channel that loses nothing.
 void write_deep_command_profile(const std::string& base, const std::string& out, int depth) {

@@ -17,6 +17,21 @@
 
 namespace snnpilot::test {
 
+/// A whole file as a string ("" when it cannot be read).
+inline std::string slurp(const std::string& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+/// How many times `what` occurs in `text` (overlapping occurrences counted).
+inline std::size_t count_of(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
+}
+
 class Process {
  public:
   /// Starts `argv` with extra environment `env` ("K=V"); output goes to `<log_prefix>.out/.err`.
@@ -73,12 +88,6 @@ class Process {
   std::string err() const { return slurp(err_path_); }
 
  private:
-  static std::string slurp(const std::string& p) {
-    std::ifstream f(p);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-  }
   void record(int status) {
     if (WIFEXITED(status))
       exit_code_ = WEXITSTATUS(status);

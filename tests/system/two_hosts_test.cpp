@@ -35,19 +35,6 @@ int run_to_end(const std::vector<std::string>& argv, const std::string& log,
   return code ? *code : -1;
 }
 
-std::size_t count_of(const std::string& text, const std::string& what) {
-  std::size_t n = 0;
-  for (auto p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
-  return n;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
 }  // namespace
 
 TEST(TwoHosts, TalkerAndListenerAcrossTheVethLinkWithTheTwoHostProfile) {

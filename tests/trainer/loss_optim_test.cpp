@@ -74,13 +74,14 @@ TEST(Loss, EachSequenceCanSkipItsOwnSteps) {
   // AND no gradient reaches the skipped steps of sequence 0, while sequence 1's first steps have one
   EXPECT_EQ(g(0, 5 * 2 + 0), 0.0);
   EXPECT_NE(g(0, 5 * 2 + 1), 0.0);
-  // AND equal skips give exactly the uniform-skip loss
+  // AND a sequence that skips every step drops out: the MSE is that of the other sequence alone
+  Mat<double> y0(1, 40), t0(1, 40);
+  for (int t = 0; t < 40; ++t) y0(0, t) = y(0, t * 2), t0(0, t) = tgt(0, t * 2);
   o.skip_steps = 20;
-  o.pearson_weight = 0.5;
-  const LossValue u = sequence_loss<double>(y, tgt, 40, 2, 2, o, nullptr);
-  const LossValue w = sequence_loss<double>(y, tgt, 40, 2, 40.0, {20, 20}, 2, o, nullptr);
-  EXPECT_EQ(u.mse, w.mse);
-  EXPECT_EQ(u.rho, w.rho);
+  const LossValue alone = sequence_loss<double>(y0, t0, 40, 1, 1, o, nullptr);
+  const LossValue both = sequence_loss<double>(y, tgt, 40, 2, 20.0, {20, 40}, 2, o, nullptr);
+  EXPECT_DOUBLE_EQ(both.mse, alone.mse);
+  EXPECT_NEAR(alone.mse, 1.0, 1e-12);  // steps 20..39 of sequence 0 are wrong by 1
 }
 
 TEST(Loss, GradientMatchesFiniteDifferences) {
