@@ -23,6 +23,7 @@ struct DemoOptions {
   std::vector<std::string> sim_configs;
   double record_minutes = 0, dagger_minutes = 0, slow_minutes = -1;
   int estimator_epochs = 0, controller_epochs = 0, retrain_epochs = 0, seq_len = 0;
+  std::string prune_select;
 };
 
 void run(const DemoOptions& o) {
@@ -41,6 +42,7 @@ void run(const DemoOptions& o) {
   if (o.controller_epochs) c.controller_epochs = o.controller_epochs;
   if (o.retrain_epochs) c.retrain_epochs = o.retrain_epochs;
   if (o.seq_len) c.seq_len = o.seq_len;
+  if (!o.prune_select.empty()) c.prune_select_by_refit = o.prune_select == "refit";
   std::printf(
       "snnpilot demo (%s): data %.1f + %.1f simulated min, second collection %.1f min; estimator %d "
       "epochs, controllers %d + %d epochs, sequences of %d steps, batch %d; %d step-test runs; from "
@@ -80,6 +82,10 @@ SNNPILOT_CLI_COMMANDS(90, "demo", [](CLI::App& root) {
   d->add_option("--controller-epochs", o->controller_epochs, "controller epochs, first round");
   d->add_option("--retrain-epochs", o->retrain_epochs, "controller epochs after the second collection");
   d->add_option("--seq-len", o->seq_len, "training sequence length (steps)");
+  d->add_option("--prune-select", o->prune_select,
+                "which neurons pruning keeps: refit (default; backward elimination on the refit's residual) "
+                "or contribution (the paper's ranking)")
+      ->check(CLI::IsMember({"contribution", "refit"}));
   d->callback([o] {
     if (o->full && o->miniature) throw std::runtime_error("--full and --miniature exclude each other");
     run(*o);

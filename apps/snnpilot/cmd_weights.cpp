@@ -229,6 +229,13 @@ void add_prune(CLI::App& root) {
   auto no_refit = std::make_shared<bool>(false);
   prune_cmd->add_flag("--no-refit", *no_refit,
                       "plain removal: do not refit the weights that read a pruned layer (snn/prune.hpp)");
+  auto select = std::make_shared<std::string>();
+  prune_cmd
+      ->add_option("--select", *select,
+                   "which neurons stay: refit (default; drop one at a time the neuron the refit over the "
+                   "others reproduces best) or contribution (the paper's spikes x |outgoing weights|; the "
+                   "default with --no-refit)")
+      ->check(CLI::IsMember({"contribution", "refit"}));
   auto test = std::make_shared<std::string>();
   prune_cmd->add_option("--test", *test,
                         "prune on the recorded flights of this folder (e.g. data/Test; the paper's way; "
@@ -248,6 +255,12 @@ void add_prune(CLI::App& root) {
                                              : std::to_string(seqs.size()) + " recorded flights of " + *test;
     PruneOptions po;
     po.refit = !*no_refit;
+    if (*no_refit && *select == "refit")
+      throw std::runtime_error(
+          "--select refit keeps the neurons the refit reproduces worst: it needs the "
+          "refit; drop --no-refit or use --select contribution");
+    po.selection =
+        *select == "contribution" || *no_refit ? PruneSelection::contribution : PruneSelection::refit;
     const PruneResult r = prune(p, target, seqs, po);
     save_blob_file(*out, r.pruned);
     std::printf("wrote %s: %s %s -> %s, dense additions/step %lld -> %lld\n", out->c_str(),
@@ -256,9 +269,13 @@ void add_prune(CLI::App& root) {
                 static_cast<long long>(r.dense_ops_after));
     std::printf(
         "output vs. the unpruned network on %s: MSE %.6g, "
-        "retained %.2f %% (1 - MSE/variance; plain removal %.2f %%, %s), activity %.1f %% -> %.1f %%\n",
+        "retained %.2f %% (1 - MSE/variance; the paper's plain removal %.2f %%, %s), activity %.1f %% -> "
+        "%.1f %%\n",
         source.c_str(), r.mse, 100.0 * r.retained, 100.0 * r.retained_without_refit,
-        r.refitted ? "refitted" : "refit not used", 100.0 * r.activity_before, 100.0 * r.activity_after);
+        !r.refitted                             ? "refit not used"
+        : po.selection == PruneSelection::refit ? "neurons kept by the refit's residual, refitted"
+                                                : "refitted",
+        100.0 * r.activity_before, 100.0 * r.activity_after);
     std::fflush(stdout);
     if (!json->empty()) {
       std::ofstream f(*json);
@@ -274,6 +291,8 @@ void add_prune(CLI::App& root) {
       f << "  \"retained\": " << r.retained << ",\n";
       f << "  \"retained_without_refit\": " << r.retained_without_refit << ",\n";
       f << "  \"refitted\": " << (r.refitted ? "true" : "false") << ",\n";
+      f << "  \"selection\": \""
+        << (r.refitted && po.selection == PruneSelection::refit ? "refit" : "contribution") << "\",\n";
       f << "  \"activity_before\": " << r.activity_before << ",\n  \"activity_after\": " << r.activity_after
         << ",\n";
       f << "  \"dense_ops_before\": " << r.dense_ops_before

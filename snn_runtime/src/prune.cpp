@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include <Eigen/Cholesky>
@@ -116,6 +117,60 @@ void for_each_step(const NetworkParams& params, const std::vector<Matrix>& seque
   }
 }
 
+// The matrices that read layer l stacked (next layer's w_ff or the readout, then the layer's own w_rec).
+Eigen::MatrixXd readers_of(const NetworkParams& params, std::size_t l) {
+  const std::size_t n = params.layers.size();
+  const Matrix& next = l + 1 < n ? params.layers[l + 1].w_ff : params.readout.w;
+  const Matrix* rec = params.layers[l].recurrent() ? &params.layers[l].w_rec : nullptr;
+  Eigen::MatrixXd r(next.rows() + (rec ? rec->rows() : 0), next.cols());
+  r.topRows(next.rows()) = next.cast<double>();
+  if (rec) r.bottomRows(rec->rows()) = rec->cast<double>();
+  return r;
+}
+
+// Backward elimination on the refit's residual: R reads the layer (readers_of), G its spike Gram matrix.
+// With the kept set K, the refit delivers R·G[:,K]·P, P = (G[K,K] + λI)⁻¹, and removing neuron j from K
+// raises the residual Σ_t |R·s(t) − R'·s_K(t)|² by |β_j|² / P_jj (β = R·G[:,K]·P, β_j its column for j;
+// the regression identity for dropping one regressor). Remove the cheapest, downdate P, repeat.
+std::vector<int> select_by_refit(const Eigen::MatrixXd& gram, const Eigen::MatrixXd& readers, int size,
+                                 double ridge) {
+  const Eigen::Index n = gram.rows();
+  std::vector<int> kept(static_cast<std::size_t>(n));
+  std::iota(kept.begin(), kept.end(), 0);
+  const double lambda = ridge * std::max(gram.diagonal().mean(), 1.0);
+  Eigen::MatrixXd p =
+      (gram + lambda * Eigen::MatrixXd::Identity(n, n)).ldlt().solve(Eigen::MatrixXd::Identity(n, n));
+  const Eigen::MatrixXd c = readers * gram;  // rows × n: R·G
+  while (static_cast<int>(kept.size()) > size) {
+    const auto k = static_cast<Eigen::Index>(kept.size());
+    Eigen::MatrixXd ck(c.rows(), k);
+    for (Eigen::Index a = 0; a < k; ++a) ck.col(a) = c.col(kept[static_cast<std::size_t>(a)]);
+    const Eigen::MatrixXd beta = ck * p;
+    Eigen::Index worst = 0;
+    double best = std::numeric_limits<double>::infinity();
+    for (Eigen::Index a = 0; a < k; ++a) {
+      const double cost = beta.col(a).squaredNorm() / p(a, a);
+      if (cost < best) {  // ties: the lower index goes first (deterministic)
+        best = cost;
+        worst = a;
+      }
+    }
+    // P of K without `worst`: P[-j,-j] − P[-j,j]·P[j,-j] / P[j,j]
+    Eigen::MatrixXd q(k - 1, k - 1);
+    for (Eigen::Index a = 0, qa = 0; a < k; ++a) {
+      if (a == worst) continue;
+      for (Eigen::Index b = 0, qb = 0; b < k; ++b) {
+        if (b == worst) continue;
+        q(qa, qb++) = p(a, b) - p(a, worst) * p(worst, b) / p(worst, worst);
+      }
+      ++qa;
+    }
+    p = std::move(q);
+    kept.erase(kept.begin() + worst);
+  }
+  return kept;
+}
+
 }  // namespace
 
 std::vector<Eigen::MatrixXd> spike_gram(const NetworkParams& params, const std::vector<Matrix>& sequences) {
@@ -131,12 +186,10 @@ std::vector<Eigen::MatrixXd> spike_gram(const NetworkParams& params, const std::
   return g;
 }
 
-NetworkParams keep_neurons_refitted(const NetworkParams& params, const std::vector<std::vector<int>>& keep,
-                                    const std::vector<Matrix>& sequences, double ridge) {
-  if (keep.size() != params.layers.size()) throw SnnError("keep_neurons: one index list per layer needed");
-  if (sequences.empty())
-    throw SnnError("keep_neurons_refitted: no sequences to fit on; use keep_neurons for plain removal");
-  const auto gram = spike_gram(params, sequences);
+namespace {
+
+NetworkParams refit_with_gram(const NetworkParams& params, const std::vector<std::vector<int>>& keep,
+                              const std::vector<Eigen::MatrixXd>& gram, double ridge) {
   NetworkParams fit = params;
   const std::size_t n = fit.layers.size();
   for (std::size_t l = 0; l < n; ++l) {
@@ -149,6 +202,16 @@ NetworkParams keep_neurons_refitted(const NetworkParams& params, const std::vect
       fit.layers[l].w_rec = refit_columns(params.layers[l].w_rec, gram[l], keep[l], ridge);
   }
   return keep_neurons(fit, keep);
+}
+
+}  // namespace
+
+NetworkParams keep_neurons_refitted(const NetworkParams& params, const std::vector<std::vector<int>>& keep,
+                                    const std::vector<Matrix>& sequences, double ridge) {
+  if (keep.size() != params.layers.size()) throw SnnError("keep_neurons: one index list per layer needed");
+  if (sequences.empty())
+    throw SnnError("keep_neurons_refitted: no sequences to fit on; use keep_neurons for plain removal");
+  return refit_with_gram(params, keep, spike_gram(params, sequences), ridge);
 }
 
 std::vector<int> default_prune_sizes(NetworkKind kind) {
@@ -236,6 +299,8 @@ PruneResult prune(const NetworkParams& params, const std::vector<int>& sizes,
                      "` must be 1-" + std::to_string(current[l]) + " (pruning only removes neurons)");
     }
   }
+  if (options.selection == PruneSelection::refit && (!options.refit || sequences.empty()))
+    throw SnnError("prune: selection by the refit's residual needs the refit and sequences to fit on");
   PruneResult r;
   r.contributions = neuron_contributions(params, sequences);
   for (std::size_t l = 0; l < sizes.size(); ++l) {
@@ -248,17 +313,24 @@ PruneResult prune(const NetworkParams& params, const std::vector<int>& sizes,
     std::sort(order.begin(), order.end());
     r.kept.push_back(std::move(order));
   }
+  // The paper's way (contribution, plain removal) is the baseline every other candidate must beat.
   const NetworkParams plain = keep_neurons(params, r.kept);
   const Comparison without = compare(params, plain, sequences);
   r.retained_without_refit = retained_of(without);
   r.pruned = plain;
   Comparison chosen = without;
   if (options.refit && !sequences.empty()) {
-    NetworkParams refitted = keep_neurons_refitted(params, r.kept, sequences, options.ridge);
+    const auto gram = spike_gram(params, sequences);
+    std::vector<std::vector<int>> keep = r.kept;
+    if (options.selection == PruneSelection::refit)
+      for (std::size_t l = 0; l < sizes.size(); ++l)
+        keep[l] = select_by_refit(gram[l], readers_of(params, l), sizes[l], options.ridge);
+    NetworkParams refitted = refit_with_gram(params, keep, gram, options.ridge);
     const Comparison with = compare(params, refitted, sequences);
     // Keep the refit only when it preserves the output better on the same sequences.
     if (retained_of(with) > retained_of(without)) {
       r.pruned = std::move(refitted);
+      r.kept = std::move(keep);
       r.refitted = true;
       chosen = with;
     }

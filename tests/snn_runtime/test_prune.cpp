@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <set>
 
 #include "helpers.hpp"
 #include "snnpilot/snn/errors.hpp"
@@ -126,6 +127,51 @@ TEST(Prune, RefitHandsARemovedTwinsWeightsToTheKeptOne) {
   EXPECT_FALSE(r_off.refitted);
   EXPECT_EQ(r_off.retained, r_off.retained_without_refit);
   EXPECT_GT(spike_gram(p, seqs)[0](active, active), 10.0);
+}
+
+TEST(Prune, SelectionByTheRefitKeepsOneOfEachFiringPairAndLosesNothing) {
+  // GIVEN the controller of the test above: neurons 65..129 twins of 0..64
+  NetworkParams p = tuned_params(NetworkKind::controller);
+  LifLayerParams& L = p.layers[0];
+  for (int k = 0; k < 65; ++k) {
+    const int t = k + 65;
+    L.w_ff.row(t) = L.w_ff.row(k);
+    L.w_rec.row(t) = L.w_rec.row(k);
+    L.leak_i[t] = L.leak_i[k];
+    L.leak_v[t] = L.leak_v[k];
+    L.threshold[t] = L.threshold[k];
+    L.integrator[t] = L.integrator[k];
+  }
+  const auto seqs = sequences(NetworkKind::controller, 2, 800, 8);
+  const Eigen::MatrixXd g = spike_gram(p, seqs)[0];
+  // WHEN pruned to 65 by the refit's residual and by contribution, both refitted
+  PruneOptions by_refit;
+  by_refit.ridge = 1e-9;
+  by_refit.selection = PruneSelection::refit;
+  PruneOptions by_contribution = by_refit;
+  by_contribution.selection = PruneSelection::contribution;
+  const PruneResult r = prune(p, {65}, seqs, by_refit);
+  const PruneResult rc = prune(p, {65}, seqs, by_contribution);
+  // THEN every pair that fires keeps one of its two neurons (a twin is free to drop, its partner is not)
+  ASSERT_EQ(r.kept[0].size(), 65u);
+  const std::set<int> kept(r.kept[0].begin(), r.kept[0].end());
+  int firing_pairs = 0;
+  for (int k = 0; k < 65; ++k) {
+    if (g(k, k) == 0) continue;
+    ++firing_pairs;
+    EXPECT_TRUE(kept.count(k) || kept.count(k + 65)) << "pair " << k << " fired " << g(k, k) << " times";
+  }
+  EXPECT_GT(firing_pairs, 10);
+  // AND the output is the unpruned network's, which the contribution ranking (both twins of the busiest
+  // pairs, and neither of some quieter ones) does not reach
+  EXPECT_TRUE(r.refitted);
+  EXPECT_GT(r.retained, 0.999) << "by contribution " << rc.retained;
+  EXPECT_LT(rc.retained, r.retained - 0.01);
+  EXPECT_EQ(r.retained_without_refit, rc.retained_without_refit);  // the same baseline: the paper's way
+  // AND selecting by the refit without the refit is refused
+  PruneOptions no_refit = by_refit;
+  no_refit.refit = false;
+  EXPECT_THROW(prune(p, {65}, seqs, no_refit), SnnError);
 }
 
 TEST(Prune, BadSizesAreRejectedWithTheLayerSizes) {

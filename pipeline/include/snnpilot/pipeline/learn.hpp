@@ -54,9 +54,9 @@ snn::NetworkParams merge_files(const std::string& est, const std::string& ctrl, 
 std::vector<snn::Matrix> test_sequences(const snn::NetworkParams& p, const std::string& folder,
                                         int max_steps = 0);
 
-/// Prunes `in` to `sizes` (empty: default_prune_sizes) by contribution on `sequences`, writes `out`.
+/// Prunes `in` to `sizes` (empty: default_prune_sizes) on `sequences` (snn/prune.hpp), writes `out`.
 snn::PruneResult prune_file(const std::string& in, const std::string& out, std::vector<int> sizes,
-                            const std::vector<snn::Matrix>& sequences);
+                            const std::vector<snn::Matrix>& sequences, const snn::PruneOptions& options = {});
 
 struct RelabelResult {
   int flights = 0;

@@ -9,6 +9,11 @@
 // full matrix delivered on the same sequences: W' = W·G[:, K]·(G[K, K] + λI)⁻¹ with G = Σ_t s(t)s(t)ᵀ the
 // layer's spike Gram matrix (unpruned network) and λ = ridge × max(1, mean diagonal of G[K, K]). A removed
 // neuron that fired with kept ones hands its weights to them instead of its share being lost.
+//
+// Selection by the refit (PruneSelection::refit; not in the paper): instead of ranking by contribution,
+// remove one neuron at a time, always the one whose current the refit over the remaining ones reproduces
+// best (backward elimination on the refit's residual, over the same sequences). A neuron that fires a lot
+// but in step with others is then dropped before a quieter one that nobody else can stand in for.
 #pragma once
 
 #include <vector>
@@ -40,18 +45,27 @@ struct PruneResult {
   double reference_variance = 0.0;
   /// Fraction of the output retained: 1 − mse / reference_variance (1 = identical outputs).
   double retained = 0.0;
-  /// The same fraction for plain removal (no refit); equals `retained` when refit is off.
+  /// The same fraction for the paper's way (the lowest contributions removed, no refit); equals
+  /// `retained` when refit is off or did not beat it.
   double retained_without_refit = 0.0;
-  bool refitted = false;
+  bool refitted = false;  ///< the refitted candidate (of `PruneOptions::selection`'s neurons) was kept
   double activity_before = 0.0;
   double activity_after = 0.0;
   std::int64_t dense_ops_before = 0;  ///< synaptic additions per step of the dense path
   std::int64_t dense_ops_after = 0;
 };
 
+/// Which neurons a layer keeps.
+enum class PruneSelection {
+  contribution,  ///< the paper's: the highest Σ_t s_j(t)·Σ|outgoing w| (header comment)
+  refit,         ///< backward elimination: drop, one at a time, the neuron whose current the refit over the
+                 ///< others reproduces best (least rise of the refit's residual; needs `refit`)
+};
+
 struct PruneOptions {
   bool refit = true;    ///< least-squares refit of the weights that read a pruned layer (header comment)
   double ridge = 1e-3;  ///< λ relative to the mean diagonal of the kept neurons' Gram matrix
+  PruneSelection selection = PruneSelection::contribution;
 };
 
 /// Throws SnnError when sizes has the wrong length or a size is < 1 or larger than the layer.
