@@ -211,7 +211,9 @@ void add_merge(CLI::App& root) {
 
 void add_prune(CLI::App& root) {
   auto* prune_cmd =
-      root.add_subcommand("prune", "Remove the least-contributing neurons down to target layer sizes");
+      root.add_subcommand("prune",
+                          "Remove neurons down to target layer sizes (by the refit's residual or by "
+                          "contribution; snn_runtime/README.md)");
   auto model = std::make_shared<std::string>();
   auto sizes = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
@@ -291,8 +293,8 @@ void add_prune(CLI::App& root) {
       f << "  \"retained\": " << r.retained << ",\n";
       f << "  \"retained_without_refit\": " << r.retained_without_refit << ",\n";
       f << "  \"refitted\": " << (r.refitted ? "true" : "false") << ",\n";
-      f << "  \"selection\": \""
-        << (r.refitted && po.selection == PruneSelection::refit ? "refit" : "contribution") << "\",\n";
+      f << "  \"selection\": \"" << (r.selection == PruneSelection::refit ? "refit" : "contribution")
+        << "\",\n";
       f << "  \"activity_before\": " << r.activity_before << ",\n  \"activity_after\": " << r.activity_after
         << ",\n";
       f << "  \"dense_ops_before\": " << r.dense_ops_before

@@ -344,9 +344,9 @@ class Demo {
           v.key.c_str(), sizes_str(p.layer_sizes()).c_str(), sizes_str(r.pruned.layer_sizes()).c_str(),
           static_cast<long long>(r.dense_ops_before), static_cast<long long>(r.dense_ops_after),
           100.0 * r.retained, seqs.size(), 100.0 * r.retained_without_refit,
-          r.refitted ? (c_.prune_select_by_refit ? ", kept by the refit's residual, weights refitted"
-                                                 : ", weights refitted")
-                     : "",
+          !r.refitted                                 ? ""
+          : r.selection == snn::PruneSelection::refit ? ", kept by the refit's residual, weights refitted"
+                                                      : ", kept by contribution, weights refitted",
           100.0 * r.activity_before, 100.0 * r.activity_after);
     }
   }

@@ -131,7 +131,12 @@ Eigen::MatrixXd readers_of(const NetworkParams& params, std::size_t l) {
 // Backward elimination on the refit's residual: R reads the layer (readers_of), G its spike Gram matrix.
 // With the kept set K, the refit delivers R·G[:,K]·P, P = (G[K,K] + λI)⁻¹, and removing neuron j from K
 // raises the residual Σ_t |R·s(t) − R'·s_K(t)|² by |β_j|² / P_jj (β = R·G[:,K]·P, β_j its column for j;
-// the regression identity for dropping one regressor). Remove the cheapest, downdate P, repeat.
+// the regression identity for dropping one regressor; exact for the ridge objective at fixed λ). Remove the
+// cheapest, downdate P, repeat. What is minimised: every row that reads the layer counts alike, including
+// rows of neurons pruned elsewhere (the next layer's, the layer's own removed ones) and with the readout's
+// few rows unweighted. Kept simple on purpose: the refit fits each row on its own, so only the choice is
+// affected, and on the demo's networks this choice already kept the flights (pipeline/README.md). λ here
+// uses the full layer's mean diagonal, the final refit the kept neurons' (the same at 10⁻³, within noise).
 std::vector<int> select_by_refit(const Eigen::MatrixXd& gram, const Eigen::MatrixXd& readers, int size,
                                  double ridge) {
   const Eigen::Index n = gram.rows();
@@ -146,27 +151,27 @@ std::vector<int> select_by_refit(const Eigen::MatrixXd& gram, const Eigen::Matri
     Eigen::MatrixXd ck(c.rows(), k);
     for (Eigen::Index a = 0; a < k; ++a) ck.col(a) = c.col(kept[static_cast<std::size_t>(a)]);
     const Eigen::MatrixXd beta = ck * p;
-    Eigen::Index worst = 0;
-    double best = std::numeric_limits<double>::infinity();
+    Eigen::Index drop = 0;
+    double lowest = std::numeric_limits<double>::infinity();
     for (Eigen::Index a = 0; a < k; ++a) {
       const double cost = beta.col(a).squaredNorm() / p(a, a);
-      if (cost < best) {  // ties: the lower index goes first (deterministic)
-        best = cost;
-        worst = a;
+      if (cost < lowest) {  // ties: the lower index is dropped first (deterministic)
+        lowest = cost;
+        drop = a;
       }
     }
-    // P of K without `worst`: P[-j,-j] − P[-j,j]·P[j,-j] / P[j,j]
+    // P of K without `drop`: P[-j,-j] − P[-j,j]·P[j,-j] / P[j,j]
     Eigen::MatrixXd q(k - 1, k - 1);
     for (Eigen::Index a = 0, qa = 0; a < k; ++a) {
-      if (a == worst) continue;
+      if (a == drop) continue;
       for (Eigen::Index b = 0, qb = 0; b < k; ++b) {
-        if (b == worst) continue;
-        q(qa, qb++) = p(a, b) - p(a, worst) * p(worst, b) / p(worst, worst);
+        if (b == drop) continue;
+        q(qa, qb++) = p(a, b) - p(a, drop) * p(drop, b) / p(drop, drop);
       }
       ++qa;
     }
     p = std::move(q);
-    kept.erase(kept.begin() + worst);
+    kept.erase(kept.begin() + drop);
   }
   return kept;
 }
@@ -300,7 +305,11 @@ PruneResult prune(const NetworkParams& params, const std::vector<int>& sizes,
     }
   }
   if (options.selection == PruneSelection::refit && (!options.refit || sequences.empty()))
-    throw SnnError("prune: selection by the refit's residual needs the refit and sequences to fit on");
+    throw SnnError(
+        "prune: PruneSelection::refit ranks neurons by the refit's residual, so it needs the refit "
+        "and sequences to fit on (refit " +
+        std::string(options.refit ? "on" : "off") + ", " + std::to_string(sequences.size()) +
+        " sequences); set refit or use PruneSelection::contribution");
   PruneResult r;
   r.contributions = neuron_contributions(params, sequences);
   for (std::size_t l = 0; l < sizes.size(); ++l) {
@@ -320,19 +329,28 @@ PruneResult prune(const NetworkParams& params, const std::vector<int>& sizes,
   r.pruned = plain;
   Comparison chosen = without;
   if (options.refit && !sequences.empty()) {
+    // Candidates, refitted: the contribution ranking's neurons, and with PruneSelection::refit also the
+    // backward elimination's. The one that preserves the output best on the sequences is kept, and only
+    // if it beats plain removal.
     const auto gram = spike_gram(params, sequences);
-    std::vector<std::vector<int>> keep = r.kept;
-    if (options.selection == PruneSelection::refit)
+    std::vector<std::pair<PruneSelection, std::vector<std::vector<int>>>> candidates{
+        {PruneSelection::contribution, r.kept}};
+    if (options.selection == PruneSelection::refit) {
+      std::vector<std::vector<int>> keep(sizes.size());
       for (std::size_t l = 0; l < sizes.size(); ++l)
         keep[l] = select_by_refit(gram[l], readers_of(params, l), sizes[l], options.ridge);
-    NetworkParams refitted = refit_with_gram(params, keep, gram, options.ridge);
-    const Comparison with = compare(params, refitted, sequences);
-    // Keep the refit only when it preserves the output better on the same sequences.
-    if (retained_of(with) > retained_of(without)) {
-      r.pruned = std::move(refitted);
-      r.kept = std::move(keep);
-      r.refitted = true;
-      chosen = with;
+      candidates.emplace_back(PruneSelection::refit, std::move(keep));
+    }
+    for (auto& [selection, keep] : candidates) {
+      NetworkParams refitted = refit_with_gram(params, keep, gram, options.ridge);
+      const Comparison with = compare(params, refitted, sequences);
+      if (retained_of(with) > retained_of(chosen)) {
+        r.pruned = std::move(refitted);
+        r.kept = std::move(keep);
+        r.refitted = true;
+        r.selection = selection;
+        chosen = with;
+      }
     }
   }
   if (chosen.steps > 0) {

@@ -35,6 +35,13 @@ NetworkParams keep_neurons(const NetworkParams& params, const std::vector<std::v
 NetworkParams keep_neurons_refitted(const NetworkParams& params, const std::vector<std::vector<int>>& keep,
                                     const std::vector<Matrix>& sequences, double ridge = 1e-3);
 
+/// Which neurons a layer keeps.
+enum class PruneSelection {
+  contribution,  ///< the paper's: the highest Σ_t s_j(t)·Σ|outgoing w| (header comment)
+  refit,         ///< backward elimination: drop, one at a time, the neuron whose current the refit over the
+                 ///< others reproduces best (least rise of the refit's residual; needs `refit`)
+};
+
 struct PruneResult {
   NetworkParams pruned;
   std::vector<std::vector<int>> kept;              ///< per layer, kept neuron indices of the original
@@ -48,23 +55,21 @@ struct PruneResult {
   /// The same fraction for the paper's way (the lowest contributions removed, no refit); equals
   /// `retained` when refit is off or did not beat it.
   double retained_without_refit = 0.0;
-  bool refitted = false;  ///< the refitted candidate (of `PruneOptions::selection`'s neurons) was kept
+  bool refitted = false;  ///< a refitted candidate beat plain removal and was kept
+  /// Whose neurons `kept` holds: the contribution ranking's (also when refitted), or the backward
+  /// elimination's (only asked for with PruneOptions::selection = refit, and kept when it retained most).
+  PruneSelection selection = PruneSelection::contribution;
   double activity_before = 0.0;
   double activity_after = 0.0;
   std::int64_t dense_ops_before = 0;  ///< synaptic additions per step of the dense path
   std::int64_t dense_ops_after = 0;
 };
 
-/// Which neurons a layer keeps.
-enum class PruneSelection {
-  contribution,  ///< the paper's: the highest Σ_t s_j(t)·Σ|outgoing w| (header comment)
-  refit,         ///< backward elimination: drop, one at a time, the neuron whose current the refit over the
-                 ///< others reproduces best (least rise of the refit's residual; needs `refit`)
-};
-
 struct PruneOptions {
   bool refit = true;    ///< least-squares refit of the weights that read a pruned layer (header comment)
   double ridge = 1e-3;  ///< λ relative to the mean diagonal of the kept neurons' Gram matrix
+  /// The library's default is the paper's ranking; `snnpilot prune` and the demo ask for refit. With refit,
+  /// both refitted candidates are compared and the better kept (PruneResult::selection says which).
   PruneSelection selection = PruneSelection::contribution;
 };
 
