@@ -165,6 +165,8 @@ TEST(Prune, SelectionByTheRefitKeepsOneOfEachFiringPairAndLosesNothing) {
   // AND the output is the unpruned network's, which the contribution ranking (both twins of the busiest
   // pairs, and neither of some quieter ones) does not reach
   EXPECT_TRUE(r.refitted);
+  EXPECT_EQ(r.selection, PruneSelection::refit);  // the elimination's neurons beat the ranking's, refitted
+  EXPECT_EQ(rc.selection, PruneSelection::contribution);
   EXPECT_GT(r.retained, 0.999) << "by contribution " << rc.retained;
   EXPECT_LT(rc.retained, r.retained - 0.01);
   EXPECT_EQ(r.retained_without_refit, rc.retained_without_refit);  // the same baseline: the paper's way
