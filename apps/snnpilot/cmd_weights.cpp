@@ -243,6 +243,10 @@ void add_prune(CLI::App& root) {
                         "prune on the recorded flights of this folder (e.g. data/Test; the paper's way; "
                         "--steps caps each flight) instead of synthetic sequences");
   prune_cmd->callback([=] {
+    if (*no_refit && *select == "refit")
+      throw std::runtime_error(
+          "--select refit ranks neurons by the refit's residual, so it needs the refit; drop --no-refit or "
+          "use --select contribution");
     const NetworkParams p = load_or_explain(*model);
     const std::vector<int> target = sizes->empty() ? default_prune_sizes(p.kind) : parse_sizes(*sizes);
     if (*n_seq < 1 || *steps < 1) throw std::runtime_error("--sequences and --steps must be at least 1");
@@ -257,10 +261,6 @@ void add_prune(CLI::App& root) {
                                              : std::to_string(seqs.size()) + " recorded flights of " + *test;
     PruneOptions po;
     po.refit = !*no_refit;
-    if (*no_refit && *select == "refit")
-      throw std::runtime_error(
-          "--select refit keeps the neurons the refit reproduces worst: it needs the "
-          "refit; drop --no-refit or use --select contribution");
     po.selection =
         *select == "contribution" || *no_refit ? PruneSelection::contribution : PruneSelection::refit;
     const PruneResult r = prune(p, target, seqs, po);

@@ -73,6 +73,13 @@ TEST_F(Cli, InitInfoVerifyMergePrune) {
   std::ifstream json(path("p.json"));
   const std::string text((std::istreambuf_iterator<char>(json)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("\"retained\": "), std::string::npos) << text;
+  EXPECT_NE(text.find("\"selection\": "), std::string::npos) << text;
+  // AND selecting by the refit while turning the refit off is refused, saying what to do instead
+  r = run("prune " + path("m.snnw") + " --steps 300 --sequences 1 --no-refit --select refit --out " +
+          path("q.snnw"));
+  EXPECT_NE(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("use --select contribution"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(path("q.snnw")));
 }
 
 TEST_F(Cli, BadBlobsExitNonZeroNamingTheFileAndTheProblem) {
