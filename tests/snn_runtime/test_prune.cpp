@@ -88,9 +88,9 @@ double retained(const NetworkParams& a, const NetworkParams& b, const std::vecto
   return 1.0 - se / (s2 - s1 * s1 / n);
 }
 
-TEST(Prune, RefitHandsARemovedTwinsWeightsToTheKeptOne) {
-  // GIVEN a controller whose neurons 65..129 are twins of 0..64 (same incoming weights, leaks and
-  // threshold, so they spike together) with outgoing weights of their own
+// A controller whose neurons 65..129 are twins of 0..64 (same incoming weights, leaks and threshold, so
+// they spike together) with outgoing weights of their own.
+NetworkParams twin_controller() {
   NetworkParams p = tuned_params(NetworkKind::controller);
   LifLayerParams& L = p.layers[0];
   for (int k = 0; k < 65; ++k) {
@@ -102,6 +102,13 @@ TEST(Prune, RefitHandsARemovedTwinsWeightsToTheKeptOne) {
     L.threshold[t] = L.threshold[k];
     L.integrator[t] = L.integrator[k];
   }
+  return p;
+}
+
+TEST(Prune, RefitHandsARemovedTwinsWeightsToTheKeptOne) {
+  // GIVEN a controller whose neurons 65..129 are twins of 0..64 (same incoming weights, leaks and
+  // threshold, so they spike together) with outgoing weights of their own
+  const NetworkParams p = twin_controller();
   const auto seqs = sequences(NetworkKind::controller, 2, 800, 8);
   std::vector<std::vector<int>> keep(1);
   for (int k = 0; k < 65; ++k) keep[0].push_back(k);
@@ -131,17 +138,7 @@ TEST(Prune, RefitHandsARemovedTwinsWeightsToTheKeptOne) {
 
 TEST(Prune, SelectionByTheRefitKeepsOneOfEachFiringPairAndLosesNothing) {
   // GIVEN the controller of the test above: neurons 65..129 twins of 0..64
-  NetworkParams p = tuned_params(NetworkKind::controller);
-  LifLayerParams& L = p.layers[0];
-  for (int k = 0; k < 65; ++k) {
-    const int t = k + 65;
-    L.w_ff.row(t) = L.w_ff.row(k);
-    L.w_rec.row(t) = L.w_rec.row(k);
-    L.leak_i[t] = L.leak_i[k];
-    L.leak_v[t] = L.leak_v[k];
-    L.threshold[t] = L.threshold[k];
-    L.integrator[t] = L.integrator[k];
-  }
+  const NetworkParams p = twin_controller();
   const auto seqs = sequences(NetworkKind::controller, 2, 800, 8);
   const Eigen::MatrixXd g = spike_gram(p, seqs)[0];
   // WHEN pruned to 65 by the refit's residual and by contribution, both refitted
