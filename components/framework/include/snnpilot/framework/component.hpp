@@ -15,6 +15,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <exception>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
@@ -261,7 +262,20 @@ struct Component::ReaderEntry : public eprosima::fastdds::dds::DataReaderListene
 template <class T>
 bool Publisher<T>::publish(const T& msg) {
   if (!writer_ || !owner_->active()) return false;
-  if (!writer_->write(const_cast<T*>(&msg))) {
+  bool written = false;
+  try {
+    written = writer_->write(const_cast<T*>(&msg));
+  } catch (const std::exception& e) {
+    // Fast DDS 2.9's shared-memory transport delivers inside write() and can throw out of it: when a
+    // reader's process was killed holding its port's lock, the lock times out with a boost interprocess
+    // exception (seen 2026-12-13: the air process terminated after the trainer's SIGKILL in
+    // MultiProcess.TrainerKilledMidTraining…). Thrown here, it costs one sample and the component goes
+    // on; thrown on one of Fast DDS's own threads, nothing of ours can catch it.
+    owner_->report_error("publishing on `" + topic_ + "`: Fast DDS threw (" + e.what() +
+                         "); the sample is dropped (a killed subscriber on shared memory?)");
+    return false;
+  }
+  if (!written) {
     owner_->errors_.fetch_add(1);
     return false;
   }
