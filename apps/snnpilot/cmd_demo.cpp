@@ -42,7 +42,7 @@ void run(const DemoOptions& o) {
   if (o.controller_epochs) c.controller_epochs = o.controller_epochs;
   if (o.retrain_epochs) c.retrain_epochs = o.retrain_epochs;
   if (o.seq_len) c.seq_len = o.seq_len;
-  if (!o.prune_select.empty()) c.prune_select_by_refit = o.prune_select == "refit";
+  if (!o.prune_select.empty()) c.prune_selection = snn::parse_prune_selection(o.prune_select);
   std::printf(
       "snnpilot demo (%s): data %.1f + %.1f simulated min, second collection %.1f min; estimator %d "
       "epochs, controllers %d + %d epochs, sequences of %d steps, batch %d; %d step-test runs; from "

@@ -261,8 +261,9 @@ void add_prune(CLI::App& root) {
                                              : std::to_string(seqs.size()) + " recorded flights of " + *test;
     PruneOptions po;
     po.refit = !*no_refit;
-    po.selection =
-        *select == "contribution" || *no_refit ? PruneSelection::contribution : PruneSelection::refit;
+    po.selection = !select->empty() ? parse_prune_selection(*select)
+                   : *no_refit      ? PruneSelection::contribution
+                                    : PruneSelection::refit;
     const PruneResult r = prune(p, target, seqs, po);
     save_blob_file(*out, r.pruned);
     std::printf("wrote %s: %s %s -> %s, dense additions/step %lld -> %lld\n", out->c_str(),
@@ -274,10 +275,7 @@ void add_prune(CLI::App& root) {
         "retained %.2f %% (1 - MSE/variance; the paper's plain removal %.2f %%, %s), activity %.1f %% -> "
         "%.1f %%\n",
         source.c_str(), r.mse, 100.0 * r.retained, 100.0 * r.retained_without_refit,
-        !r.refitted                             ? "refit not used"
-        : po.selection == PruneSelection::refit ? "neurons kept by the refit's residual, refitted"
-                                                : "refitted",
-        100.0 * r.activity_before, 100.0 * r.activity_after);
+        describe_method(r).c_str(), 100.0 * r.activity_before, 100.0 * r.activity_after);
     std::fflush(stdout);
     if (!json->empty()) {
       std::ofstream f(*json);
@@ -293,8 +291,7 @@ void add_prune(CLI::App& root) {
       f << "  \"retained\": " << r.retained << ",\n";
       f << "  \"retained_without_refit\": " << r.retained_without_refit << ",\n";
       f << "  \"refitted\": " << (r.refitted ? "true" : "false") << ",\n";
-      f << "  \"selection\": \"" << (r.selection == PruneSelection::refit ? "refit" : "contribution")
-        << "\",\n";
+      f << "  \"selection\": \"" << to_string(r.selection) << "\",\n";
       f << "  \"activity_before\": " << r.activity_before << ",\n  \"activity_after\": " << r.activity_after
         << ",\n";
       f << "  \"dense_ops_before\": " << r.dense_ops_before

@@ -325,7 +325,7 @@ class Demo {
   }
 
   // 3b. Prune each merged network on the recorded Test flights (snn/prune.hpp;
-  // DemoConfig::prune_select_by_refit).
+  // DemoConfig::prune_selection).
   void prune(bool second_round) {
     for (const auto& v : variants()) {
       if (second_round && !v.augmented) continue;
@@ -335,18 +335,14 @@ class Demo {
       const auto seqs = test_sequences(
           p, (fs::path(v.augmented ? p_.data_aug() : p_.data_clean()) / "Test").string(), c_.prune_steps);
       snn::PruneOptions po;
-      po.selection =
-          c_.prune_select_by_refit ? snn::PruneSelection::refit : snn::PruneSelection::contribution;
+      po.selection = c_.prune_selection;
       const auto r = prune_file(p_.merged(v.key, r1), p_.pruned(v.key, r1), c_.prune_sizes, seqs, po);
       std::printf(
           "prune %-10s %s -> %s, dense additions/step %lld -> %lld, output retained %.2f %% on %zu "
-          "Test flights (the paper's plain removal %.2f %%%s), activity %.1f %% -> %.1f %%\n",
+          "Test flights (the paper's plain removal %.2f %%; %s), activity %.1f %% -> %.1f %%\n",
           v.key.c_str(), sizes_str(p.layer_sizes()).c_str(), sizes_str(r.pruned.layer_sizes()).c_str(),
           static_cast<long long>(r.dense_ops_before), static_cast<long long>(r.dense_ops_after),
-          100.0 * r.retained, seqs.size(), 100.0 * r.retained_without_refit,
-          !r.refitted                                 ? ""
-          : r.selection == snn::PruneSelection::refit ? ", kept by the refit's residual, weights refitted"
-                                                      : ", kept by contribution, weights refitted",
+          100.0 * r.retained, seqs.size(), 100.0 * r.retained_without_refit, snn::describe_method(r).c_str(),
           100.0 * r.activity_before, 100.0 * r.activity_after);
     }
   }

@@ -219,6 +219,22 @@ NetworkParams keep_neurons_refitted(const NetworkParams& params, const std::vect
   return refit_with_gram(params, keep, spike_gram(params, sequences), ridge);
 }
 
+const char* to_string(PruneSelection s) {
+  return s == PruneSelection::refit ? "refit" : "contribution";
+}
+
+PruneSelection parse_prune_selection(const std::string& name) {
+  if (name == "refit") return PruneSelection::refit;
+  if (name == "contribution") return PruneSelection::contribution;
+  throw SnnError("pruning selection `" + name + "` is unknown; use refit or contribution");
+}
+
+std::string describe_method(const PruneResult& r) {
+  if (!r.refitted) return "plain removal by contribution";
+  return r.selection == PruneSelection::refit ? "kept by the refit's residual, weights refitted"
+                                              : "kept by contribution, weights refitted";
+}
+
 std::vector<int> default_prune_sizes(NetworkKind kind) {
   if (kind == NetworkKind::merged) return {150, 100, 80};
   std::vector<int> s;

@@ -65,6 +65,7 @@ TEST_F(Cli, InitInfoVerifyMergePrune) {
           path("p.snnw") + " --json " + path("p.json"));
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("150-150-130 -> 150-100-80"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("the paper's plain removal"), std::string::npos) << r.out;
   // THEN the results are valid blobs of the right kind and sizes, and the JSON report exists
   const auto m = snnpilot::snn::load_blob_file(path("m.snnw"));
   EXPECT_EQ(m.kind, snnpilot::snn::NetworkKind::merged);

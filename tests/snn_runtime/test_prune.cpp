@@ -164,6 +164,9 @@ TEST(Prune, SelectionByTheRefitKeepsOneOfEachFiringPairAndLosesNothing) {
   EXPECT_TRUE(r.refitted);
   EXPECT_EQ(r.selection, PruneSelection::refit);  // the elimination's neurons beat the ranking's, refitted
   EXPECT_EQ(rc.selection, PruneSelection::contribution);
+  EXPECT_EQ(describe_method(r), "kept by the refit's residual, weights refitted");
+  EXPECT_EQ(parse_prune_selection(to_string(r.selection)), PruneSelection::refit);
+  EXPECT_THROW(parse_prune_selection("best"), SnnError);
   EXPECT_GT(r.retained, 0.999) << "by contribution " << rc.retained;
   EXPECT_LT(rc.retained, r.retained - 0.01);
   EXPECT_EQ(r.retained_without_refit, rc.retained_without_refit);  // the same baseline: the paper's way

@@ -332,10 +332,11 @@ void Component::publish_status() {
     s.seq(++status_seq_);
   }
   // Status goes out in every state (it is how a pipeline is watched), so it bypasses Publisher's gate.
+  // As in Publisher::publish, a throw out of write() is counted; only logged, since report_error would
+  // publish status again.
   try {
     status_writer_->write(&s);
-  } catch (
-      const std::exception& e) {  // as in Publisher::publish; logged only (report_error publishes status)
+  } catch (const std::exception& e) {
     errors_.fetch_add(1);
     log(LogLevel::Error, context_.name.empty() ? "component" : context_.name,
         std::string("publishing status: Fast DDS threw (") + e.what() + "); this status is dropped");

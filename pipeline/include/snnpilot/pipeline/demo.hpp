@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "snnpilot/snn/prune.hpp"
+
 namespace snnpilot::pipeline {
 
 /// The stages, in order. `merge` also prunes; `report` writes report/ and exports the final .snnw.
@@ -46,10 +48,10 @@ struct DemoConfig {
   std::vector<std::string> estimator_sets, controller_sets;  ///< extra key=value overrides
   std::vector<int> prune_sizes{150, 100, 80};                ///< merged layers after pruning
   int prune_steps = 6000;  ///< at most this many steps of each Test flight for the contributions
-  /// Which neurons stay (snn/prune.hpp): true = backward elimination on the refit's residual; false = the
-  /// paper's contribution ranking. Measured on a demo's final merged network (pipeline/README.md): the
+  /// Which neurons stay (snn/prune.hpp): refit = backward elimination on the refit's residual;
+  /// contribution = the paper's ranking. Measured on a demo's final merged network (pipeline/README.md): the
   /// ranking's 150-100 estimator layer let the roll estimate fail while the position test pitched ≈20°.
-  bool prune_select_by_refit = true;
+  snn::PruneSelection prune_selection = snn::PruneSelection::refit;
 
   // Evaluation
   int runs = 10;

@@ -16,6 +16,7 @@
 // but in step with others is then dropped before a quieter one that nobody else can stand in for.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "snnpilot/snn/network.hpp"
@@ -72,6 +73,15 @@ struct PruneOptions {
   /// both refitted candidates are compared and the better kept (PruneResult::selection says which).
   PruneSelection selection = PruneSelection::contribution;
 };
+
+/// "contribution" / "refit" (the CLIs' spelling).
+const char* to_string(PruneSelection s);
+/// The inverse of to_string; throws SnnError naming the accepted values.
+PruneSelection parse_prune_selection(const std::string& name);
+/// How a result's neurons were chosen and whether its weights were refitted, for a printed line:
+/// "kept by the refit's residual, weights refitted", "kept by contribution, weights refitted" or
+/// "plain removal by contribution".
+std::string describe_method(const PruneResult& r);
 
 /// Throws SnnError when sizes has the wrong length or a size is < 1 or larger than the layer.
 PruneResult prune(const NetworkParams& params, const std::vector<int>& sizes,
