@@ -15,6 +15,7 @@
 #include "snnpilot/commander/commander.hpp"
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/expert/expert.hpp"
+#include "snnpilot/expert/fallback.hpp"
 #include "snnpilot/flight/json.hpp"
 #include "snnpilot/flight/metrics.hpp"
 #include "snnpilot/flight/sim_loop.hpp"
@@ -234,6 +235,11 @@ void run_steptest(const StepTestOptions& o) {
   std::printf("  per run RMSE (estimated):");
   for (double v : m.est_roll.rmse_per_run) std::printf(" %.2f", v);
   std::printf("\n");
+  // The margin to the switch: a stretch of `engage_steps` over the limit engages it.
+  std::printf("  per run longest stretch over 35 deg/s [steps; the switch engages at %d]:",
+              snnpilot::expert::FallbackRule{}.engage_steps);
+  for (const auto& run : res.runs) std::printf(" %d", run.longest_over_steps);
+  std::printf("\n");
 
   // Fig. 4 style: every run thin, the mean bold, the setpoint grey.
   std::vector<flight::Series> series;
@@ -276,6 +282,12 @@ void run_steptest(const StepTestOptions& o) {
         .set("true_roll", sig(m.true_roll))
         .set("svg", o.svg)
         .set("wall_s", wall);
+    std::vector<double> longest;
+    for (const auto& run : res.runs) longest.push_back(run.longest_over_steps);
+    j.set("fallback_engagements", static_cast<long long>(res.fallback_engagements))
+        .set("fallback_steps", static_cast<long long>(res.fallback_steps))
+        .set("fallback_engage_steps", snnpilot::expert::FallbackRule{}.engage_steps)
+        .set("longest_over_limit_steps_per_run", longest);
     j.write(o.f.json);
   }
 }

@@ -240,11 +240,13 @@ StepTestResult run_step_test(Controller& c, const StepTestOptions& o) {
     run.fallback_steps = m.engaged_steps;
     run.fallback_engagements = m.engagements;
     run.rate_error_steps = m.over_steps;
+    run.longest_over_steps = m.longest_over;
     run.final_x_m = run.x_m.empty() ? 0.0 : run.x_m.back();
     res.crashes += run.crashed ? 1 : 0;
     res.fallback_steps += run.fallback_steps;
     res.fallback_engagements += run.fallback_engagements;
     res.rate_error_steps += run.rate_error_steps;
+    res.longest_over_steps = std::max(res.longest_over_steps, run.longest_over_steps);
     rolls.push_back(run.roll);
     res.runs.push_back(std::move(run));
   }

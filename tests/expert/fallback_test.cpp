@@ -43,10 +43,12 @@ TEST(Fallback, EngagesOnlyAfterTheErrorPersistsAndReleasesAfterItStaysLow) {
   for (int k = 0; k < 100; ++k) EXPECT_FALSE(m.update(rule, calm, imu));
   EXPECT_EQ(m.engagements, 0u);
   EXPECT_EQ(m.over_steps, 15u);
+  EXPECT_EQ(m.longest_over, 15);  // the margin to the switch: 10 steps short of engaging
   // GIVEN a sustained error THEN it engages on the 25th step over the limit
   for (int k = 1; k < 25; ++k) EXPECT_FALSE(m.update(rule, big, imu)) << k;
   EXPECT_TRUE(m.update(rule, big, imu));
   EXPECT_EQ(m.engagements, 1u);
+  EXPECT_EQ(m.longest_over, 25);
   // AND a short calm spell does not hand back; 250 calm steps do
   for (int k = 0; k < 249; ++k) EXPECT_TRUE(m.update(rule, calm, imu)) << k;
   EXPECT_FALSE(m.update(rule, calm, imu));

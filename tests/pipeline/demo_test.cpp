@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/expert/expert.hpp"
+#include "snnpilot/expert/fallback.hpp"
 #include "snnpilot/pipeline/demo.hpp"
 #include "snnpilot/pipeline/flights.hpp"
 #include "snnpilot/snn/blob.hpp"
@@ -138,6 +140,16 @@ TEST(StepTest, ExpertFliesTheAttitudeStepWithoutCrashAndTracks) {
   EXPECT_GT(r.metrics.est_roll.rmse_deg, 0.5);
   EXPECT_LT(r.metrics.est_roll.rmse_deg, 5.0);
   EXPECT_TRUE(r.activity.empty());
+  // AND each 20° edge puts the rate error over 35 deg/s for a stretch (the PID's own transient) that stays
+  // short of the switch's 25 steps: the margin steptest prints per run
+  EXPECT_EQ(r.fallback_engagements, 0u);
+  int longest = 0;
+  for (const auto& run : r.runs) {
+    EXPECT_GT(run.longest_over_steps, 5);
+    EXPECT_LT(run.longest_over_steps, expert::FallbackRule{}.engage_steps);
+    longest = std::max(longest, run.longest_over_steps);
+  }
+  EXPECT_EQ(r.longest_over_steps, longest);
 }
 
 TEST(StepTest, SplitWithExpertEstimatorFeedsTheComplementaryFilterToTheControllerNetwork) {

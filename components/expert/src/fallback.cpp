@@ -37,6 +37,7 @@ bool FallbackMonitor::update(const FallbackRule& rule, float error_dps) {
   if (error_dps > rule.limit_dps) {
     ++over_steps;
     ++over;
+    longest_over = std::max(longest_over, over);
     under = 0;
   } else {
     ++under;

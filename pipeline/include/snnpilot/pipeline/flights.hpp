@@ -97,6 +97,7 @@ struct StepTestRun {
   std::uint64_t fallback_steps = 0;  ///< steps on the PID fallback (or that would have been, fallback off)
   std::uint64_t fallback_engagements = 0;  ///< hand-overs to the expert (expert/fallback.hpp)
   std::uint64_t rate_error_steps = 0;      ///< steps with a roll/pitch rate error over 35 deg/s (undebounced)
+  int longest_over_steps = 0;              ///< longest stretch over 35 deg/s (the switch engages at 25 steps)
   double max_abs_x_error_m = 0;            ///< after the first second
   double final_x_m = 0;
 };
@@ -110,6 +111,7 @@ struct StepTestResult {
   std::uint64_t fallback_steps = 0;        ///< steps the runtime-assurance switch was engaged (all runs)
   std::uint64_t fallback_engagements = 0;  ///< hand-overs to the expert (all runs)
   std::uint64_t rate_error_steps = 0;      ///< steps over 35 deg/s, undebounced (all runs)
+  int longest_over_steps = 0;              ///< the longest stretch over 35 deg/s in any run
   /// Spiking figures per SNN stage over all runs (empty for the expert).
   std::vector<std::pair<std::string, snn_control::ActivityReport>> activity;
   double wall_s = 0;

@@ -41,6 +41,9 @@ struct FallbackMonitor {
   std::uint64_t engagements = 0;  ///< hand-overs to the expert so far
   std::uint64_t engaged_steps = 0;
   std::uint64_t over_steps = 0;  ///< steps with the error over the limit (engaged or not)
+  /// The longest stretch of consecutive steps over the limit so far (engaged or not): the margin to the
+  /// switch, which engages when a stretch reaches `engage_steps`.
+  int longest_over = 0;
 
   /// One 500 Hz step on the step's rate error (expert::rate_error_dps); returns whether the expert flies
   /// this step. A NaN error (an unreadable imu: the SNN then holds its stale-input safe command, and the
