@@ -426,6 +426,9 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
     c->add_option("--out", o->out, "dataset folder (Train/, Validation/, Test/ inside)");
     c->add_flag("--fallback,!--no-fallback", o->fallback,
                 "fly the PID while a rate error exceeds 35 deg/s, as the firmware fork (default on)");
+    c->add_option(
+        "--commander-set", o->commander_sets,
+        "override a commander parameter, e.g. manual.max_bw_radps=60 (repeatable; components/commander)");
     c->callback([o] {
       if (o->f.controller == "expert")
         throw snnpilot::Error(
