@@ -21,7 +21,7 @@ struct DemoOptions {
   std::uint64_t seed = 1;
   int runs = 0;
   std::vector<std::string> sim_configs;
-  double record_minutes = 0, dagger_minutes = 0, slow_minutes = -1;
+  double record_minutes = 0, dagger_minutes = 0, slow_minutes = -1, step_pilot_minutes = -1;
   int estimator_epochs = 0, controller_epochs = 0, retrain_epochs = 0, seq_len = 0;
   std::string prune_select;
 };
@@ -37,6 +37,7 @@ void run(const DemoOptions& o) {
   if (o.runs) c.runs = o.runs;
   if (o.record_minutes > 0) c.record_minutes = o.record_minutes;
   if (o.slow_minutes >= 0) c.slow_minutes = o.slow_minutes;
+  if (o.step_pilot_minutes >= 0) c.step_pilot_minutes = o.step_pilot_minutes;
   if (o.dagger_minutes > 0) c.dagger_minutes = o.dagger_minutes;
   if (o.estimator_epochs) c.estimator_epochs = o.estimator_epochs;
   if (o.controller_epochs) c.controller_epochs = o.controller_epochs;
@@ -77,6 +78,9 @@ SNNPILOT_CLI_COMMANDS(90, "demo", [](CLI::App& root) {
   d->add_option("--record-minutes", o->record_minutes, "simulated minutes per dataset (augmented, clean)");
   d->add_option("--slow-minutes", o->slow_minutes,
                 "simulated minutes of a slower-stick recording added to the estimator's data (default 0)");
+  d->add_option("--step-pilot-minutes", o->step_pilot_minutes,
+                "simulated minutes of the step pilot (stick flicks, then 1-3 s holds), with and without the "
+                "disturbances, added to the controllers' data (0: none)");
   d->add_option("--dagger-minutes", o->dagger_minutes, "simulated minutes of the second collection");
   d->add_option("--estimator-epochs", o->estimator_epochs, "estimator epochs");
   d->add_option("--controller-epochs", o->controller_epochs, "controller epochs, first round");

@@ -65,6 +65,7 @@ DemoConfig DemoConfig::miniature() {
   DemoConfig c;
   c.record_minutes = 0.2;
   c.slow_minutes = 0.2;
+  c.step_pilot_minutes = 0.2;
   c.flight_minutes = 0.04;  // 5 flights: Train 3, Validation 1, Test 1
   c.dagger_minutes = 0.12;
   c.estimator_epochs = 2;
@@ -117,6 +118,9 @@ struct Paths {
   std::string data_clean() const { return (work / "data_clean").string(); }
   std::string data_dagger() const { return (work / "data_dagger").string(); }
   std::string data_slow() const { return (work / "data_slow").string(); }
+  std::string data_steps(bool augmented) const {
+    return (work / (augmented ? "data_steps" : "data_steps_clean")).string();
+  }
   std::string estimator() const { return (work / "estimator.snnw").string(); }
   std::string ctrl(const std::string& v, bool round1 = false) const {
     return (work / ("controller_" + v + (round1 ? "_r1" : "") + ".snnw")).string();
@@ -237,19 +241,30 @@ class Demo {
   // 1. The expert flies the manual profile: with the paper's disturbances (augmented) and without.
   void record() {
     expert::ExpertController expert;
-    // augmented, clean, and (for the estimator) a slower pilot with disturbances
-    for (const int kind : {0, 1, 2}) {
+    // augmented, clean, (for the estimator) a slower pilot with disturbances, and (for the controllers) the
+    // step pilot with and without them
+    for (const int kind : {0, 1, 2, 3, 4}) {
       if (kind == 2 && c_.slow_minutes <= 0) continue;
-      const bool aug = kind != 1;
+      if (kind >= 3 && c_.step_pilot_minutes <= 0) continue;
+      const bool aug = kind != 1 && kind != 4;
       RecordOptions o;
-      o.minutes = kind == 2 ? c_.slow_minutes : c_.record_minutes;
+      o.minutes = kind == 2 ? c_.slow_minutes : kind >= 3 ? c_.step_pilot_minutes : c_.record_minutes;
       o.flight_minutes = c_.flight_minutes;
       o.disturbance = aug ? c_.disturbance : "off";
-      o.out = kind == 0 ? p_.data_aug() : kind == 1 ? p_.data_clean() : p_.data_slow();
+      o.out = kind == 0   ? p_.data_aug()
+              : kind == 1 ? p_.data_clean()
+              : kind == 2 ? p_.data_slow()
+                          : p_.data_steps(aug);
       o.sim = sim_;
-      o.sim.seed = c_.seed + 10000 * std::uint64_t(kind);  // different flights, not the same ones undisturbed
-      o.label = kind == 0 ? "record (augmented)" : kind == 1 ? "record (clean)" : "record (slow pilot)";
+      // different flights, not the same ones undisturbed; clear of the step tests' seeds (30001…)
+      o.sim.seed = c_.seed + 10000 * std::uint64_t(kind < 3 ? kind : kind + 4);
+      o.label = kind == 0   ? "record (augmented)"
+                : kind == 1 ? "record (clean)"
+                : kind == 2 ? "record (slow pilot)"
+                : kind == 3 ? "record (step pilot, augmented)"
+                            : "record (step pilot, clean)";
       if (kind == 2) o.commander_sets = c_.slow_commander_sets;
+      if (kind >= 3) o.commander_sets = c_.step_pilot_commander_sets;
       fs::remove_all(o.out);
       const RecordResult r = record_dataset(expert, o);
       std::printf(
@@ -303,6 +318,7 @@ class Demo {
       TrainJob j =
           controller_job(v, v.augmented ? c_.controller_epochs : c_.controller_epochs + c_.retrain_epochs);
       j.data = {v.augmented ? p_.data_aug() : p_.data_clean()};
+      if (c_.step_pilot_minutes > 0) j.data.push_back(p_.data_steps(v.augmented));
       j.out = p_.ctrl(v.key, v.augmented);
       j.title = "controller, " + v.label + (v.augmented ? ", round 1" : "");
       j.prefix = "[ctrl " + v.key + (v.augmented ? " r1" : "") + "] ";
@@ -377,6 +393,7 @@ class Demo {
       if (!v.augmented) continue;
       TrainJob j = controller_job(v, c_.retrain_epochs);
       j.data = {p_.data_aug(), p_.data_dagger()};
+      if (c_.step_pilot_minutes > 0) j.data.push_back(p_.data_steps(true));
       j.init = p_.ctrl(v.key, true);
       j.sets.push_back("lr=1e-3");  // fine-tuning: a quarter of the first round's starting rate
       require(j.init, "train");

@@ -61,8 +61,9 @@ TEST(Demo, MiniatureRunsEveryStageAndWritesTheReport) {
   for (const auto& s : r.stages) names.push_back(s.stage);
   EXPECT_EQ(names,
             (std::vector<std::string>{"record", "train", "merge", "prune", "dagger", "steptest", "report"}));
-  // AND the three datasets have Train / Validation / Test flights
-  for (const char* d : {"data_augmented", "data_clean", "data_slow", "data_dagger"})
+  // AND every dataset has Train / Validation / Test flights
+  for (const char* d :
+       {"data_augmented", "data_clean", "data_slow", "data_steps", "data_steps_clean", "data_dagger"})
     for (const char* split : {"Train", "Validation", "Test"})
       EXPECT_GE(csv_count(out / "demo_work" / d / split), 1) << d << "/" << split;
   // AND the final network is a merged network pruned to the configured sizes
