@@ -13,6 +13,7 @@
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/expert/expert.hpp"
+#include "snnpilot/expert/fallback.hpp"
 #include "snnpilot/flight/json.hpp"
 #include "snnpilot/flight/svg_plot.hpp"
 #include "snnpilot/pipeline/flights.hpp"
@@ -451,12 +452,13 @@ class Demo {
     std::printf(
         "steptest %-28s %d runs: RMSE %.2f deg (true roll %.2f), avg SD %.2f, rise 10-90 %.0f ms, "
         "t50 %.0f ms, crashes %d, PID fallback would engage %llu times (%llu steps; rate error > 35 "
-        "deg/s on %llu steps), %.1f s wall\n",
+        "deg/s on %llu steps, longest stretch %d steps, engages at %d), %.1f s wall\n",
         e.label.c_str(), c_.runs, m.rmse_deg, e.step.metrics.true_roll.rmse_deg, m.avg_sd_deg,
         1000 * m.rise_time_s, 1000 * m.time_to_half_s, e.step.crashes,
         static_cast<unsigned long long>(e.step.fallback_engagements),
         static_cast<unsigned long long>(e.step.fallback_steps),
-        static_cast<unsigned long long>(e.step.rate_error_steps), e.step.wall_s);
+        static_cast<unsigned long long>(e.step.rate_error_steps), e.step.longest_over_steps,
+        expert::FallbackRule{}.engage_steps, e.step.wall_s);
     std::fflush(stdout);
   }
 
@@ -642,6 +644,9 @@ class Demo {
           .set("rate_error_steps", static_cast<long long>(e.step.rate_error_steps));
       r.set("fallback_engagements", static_cast<long long>(e.step.fallback_engagements));
       r.set("fallback_steps", static_cast<long long>(e.step.fallback_steps));
+      std::vector<double> longest;
+      for (const auto& run : e.step.runs) longest.push_back(run.longest_over_steps);
+      r.set("longest_over_steps", e.step.longest_over_steps).set("longest_over_steps_per_run", longest);
       r.set("rmse_per_run", m.est_roll.rmse_per_run);
       for (const auto& [label, a] : e.step.activity) {
         r.set("activity", a.activity).set("additions_per_step", a.ops_per_step);
@@ -694,7 +699,7 @@ class Demo {
   void write_table(const std::string& json) {
     struct Row {
       std::string label;
-      double rmse, rmse_true, sd, rt, t50, crashes, rate_err, act, adds, dense;
+      double rmse, rmse_true, sd, rt, t50, crashes, rate_err, longest, act, adds, dense;
       double p_rmse, p_sd, p_rt;
     };
     std::vector<Row> rows;
@@ -706,6 +711,7 @@ class Demo {
                       json_number(json, at, "avg_sd_deg"), json_number(json, at, "rise_10_90_ms"),
                       json_number(json, at, "t50_ms"), json_number(json, at, "crashes"),
                       json_number(json, at, "fallback_engagements"),
+                      json_number(json, at, "longest_over_steps"),
                       label == "PID" ? NAN : json_number(json, at, "activity"),
                       label == "PID" ? NAN : json_number(json, at, "additions_per_step"),
                       label == "PID" ? NAN : json_number(json, at, "dense_additions_per_step"), pr, ps, prt});
@@ -733,13 +739,18 @@ class Demo {
     md << "| controller | RMSE ours [deg] | RMSE paper | ratio to PID | avg SD ours | avg SD paper | rise "
           "10–90 % ours [ms] "
           "| time to 50 % ours [ms] | RT paper [ms] | RMSE true roll [deg] | crashes | PID fallback would "
-          "engage (times) "
+          "engage (times) | longest stretch over 35 °/s [steps; engages at "
+       << expert::FallbackRule{}.engage_steps
+       << "] "
           "| activity [%] | additions/step (event) | additions/step (dense) "
-          "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+          "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     html << "<table><tr><th>controller</th><th>RMSE ours</th><th>RMSE paper</th><th>ratio to PID</th><th>avg "
             "SD "
             "ours</th><th>avg SD paper</th><th>rise 10–90 % [ms]</th><th>t50 [ms]</th><th>RT paper "
-            "[ms]</th><th>RMSE true roll</th><th>crashes</th><th>PID fallback would engage</th><th>activity "
+            "[ms]</th><th>RMSE true roll</th><th>crashes</th><th>PID fallback would engage</th><th>longest "
+            "stretch over 35 °/s [steps; engages at "
+         << expert::FallbackRule{}.engage_steps
+         << "]</th><th>activity "
             "%</th><th>additions/step</th><th>dense additions/step</th></tr>\n";
     for (const auto& r : rows) {
       std::snprintf(b, sizeof b, "%-27s %11s %11s %9s %13s %8s %7s %7s %6s %8s %8s\n", r.label.c_str(),
@@ -760,6 +771,7 @@ class Demo {
                                    fmt("%.2f", r.rmse_true),
                                    fmt("%.0f", r.crashes),
                                    fmt("%.0f", r.rate_err),
+                                   fmt("%.0f", r.longest),
                                    fmt("%.1f", 100 * r.act),
                                    fmt("%.0f", r.adds),
                                    fmt("%.0f", r.dense)};
