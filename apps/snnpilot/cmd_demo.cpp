@@ -78,9 +78,10 @@ SNNPILOT_CLI_COMMANDS(90, "demo", [](CLI::App& root) {
   d->add_option("--record-minutes", o->record_minutes, "simulated minutes per dataset (augmented, clean)");
   d->add_option("--slow-minutes", o->slow_minutes,
                 "simulated minutes of a slower-stick recording added to the estimator's data (default 0)");
-  d->add_option("--step-pilot-minutes", o->step_pilot_minutes,
-                "simulated minutes of the step pilot (stick flicks, then 1-3 s holds), with and without the "
-                "disturbances, added to the controllers' data (0: none)");
+  d->add_option(
+      "--step-pilot-minutes", o->step_pilot_minutes,
+      "simulated minutes of the step pilot (stick flicks, then holds of about 1 s), with and without the "
+      "disturbances, added to the controllers' data (0: none)");
   d->add_option("--dagger-minutes", o->dagger_minutes, "simulated minutes of the second collection");
   d->add_option("--estimator-epochs", o->estimator_epochs, "estimator epochs");
   d->add_option("--controller-epochs", o->controller_epochs, "controller epochs, first round");

@@ -287,7 +287,8 @@ void run_steptest(const StepTestOptions& o) {
     j.set("fallback_engagements", static_cast<long long>(res.fallback_engagements))
         .set("fallback_steps", static_cast<long long>(res.fallback_steps))
         .set("fallback_engage_steps", snnpilot::expert::FallbackRule{}.engage_steps)
-        .set("longest_over_limit_steps_per_run", longest);
+        .set("longest_over_steps", res.longest_over_steps)
+        .set("longest_over_steps_per_run", longest);
     j.write(o.f.json);
   }
 }

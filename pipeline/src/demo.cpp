@@ -319,7 +319,10 @@ class Demo {
       TrainJob j =
           controller_job(v, v.augmented ? c_.controller_epochs : c_.controller_epochs + c_.retrain_epochs);
       j.data = {v.augmented ? p_.data_aug() : p_.data_clean()};
-      if (c_.step_pilot_minutes > 0) j.data.push_back(p_.data_steps(v.augmented));
+      if (c_.step_pilot_minutes > 0) {
+        require(p_.data_steps(v.augmented), "record");
+        j.data.push_back(p_.data_steps(v.augmented));
+      }
       j.out = p_.ctrl(v.key, v.augmented);
       j.title = "controller, " + v.label + (v.augmented ? ", round 1" : "");
       j.prefix = "[ctrl " + v.key + (v.augmented ? " r1" : "") + "] ";
@@ -394,7 +397,10 @@ class Demo {
       if (!v.augmented) continue;
       TrainJob j = controller_job(v, c_.retrain_epochs);
       j.data = {p_.data_aug(), p_.data_dagger()};
-      if (c_.step_pilot_minutes > 0) j.data.push_back(p_.data_steps(true));
+      if (c_.step_pilot_minutes > 0) {
+        require(p_.data_steps(true), "record");
+        j.data.push_back(p_.data_steps(true));
+      }
       j.init = p_.ctrl(v.key, true);
       j.sets.push_back("lr=1e-3");  // fine-tuning: a quarter of the first round's starting rate
       require(j.init, "train");
@@ -699,7 +705,7 @@ class Demo {
   void write_table(const std::string& json) {
     struct Row {
       std::string label;
-      double rmse, rmse_true, sd, rt, t50, crashes, rate_err, longest, act, adds, dense;
+      double rmse, rmse_true, sd, rt, t50, crashes, engagements, longest, act, adds, dense;
       double p_rmse, p_sd, p_rt;
     };
     std::vector<Row> rows;
@@ -723,7 +729,7 @@ class Demo {
     const double held = json_number(json, pos_snn, "held"), pos_runs = json_number(json, pos_snn, "runs");
     const auto& f = rows.front();
     const double ratio = f.rmse / pid;
-    res_.targets_met = f.crashes == 0 && f.rate_err == 0 && ratio <= 1.15 && held == pos_runs;
+    res_.targets_met = f.crashes == 0 && f.engagements == 0 && ratio <= 1.15 && held == pos_runs;
 
     std::ostringstream t, md, html;
     char b[512];
@@ -739,7 +745,7 @@ class Demo {
     md << "| controller | RMSE ours [deg] | RMSE paper | ratio to PID | avg SD ours | avg SD paper | rise "
           "10–90 % ours [ms] "
           "| time to 50 % ours [ms] | RT paper [ms] | RMSE true roll [deg] | crashes | PID fallback would "
-          "engage (times) | longest stretch over 35 °/s [steps; engages at "
+          "engage (times) | longest stretch over 35 °/s, max of runs [steps; engages at "
        << expert::FallbackRule{}.engage_steps
        << "] "
           "| activity [%] | additions/step (event) | additions/step (dense) "
@@ -748,7 +754,7 @@ class Demo {
             "SD "
             "ours</th><th>avg SD paper</th><th>rise 10–90 % [ms]</th><th>t50 [ms]</th><th>RT paper "
             "[ms]</th><th>RMSE true roll</th><th>crashes</th><th>PID fallback would engage</th><th>longest "
-            "stretch over 35 °/s [steps; engages at "
+            "stretch over 35 °/s, max of runs [steps; engages at "
          << expert::FallbackRule{}.engage_steps
          << "]</th><th>activity "
             "%</th><th>additions/step</th><th>dense additions/step</th></tr>\n";
@@ -770,7 +776,7 @@ class Demo {
                                    fmt("%.0f", r.p_rt),
                                    fmt("%.2f", r.rmse_true),
                                    fmt("%.0f", r.crashes),
-                                   fmt("%.0f", r.rate_err),
+                                   fmt("%.0f", r.engagements),
                                    fmt("%.0f", r.longest),
                                    fmt("%.1f", 100 * r.act),
                                    fmt("%.0f", r.adds),
@@ -790,7 +796,7 @@ class Demo {
         "final SNN / PID RMSE: %.3f (paper 3.03 / 2.67 = 1.13; target <= 1.15, aim 1.05); crashes %0.f "
         "of %d runs; PID fallback would engage %.0f times; position step held in %.0f/%.0f runs -> "
         "targets %s\n",
-        ratio, f.crashes, c_.runs, f.rate_err, held, pos_runs, res_.targets_met ? "MET" : "NOT MET");
+        ratio, f.crashes, c_.runs, f.engagements, held, pos_runs, res_.targets_met ? "MET" : "NOT MET");
     t << b;
     md << "\n" << b;
     html << "<p>" << b << "</p>\n";

@@ -53,6 +53,9 @@ TEST(Fallback, EngagesOnlyAfterTheErrorPersistsAndReleasesAfterItStaysLow) {
   for (int k = 0; k < 249; ++k) EXPECT_TRUE(m.update(rule, calm, imu)) << k;
   EXPECT_FALSE(m.update(rule, calm, imu));
   EXPECT_EQ(m.engaged_steps, 250u);
+  // AND a shorter stretch later leaves the longest one as it was
+  for (int k = 0; k < 5; ++k) m.update(rule, big, imu);
+  EXPECT_EQ(m.longest_over, 25);
   // AND an unreadable step (NaN) neither engages nor releases it
   FallbackMonitor n;
   for (int k = 0; k < 24; ++k) n.update(rule, 100.0f);

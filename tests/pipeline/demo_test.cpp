@@ -141,8 +141,8 @@ TEST(StepTest, ExpertFliesTheAttitudeStepWithoutCrashAndTracks) {
   EXPECT_GT(r.metrics.est_roll.rmse_deg, 0.5);
   EXPECT_LT(r.metrics.est_roll.rmse_deg, 5.0);
   EXPECT_TRUE(r.activity.empty());
-  // AND each 20° edge puts the rate error over 35 deg/s for a stretch (the PID's own transient) that stays
-  // short of the switch's 25 steps: the margin steptest prints per run
+  // AND in each run the longest stretch with the rate error over 35 deg/s (the PID's own transient at the
+  // edges) stays short of the switch's 25 steps: the margin steptest prints per run
   EXPECT_EQ(r.fallback_engagements, 0u);
   int longest = 0;
   for (const auto& run : r.runs) {

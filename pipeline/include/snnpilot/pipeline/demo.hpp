@@ -37,14 +37,15 @@ struct DemoConfig {
   double slow_minutes = 0;
   std::vector<std::string> slow_commander_sets{"manual.min_bw_radps=0.5", "manual.max_bw_radps=5"};
   /// Two more recordings for the controllers (0: none): a pilot who flicks the stick and rests on the new
-  /// target for 1–3 s — the step test's manoeuvre, at random amplitudes on both axes — with the disturbances
-  /// (added to the augmented variants' data) and without (the clean variants'). The manual pilot's fast
-  /// stick rests for a fraction of a second only, so its data hardly has a sharp edge followed by a hold.
-  /// Off by default: with 15 minutes the final controller's own margin to the PID fallback widened, but the
-  /// final SNN engaged the switch more often (pipeline/README.md has the figures).
+  /// target for 1 s (the commander's dwell, U(1, 4)/bandwidth, is under min_dwell_s at these bandwidths;
+  /// a new segment may cut it short) — the step test's manoeuvre, at random amplitudes on both axes — with
+  /// the disturbances (added to the augmented variants' data) and without (the clean variants'). The manual
+  /// pilot's fast stick rests for a fraction of a second only, so its data hardly has a sharp edge followed
+  /// by a hold. Off by default: with 15 minutes the final controller's own margin to the PID fallback
+  /// widened, but the final SNN engaged the switch more often (pipeline/README.md has the figures).
   double step_pilot_minutes = 0;
   std::vector<std::string> step_pilot_commander_sets{"manual.min_bw_radps=15", "manual.max_bw_radps=60",
-                                                     "manual.min_dwell_s=1.0", "manual.max_dwell_s=3.0"};
+                                                     "manual.min_dwell_s=1.0"};
 
   // Training (recipes in trainer/recipes; these override their keys)
   int estimator_epochs = 220;
