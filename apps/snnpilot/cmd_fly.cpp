@@ -282,13 +282,7 @@ void run_steptest(const StepTestOptions& o) {
         .set("true_roll", sig(m.true_roll))
         .set("svg", o.svg)
         .set("wall_s", wall);
-    std::vector<double> longest;
-    for (const auto& run : res.runs) longest.push_back(run.longest_over_steps);
-    j.set("fallback_engagements", static_cast<long long>(res.fallback_engagements))
-        .set("fallback_steps", static_cast<long long>(res.fallback_steps))
-        .set("fallback_engage_steps", snnpilot::expert::FallbackRule{}.engage_steps)
-        .set("longest_over_steps", res.longest_over_steps)
-        .set("longest_over_steps_per_run", longest);
+    pipeline::set_fallback_figures(j, res);
     j.write(o.f.json);
   }
 }

@@ -646,13 +646,8 @@ class Demo {
       r.set("rmse_deg", m.est_roll.rmse_deg).set("rmse_true_deg", m.true_roll.rmse_deg);
       r.set("avg_sd_deg", m.est_roll.avg_sd_deg).set("rise_10_90_ms", 1000 * m.est_roll.rise_time_s);
       r.set("t50_ms", 1000 * m.est_roll.time_to_half_s).set("overshoot_pct", m.est_roll.overshoot_pct);
-      r.set("crashes", e.step.crashes)
-          .set("rate_error_steps", static_cast<long long>(e.step.rate_error_steps));
-      r.set("fallback_engagements", static_cast<long long>(e.step.fallback_engagements));
-      r.set("fallback_steps", static_cast<long long>(e.step.fallback_steps));
-      std::vector<double> longest;
-      for (const auto& run : e.step.runs) longest.push_back(run.longest_over_steps);
-      r.set("longest_over_steps", e.step.longest_over_steps).set("longest_over_steps_per_run", longest);
+      r.set("crashes", e.step.crashes);
+      set_fallback_figures(r, e.step);
       r.set("rmse_per_run", m.est_roll.rmse_per_run);
       for (const auto& [label, a] : e.step.activity) {
         r.set("activity", a.activity).set("additions_per_step", a.ops_per_step);

@@ -10,6 +10,7 @@
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/params.hpp"
 #include "snnpilot/expert/expert.hpp"
+#include "snnpilot/expert/fallback.hpp"
 #include "snnpilot/flight/sim_loop.hpp"
 #include "snnpilot/recorder/dataset.hpp"
 #include "snnpilot/sim/simulator.hpp"
@@ -254,6 +255,17 @@ StepTestResult run_step_test(Controller& c, const StepTestOptions& o) {
   if (o.profile == "step") res.metrics = flight::step_test_metrics(rolls);
   for (const auto& [label, st] : stages) res.activity.push_back({label, snn_control::activity_report(*st)});
   return res;
+}
+
+void set_fallback_figures(flight::JsonObject& j, const StepTestResult& r) {
+  std::vector<double> longest;
+  for (const auto& run : r.runs) longest.push_back(run.longest_over_steps);
+  j.set("fallback_engagements", static_cast<long long>(r.fallback_engagements))
+      .set("fallback_steps", static_cast<long long>(r.fallback_steps))
+      .set("rate_error_steps", static_cast<long long>(r.rate_error_steps))
+      .set("fallback_engage_steps", expert::FallbackRule{}.engage_steps)
+      .set("longest_over_steps", r.longest_over_steps)
+      .set("longest_over_steps_per_run", longest);
 }
 
 }  // namespace snnpilot::pipeline

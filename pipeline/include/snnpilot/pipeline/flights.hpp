@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "snnpilot/commander/commander.hpp"
+#include "snnpilot/flight/json.hpp"
 #include "snnpilot/flight/metrics.hpp"
 #include "snnpilot/sim/params.hpp"
 #include "snnpilot/snn_control/snn_controllers.hpp"
@@ -120,6 +121,11 @@ struct StepTestResult {
 /// Flies `runs` runs of the profile (seeds base, base + 1, …), the expert in shadow beside an SNN (its
 /// complementary-filter estimate is the "estimated roll", as on the paper's drone).
 StepTestResult run_step_test(Controller& c, const StepTestOptions& o);
+
+/// The runtime-assurance figures of a step test into `j`, one spelling for `snnpilot steptest --json` and
+/// the demo's results.json: fallback_engagements, fallback_steps, rate_error_steps, fallback_engage_steps,
+/// longest_over_steps and longest_over_steps_per_run.
+void set_fallback_figures(flight::JsonObject& j, const StepTestResult& r);
 
 /// The position test's x target at time t (s) for the default commander (0 → pos_step_x_m → 0).
 double position_target_x(double t_s);
