@@ -242,30 +242,38 @@ class Demo {
   // 1. The expert flies the manual profile: with the paper's disturbances (augmented) and without.
   void record() {
     expert::ExpertController expert;
-    // augmented, clean, (for the estimator) a slower pilot with disturbances, and (for the controllers) the
-    // step pilot with and without them
-    for (const int kind : {0, 1, 2, 3, 4}) {
-      if (kind == 2 && c_.slow_minutes <= 0) continue;
-      if (kind >= 3 && c_.step_pilot_minutes <= 0) continue;
-      const bool aug = kind != 1 && kind != 4;
+    // One row per recording. Seeds: different flights, not the same ones undisturbed, and clear of the step
+    // tests' (30001…).
+    struct Recording {
+      const char* label;
+      std::string out;
+      double minutes;
+      bool disturbed, optional;  // optional: skipped at 0 minutes
+      std::uint64_t seed_offset;
+      std::vector<std::string> commander_sets;
+    };
+    const Recording recordings[] = {
+        {"record (augmented)", p_.data_aug(), c_.record_minutes, true, false, 0, {}},
+        {"record (clean)", p_.data_clean(), c_.record_minutes, false, false, 10000, {}},
+        // for the estimator
+        {"record (slow pilot)", p_.data_slow(), c_.slow_minutes, true, true, 20000, c_.slow_commander_sets},
+        // for the controllers
+        {"record (step pilot, augmented)", p_.data_steps(true), c_.step_pilot_minutes, true, true, 70000,
+         c_.step_pilot_commander_sets},
+        {"record (step pilot, clean)", p_.data_steps(false), c_.step_pilot_minutes, false, true, 80000,
+         c_.step_pilot_commander_sets},
+    };
+    for (const Recording& rec : recordings) {
+      if (rec.optional && rec.minutes <= 0) continue;
       RecordOptions o;
-      o.minutes = kind == 2 ? c_.slow_minutes : kind >= 3 ? c_.step_pilot_minutes : c_.record_minutes;
+      o.minutes = rec.minutes;
       o.flight_minutes = c_.flight_minutes;
-      o.disturbance = aug ? c_.disturbance : "off";
-      o.out = kind == 0   ? p_.data_aug()
-              : kind == 1 ? p_.data_clean()
-              : kind == 2 ? p_.data_slow()
-                          : p_.data_steps(aug);
+      o.disturbance = rec.disturbed ? c_.disturbance : "off";
+      o.out = rec.out;
       o.sim = sim_;
-      // different flights, not the same ones undisturbed; clear of the step tests' seeds (30001…)
-      o.sim.seed = c_.seed + 10000 * std::uint64_t(kind < 3 ? kind : kind + 4);
-      o.label = kind == 0   ? "record (augmented)"
-                : kind == 1 ? "record (clean)"
-                : kind == 2 ? "record (slow pilot)"
-                : kind == 3 ? "record (step pilot, augmented)"
-                            : "record (step pilot, clean)";
-      if (kind == 2) o.commander_sets = c_.slow_commander_sets;
-      if (kind >= 3) o.commander_sets = c_.step_pilot_commander_sets;
+      o.sim.seed = c_.seed + rec.seed_offset;
+      o.label = rec.label;
+      o.commander_sets = rec.commander_sets;
       fs::remove_all(o.out);
       const RecordResult r = record_dataset(expert, o);
       std::printf(
