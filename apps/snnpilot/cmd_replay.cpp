@@ -1,5 +1,6 @@
 // snnpilot replay LOG.csv --model MODEL: a network run open loop on a logged flight, and the paper's delay
 // analysis (Pearson correlation of its torques with the logged PID targets for shifts 0…12 steps).
+#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -17,7 +18,26 @@ struct ReplayOptions {
   std::string log;
   std::string model;
   int max_shift = 12;
+  std::string out;  ///< optional CSV: per row, the network's outputs beside their logged targets
 };
+
+/// timestamp, then for each output `NAME` (the network's, Crazyflie units) and `target:NAME` (the log's).
+void write_outputs_csv(const std::string& path, const std::vector<TrainingSample>& rows,
+                       const std::vector<std::string>& names, const snn::Matrix& out,
+                       const snn::Matrix& target) {
+  std::ofstream f(path);
+  if (!f) throw Error("replay: cannot write `" + path + "` (check that its folder exists and is writable)");
+  f << "timestamp";
+  for (auto& n : names) f << "," << n << ",target:" << n;
+  f << "\n";
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    f << rows[i].timestamp;
+    for (Eigen::Index k = 0; k < out.rows(); ++k)
+      f << "," << out(k, static_cast<Eigen::Index>(i)) << "," << target(k, static_cast<Eigen::Index>(i));
+    f << "\n";
+  }
+  if (!f) throw Error("replay: writing `" + path + "` failed (disk full?)");
+}
 
 void run_replay(const ReplayOptions& o) {
   const snn::BlobReport b = snn::validate_blob(snn::read_file_bytes(o.model));
@@ -47,6 +67,10 @@ void run_replay(const ReplayOptions& o) {
             << net->params().name << "\" version " << net->version() << "\n";
   std::cout << "Pearson r of the network's output at t + shift with the logged target at t:\n" << d.table();
   std::cout << "best shift: " << d.best_shift << " steps (" << d.best_shift * 2 << " ms)\n";
+  if (!o.out.empty()) {
+    write_outputs_csv(o.out, rows, names, out, target);
+    std::cout << "outputs and targets per row: " << o.out << "\n";
+  }
 }
 
 }  // namespace
@@ -60,5 +84,7 @@ SNNPILOT_CLI_COMMANDS(61, "replay", [](CLI::App& root) {
   c->add_option("--max-shift", o->max_shift, "largest shift, in 2 ms steps")
       ->check(CLI::Range(0, 500))
       ->capture_default_str();
+  c->add_option("--out", o->out,
+                "write a CSV: timestamp, then each output and its logged target (target:NAME) per row");
   c->callback([o] { run_replay(*o); });
 });

@@ -6,6 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/framework/container.hpp"
@@ -250,4 +253,51 @@ TEST(Replay, CliReportsCorrelationPerShiftOnARecordedFlight) {
     EXPECT_NE(out.find("\n| " + std::to_string(s) + " "), std::string::npos) << out;
   EXPECT_NE(out.find("r pid_rate.roll_output-outI"), std::string::npos) << out;
   EXPECT_NE(out.find("best shift:"), std::string::npos) << out;
+}
+
+TEST(Replay, CliWritesOutputsBesideTargetsPerRow) {
+  // GIVEN a fresh controller network and a short recorded dataset
+  const fs::path dir = fs::path(SNNPILOT_BINARY_DIR) / "tests" / "replay" / "cli_out";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string out;
+  const std::string cli = SNNPILOT_CLI;
+  ASSERT_EQ(run(cli + " weights init --kind controller --out " + (dir / "c.snnw").string(), &out), 0) << out;
+  ASSERT_EQ(run(cli + " record --minutes 0.05 --out " + (dir / "data").string(), &out), 0) << out;
+  std::string log;
+  for (auto& e : fs::recursive_directory_iterator(dir / "data"))
+    if (e.path().extension() == ".csv") log = e.path().string();
+  ASSERT_FALSE(log.empty());
+  // WHEN `snnpilot replay --out` runs it
+  const fs::path csv = dir / "outputs.csv";
+  ASSERT_EQ(
+      run(cli + " replay " + log + " --model " + (dir / "c.snnw").string() + " --out " + csv.string(), &out),
+      0)
+      << out;
+  // THEN the CSV has one row per logged row: the timestamp, then each torque and its logged target,
+  // and the targets are the PID output minus its integral (what the network is trained on)
+  const auto rows = recorder::read_flight_csv(log);
+  std::ifstream f(csv);
+  std::string header;
+  std::getline(f, header);
+  EXPECT_EQ(header,
+            "timestamp,pid_rate.roll_output-outI,target:pid_rate.roll_output-outI,pid_rate.pitch_output-outI,"
+            "target:pid_rate.pitch_output-outI,pid_rate.yaw_output-outI,target:pid_rate.yaw_output-outI");
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(f, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), rows.size());
+  const std::size_t k = rows.size() / 2;
+  std::stringstream ss(lines[k]);
+  std::vector<double> v;
+  for (std::string c; std::getline(ss, c, ',');) v.push_back(std::stod(c));
+  ASSERT_EQ(v.size(), 7u);
+  EXPECT_NEAR(v[0], rows[k].timestamp, 1e-3);
+  EXPECT_NEAR(v[2], rows[k].pid_rate_roll_output - rows[k].pid_rate_roll_outI, 0.5);
+  EXPECT_NEAR(v[6], rows[k].pid_rate_yaw_output - rows[k].pid_rate_yaw_outI, 0.5);
+  // AND a folder that does not exist is refused with the path
+  EXPECT_NE(run(cli + " replay " + log + " --model " + (dir / "c.snnw").string() + " --out " +
+                    (dir / "no" / "such" / "o.csv").string(),
+                &out),
+            0);
+  EXPECT_NE(out.find("no/such/o.csv"), std::string::npos) << out;
 }
