@@ -242,8 +242,8 @@ class Demo {
   // 1. The expert flies the manual profile: with the paper's disturbances (augmented) and without.
   void record() {
     expert::ExpertController expert;
-    // One row per recording. Seeds: different flights, not the same ones undisturbed, and clear of the step
-    // tests' (30001…).
+    // One row per recording. Seeds: different flights, not the same ones undisturbed, and clear of the
+    // second collection's (seed + 20000) and the step and position tests' (seed + 30000).
     struct Recording {
       const char* label;
       std::string out;
@@ -256,7 +256,7 @@ class Demo {
         {"record (augmented)", p_.data_aug(), c_.record_minutes, true, false, 0, {}},
         {"record (clean)", p_.data_clean(), c_.record_minutes, false, false, 10000, {}},
         // for the estimator
-        {"record (slow pilot)", p_.data_slow(), c_.slow_minutes, true, true, 20000, c_.slow_commander_sets},
+        {"record (slow pilot)", p_.data_slow(), c_.slow_minutes, true, true, 60000, c_.slow_commander_sets},
         // for the controllers
         {"record (step pilot, augmented)", p_.data_steps(true), c_.step_pilot_minutes, true, true, 70000,
          c_.step_pilot_commander_sets},
