@@ -210,38 +210,6 @@ TEST(Recipe, BadValuesNameFileLineAndRange) {
   }
 }
 
-TEST(Recipe, RateWeightsGrowWithTheRollAndPitchRateAndAverageOne) {
-  // GIVEN the estimator's recipe with loss_rate_weight 4 and a batch of 2 sequences × 3 steps whose
-  // gyro x/y read 0, 50 and 100 deg/s in total (|x| + |y|, signs mixed)
-  TrainConfig cfg = load_recipe(std::string(SNNPILOT_SOURCE_DIR) + "/trainer/recipes/estimator.xml",
-                                {"loss_rate_weight=4", "skip_steps=1", "seq_len=10"});
-  SequenceBatch<float> batch;
-  batch.steps = 3;
-  batch.batch = 2;
-  batch.inputs = Mat<float>::Zero(6, 6);
-  const float s = cfg.columns.input_scales[0];  // gyro.x, gyro.y: the same scale in this recipe
-  ASSERT_FLOAT_EQ(cfg.columns.input_scales[1], s);
-  const float rate[3] = {0, 50, 100};
-  for (int t = 0; t < 3; ++t)
-    for (int b = 0; b < 2; ++b) {
-      batch.inputs(0, t * 2 + b) = -0.5f * rate[t] * s;
-      batch.inputs(1, t * 2 + b) = 0.5f * rate[t] * s;
-      batch.inputs(2, t * 2 + b) = 500.0f * s;  // gyro.z does not count
-    }
-  // WHEN the step weights are computed
-  const Mat<float> w = rate_step_weights(cfg, batch);
-  // THEN they are 1 + 4·rate/100 = 1, 3, 5, divided by the mean over the scored steps (t ≥ 1: 4)
-  ASSERT_EQ(w.cols(), 6);
-  for (int b = 0; b < 2; ++b) {
-    EXPECT_NEAR(w(0, 0 * 2 + b), 1.0f / 4.0f, 1e-6);
-    EXPECT_NEAR(w(0, 1 * 2 + b), 3.0f / 4.0f, 1e-6);
-    EXPECT_NEAR(w(0, 2 * 2 + b), 5.0f / 4.0f, 1e-6);
-  }
-  // AND with loss_rate_weight 0 (the default) there are none: every step weighs 1
-  cfg.loss_rate_weight = 0;
-  EXPECT_EQ(rate_step_weights(cfg, batch).size(), 0);
-}
-
 TEST(Recipe, SynapseTimeConstantsSpreadLogUniformlyOverTheLifNeurons) {
   // GIVEN the estimator recipe with time constants from 4 ms to 2 s
   const std::string dir = std::string(SNNPILOT_SOURCE_DIR) + "/trainer/recipes/";

@@ -5,9 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
-#include <vector>
 
-#include "snnpilot/common/error.hpp"
 #include "snnpilot/trainer/loss.hpp"
 #include "snnpilot/trainer/optim.hpp"
 
@@ -84,43 +82,6 @@ TEST(Loss, EachSequenceCanSkipItsOwnSteps) {
   const LossValue both = sequence_loss<double>(y, tgt, 40, 2, 20.0, {20, 40}, 2, o, nullptr);
   EXPECT_DOUBLE_EQ(both.mse, alone.mse);
   EXPECT_NEAR(alone.mse, 1.0, 1e-12);  // steps 20..39 of sequence 0 are wrong by 1
-}
-
-TEST(Loss, StepWeightsScaleEachStepsErrorTermsButNotPearson) {
-  // GIVEN 2 sequences of 30 steps of 2 outputs, wrong by 1 everywhere
-  const Mat<double> tgt = sine(2, 30, 2, 0.4);
-  const Mat<double> y = (tgt.array() + 1.0).matrix();
-  LossOptions o;
-  o.mse_weight = 1.0;
-  o.smooth_l1_weight = 1.0;
-  o.smooth_l1_beta = 0.5;
-  o.pearson_weight = 0.5;
-  const std::vector<int> skips{0, 0};
-  Mat<double> g0, g1;
-  const LossValue plain = sequence_loss<double>(y, tgt, 30, 2, 60.0, skips, 2, o, &g0);
-  // WHEN every step weighs 1 THEN the loss and its gradient are the unweighted ones
-  Mat<double> w = Mat<double>::Ones(1, 60);
-  LossValue v = sequence_loss<double>(y, tgt, 30, 2, 60.0, skips, 2, o, &g1, &w);
-  EXPECT_DOUBLE_EQ(v.mse, plain.mse);
-  EXPECT_DOUBLE_EQ(v.smooth_l1, plain.smooth_l1);
-  EXPECT_EQ((g1 - g0).norm(), 0.0);
-  // WHEN step 7 of sequence 1 weighs 4 THEN that step's MSE and smooth-L1 terms count 4 times,
-  // its gradient is 4 times the MSE/smooth-L1 part, and ρ (a property of whole sequences) is unchanged
-  const Eigen::Index c = 7 * 2 + 1;
-  w(0, c) = 4.0;
-  v = sequence_loss<double>(y, tgt, 30, 2, 60.0, skips, 2, o, &g1, &w);
-  EXPECT_NEAR(v.mse, plain.mse + 3.0 * 2 * 1.0 / (60.0 * 2), 1e-12);  // 2 outputs, d = 1
-  EXPECT_NEAR(v.smooth_l1, plain.smooth_l1 + 3.0 * 2 * (1.0 - 0.25) / (60.0 * 2), 1e-12);
-  EXPECT_DOUBLE_EQ(v.rho, plain.rho);
-  Mat<double> g_err;  // the MSE/smooth-L1 part alone
-  LossOptions no_p = o;
-  no_p.pearson_weight = 0.0;
-  sequence_loss<double>(y, tgt, 30, 2, 60.0, skips, 2, no_p, &g_err);
-  for (int k = 0; k < 2; ++k) EXPECT_NEAR(g1(k, c) - g0(k, c), 3.0 * g_err(k, c), 1e-15);
-  EXPECT_EQ(g1(0, c - 1), g0(0, c - 1));
-  // AND weights of another shape are refused
-  const Mat<double> bad = Mat<double>::Ones(1, 59);
-  EXPECT_THROW(sequence_loss<double>(y, tgt, 30, 2, 60.0, skips, 2, o, &g1, &bad), Error);
 }
 
 TEST(Loss, GradientMatchesFiniteDifferences) {

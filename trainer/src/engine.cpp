@@ -116,7 +116,7 @@ class DenormalsOff {
 template <class S>
 struct BpttEngine<S>::Chunk {
   BpttWorker<S> worker;
-  Mat<S> inputs, targets, grad_y, weights;
+  Mat<S> inputs, targets, grad_y;
   NetTensors<S> grad;
   LossValue loss;
   std::vector<int> skips;  ///< per sequence of the chunk: unscored steps (capacity kept between passes)
@@ -158,10 +158,6 @@ LossValue BpttEngine<S>::run(const NetTensors<S>& params, const SequenceBatch<S>
     const int k = batch.skip.empty() ? loss.skip_steps : batch.skip[static_cast<std::size_t>(b)];
     return std::min(std::max(k, 0), T);
   };
-  const bool weighted = batch.weights.size() > 0;
-  if (weighted && (batch.weights.rows() != 1 || batch.weights.cols() != static_cast<Eigen::Index>(T) * B))
-    throw Error("bptt: the batch has step weights " + std::to_string(batch.weights.rows()) + "×" +
-                std::to_string(batch.weights.cols()) + " for " + std::to_string(T * B) + " steps");
   double total_scored = 0;
   for (int b = 0; b < B; ++b) total_scored += T - skip_of(b);
   auto job = [&](int w) {
@@ -174,21 +170,17 @@ LossValue BpttEngine<S>::run(const NetTensors<S>& params, const SequenceBatch<S>
       c.inputs.resize(batch.inputs.rows(), cols);
     if (c.targets.rows() != batch.targets.rows() || c.targets.cols() != cols)
       c.targets.resize(batch.targets.rows(), cols);
-    if (weighted && c.weights.cols() != cols) c.weights.resize(1, cols);
     for (int t = 0; t < T; ++t) {
       c.inputs.middleCols(static_cast<Eigen::Index>(t) * bw, bw) =
           batch.inputs.middleCols(static_cast<Eigen::Index>(t) * B + b0, bw);
       c.targets.middleCols(static_cast<Eigen::Index>(t) * bw, bw) =
           batch.targets.middleCols(static_cast<Eigen::Index>(t) * B + b0, bw);
-      if (weighted)
-        c.weights.middleCols(static_cast<Eigen::Index>(t) * bw, bw) =
-            batch.weights.middleCols(static_cast<Eigen::Index>(t) * B + b0, bw);
     }
     const Mat<S>& out = c.worker.forward(arch_, params, c.inputs, T, bw, options_);
     c.skips.resize(static_cast<std::size_t>(bw));
     for (int b = 0; b < bw; ++b) c.skips[static_cast<std::size_t>(b)] = skip_of(b0 + b);
-    c.loss = sequence_loss<S>(out, c.targets, T, bw, total_scored, c.skips, B, loss,
-                              grad ? &c.grad_y : nullptr, weighted ? &c.weights : nullptr);
+    c.loss =
+        sequence_loss<S>(out, c.targets, T, bw, total_scored, c.skips, B, loss, grad ? &c.grad_y : nullptr);
     if (grad) {
       if (c.grad.layers.size() != params.layers.size() || c.grad.size() != params.size()) c.grad = params;
       c.grad.set_constant(S(0));

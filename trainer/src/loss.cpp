@@ -19,16 +19,12 @@ LossValue sequence_loss(const Mat<S>& y, const Mat<S>& target, int steps, int ba
 
 template <class S>
 LossValue sequence_loss(const Mat<S>& y, const Mat<S>& target, int steps, int batch, double total_scored,
-                        const std::vector<int>& skips, int total_batch, const LossOptions& o, Mat<S>* grad,
-                        const Mat<S>* weights) {
+                        const std::vector<int>& skips, int total_batch, const LossOptions& o, Mat<S>* grad) {
   const Eigen::Index cols = static_cast<Eigen::Index>(steps) * batch;
   if (y.cols() != cols || target.cols() != cols || y.rows() != target.rows())
     throw Error("loss: outputs " + std::to_string(y.rows()) + "×" + std::to_string(y.cols()) +
                 " and targets " + std::to_string(target.rows()) + "×" + std::to_string(target.cols()) +
                 " differ");
-  if (weights && (weights->rows() != 1 || weights->cols() != cols))
-    throw Error("loss: step weights " + std::to_string(weights->rows()) + "×" +
-                std::to_string(weights->cols()) + " for " + std::to_string(cols) + " steps");
   if (skips.size() != static_cast<std::size_t>(batch))
     throw Error("loss: " + std::to_string(skips.size()) + " skip counts for " + std::to_string(batch) +
                 " sequences");
@@ -47,22 +43,21 @@ LossValue sequence_loss(const Mat<S>& y, const Mat<S>& target, int steps, int ba
     for (int b = 0; b < batch; ++b) {
       if (t < skip_of(b)) continue;
       const Eigen::Index c = static_cast<Eigen::Index>(t) * batch + b;
-      const double wn = (weights ? double((*weights)(0, c)) : 1.0) / n_el;
       for (int k = 0; k < n_out; ++k) {
         const double d = double(y(k, c)) - double(target(k, c));
         double g = 0.0;
         if (o.mse_weight != 0.0) {
-          r.mse += d * d * wn;
-          g += o.mse_weight * 2.0 * d * wn;
+          r.mse += d * d / n_el;
+          g += o.mse_weight * 2.0 * d / n_el;
         }
         if (o.smooth_l1_weight != 0.0) {
           const double a = std::fabs(d);
           if (a < beta) {
-            r.smooth_l1 += 0.5 * d * d / beta * wn;
-            g += o.smooth_l1_weight * d / beta * wn;
+            r.smooth_l1 += 0.5 * d * d / beta / n_el;
+            g += o.smooth_l1_weight * d / beta / n_el;
           } else {
-            r.smooth_l1 += (a - 0.5 * beta) * wn;
-            g += o.smooth_l1_weight * (d > 0 ? 1.0 : -1.0) * wn;
+            r.smooth_l1 += (a - 0.5 * beta) / n_el;
+            g += o.smooth_l1_weight * (d > 0 ? 1.0 : -1.0) / n_el;
           }
         }
         if (grad) (*grad)(k, c) = static_cast<S>(g);
@@ -113,10 +108,8 @@ template LossValue sequence_loss<float>(const Mat<float>&, const Mat<float>&, in
 template LossValue sequence_loss<double>(const Mat<double>&, const Mat<double>&, int, int, int,
                                          const LossOptions&, Mat<double>*);
 template LossValue sequence_loss<float>(const Mat<float>&, const Mat<float>&, int, int, double,
-                                        const std::vector<int>&, int, const LossOptions&, Mat<float>*,
-                                        const Mat<float>*);
+                                        const std::vector<int>&, int, const LossOptions&, Mat<float>*);
 template LossValue sequence_loss<double>(const Mat<double>&, const Mat<double>&, int, int, double,
-                                         const std::vector<int>&, int, const LossOptions&, Mat<double>*,
-                                         const Mat<double>*);
+                                         const std::vector<int>&, int, const LossOptions&, Mat<double>*);
 
 }  // namespace snnpilot::trainer

@@ -76,10 +76,6 @@ const ParamTable& recipe_table() {
                 "take-off"),
       // Loss.
       param_double("loss_mse", 1.0, "", 0.0, 1e6, "weight of the MSE"),
-      param_double(
-          "loss_rate_weight", 0.0, "per 100 deg/s", 0.0, 1000.0,
-          "a step's MSE/smooth-L1 weight is 1 + this × (|gyro.x| + |gyro.y|) / 100 deg/s, normalised "
-          "to a mean of 1 per batch (fast rotations count more; 0: every step alike)"),
       param_double("loss_smooth_l1", 0.0, "", 0.0, 1e6, "weight of the smooth-L1 loss"),
       param_double("smooth_l1_beta", 1.0, "", 1e-6, 1e6,
                    "smooth-L1 switches from quadratic to linear at |error| = beta"),
@@ -199,7 +195,6 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
                                                       std::to_string(c.flight_start_skip_steps) +
                                                       ") leaves nothing of a sequence of seq_len " +
                                                       std::to_string(c.seq_len) + " steps to score");
-  c.loss_rate_weight = p.get_double("loss_rate_weight");
   c.loss.mse_weight = p.get_double("loss_mse");
   c.loss.smooth_l1_weight = p.get_double("loss_smooth_l1");
   c.loss.smooth_l1_beta = p.get_double("smooth_l1_beta");

@@ -1,6 +1,5 @@
 #include "snnpilot/trainer/training.hpp"
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -231,7 +230,6 @@ EpochRecord Training::run_epoch() {
     }
     train_.fill(sel, cfg_.seq_len, batch_);
     set_skips(sel, batch_);
-    set_weights(batch_);
     const auto tb = Clock::now();
     const LossValue lv = engine_->loss_and_gradient(params_, batch_, cfg_.loss, grad_);
     norm_sum += optimizer_->step(params_, grad_, masks_, r.lr);
@@ -271,39 +269,6 @@ void Training::set_skips(const std::vector<Window>& windows, SequenceBatch<float
     batch.skip[b] = std::min(windows[b].start == 0 ? at_start : cfg_.loss.skip_steps, T);
 }
 
-Mat<float> rate_step_weights(const TrainConfig& cfg, const SequenceBatch<float>& batch) {
-  Mat<float> w;
-  if (cfg.loss_rate_weight <= 0) return w;
-  const auto& in = cfg.columns.inputs;
-  const auto gx = std::find(in.begin(), in.end(), "gyro.x") - in.begin();
-  const auto gy = std::find(in.begin(), in.end(), "gyro.y") - in.begin();
-  if (gx >= static_cast<std::ptrdiff_t>(in.size()) || gy >= static_cast<std::ptrdiff_t>(in.size()) ||
-      cfg.columns.input_scales.size() != in.size() ||
-      batch.inputs.rows() != static_cast<Eigen::Index>(in.size()))
-    throw Error("loss_rate_weight: the batch's inputs do not hold gyro.x and gyro.y with their scales");
-  const float sx = cfg.columns.input_scales[static_cast<std::size_t>(gx)];
-  const float sy = cfg.columns.input_scales[static_cast<std::size_t>(gy)];
-  const int T = batch.steps, B = batch.batch;
-  w.resize(1, static_cast<Eigen::Index>(T) * B);
-  double sum = 0, n = 0;
-  for (int t = 0; t < T; ++t)
-    for (int b = 0; b < B; ++b) {
-      const Eigen::Index c = static_cast<Eigen::Index>(t) * B + b;
-      const double rate_dps = (sx != 0 ? std::fabs(batch.inputs(gx, c) / sx) : 0.0) +
-                              (sy != 0 ? std::fabs(batch.inputs(gy, c) / sy) : 0.0);
-      const double v = 1.0 + cfg.loss_rate_weight * rate_dps / 100.0;
-      w(0, c) = static_cast<float>(v);
-      const int skip = batch.skip.empty() ? cfg.loss.skip_steps : batch.skip[static_cast<std::size_t>(b)];
-      if (t >= skip) sum += v, n += 1;
-    }
-  if (n > 0) w /= static_cast<float>(sum / n);
-  return w;
-}
-
-void Training::set_weights(SequenceBatch<float>& batch) const {
-  batch.weights = rate_step_weights(cfg_, batch);
-}
-
 Validation Training::validate(const NetTensors<float>& params) {
   Validation v;
   const int n_out = arch_.n_outputs;
@@ -319,7 +284,6 @@ Validation Training::validate(const NetTensors<float>& params) {
                val_windows_.begin() + static_cast<std::ptrdiff_t>(std::min(total, b0 + B)));
     val_.fill(sel, T, val_batch_);
     set_skips(sel, val_batch_);
-    set_weights(val_batch_);
     const LossValue lv = val_engine_->evaluate(params, val_batch_, cfg_.loss, &val_y_);
     loss += lv.total(cfg_.loss) * double(sel.size()) / double(total);
     const int nb = static_cast<int>(sel.size());

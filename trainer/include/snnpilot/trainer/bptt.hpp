@@ -47,8 +47,6 @@ struct SequenceBatch {
   Mat<S> targets;  ///< n_outputs × steps·batch
   /// Per sequence, the first steps the loss does not score; empty: LossOptions::skip_steps for all.
   std::vector<int> skip;
-  /// 1 × steps·batch: the MSE / smooth-L1 weight of each step (LossOptions); empty: every step 1.
-  Mat<S> weights;
 };
 
 /// One thread's forward and backward pass over a chunk of sequences.

@@ -4,8 +4,6 @@
 //   Pearson    1 − mean over sequences and outputs of ρ, the correlation along time (steps ≥ skip) of
 //              the mean-centred y and ŷ: ρ = Σ a·c / (‖a‖·‖c‖ + ε)
 //   total      w_mse·MSE + w_l1·smooth-L1 + w_p·(1 − ρ̄)   (the paper: MSE + ½(1 − ρ))
-// Optional per-step weights (1 × steps·batch) multiply each step's MSE and smooth-L1 terms; Pearson is
-// unweighted.
 #pragma once
 
 #include <vector>
@@ -49,10 +47,9 @@ LossValue sequence_loss(const Mat<S>& y, const Mat<S>& target, int steps, int ba
 /// The same with a skip per sequence: sequence b is scored from step skips[b] (options.skip_steps is
 /// not used). `total_scored` = Σ over the whole batch (all chunks) of the scored steps per sequence, the
 /// MSE/smooth-L1 denominator (÷ outputs); the Pearson mean is over total_batch sequences as above.
-/// `weights`, when not null, is 1 × steps·batch: each step's MSE and smooth-L1 terms are multiplied by it.
 template <class S>
 LossValue sequence_loss(const Mat<S>& y, const Mat<S>& target, int steps, int batch, double total_scored,
                         const std::vector<int>& skips, int total_batch, const LossOptions& options,
-                        Mat<S>* grad, const Mat<S>* weights = nullptr);
+                        Mat<S>* grad);
 
 }  // namespace snnpilot::trainer

@@ -33,9 +33,6 @@ struct TrainConfig {
   /// Sequences that start at a flight's first sample skip this many steps instead of loss.skip_steps
   /// (-1: the same). There the network's zero state matches the drone's (the deck resets it at take-off).
   int flight_start_skip_steps = -1;
-  /// > 0: a step's MSE / smooth-L1 weight is 1 + this × (|gyro.x| + |gyro.y|) / (100 deg/s), normalised to
-  /// a mean of 1 over each batch's scored steps (fast rotations count more). 0: every step alike.
-  double loss_rate_weight = 0.0;
   int batch = 32;
   int batches_per_epoch = 10;
   int epochs = 100;

@@ -48,11 +48,6 @@ struct EpochRecord {
 /// integrators and scalings.
 snn::NetworkParams initial_params(const TrainConfig& cfg);
 
-/// The loss's step weights for TrainConfig::loss_rate_weight (empty when it is 0): per step
-/// 1 + loss_rate_weight × (|gyro.x| + |gyro.y|) / (100 deg/s), from the batch's scaled inputs, divided by
-/// their mean over the scored steps (skip). 1 × steps·batch.
-Mat<float> rate_step_weights(const TrainConfig& cfg, const SequenceBatch<float>& batch);
-
 class Training {
  public:
   /// Throws snnpilot::Error when the data does not fit the recipe (no sequence fits, shapes) or the
@@ -92,8 +87,6 @@ class Training {
   /// The loss's unscored steps per sequence: skip_steps, or flight_start_skip_steps for a window at a
   /// flight's first sample.
   void set_skips(const std::vector<Window>& windows, SequenceBatch<float>& batch) const;
-  /// The loss's step weights from the batch's gyro inputs (TrainConfig::loss_rate_weight); none when 0.
-  void set_weights(SequenceBatch<float>& batch) const;
   TrainConfig cfg_;
   FlightSet train_, val_;
   std::vector<Window> train_windows_, val_windows_;
