@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/expert/expert.hpp"
@@ -82,6 +84,17 @@ TEST(Demo, MiniatureRunsEveryStageAndWritesTheReport) {
   for (const char* row : {"SNN (time-shifted & augm.)", "SNN (augmented)", "SNN (time-shifted)",
                           "SNN (baseline)", "PID", "3.03", "2.67"})
     EXPECT_NE(r.table.find(row), std::string::npos) << row;
+  // AND the text table carries the runtime-assurance figures: the PID's row says it would never engage and
+  // gives its longest stretch over the limit
+  EXPECT_NE(r.table.find("fallbk longest"), std::string::npos) << r.table;
+  const auto pid_at = r.table.find("\nPID ");
+  ASSERT_NE(pid_at, std::string::npos) << r.table;
+  std::istringstream pid_row(r.table.substr(pid_at + 1, r.table.find('\n', pid_at + 1) - pid_at - 1));
+  std::vector<std::string> cells;
+  for (std::string w; pid_row >> w;) cells.push_back(w);
+  ASSERT_EQ(cells.size(), 13u) << r.table;
+  EXPECT_EQ(cells[9], "0") << r.table;
+  EXPECT_GT(std::stoi(cells[10]), 0) << r.table;
   // AND the step-test figure has one panel per controller, each with every run
   const std::string svg = read(out / "report" / "steptest.svg");
   std::size_t panels = 0;
