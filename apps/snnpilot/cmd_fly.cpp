@@ -40,6 +40,7 @@ struct FlightOptions {
   std::vector<std::string> sim_configs;
   std::string json;
   std::string disturbance = "off";
+  std::string shadow_integral = "running";
 };
 
 void add_flight_options(CLI::App* cmd, FlightOptions& o, const std::string& default_disturbance) {
@@ -62,6 +63,11 @@ void add_flight_options(CLI::App* cmd, FlightOptions& o, const std::string& defa
   cmd->add_option("--disturbance", o.disturbance,
                   "disturbance injection: off, paper, firmware (REFERENCE §6)")
       ->check(CLI::IsMember({"off", "paper", "firmware"}));
+  cmd->add_option("--shadow-integral", o.shadow_integral,
+                  "the shadow expert's roll/pitch attitude integrals while a network flies: running (the "
+                  "firmware fork) or held (they integrate only while the expert flies; flight/sim_loop.hpp)")
+      ->check(CLI::IsMember({"running", "held"}))
+      ->capture_default_str();
 }
 
 std::unique_ptr<Controller> make_controller(const FlightOptions& o) {
@@ -119,6 +125,7 @@ double wall_s(std::chrono::steady_clock::time_point t0) {
 
 struct FlyOptions {
   FlightOptions f;
+  std::vector<std::string> commander_sets;
   std::string profile = "hover";
   double seconds = 0;
   std::string log;
@@ -128,12 +135,13 @@ void run_fly(const FlyOptions& o) {
   auto controller = make_controller(o.f);
   const sim::SimParams sp = load_sim(o.f);
   const sim::Simulator sim(sp);
-  const auto cp = commander::default_commander_params();
+  const auto cp = pipeline::commander_params_with(o.commander_sets);
   commander::Commander cmd(cp, commander::make_profile(o.profile, cp), sim.hover_command());
   const double seconds = o.seconds > 0 ? o.seconds : cmd.duration_s();
   flight::SimLoopOptions lo;
   lo.disturbance = disturbance_from(o.f.disturbance);
   lo.shadow_expert = shadow_for(o.f);
+  lo.hold_shadow_attitude_integral = o.f.shadow_integral == "held";
   flight::SimLoop loop(sim, cmd, *controller, sp.seed, lo);
   recorder::FlightCsvWriter log;
   if (!o.log.empty()) log.open(o.log);
@@ -197,6 +205,7 @@ void run_fly(const FlyOptions& o) {
 
 struct StepTestOptions {
   FlightOptions f;
+  std::vector<std::string> commander_sets;
   int runs = 10;
   std::string svg = "steptest.svg";
 };
@@ -207,6 +216,8 @@ void run_steptest(const StepTestOptions& o) {
   so.runs = o.runs;
   so.disturbance = o.f.disturbance;
   so.sim = sim_setup(o.f);
+  so.hold_shadow_integral = o.f.shadow_integral == "held";
+  so.commander_sets = o.commander_sets;
   const pipeline::StepTestResult res = pipeline::run_step_test(*controller, so);
   std::vector<flight::StepRun> runs;
   for (const auto& r : res.runs) runs.push_back(r.roll);
@@ -308,6 +319,7 @@ void run_record(const RecordOptions& o, const char* command = "record") {
   ro.commander_sets = o.commander_sets;
   ro.sim = sim_setup(o.f);
   ro.fallback = o.fallback;
+  ro.hold_shadow_integral = o.f.shadow_integral == "held";
   ro.label = command;
   const pipeline::RecordResult r = pipeline::record_dataset(*controller, ro);
   const double total_s = o.minutes * 60.0;
@@ -378,6 +390,8 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
                   "step, hover, manual, position, or a CSV file t,roll,pitch,yaw_rate[,thrust]");
     c->add_option("--seconds", o->seconds, "simulated seconds (default: the profile's length)");
     c->add_option("--log", o->log, "write the flight as a training log (Crazyflie column names)");
+    c->add_option("--commander-set", o->commander_sets,
+                  "override a commander parameter, e.g. step.t0_s=7 (repeatable; components/commander)");
     c->callback([o] { run_fly(*o); });
   }
   {
@@ -387,6 +401,9 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
     add_flight_options(c, o->f, "off");
     c->add_option("--runs", o->runs, "runs (seeds seed, seed+1, ...)")->check(CLI::Range(1, 1000));
     c->add_option("--svg", o->svg, "step-response plot (all runs, the mean bold)");
+    c->add_option("--commander-set", o->commander_sets,
+                  "override a commander parameter, e.g. step.t0_s=7: level flight for 7 s before the first "
+                  "step (repeatable; components/commander)");
     c->callback([o] { run_steptest(*o); });
   }
   {

@@ -149,6 +149,7 @@ RecordResult record_dataset(Controller& flying, const RecordOptions& o) {
     lo.disturbance = disturbance_from(o.disturbance);
     lo.shadow_expert = !is_expert;
     lo.fallback = o.fallback && !is_expert;
+    lo.hold_shadow_attitude_integral = o.hold_shadow_integral;
     flight::SimLoop loop(sim, cmd, flying, sp.seed, lo);
     const auto split = recorder::split_for_flight(k, flights);
     (split == recorder::Split::Train        ? res.train
@@ -203,7 +204,7 @@ StepTestResult run_step_test(Controller& c, const StepTestOptions& o) {
   StepTestResult res;
   res.controller = std::string(c.name());
   res.profile = o.profile;
-  const auto cp = commander::default_commander_params();
+  const auto cp = commander_params_with(o.commander_sets);
   const bool is_expert = dynamic_cast<expert::ExpertController*>(&c) != nullptr;
   // Activity over all runs: the stages' totals keep counting across resets, so take the difference.
   auto stages = snn_stages(c);
@@ -217,6 +218,7 @@ StepTestResult run_step_test(Controller& c, const StepTestOptions& o) {
     lo.disturbance = disturbance_from(o.disturbance);
     lo.shadow_expert = !is_expert;
     lo.fallback = o.fallback && !is_expert;
+    lo.hold_shadow_attitude_integral = o.hold_shadow_integral;
     flight::SimLoop loop(sim, cmd, c, sp.seed, lo);
     const auto steps = static_cast<std::uint64_t>(std::llround(cmd.duration_s() / kControlDt));
     StepTestRun run;

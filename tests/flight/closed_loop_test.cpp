@@ -30,6 +30,22 @@ class NullController final : public Controller {
   }
   std::string_view name() const override { return "null"; }
 };
+
+// An expert that holds the drone 1 degree right of the setpoint: what a network with a biased attitude
+// estimate does, seen from a shadow expert on the complementary filter.
+class OffsetExpert final : public Controller {
+ public:
+  void reset() override { e_.reset(); }
+  TorqueCommand step(const Imu& imu, const AttitudeSetpoint& sp) override {
+    AttitudeSetpoint off = sp;
+    off.roll_deg += 1.0f;
+    return e_.step(imu, off);
+  }
+  std::string_view name() const override { return "offset"; }
+
+ private:
+  expert::ExpertController e_;
+};
 }  // namespace
 
 TEST(ClosedLoop, ExpertHovers60sWithinTwoDegrees) {
@@ -159,6 +175,40 @@ TEST(ClosedLoop, ShadowExpertLabelsAndFallbackRescues) {
   EXPECT_GE(with_fallback.fallback_monitor().engagements, 1u);
   EXPECT_LT(max_tilt, 30.0);
   EXPECT_FALSE(with_fallback.sim_state().on_ground);
+  // AND the same with the shadow's attitude integrals held while the bad controller flies
+  fb.hold_shadow_attitude_integral = true;
+  SimLoop held(rig.sim, rig.cmd, bad, 1, fb);
+  max_tilt = 0;
+  for (int k = 0; k < 2500; ++k) max_tilt = std::max(max_tilt, double(std::fabs(held.step().pose.roll_deg)));
+  EXPECT_GE(held.fallback_monitor().engagements, 1u);
+  EXPECT_LT(max_tilt, 30.0);
+}
+
+TEST(ClosedLoop, ShadowAttitudeIntegralsRunLikeTheForksOrHoldWhileTheNetworkFlies) {
+  // GIVEN a controller that hovers 1 degree off the setpoint, with a shadow expert, for 5 s
+  Rig rig("hover");
+  auto fly = [&](bool hold) {
+    OffsetExpert off;
+    SimLoopOptions o;
+    o.shadow_expert = true;
+    o.hold_shadow_attitude_integral = hold;
+    SimLoop loop(rig.sim, rig.cmd, off, 3, o);
+    for (int k = 0; k < 2500; ++k) loop.step();
+    return loop.last().target;
+  };
+  // WHEN the shadow's integrals run (the firmware fork) THEN its roll integral winds up on the offset:
+  // ki·∫e ≈ 3 × (−1 deg) × 5 s = −15 deg/s in the rate setpoint it records
+  const TrainingSample running = fly(false);
+  EXPECT_LT(running.pid_attitude_roll_outI, -10.0f);
+  EXPECT_GT(running.pid_attitude_roll_outI, -20.0f);
+  // WHEN they are held THEN they stay where the expert left them (zero: it never flew), up to one step's
+  // increment
+  const TrainingSample held = fly(true);
+  EXPECT_LT(std::fabs(held.pid_attitude_roll_outI), 0.05f);
+  EXPECT_LT(std::fabs(held.pid_attitude_pitch_outI), 0.05f);
+  // AND the rate setpoint differs by that integral alone
+  EXPECT_NEAR(running.controller_rollRate - held.controller_rollRate,
+              running.pid_attitude_roll_outI - held.pid_attitude_roll_outI, 1.5f);
 }
 
 TEST(ClosedLoop, ExpertSurvivesThePapersDisturbances) {

@@ -166,6 +166,29 @@ TEST(StepTest, ExpertFliesTheAttitudeStepWithoutCrashAndTracks) {
   EXPECT_EQ(r.longest_over_steps, longest);
 }
 
+TEST(StepTest, CommanderSetsLengthenTheLevelStartAndBadKeysAreRefused) {
+  // GIVEN the expert and `step.t0_s=4` (4 s level before the first step instead of 2)
+  expert::ExpertController e;
+  pipeline::StepTestOptions o;
+  o.runs = 1;
+  o.commander_sets = {"step.t0_s=4"};
+  // WHEN flown THEN the run is 2 s longer (9.5 s at 500 Hz) and its first edge is at 4 s
+  const auto r = pipeline::run_step_test(e, o);
+  const auto& run = r.runs.at(0).roll;
+  ASSERT_EQ(run.t_s.size(), 4750u);
+  EXPECT_EQ(run.setpoint_deg[1999], 0.0);
+  EXPECT_EQ(run.setpoint_deg[2000], 10.0);
+  EXPECT_EQ(r.fallback_engagements, 0u);
+  // AND an unknown key is refused with its name
+  o.commander_sets = {"step.t9_s=4"};
+  try {
+    pipeline::run_step_test(e, o);
+    FAIL();
+  } catch (const Error& err) {
+    EXPECT_NE(std::string(err.what()).find("step.t9_s"), std::string::npos) << err.what();
+  }
+}
+
 TEST(StepTest, SplitWithExpertEstimatorFeedsTheComplementaryFilterToTheControllerNetwork) {
   // GIVEN a controller network on disk and the choice `--controller split --estimator expert`
   const fs::path dir = fresh_dir("hybrid");

@@ -54,6 +54,8 @@ struct RecordOptions {
   /// only meaningful when the flying controller is not the expert.
   bool fallback = false;
   bool progress = true;  ///< a \r progress line on stderr (rate, ETA)
+  /// The shadow expert's attitude integrals held while the SNN flies (flight::SimLoopOptions).
+  bool hold_shadow_integral = false;
   std::string label = "record";
   int first_flight_id = 0;  ///< flight ids (and file names) start here
   /// Commander parameters overridden for this recording ("manual.max_bw_radps=5"; commander README).
@@ -86,7 +88,10 @@ struct StepTestOptions {
   int runs = 10;
   std::string disturbance = "off";
   SimSetup sim;
-  bool fallback = false;       ///< as RecordOptions::fallback; fallback steps are counted either way
+  bool fallback = false;              ///< as RecordOptions::fallback; fallback steps are counted either way
+  bool hold_shadow_integral = false;  ///< as RecordOptions::hold_shadow_integral
+  /// Commander parameters overridden ("step.t0_s=7": a longer level flight before the first step).
+  std::vector<std::string> commander_sets;
   double crash_tilt_deg = 60;  ///< |roll| or |pitch| beyond this, or touching the ground, is a crash
 };
 

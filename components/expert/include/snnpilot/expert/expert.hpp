@@ -73,6 +73,13 @@ class ExpertController final : public Controller {
   std::string_view name() const override { return "expert"; }
 
   const ExpertState& state() const { return s_; }
+  /// Puts the roll and pitch attitude integrals back to these values after a step (a standby expert
+  /// that does not integrate while another controller flies: flight/sim_loop.hpp). The step's outputs
+  /// already used the new integral: one step's increment, ki·error·2 ms.
+  void hold_attitude_integrals(float roll_integ, float pitch_integ) {
+    s_.roll.integ = roll_integ;
+    s_.pitch.integ = pitch_integ;
+  }
   const ExpertParams& params() const { return p_; }
   /// The row of the last step: imu, setpoint, estimate and every PID internal.
   TrainingSample sample() const { return expert_sample(s_); }

@@ -29,6 +29,12 @@ struct SimLoopOptions {
   /// the switch still runs and counts the steps it would have flown the expert.
   bool fallback = false;
   expert::FallbackRule fallback_rule;
+  /// Hold the shadow expert's roll and pitch attitude-loop integrals while the flying controller flies
+  /// (they integrate only on steps the expert flies). Off: they run all the time, as in the firmware
+  /// fork. Running, they integrate any offset between the flying network's attitude and the complementary
+  /// filter's; their output enters the shadow's rate setpoints, hence the rule's rate error and the
+  /// targets it records, and grows through a whole flight (up to the firmware's i-limit, 20 deg·s).
+  bool hold_shadow_attitude_integral = false;
   commander::DisturbanceParams disturbance;  // added to the flown command (augmentation)
 };
 
