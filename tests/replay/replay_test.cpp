@@ -105,6 +105,23 @@ int run(const std::string& cmd, std::string* out) {
   return WEXITSTATUS(::pclose(p));
 }
 
+// A fresh folder under the build tree holding a `weights init --kind KIND` network (net.snnw) and a short
+// recorded dataset (the expert flying the simulator); returns one of its flight logs ("" on failure).
+std::string network_and_flight(const fs::path& dir, const std::string& kind) {
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string out;
+  const std::string cli = SNNPILOT_CLI;
+  EXPECT_EQ(run(cli + " weights init --kind " + kind + " --out " + (dir / "net.snnw").string(), &out), 0)
+      << out;
+  EXPECT_EQ(run(cli + " record --minutes 0.05 --out " + (dir / "data").string(), &out), 0) << out;
+  std::string log;
+  if (fs::exists(dir / "data"))
+    for (auto& e : fs::recursive_directory_iterator(dir / "data"))
+      if (e.path().extension() == ".csv") log = e.path().string();
+  return log;
+}
+
 }  // namespace
 
 TEST(Replay, PlaysALogAtItsRateAsImuSetpointAndExpertTopics) {
@@ -236,18 +253,12 @@ TEST(Replay, OpenLoopRunResetsAtZeroThrustLikeTheDeck) {
 TEST(Replay, CliReportsCorrelationPerShiftOnARecordedFlight) {
   // GIVEN a fresh merged network and a short recorded dataset (the expert flying the simulator)
   const fs::path dir = fs::path(SNNPILOT_BINARY_DIR) / "tests" / "replay" / "cli";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const std::string log = network_and_flight(dir, "merged");
+  ASSERT_FALSE(log.empty());
   std::string out;
   const std::string cli = SNNPILOT_CLI;
-  ASSERT_EQ(run(cli + " weights init --kind merged --out " + (dir / "m.snnw").string(), &out), 0) << out;
-  ASSERT_EQ(run(cli + " record --minutes 0.05 --out " + (dir / "data").string(), &out), 0) << out;
-  std::string log;
-  for (auto& e : fs::recursive_directory_iterator(dir / "data"))
-    if (e.path().extension() == ".csv") log = e.path().string();
-  ASSERT_FALSE(log.empty());
   // WHEN `snnpilot replay` runs it open loop
-  ASSERT_EQ(run(cli + " replay " + log + " --model " + (dir / "m.snnw").string(), &out), 0) << out;
+  ASSERT_EQ(run(cli + " replay " + log + " --model " + (dir / "net.snnw").string(), &out), 0) << out;
   // THEN it prints a row per shift 0…12 with one r per torque axis, and the best shift
   for (int s = 0; s <= 12; ++s)
     EXPECT_NE(out.find("\n| " + std::to_string(s) + " "), std::string::npos) << out;
@@ -258,21 +269,15 @@ TEST(Replay, CliReportsCorrelationPerShiftOnARecordedFlight) {
 TEST(Replay, CliWritesOutputsBesideTargetsPerRow) {
   // GIVEN a fresh controller network and a short recorded dataset
   const fs::path dir = fs::path(SNNPILOT_BINARY_DIR) / "tests" / "replay" / "cli_out";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const std::string log = network_and_flight(dir, "controller");
+  ASSERT_FALSE(log.empty());
   std::string out;
   const std::string cli = SNNPILOT_CLI;
-  ASSERT_EQ(run(cli + " weights init --kind controller --out " + (dir / "c.snnw").string(), &out), 0) << out;
-  ASSERT_EQ(run(cli + " record --minutes 0.05 --out " + (dir / "data").string(), &out), 0) << out;
-  std::string log;
-  for (auto& e : fs::recursive_directory_iterator(dir / "data"))
-    if (e.path().extension() == ".csv") log = e.path().string();
-  ASSERT_FALSE(log.empty());
   // WHEN `snnpilot replay --out` runs it
   const fs::path csv = dir / "outputs.csv";
-  ASSERT_EQ(
-      run(cli + " replay " + log + " --model " + (dir / "c.snnw").string() + " --out " + csv.string(), &out),
-      0)
+  ASSERT_EQ(run(cli + " replay " + log + " --model " + (dir / "net.snnw").string() + " --out " + csv.string(),
+                &out),
+            0)
       << out;
   // THEN the CSV has one row per logged row: the timestamp, then each torque and its logged target,
   // and the targets are the PID output minus its integral (what the network is trained on)
@@ -295,7 +300,7 @@ TEST(Replay, CliWritesOutputsBesideTargetsPerRow) {
   EXPECT_NEAR(v[2], rows[k].pid_rate_roll_output - rows[k].pid_rate_roll_outI, 0.5);
   EXPECT_NEAR(v[6], rows[k].pid_rate_yaw_output - rows[k].pid_rate_yaw_outI, 0.5);
   // AND a folder that does not exist is refused with the path
-  EXPECT_NE(run(cli + " replay " + log + " --model " + (dir / "c.snnw").string() + " --out " +
+  EXPECT_NE(run(cli + " replay " + log + " --model " + (dir / "net.snnw").string() + " --out " +
                     (dir / "no" / "such" / "o.csv").string(),
                 &out),
             0);
