@@ -744,11 +744,9 @@ class Demo {
       << "fallbk = times the PID fallback would engage, longest = the longest stretch with a rate error over "
       << expert::FallbackRule{}.limit_dps << " deg/s (steps, max of runs; it engages at "
       << expert::FallbackRule{}.engage_steps << ").\n";
-    // fallbk = times the PID fallback would engage; longest = the longest stretch over the rate-error limit
-    // (max of runs; the switch engages at FallbackRule::engage_steps)
-    std::snprintf(b, sizeof b, "%-27s %10s %10s %8s %8s %8s %7s %7s %6s %6s %7s %7s %8s\n", "controller",
-                  "RMSE ours", "RMSE pap.", "SD ours", "SD pap.", "rise ms", "t50 ms", "RT pap.", "crash",
-                  "fallbk", "longest", "act. %", "adds/st");
+    const char* const txt_row = "%-27s %10s %10s %8s %8s %8s %7s %7s %6s %6s %7s %7s %8s\n";
+    std::snprintf(b, sizeof b, txt_row, "controller", "RMSE ours", "RMSE pap.", "SD ours", "SD pap.",
+                  "rise ms", "t50 ms", "RT pap.", "crash", "fallbk", "longest", "act. %", "adds/st");
     t << b;
     md << "| controller | RMSE ours [deg] | RMSE paper | ratio to PID | avg SD ours | avg SD paper | rise "
           "10–90 % ours [ms] "
@@ -767,12 +765,12 @@ class Demo {
          << "]</th><th>activity "
             "%</th><th>additions/step</th><th>dense additions/step</th></tr>\n";
     for (const auto& r : rows) {
-      std::snprintf(b, sizeof b, "%-27s %10s %10s %8s %8s %8s %7s %7s %6s %6s %7s %7s %8s\n", r.label.c_str(),
-                    fmt("%.2f", r.rmse).c_str(), fmt("%.2f", r.p_rmse).c_str(), fmt("%.2f", r.sd).c_str(),
-                    fmt("%.2f", r.p_sd).c_str(), fmt("%.0f", r.rt).c_str(), fmt("%.0f", r.t50).c_str(),
-                    fmt("%.0f", r.p_rt).c_str(), fmt("%.0f", r.crashes).c_str(),
-                    fmt("%.0f", r.engagements).c_str(), fmt("%.0f", r.longest).c_str(),
-                    fmt("%.1f", 100 * r.act).c_str(), fmt("%.0f", r.adds).c_str());
+      std::snprintf(b, sizeof b, txt_row, r.label.c_str(), fmt("%.2f", r.rmse).c_str(),
+                    fmt("%.2f", r.p_rmse).c_str(), fmt("%.2f", r.sd).c_str(), fmt("%.2f", r.p_sd).c_str(),
+                    fmt("%.0f", r.rt).c_str(), fmt("%.0f", r.t50).c_str(), fmt("%.0f", r.p_rt).c_str(),
+                    fmt("%.0f", r.crashes).c_str(), fmt("%.0f", r.engagements).c_str(),
+                    fmt("%.0f", r.longest).c_str(), fmt("%.1f", 100 * r.act).c_str(),
+                    fmt("%.0f", r.adds).c_str());
       t << b;
       const std::string cells[] = {r.label,
                                    fmt("%.2f", r.rmse),
