@@ -292,6 +292,18 @@ class Demo {
             "seed=" + std::to_string(c_.seed),   "checkpoint_every=100000"};
   }
 
+  // A controller's datasets: the manual pilot's (augmented or clean), the second collection's after it,
+  // and the step pilot's when it was recorded.
+  std::vector<std::string> controller_data(bool augmented, bool with_dagger) const {
+    std::vector<std::string> d{augmented ? p_.data_aug() : p_.data_clean()};
+    if (with_dagger) d.push_back(p_.data_dagger());
+    if (c_.step_pilot_minutes > 0) {
+      require(p_.data_steps(augmented), "record");
+      d.push_back(p_.data_steps(augmented));
+    }
+    return d;
+  }
+
   TrainJob controller_job(const Variant& v, int epochs) const {
     TrainJob j;
     j.recipe = std::string(SNNPILOT_SOURCE_DIR) + "/trainer/recipes/controller.xml";
@@ -326,11 +338,7 @@ class Demo {
       // collection); the others get both rounds' epochs on the clean data at once.
       TrainJob j =
           controller_job(v, v.augmented ? c_.controller_epochs : c_.controller_epochs + c_.retrain_epochs);
-      j.data = {v.augmented ? p_.data_aug() : p_.data_clean()};
-      if (c_.step_pilot_minutes > 0) {
-        require(p_.data_steps(v.augmented), "record");
-        j.data.push_back(p_.data_steps(v.augmented));
-      }
+      j.data = controller_data(v.augmented, false);
       j.out = p_.ctrl(v.key, v.augmented);
       j.title = "controller, " + v.label + (v.augmented ? ", round 1" : "");
       j.prefix = "[ctrl " + v.key + (v.augmented ? " r1" : "") + "] ";
@@ -404,11 +412,7 @@ class Demo {
     for (const auto& v : variants()) {
       if (!v.augmented) continue;
       TrainJob j = controller_job(v, c_.retrain_epochs);
-      j.data = {p_.data_aug(), p_.data_dagger()};
-      if (c_.step_pilot_minutes > 0) {
-        require(p_.data_steps(true), "record");
-        j.data.push_back(p_.data_steps(true));
-      }
+      j.data = controller_data(true, true);
       j.init = p_.ctrl(v.key, true);
       j.sets.push_back("lr=1e-3");  // fine-tuning: a quarter of the first round's starting rate
       require(j.init, "train");
