@@ -755,7 +755,8 @@ class Demo {
     md << "| controller | RMSE ours [deg] | RMSE paper | ratio to PID | avg SD ours | avg SD paper | rise "
           "10–90 % ours [ms] "
           "| time to 50 % ours [ms] | RT paper [ms] | RMSE true roll [deg] | crashes | PID fallback would "
-          "engage (times) | longest stretch over 35 °/s, max of runs [steps; engages at "
+          "engage (times) | longest stretch over "
+       << expert::FallbackRule{}.limit_dps << " °/s, max of runs [steps; engages at "
        << expert::FallbackRule{}.engage_steps
        << "] "
           "| activity [%] | additions/step (event) | additions/step (dense) "
@@ -764,7 +765,8 @@ class Demo {
             "SD "
             "ours</th><th>avg SD paper</th><th>rise 10–90 % [ms]</th><th>t50 [ms]</th><th>RT paper "
             "[ms]</th><th>RMSE true roll</th><th>crashes</th><th>PID fallback would engage</th><th>longest "
-            "stretch over 35 °/s, max of runs [steps; engages at "
+            "stretch over "
+         << expert::FallbackRule{}.limit_dps << " °/s, max of runs [steps; engages at "
          << expert::FallbackRule{}.engage_steps
          << "]</th><th>activity "
             "%</th><th>additions/step</th><th>dense additions/step</th></tr>\n";
