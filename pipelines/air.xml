@@ -24,7 +24,11 @@
   </component>
   <component type="expert" name="expert">
     <param name="flown_by" value="snn"/>
+    <!-- its attitude integrals integrate only after steps it flew (expert/fallback.hpp): it reads who
+         flew from the assurance's torque -->
+    <param name="shadow_integrals" value="held"/>
     <remap from="torque" to="torque_expert"/>
+    <remap from="flown" to="torque"/>
     <remap from="attitude" to="attitude_expert"/>
   </component>
   <!-- the expert's torque replaces the SNN's on a step whose rate error exceeds 35 deg/s -->

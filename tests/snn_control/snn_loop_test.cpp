@@ -107,9 +107,13 @@ TEST(SnnLoop, SplitSnnOverDdsFliesBitIdenticalToTheSimLoop) {
                      2, ref);
 }
 
-TEST(SnnLoop, AssuranceOverDdsHandsTheSameStepsToTheExpertAsTheSimLoopFallback) {
-  // GIVEN an (untrained) merged network, flown in the in-process SimLoop with the firmware fork's fallback
-  const std::string dir = test::temp_dir("loopa");
+// The air pipeline's loop over DDS against the in-process SimLoop, with the shadow's attitude integrals
+// running (the firmware fork's) or held while the network flies (the expert component then reads who flew
+// the step before from the assurance's `torque`, its `flown`).
+namespace {
+void expect_assurance_like_the_sim_loop(bool held) {
+  // GIVEN an (untrained) merged network, flown in the in-process SimLoop with the fallback applied
+  const std::string dir = test::temp_dir(held ? "loopah" : "loopa");
   const auto model = test::write_to(dir, "m.snnw", test::blob(NetworkKind::merged, 1, 3));
   snn_control::MergedSnnController snn(snn_control::load_network_file(model, NetworkKind::merged));
   constexpr int kSteps = 600;
@@ -120,9 +124,19 @@ TEST(SnnLoop, AssuranceOverDdsHandsTheSameStepsToTheExpertAsTheSimLoopFallback) 
   const commander::Commander cmd(cp, commander::make_profile("step", cp), sim.hover_command());
   flight::SimLoopOptions o;
   o.fallback = true;
+  o.hold_shadow_attitude_integral = held;
   flight::SimLoop loop(sim, cmd, snn, 3, o);
   std::vector<flight::StepRecord> ref;
   for (int i = 0; i < kSteps; ++i) ref.push_back(loop.step());
+  // (that the rule matters here: the integrals differ from the fork's in this flight)
+  {
+    flight::SimLoopOptions other = o;
+    other.hold_shadow_attitude_integral = !held;
+    flight::SimLoop loop2(sim, cmd, snn, 3, other);
+    int differ = 0;
+    for (int i = 0; i < kSteps; ++i) differ += !same_bits(loop2.step().flown.roll, ref[i].flown.roll);
+    EXPECT_GT(differ, 0);
+  }
   // WHEN the air pipeline's loop flies it over DDS in lockstep: merged_snn -> torque_snn, the expert in
   // shadow -> torque_expert + sample, assurance -> torque -> bridge_sim
   PipelineSpec spec;
@@ -130,8 +144,9 @@ TEST(SnnLoop, AssuranceOverDdsHandsTheSameStepsToTheExpertAsTheSimLoopFallback) 
   spec.components.push_back(component_from_args("test_snn_torque_log", "torques", {}, {}));
   spec.components.push_back(
       component_from_args("merged_snn", "snn", {"model=" + model}, {"torque=torque_snn"}));
-  spec.components.push_back(
-      component_from_args("expert", "expert", {}, {"torque=torque_expert", "attitude=attitude_expert"}));
+  spec.components.push_back(component_from_args(
+      "expert", "expert", {std::string("shadow_integrals=") + (held ? "held" : "running")},
+      {"torque=torque_expert", "attitude=attitude_expert", "flown=torque"}));
   spec.components.push_back(component_from_args("assurance", "assurance", {}, {}));
   spec.components.push_back(component_from_args("commander", "commander", {"seed=3", "profile=step"}, {}));
   spec.components.push_back(component_from_args(
@@ -158,6 +173,17 @@ TEST(SnnLoop, AssuranceOverDdsHandsTheSameStepsToTheExpertAsTheSimLoopFallback) 
   // (the untrained network both stays under and goes over the limit in this flight)
   EXPECT_GT(to_expert, 0);
   EXPECT_LT(to_expert, kSteps);
-  std::printf("[ figures ] assurance vs SimLoop fallback: %d of %d steps to the expert, all identical\n",
-              to_expert, kSteps);
+  std::printf(
+      "[ figures ] assurance vs SimLoop fallback, shadow integrals %s: %d of %d steps to the expert, "
+      "all identical\n",
+      held ? "held" : "running", to_expert, kSteps);
+}
+}  // namespace
+
+TEST(SnnLoop, AssuranceOverDdsHandsTheSameStepsToTheExpertAsTheSimLoopFallback) {
+  expect_assurance_like_the_sim_loop(false);
+}
+
+TEST(SnnLoop, WithHeldShadowIntegralsTheExpertComponentHoldsThemLikeTheSimLoop) {
+  expect_assurance_like_the_sim_loop(true);
 }

@@ -26,6 +26,12 @@ class ExpertComponent : public Component {
         param_double("sample_drain_s", 5.0, "s", 0.0, 600.0,
                      "on stop, wait up to this long for the recorder/trainer to acknowledge every sample "
                      "(a ground station still catching up after a cut link)"),
+        param_string("shadow_integrals", "running",
+                     "`running`: the roll/pitch attitude integrals integrate on every step (the expert "
+                     "flying, or the firmware fork's shadow); `held`: in shadow, they integrate only on "
+                     "steps after one the expert flew, read from `flown` (the assurance's `torque`: "
+                     "flagged expert fallback or source `expert`)",
+                     {"running", "held"}),
     };
     for (const auto& p : expert_param_table()) t.push_back(p);
     return t;
@@ -37,9 +43,11 @@ class ExpertComponent : public Component {
     torque_pub_ = create_publisher<msg::TorqueCommand>("torque", QosProfile::Command);
     attitude_pub_ = create_publisher<msg::AttitudeEstimate>("attitude", QosProfile::Sensor);
     sample_pub_ = create_publisher<msg::TrainingSample>("sample", QosProfile::Record);
+    hold_ = params().get_string("shadow_integrals") == "held";
     create_subscription<msg::Imu>("imu", QosProfile::Sensor, [this](const msg::Imu& m) {
       const Imu imu = from_msg(m);
       imus_[imu.seq % kRing] = imu;
+      if (waiting_ && imu.seq >= *waiting_ + kFlownPatienceSteps) step_waiting(false);
       if (setpoint_ && setpoint_->seq == imu.seq) try_step(imu, *setpoint_);
     });
     create_subscription<msg::AttitudeSetpoint>("setpoint", QosProfile::Command,
@@ -49,8 +57,21 @@ class ExpertComponent : public Component {
                                                  if (imu && imu->seq == setpoint_->seq)
                                                    try_step(*imu, *setpoint_);
                                                });
+    if (hold_)
+      create_subscription<msg::TorqueCommand>(
+          "flown", QosProfile::Command, [this](const msg::TorqueCommand& m) {
+            const bool by_expert = (m.flags() & kTorqueExpertFallback) != 0 || m.source() == "expert";
+            flown_[m.seq() % kRing] = Flown{m.seq(), by_expert};
+            if (waiting_ && m.seq() + 1 == *waiting_) step_waiting(true);
+          });
   }
   void on_deactivate() override {
+    if (waiting_) step_waiting(false);
+    if (hold_ && unknown_flown_)
+      warn(std::to_string(unknown_flown_) + " steps were taken without knowing who flew the step before " +
+           "(no `flown` torque within " + std::to_string(kFlownPatienceSteps) +
+           " steps): their attitude integrals followed the last known; is `flown` remapped to the "
+           "assurance's torque?");
     info("published " + std::to_string(samples_) + " samples" +
          (samples_ ? " (seqs " + std::to_string(first_seq_) + ".." + std::to_string(last_published_) + ", " +
                          std::to_string(skipped_) + " seqs not stepped: no setpoint within " +
@@ -68,15 +89,56 @@ class ExpertComponent : public Component {
     samples_ = skipped_ = 0;
     imus_.fill(std::nullopt);
     setpoint_.reset();
+    flown_.fill(Flown{});
+    waiting_.reset();
+    last_by_expert_ = false;
+    unknown_flown_ = 0;
   }
 
  private:
   // Imus are kept by seq for kRing steps: when the setpoint comes from far (a ground station), the imu
   // of the next steps may arrive before the setpoint of this one (realtime mode).
   static constexpr std::size_t kRing = 128;  // 256 ms at 500 Hz
+  // Held integrals: a step whose predecessor's flown torque has not come waits for it until the imu of
+  // this many steps later is here (the loop went on without it: realtime), then follows the last known.
+  static constexpr std::uint64_t kFlownPatienceSteps = 3;
 
-  void try_step(const Imu& imu, const AttitudeSetpoint& setpoint) {
+  struct Flown {
+    std::uint64_t seq = ~0ull;
+    bool by_expert = false;
+  };
+
+  // Who flew step seq − 1? In lockstep its torque left the assurance before the bridge sent this step's
+  // imu, so it is known or about to be; the first step of a flight follows the SimLoop (nobody flew
+  // before it: the switch starts off, the network flies).
+  std::optional<bool> expert_flew_before(std::uint64_t seq) const {
+    if (!last_seq_ || seq < *last_seq_ || seq == 0) return false;
+    const Flown& f = flown_[(seq - 1) % kRing];
+    if (f.seq == seq - 1) return f.by_expert;
+    return std::nullopt;
+  }
+
+  void step_waiting(bool flown_known) {
+    const std::uint64_t seq = *waiting_;
+    waiting_.reset();
+    const auto& imu = imus_[seq % kRing];
+    if (!imu || imu->seq != seq || !setpoint_for_waiting_ || setpoint_for_waiting_->seq != seq) return;
+    if (!flown_known) ++unknown_flown_;
+    try_step(*imu, *setpoint_for_waiting_, flown_known ? expert_flew_before(seq) : last_by_expert_);
+  }
+
+  void try_step(const Imu& imu, const AttitudeSetpoint& setpoint,
+                std::optional<bool> expert_flew = std::nullopt) {
     if (last_seq_ && *last_seq_ == imu.seq) return;  // one step per seq
+    if (hold_ && !expert_flew) {
+      expert_flew = expert_flew_before(imu.seq);
+      if (!expert_flew) {  // wait for the assurance's decision on the step before
+        if (waiting_ && *waiting_ != imu.seq) step_waiting(false);
+        waiting_ = imu.seq;
+        setpoint_for_waiting_ = setpoint;
+        return;
+      }
+    }
     if (last_seq_ && imu.seq < *last_seq_) {
       state_ = ExpertState{};  // a new flight started over
       samples_ = skipped_ = 0;
@@ -84,7 +146,15 @@ class ExpertComponent : public Component {
     }
     const std::optional<std::uint64_t> previous = last_seq_;
     last_seq_ = imu.seq;
+    const float roll_integ = state_.roll.integ, pitch_integ = state_.pitch.integ;
     TorqueCommand cmd = expert_step(expert_params_, state_, imu, setpoint);
+    if (hold_) {
+      last_by_expert_ = *expert_flew;
+      if (!*expert_flew) {  // a standby that does not integrate while another controller flies
+        state_.roll.integ = roll_integ;
+        state_.pitch.integ = pitch_integ;
+      }
+    }
     torque_pub_.publish(to_msg(cmd, "expert"));
     AttitudeEstimate est = state_.estimate;  // refreshed at 250 Hz; published every step with this seq
     est.seq = imu.seq;
@@ -104,6 +174,12 @@ class ExpertComponent : public Component {
   std::array<std::optional<Imu>, kRing> imus_{};
   std::optional<AttitudeSetpoint> setpoint_;
   std::optional<std::uint64_t> last_seq_;
+  bool hold_ = false;                     // shadow_integrals = held
+  std::array<Flown, kRing> flown_{};      // who flew each recent seq (the `flown` topic)
+  std::optional<std::uint64_t> waiting_;  // a seq ready but for the decision on the one before
+  std::optional<AttitudeSetpoint> setpoint_for_waiting_;
+  bool last_by_expert_ = false;
+  std::uint64_t unknown_flown_ = 0;
   std::uint64_t first_seq_ = 0, last_published_ = 0, samples_ = 0,
                 skipped_ = 0;  // this flight's samples, for the stop log
   Publisher<msg::TorqueCommand> torque_pub_;
