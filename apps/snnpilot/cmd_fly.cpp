@@ -40,7 +40,7 @@ struct FlightOptions {
   std::vector<std::string> sim_configs;
   std::string json;
   std::string disturbance = "off";
-  std::string shadow_integral = "running";
+  std::string shadow_integral = "held";
 };
 
 void add_flight_options(CLI::App* cmd, FlightOptions& o, const std::string& default_disturbance) {
@@ -64,8 +64,9 @@ void add_flight_options(CLI::App* cmd, FlightOptions& o, const std::string& defa
                   "disturbance injection: off, paper, firmware (REFERENCE §6)")
       ->check(CLI::IsMember({"off", "paper", "firmware"}));
   cmd->add_option("--shadow-integral", o.shadow_integral,
-                  "the shadow expert's roll/pitch attitude integrals while a network flies: running (the "
-                  "firmware fork) or held (they integrate only while the expert flies; flight/sim_loop.hpp)")
+                  "the shadow expert's roll/pitch attitude integrals while a network flies: held (they "
+                  "integrate only while the expert flies; flight/sim_loop.hpp) or running (the firmware "
+                  "fork's)")
       ->check(CLI::IsMember({"running", "held"}))
       ->capture_default_str();
 }
@@ -238,11 +239,21 @@ void run_steptest(const StepTestOptions& o) {
   row("true", m.true_roll);
   std::printf("  paper, PID on the real drone (estimated roll): RMSE 2.67, avg SD 0.23, rise 125 ms\n");
   std::printf(
-      "  crashes %d of %d runs; runtime-assurance switch (expert/fallback.hpp, not applied): would have "
-      "engaged %llu times for %llu steps; steps with a roll/pitch rate error > 35 deg/s: %llu\n",
-      res.crashes, o.runs, static_cast<unsigned long long>(res.fallback_engagements),
+      "  crashes %d of %d runs; runtime-assurance switch (expert/fallback.hpp, not applied; shadow "
+      "integrals %s): would have engaged %llu times for %llu steps; steps with a roll/pitch rate error > "
+      "35 deg/s: %llu\n",
+      res.crashes, o.runs, res.shadow_integrals_held ? "held" : "running",
+      static_cast<unsigned long long>(res.fallback_engagements),
       static_cast<unsigned long long>(res.fallback_steps),
       static_cast<unsigned long long>(res.rate_error_steps));
+  if (res.shadow_integrals_held && controller->name() != "expert") {
+    std::printf(
+        "  the fork's rule (shadow integrals running) on the same flights: would have engaged %llu "
+        "times; per run longest stretch:",
+        static_cast<unsigned long long>(res.fork_engagements));
+    for (const auto& run : res.runs) std::printf(" %d", run.fork_longest_over_steps);
+    std::printf("\n");
+  }
   std::printf("  per run RMSE (estimated):");
   for (double v : m.est_roll.rmse_per_run) std::printf(" %.2f", v);
   std::printf("\n");

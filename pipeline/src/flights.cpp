@@ -204,6 +204,7 @@ StepTestResult run_step_test(Controller& c, const StepTestOptions& o) {
   StepTestResult res;
   res.controller = std::string(c.name());
   res.profile = o.profile;
+  res.shadow_integrals_held = o.hold_shadow_integral;
   const auto cp = commander_params_with(o.commander_sets);
   const bool is_expert = dynamic_cast<expert::ExpertController*>(&c) != nullptr;
   // Activity over all runs: the stages' totals keep counting across resets, so take the difference.
@@ -219,6 +220,7 @@ StepTestResult run_step_test(Controller& c, const StepTestOptions& o) {
     lo.shadow_expert = !is_expert;
     lo.fallback = o.fallback && !is_expert;
     lo.hold_shadow_attitude_integral = o.hold_shadow_integral;
+    lo.count_fork_rule = true;
     flight::SimLoop loop(sim, cmd, c, sp.seed, lo);
     const auto steps = static_cast<std::uint64_t>(std::llround(cmd.duration_s() / kControlDt));
     StepTestRun run;
@@ -244,12 +246,17 @@ StepTestResult run_step_test(Controller& c, const StepTestOptions& o) {
     run.fallback_engagements = m.engagements;
     run.rate_error_steps = m.over_steps;
     run.longest_over_steps = m.longest_over;
+    const expert::FallbackMonitor& fork = loop.fork_monitor() ? *loop.fork_monitor() : m;
+    run.fork_engagements = fork.engagements;
+    run.fork_longest_over_steps = fork.longest_over;
     run.final_x_m = run.x_m.empty() ? 0.0 : run.x_m.back();
     res.crashes += run.crashed ? 1 : 0;
     res.fallback_steps += run.fallback_steps;
     res.fallback_engagements += run.fallback_engagements;
     res.rate_error_steps += run.rate_error_steps;
     res.longest_over_steps = std::max(res.longest_over_steps, run.longest_over_steps);
+    res.fork_engagements += run.fork_engagements;
+    res.fork_longest_over_steps = std::max(res.fork_longest_over_steps, run.fork_longest_over_steps);
     rolls.push_back(run.roll);
     res.runs.push_back(std::move(run));
   }
@@ -267,7 +274,10 @@ void set_fallback_figures(flight::JsonObject& j, const StepTestResult& r) {
       .set("rate_error_steps", static_cast<long long>(r.rate_error_steps))
       .set("fallback_engage_steps", expert::FallbackRule{}.engage_steps)
       .set("longest_over_steps", r.longest_over_steps)
-      .set("longest_over_steps_per_run", longest);
+      .set("longest_over_steps_per_run", longest)
+      .set("shadow_integrals", r.shadow_integrals_held ? "held" : "running")
+      .set("fork_rule_engagements", static_cast<long long>(r.fork_engagements))
+      .set("fork_rule_longest_over_steps", r.fork_longest_over_steps);
 }
 
 }  // namespace snnpilot::pipeline

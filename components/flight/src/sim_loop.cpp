@@ -9,6 +9,8 @@ SimLoop::SimLoop(const sim::Simulator& sim, const commander::Commander& commande
     : sim_(sim), commander_(commander), flying_(flying), opt_(options) {
   flying_expert_ = dynamic_cast<expert::ExpertController*>(&flying_);
   if (!flying_expert_ && (opt_.shadow_expert || opt_.fallback)) shadow_.emplace(shadow_params);
+  if (shadow_ && opt_.hold_shadow_attitude_integral && opt_.count_fork_rule)
+    fork_shadow_.emplace(shadow_params);
   reset(seed);
 }
 
@@ -18,6 +20,8 @@ void SimLoop::reset(std::uint64_t seed) {
   disturbance_state_ = commander::disturbance_initial_state(seed);
   flying_.reset();
   if (shadow_) shadow_->reset();
+  if (fork_shadow_) fork_shadow_->reset();
+  fork_monitor_.reset();
   rec_ = StepRecord{};
   monitor_.reset();
 }
@@ -39,6 +43,11 @@ void SimLoop::control_step() {
       shadow_->hold_attitude_integrals(held_roll, held_pitch);
     if (r.setpoint.thrust <= 0) monitor_.reset();  // a new flight (the PIDs reset too)
     const bool engaged = monitor_.update(opt_.fallback_rule, shadow_->state(), r.imu);
+    if (fork_shadow_) {
+      fork_shadow_->step(r.imu, r.setpoint);
+      if (r.setpoint.thrust <= 0) fork_monitor_.reset();
+      fork_monitor_.update(opt_.fallback_rule, fork_shadow_->state(), r.imu);
+    }
     if (opt_.fallback && engaged) {
       r.flown = expert_cmd;
       r.flown.flags |= kTorqueExpertFallback;

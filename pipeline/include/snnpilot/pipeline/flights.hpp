@@ -55,7 +55,7 @@ struct RecordOptions {
   bool fallback = false;
   bool progress = true;  ///< a \r progress line on stderr (rate, ETA)
   /// The shadow expert's attitude integrals held while the SNN flies (flight::SimLoopOptions).
-  bool hold_shadow_integral = false;
+  bool hold_shadow_integral = true;
   std::string label = "record";
   int first_flight_id = 0;  ///< flight ids (and file names) start here
   /// Commander parameters overridden for this recording ("manual.max_bw_radps=5"; commander README).
@@ -88,8 +88,8 @@ struct StepTestOptions {
   int runs = 10;
   std::string disturbance = "off";
   SimSetup sim;
-  bool fallback = false;              ///< as RecordOptions::fallback; fallback steps are counted either way
-  bool hold_shadow_integral = false;  ///< as RecordOptions::hold_shadow_integral
+  bool fallback = false;             ///< as RecordOptions::fallback; fallback steps are counted either way
+  bool hold_shadow_integral = true;  ///< as RecordOptions::hold_shadow_integral
   /// Commander parameters overridden ("step.t0_s=7": a longer level flight before the first step).
   std::vector<std::string> commander_sets;
   double crash_tilt_deg = 60;  ///< |roll| or |pitch| beyond this, or touching the ground, is a crash
@@ -104,7 +104,11 @@ struct StepTestRun {
   std::uint64_t fallback_engagements = 0;  ///< hand-overs to the expert (expert/fallback.hpp)
   std::uint64_t rate_error_steps = 0;      ///< steps with a roll/pitch rate error over 35 deg/s (undebounced)
   int longest_over_steps = 0;              ///< longest stretch over 35 deg/s (the switch engages at 25 steps)
-  double max_abs_x_error_m = 0;            ///< after the first second
+  /// The same two figures under the fork's rule (shadow integrals running), on the same flight; equal to
+  /// the above when the integrals are not held.
+  std::uint64_t fork_engagements = 0;
+  int fork_longest_over_steps = 0;
+  double max_abs_x_error_m = 0;  ///< after the first second
   double final_x_m = 0;
 };
 
@@ -118,6 +122,9 @@ struct StepTestResult {
   std::uint64_t fallback_engagements = 0;  ///< hand-overs to the expert (all runs)
   std::uint64_t rate_error_steps = 0;      ///< steps over 35 deg/s, undebounced (all runs)
   int longest_over_steps = 0;              ///< the longest stretch over 35 deg/s in any run
+  bool shadow_integrals_held = true;       ///< StepTestOptions::hold_shadow_integral
+  std::uint64_t fork_engagements = 0;      ///< StepTestRun::fork_engagements, all runs
+  int fork_longest_over_steps = 0;         ///< the longest under the fork's rule in any run
   /// Spiking figures per SNN stage over all runs (empty for the expert).
   std::vector<std::pair<std::string, snn_control::ActivityReport>> activity;
   double wall_s = 0;
@@ -129,7 +136,8 @@ StepTestResult run_step_test(Controller& c, const StepTestOptions& o);
 
 /// The runtime-assurance figures of a step test into `j`, one spelling for `snnpilot steptest --json` and
 /// the demo's results.json: fallback_engagements, fallback_steps, rate_error_steps, fallback_engage_steps,
-/// longest_over_steps and longest_over_steps_per_run.
+/// longest_over_steps, longest_over_steps_per_run, shadow_integrals ("held" or "running") and, under
+/// the fork's rule, fork_rule_engagements and fork_rule_longest_over_steps.
 void set_fallback_figures(flight::JsonObject& j, const StepTestResult& r);
 
 /// The position test's x target at time t (s) for the default commander (0 → pos_step_x_m → 0).

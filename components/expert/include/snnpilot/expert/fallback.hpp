@@ -9,7 +9,15 @@
 //     expert − gyro| with the legacy pitch sign;
 //   - engage after the error has exceeded the limit for `engage_steps` consecutive steps (default 25 = 50 ms,
 //     longer than the PID's own step transient, far shorter than a divergence takes to become a crash);
-//   - release after it has stayed below the limit for `release_steps` (default 250 = 0.5 s).
+//   - release after it has stayed below the limit for `release_steps` (default 250 = 0.5 s);
+//   - the shadow's roll/pitch attitude integrals are held while the network flies (they integrate on a step
+//     only when the expert flew the one before: flight::SimLoopOptions::hold_shadow_attitude_integral, the
+//     `expert` component's `shadow_integrals=held`). In the fork they run all the time, and while the
+//     network flies they integrate the offset between its attitude and the complementary filter's: ki·∫e
+//     enters the shadow's rate setpoint, up to ki × i-limit = 60 deg/s, so the rate error — the rule's
+//     input — would grow with the time the network has flown rather than with how it tracks (the same
+//     reason yaw is left out). Held, the shadow also takes over without a wound-up integral (bumpless
+//     transfer). `--shadow-integral running` (and `shadow_integrals=running`) measures the fork's way.
 // One definition, used by the in-process SimLoop and by the DDS assurance path.
 #pragma once
 

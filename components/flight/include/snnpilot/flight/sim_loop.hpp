@@ -29,12 +29,18 @@ struct SimLoopOptions {
   /// the switch still runs and counts the steps it would have flown the expert.
   bool fallback = false;
   expert::FallbackRule fallback_rule;
-  /// Hold the shadow expert's roll and pitch attitude-loop integrals while the flying controller flies
-  /// (they integrate only on steps the expert flies). Off: they run all the time, as in the firmware
-  /// fork. Running, they integrate any offset between the flying network's attitude and the complementary
+  /// Hold the shadow expert's roll and pitch attitude-loop integrals while the flying controller flies:
+  /// the increment of step t is kept only when the expert flew step t − 1 (the switch was engaged), as a
+  /// standby controller with bumpless transfer. Off: they run all the time, as in the firmware fork.
+  /// Running, they integrate any offset between the flying network's attitude and the complementary
   /// filter's; their output enters the shadow's rate setpoints, hence the rule's rate error and the
-  /// targets it records, and grows through a whole flight (up to the firmware's i-limit, 20 deg·s).
-  bool hold_shadow_attitude_integral = false;
+  /// targets it records, and grows through a whole flight (up to ki × i-limit = 60 deg/s), so the rule
+  /// would depend on how long the network has flown (expert/fallback.hpp). The DDS path does the same:
+  /// the `expert` component with `shadow_integrals=held` (pipelines/air.xml).
+  bool hold_shadow_attitude_integral = true;
+  /// With the integrals held: also step a second shadow expert whose integrals run, as the fork's, and
+  /// count what the fork's switch would do on the same flight (fork_monitor()). It never flies.
+  bool count_fork_rule = false;
   commander::DisturbanceParams disturbance;  // added to the flown command (augmentation)
 };
 
@@ -73,6 +79,8 @@ class SimLoop {
   /// Steps the switch was engaged (flown by the expert when `fallback`, counted only otherwise).
   std::uint64_t fallback_steps() const { return monitor_.engaged_steps; }
   const expert::FallbackMonitor& fallback_monitor() const { return monitor_; }
+  /// The fork's switch (shadow integrals running), counted only; null unless `count_fork_rule` applies.
+  const expert::FallbackMonitor* fork_monitor() const { return fork_shadow_ ? &fork_monitor_ : nullptr; }
   const expert::ExpertController* shadow() const { return shadow_ ? &*shadow_ : nullptr; }
 
  private:
@@ -83,12 +91,14 @@ class SimLoop {
   Controller& flying_;
   expert::ExpertController* flying_expert_ = nullptr;  // set when the flying controller is the expert
   std::optional<expert::ExpertController> shadow_;
+  std::optional<expert::ExpertController> fork_shadow_;  // count_fork_rule: integrals running
   SimLoopOptions opt_;
   sim::State sim_state_;
   commander::CommanderState commander_state_;
   commander::DisturbanceState disturbance_state_;
   StepRecord rec_;
   expert::FallbackMonitor monitor_;
+  expert::FallbackMonitor fork_monitor_;
 };
 
 }  // namespace snnpilot::flight
