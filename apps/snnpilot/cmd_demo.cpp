@@ -21,9 +21,11 @@ struct DemoOptions {
   std::uint64_t seed = 1;
   int runs = 0;
   std::vector<std::string> sim_configs;
-  double record_minutes = 0, dagger_minutes = 0, slow_minutes = -1, step_pilot_minutes = -1;
+  double record_minutes = 0, dagger_minutes = 0, slow_minutes = -1, step_pilot_minutes = -1,
+         dagger_step_pilot_minutes = -1;
   int estimator_epochs = 0, controller_epochs = 0, retrain_epochs = 0, seq_len = 0;
   std::string prune_select;
+  std::string shadow_integral = "held";
 };
 
 void run(const DemoOptions& o) {
@@ -39,10 +41,12 @@ void run(const DemoOptions& o) {
   if (o.slow_minutes >= 0) c.slow_minutes = o.slow_minutes;
   if (o.step_pilot_minutes >= 0) c.step_pilot_minutes = o.step_pilot_minutes;
   if (o.dagger_minutes > 0) c.dagger_minutes = o.dagger_minutes;
+  if (o.dagger_step_pilot_minutes >= 0) c.dagger_step_pilot_minutes = o.dagger_step_pilot_minutes;
   if (o.estimator_epochs) c.estimator_epochs = o.estimator_epochs;
   if (o.controller_epochs) c.controller_epochs = o.controller_epochs;
   if (o.retrain_epochs) c.retrain_epochs = o.retrain_epochs;
   if (o.seq_len) c.seq_len = o.seq_len;
+  c.hold_shadow_integral = o.shadow_integral == "held";
   if (!o.prune_select.empty()) c.prune_selection = snn::parse_prune_selection(o.prune_select);
   std::printf(
       "snnpilot demo (%s): data %.1f + %.1f simulated min, second collection %.1f min; estimator %d "
@@ -83,6 +87,12 @@ SNNPILOT_CLI_COMMANDS(90, "demo", [](CLI::App& root) {
       "simulated minutes of the step pilot (stick flicks, then holds of about 1 s), with and without the "
       "disturbances, added to the controllers' data (0: none)");
   d->add_option("--dagger-minutes", o->dagger_minutes, "simulated minutes of the second collection");
+  d->add_option("--shadow-integral", o->shadow_integral,
+                "the shadow expert's roll/pitch attitude integrals while the SNN flies, in the second "
+                "collection and the step tests: held (default) or running (the firmware fork's)")
+      ->check(CLI::IsMember({"held", "running"}));
+  d->add_option("--dagger-step-pilot-minutes", o->dagger_step_pilot_minutes,
+                "simulated minutes of the step pilot in the second collection, the SNN flying (0: none)");
   d->add_option("--estimator-epochs", o->estimator_epochs, "estimator epochs");
   d->add_option("--controller-epochs", o->controller_epochs, "controller epochs, first round");
   d->add_option("--retrain-epochs", o->retrain_epochs, "controller epochs after the second collection");

@@ -69,6 +69,7 @@ DemoConfig DemoConfig::miniature() {
   c.step_pilot_minutes = 0.2;
   c.flight_minutes = 0.04;  // 5 flights: Train 3, Validation 1, Test 1
   c.dagger_minutes = 0.12;
+  c.dagger_step_pilot_minutes = 0.12;
   c.estimator_epochs = 2;
   c.controller_epochs = 2;
   c.retrain_epochs = 1;
@@ -118,6 +119,7 @@ struct Paths {
   std::string data_aug() const { return (work / "data_augmented").string(); }
   std::string data_clean() const { return (work / "data_clean").string(); }
   std::string data_dagger() const { return (work / "data_dagger").string(); }
+  std::string data_dagger_steps() const { return (work / "data_dagger_steps").string(); }
   std::string data_slow() const { return (work / "data_slow").string(); }
   std::string data_steps(bool augmented) const {
     return (work / (augmented ? "data_steps" : "data_steps_clean")).string();
@@ -243,7 +245,7 @@ class Demo {
   void record() {
     expert::ExpertController expert;
     // One row per recording. Seeds: different flights, not the same ones undisturbed, and clear of the
-    // second collection's (seed + 20000) and the step and position tests' (seed + 30000).
+    // second collection's (seed + 20000, + 90000) and the step and position tests' (seed + 30000).
     struct Recording {
       const char* label;
       std::string out;
@@ -297,6 +299,7 @@ class Demo {
   std::vector<std::string> controller_data(bool augmented, bool with_dagger) const {
     std::vector<std::string> d{augmented ? p_.data_aug() : p_.data_clean()};
     if (with_dagger) d.push_back(p_.data_dagger());
+    if (with_dagger && c_.dagger_step_pilot_minutes > 0) d.push_back(p_.data_dagger_steps());
     if (c_.step_pilot_minutes > 0) {
       require(p_.data_steps(augmented), "record");
       d.push_back(p_.data_steps(augmented));
@@ -390,24 +393,45 @@ class Demo {
     require(flyer, "prune");
     {
       auto c = make_controller({"snn", flyer, ""});
-      RecordOptions o;
-      o.minutes = c_.dagger_minutes;
-      o.flight_minutes = c_.flight_minutes;
-      o.disturbance = "off";
-      o.out = p_.data_dagger();
-      o.sim = sim_;
-      o.sim.seed = c_.seed + 20000;
-      o.fallback = true;  // as the firmware fork: the PID takes over while a rate error exceeds 35 deg/s
-      o.label = "dagger (SNN flying)";
-      o.first_flight_id = 1000;
-      fs::remove_all(o.out);
-      const RecordResult r = record_dataset(*c, o);
-      std::printf(
-          "dagger: %s flew %.1f simulated min (%d flights), %llu rows of shadow-expert targets, "
-          "PID fallback on %.2f %% of steps, ground steps %llu -> %s\n",
-          flyer.c_str(), o.minutes, r.flights, static_cast<unsigned long long>(r.rows),
-          100.0 * double(r.fallback_steps) / double(std::max<std::uint64_t>(r.rows, 1)),
-          static_cast<unsigned long long>(r.ground_steps), o.out.c_str());
+      // The manual pilot, then (when asked for) the step pilot of record(): the SNN flying, the expert in
+      // shadow. Seeds clear of record()'s and of the tests' (seed + 30000).
+      struct Collection {
+        const char* label;
+        std::string out;
+        double minutes;
+        std::uint64_t seed_offset;
+        int first_flight_id;
+        std::vector<std::string> commander_sets;
+      };
+      const Collection collections[] = {
+          {"dagger (SNN flying)", p_.data_dagger(), c_.dagger_minutes, 20000, 1000, {}},
+          {"dagger (SNN flying, step pilot)", p_.data_dagger_steps(), c_.dagger_step_pilot_minutes, 90000,
+           2000, c_.step_pilot_commander_sets},
+      };
+      for (const Collection& col : collections) {
+        fs::remove_all(col.out);
+        if (col.minutes <= 0) continue;
+        RecordOptions o;
+        o.minutes = col.minutes;
+        o.flight_minutes = c_.flight_minutes;
+        o.disturbance = "off";
+        o.out = col.out;
+        o.sim = sim_;
+        o.sim.seed = c_.seed + col.seed_offset;
+        o.fallback = true;  // as the firmware fork: the PID takes over while a rate error exceeds 35 deg/s
+        o.hold_shadow_integral = c_.hold_shadow_integral;
+        o.label = col.label;
+        o.first_flight_id = col.first_flight_id;
+        o.commander_sets = col.commander_sets;
+        const RecordResult r = record_dataset(*c, o);
+        std::printf(
+            "%s: %s flew %.1f simulated min (%d flights), %llu rows of shadow-expert targets, "
+            "PID fallback on %.2f %% of steps (shadow integrals %s), ground steps %llu -> %s\n",
+            col.label, flyer.c_str(), o.minutes, r.flights, static_cast<unsigned long long>(r.rows),
+            100.0 * double(r.fallback_steps) / double(std::max<std::uint64_t>(r.rows, 1)),
+            o.hold_shadow_integral ? "held" : "running", static_cast<unsigned long long>(r.ground_steps),
+            o.out.c_str());
+      }
     }
     for (const auto& v : variants()) {
       if (!v.augmented) continue;
@@ -438,6 +462,7 @@ class Demo {
     so.runs = c_.runs;
     so.sim = sim_;
     so.sim.seed = c_.seed + 30000;  // flights none of the networks was trained on
+    so.hold_shadow_integral = c_.hold_shadow_integral;
     for (const auto& v : variants()) {
       require(p_.pruned(v.key), v.augmented ? "dagger" : "prune");
       auto c = make_controller({"snn", p_.pruned(v.key), ""});
@@ -712,7 +737,7 @@ class Demo {
   void write_table(const std::string& json) {
     struct Row {
       std::string label;
-      double rmse, rmse_true, sd, rt, t50, crashes, engagements, longest, act, adds, dense;
+      double rmse, rmse_true, sd, rt, t50, crashes, engagements, longest, fork, act, adds, dense;
       double p_rmse, p_sd, p_rt;
     };
     std::vector<Row> rows;
@@ -725,6 +750,7 @@ class Demo {
                       json_number(json, at, "t50_ms"), json_number(json, at, "crashes"),
                       json_number(json, at, "fallback_engagements"),
                       json_number(json, at, "longest_over_steps"),
+                      json_number(json, at, "fork_rule_engagements"),
                       label == "PID" ? NAN : json_number(json, at, "activity"),
                       label == "PID" ? NAN : json_number(json, at, "additions_per_step"),
                       label == "PID" ? NAN : json_number(json, at, "dense_additions_per_step"), pr, ps, prt});
@@ -735,6 +761,11 @@ class Demo {
     const auto pos_snn = json.find("\"position_snn\"");
     const double held = json_number(json, pos_snn, "held"), pos_runs = json_number(json, pos_snn, "runs");
     const auto& f = rows.front();
+    // Which rule the switch's figures are under (results.json: shadow_integrals "held" or "running").
+    const auto si = json.find("\"shadow_integrals\"");
+    const bool held_rule = si != std::string::npos && json.compare(json.find(':', si) + 2, 5, "\"held") == 0;
+    const std::string rule = held_rule ? "the shadow's attitude integrals held while the SNN flies"
+                                       : "the shadow's attitude integrals running, as in the firmware fork";
     const double ratio = f.rmse / pid;
     res_.targets_met = f.crashes == 0 && f.engagements == 0 && ratio <= 1.15 && held == pos_runs;
 
@@ -747,10 +778,12 @@ class Demo {
       << "rise = 10-90 % rise time, t50 = time to 50 % (paper's RT column compared to both);\n"
       << "fallbk = times the PID fallback would engage, longest = the longest stretch with a rate error over "
       << expert::FallbackRule{}.limit_dps << " deg/s (steps, max of runs; it engages at "
-      << expert::FallbackRule{}.engage_steps << ").\n";
-    const char* const txt_row = "%-27s %10s %10s %8s %8s %8s %7s %7s %6s %6s %7s %7s %8s\n";
+      << expert::FallbackRule{}.engage_steps << "), with " << rule << ";\n"
+      << "fork = times it would engage on the same flights with the integrals running (the firmware fork's "
+         "rule; expert/fallback.hpp says why they are held).\n";
+    const char* const txt_row = "%-27s %10s %10s %8s %8s %8s %7s %7s %6s %6s %7s %5s %7s %8s\n";
     std::snprintf(b, sizeof b, txt_row, "controller", "RMSE ours", "RMSE pap.", "SD ours", "SD pap.",
-                  "rise ms", "t50 ms", "RT pap.", "crash", "fallbk", "longest", "act. %", "adds/st");
+                  "rise ms", "t50 ms", "RT pap.", "crash", "fallbk", "longest", "fork", "act. %", "adds/st");
     t << b;
     md << "| controller | RMSE ours [deg] | RMSE paper | ratio to PID | avg SD ours | avg SD paper | rise "
           "10–90 % ours [ms] "
@@ -758,9 +791,9 @@ class Demo {
           "engage (times) | longest stretch over "
        << expert::FallbackRule{}.limit_dps << " °/s, max of runs [steps; engages at "
        << expert::FallbackRule{}.engage_steps
-       << "] "
+       << "] | PID fallback would engage with the integrals running (the fork's rule) "
           "| activity [%] | additions/step (event) | additions/step (dense) "
-          "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+          "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     html << "<table><tr><th>controller</th><th>RMSE ours</th><th>RMSE paper</th><th>ratio to PID</th><th>avg "
             "SD "
             "ours</th><th>avg SD paper</th><th>rise 10–90 % [ms]</th><th>t50 [ms]</th><th>RT paper "
@@ -768,15 +801,15 @@ class Demo {
             "stretch over "
          << expert::FallbackRule{}.limit_dps << " °/s, max of runs [steps; engages at "
          << expert::FallbackRule{}.engage_steps
-         << "]</th><th>activity "
+         << "]</th><th>PID fallback would engage, the fork's rule (integrals running)</th><th>activity "
             "%</th><th>additions/step</th><th>dense additions/step</th></tr>\n";
     for (const auto& r : rows) {
       std::snprintf(b, sizeof b, txt_row, r.label.c_str(), fmt("%.2f", r.rmse).c_str(),
                     fmt("%.2f", r.p_rmse).c_str(), fmt("%.2f", r.sd).c_str(), fmt("%.2f", r.p_sd).c_str(),
                     fmt("%.0f", r.rt).c_str(), fmt("%.0f", r.t50).c_str(), fmt("%.0f", r.p_rt).c_str(),
                     fmt("%.0f", r.crashes).c_str(), fmt("%.0f", r.engagements).c_str(),
-                    fmt("%.0f", r.longest).c_str(), fmt("%.1f", 100 * r.act).c_str(),
-                    fmt("%.0f", r.adds).c_str());
+                    fmt("%.0f", r.longest).c_str(), fmt("%.0f", r.fork).c_str(),
+                    fmt("%.1f", 100 * r.act).c_str(), fmt("%.0f", r.adds).c_str());
       t << b;
       const std::string cells[] = {r.label,
                                    fmt("%.2f", r.rmse),
@@ -791,6 +824,7 @@ class Demo {
                                    fmt("%.0f", r.crashes),
                                    fmt("%.0f", r.engagements),
                                    fmt("%.0f", r.longest),
+                                   fmt("%.0f", r.fork),
                                    fmt("%.1f", 100 * r.act),
                                    fmt("%.0f", r.adds),
                                    fmt("%.0f", r.dense)};
@@ -807,9 +841,10 @@ class Demo {
     std::snprintf(
         b, sizeof b,
         "final SNN / PID RMSE: %.3f (paper 3.03 / 2.67 = 1.13; target <= 1.15, aim 1.05); crashes %0.f "
-        "of %d runs; PID fallback would engage %.0f times; position step held in %.0f/%.0f runs -> "
-        "targets %s\n",
-        ratio, f.crashes, c_.runs, f.engagements, held, pos_runs, res_.targets_met ? "MET" : "NOT MET");
+        "of %d runs; PID fallback would engage %.0f times (integrals %s; %.0f with them running); position "
+        "step held in %.0f/%.0f runs -> targets %s\n",
+        ratio, f.crashes, c_.runs, f.engagements, held_rule ? "held" : "running", f.fork, held, pos_runs,
+        res_.targets_met ? "MET" : "NOT MET");
     t << b;
     md << "\n" << b;
     html << "<p>" << b << "</p>\n";

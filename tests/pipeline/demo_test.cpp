@@ -64,8 +64,8 @@ TEST(Demo, MiniatureRunsEveryStageAndWritesTheReport) {
   EXPECT_EQ(names,
             (std::vector<std::string>{"record", "train", "merge", "prune", "dagger", "steptest", "report"}));
   // AND every dataset has Train / Validation / Test flights
-  for (const char* d :
-       {"data_augmented", "data_clean", "data_slow", "data_steps", "data_steps_clean", "data_dagger"})
+  for (const char* d : {"data_augmented", "data_clean", "data_slow", "data_steps", "data_steps_clean",
+                        "data_dagger", "data_dagger_steps"})
     for (const char* split : {"Train", "Validation", "Test"})
       EXPECT_GE(csv_count(out / "demo_work" / d / split), 1) << d << "/" << split;
   // AND the final network is a merged network pruned to the configured sizes
@@ -86,15 +86,17 @@ TEST(Demo, MiniatureRunsEveryStageAndWritesTheReport) {
     EXPECT_NE(r.table.find(row), std::string::npos) << row;
   // AND the text table carries the runtime-assurance figures: the PID's row says it would never engage and
   // gives its longest stretch over the limit
-  EXPECT_NE(r.table.find("fallbk longest"), std::string::npos) << r.table;
+  EXPECT_NE(r.table.find("fallbk longest  fork"), std::string::npos) << r.table;
+  EXPECT_NE(r.table.find("integrals held while the SNN flies"), std::string::npos) << r.table;
   const auto pid_at = r.table.find("\nPID ");
   ASSERT_NE(pid_at, std::string::npos) << r.table;
   std::istringstream pid_row(r.table.substr(pid_at + 1, r.table.find('\n', pid_at + 1) - pid_at - 1));
   std::vector<std::string> cells;
   for (std::string w; pid_row >> w;) cells.push_back(w);
-  ASSERT_EQ(cells.size(), 13u) << r.table;
+  ASSERT_EQ(cells.size(), 14u) << r.table;
   EXPECT_EQ(cells[9], "0") << r.table;
   EXPECT_GT(std::stoi(cells[10]), 0) << r.table;
+  EXPECT_EQ(cells[11], "0") << r.table;  // the expert flies itself: either rule is its own
   // AND the step-test figure has one panel per controller, each with every run
   const std::string svg = read(out / "report" / "steptest.svg");
   std::size_t panels = 0;

@@ -30,6 +30,13 @@ struct DemoConfig {
   double record_minutes = 30;  ///< per dataset: augmented (disturbances) and clean (cheap: ≈400× real time)
   double flight_minutes = 0.5;  ///< one CSV per flight; Validation and Test get ≈10 % of flights each
   double dagger_minutes = 4;    ///< the second collection (the merged SNN flying, expert in shadow)
+  /// The shadow expert's roll/pitch attitude integrals held while the SNN flies, in the second collection
+  /// and the step tests (flight::SimLoopOptions::hold_shadow_attitude_integral; pipeline/README.md says
+  /// why). false: they run all the time, as in the firmware fork.
+  bool hold_shadow_integral = true;
+  /// The second collection's step pilot (0: none): the SNN flies the step pilot's manoeuvre
+  /// (step_pilot_commander_sets) for this many more minutes, added to the augmented controllers' round 2.
+  double dagger_step_pilot_minutes = 0;
   std::string disturbance = "paper";
   /// A third recording for the estimator only (0: none): the same pilot with a slower stick (and the
   /// disturbances), so attitudes held for a second or more — as in the step test — are in its data. Off by
