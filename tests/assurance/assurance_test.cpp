@@ -8,6 +8,7 @@
 #include "snnpilot/expert/expert.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/AttitudeSetpoint.h"
+#include "snnpilot/msg/Imu.h"
 #include "snnpilot/msg/Pose.h"
 #include "snnpilot/msg/TorqueCommand.h"
 #include "snnpilot/msg/TrainingSample.h"
@@ -184,6 +185,59 @@ TEST_F(DdsFixture, AssuranceLetsTheSnnFlyUncheckedWhenTheShadowIsMissing) {
   EXPECT_EQ(out.got()[0].roll(), 5);
   EXPECT_THAT(std::string(sw->status().last_error()), HasSubstr("no shadow expert"));
   sw->shutdown();
+}
+
+TEST_F(DdsFixture, AHeldShadowExpertWaitsForWhoFlewTheStepBeforeButNotForever) {
+  // GIVEN the expert in shadow with its attitude integrals held (pipelines/air.xml), its torque observed,
+  // and nothing on `flown` yet
+  auto ex = make("expert", {{"shadow_integrals", RawParam{"held", {}}}});
+  test::Collector<msg::TorqueCommand> out(QosProfile::Command, "torque");
+  test::Sender<msg::Imu> imu(QosProfile::Sensor, "imu");
+  test::Sender<msg::AttitudeSetpoint> setpoint(QosProfile::Command, "setpoint");
+  test::Sender<msg::TorqueCommand> flown(QosProfile::Command, "flown");
+  up(out, "out");
+  up(imu, "imu");
+  up(setpoint, "setpoint");
+  up(flown, "flown");
+  ASSERT_TRUE(ex->activate().ok);
+  ASSERT_TRUE(imu.pub.wait_for_matched(1, 10s) && setpoint.pub.wait_for_matched(1, 10s) &&
+              flown.pub.wait_for_matched(1, 10s) && out.count() == 0);
+  auto send_step = [&](std::uint64_t seq, bool with_setpoint) {
+    msg::Imu m;
+    m.seq(seq);
+    m.acc_z_g(1);
+    m.gyro_x_dps(5);
+    imu.send(m);
+    if (!with_setpoint) return;
+    msg::AttitudeSetpoint sp;
+    sp.seq(seq);
+    sp.roll_deg(4);
+    sp.thrust(40000);
+    setpoint.send(sp);
+  };
+  // WHEN step 0 comes (the first of a flight: nobody flew before it)
+  send_step(0, true);
+  // THEN it is stepped at once
+  ASSERT_TRUE(test::eventually([&] { return out.count() == 1; }, 5s));
+  // WHEN step 1 comes, but not yet the flown torque of step 0
+  send_step(1, true);
+  std::this_thread::sleep_for(150ms);
+  // THEN it waits; and once the assurance says the network flew step 0, it is stepped
+  EXPECT_EQ(out.count(), 1u);
+  flown.send(torque(0, 100, "merged", 7));
+  ASSERT_TRUE(test::eventually([&] { return out.count() == 2; }, 5s));
+  EXPECT_EQ(out.got()[1].seq(), 1u);
+  // WHEN step 2 comes and the flown torque of step 1 never does, the loop going on without it
+  send_step(2, true);
+  send_step(3, false);
+  send_step(4, false);
+  std::this_thread::sleep_for(150ms);
+  EXPECT_EQ(out.count(), 2u);  // (two imus later it still waits)
+  send_step(5, false);
+  // THEN step 2 goes out once the imu of three steps later is here
+  ASSERT_TRUE(test::eventually([&] { return out.count() == 3; }, 5s));
+  EXPECT_EQ(out.got()[2].seq(), 2u);
+  ex->shutdown();
 }
 
 TEST_F(DdsFixture, GroundLinkForwardsHoldsAndFailsSafeWhenTheGroundGoesQuiet) {
