@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 
 #include "snnpilot/flight/metrics.hpp"
 #include "snnpilot/flight/sim_loop.hpp"
@@ -163,9 +164,10 @@ TEST(ClosedLoop, ShadowExpertLabelsAndFallbackRescues) {
   EXPECT_GT(tilt, 45.0);
   EXPECT_TRUE(no_fallback.last().has_target);
   EXPECT_NE(no_fallback.last().target.pid_rate_roll_output, no_fallback.last().flown.roll);
-  // WHEN the fallback switch is on
+  // WHEN the fallback switch is on (the shadow's attitude integrals running, as in the firmware fork)
   SimLoopOptions fb;
   fb.fallback = true;
+  fb.hold_shadow_attitude_integral = false;
   SimLoop with_fallback(rig.sim, rig.cmd, bad, 1, fb);
   double max_tilt = 0;
   for (int k = 0; k < 2500; ++k)
@@ -175,8 +177,9 @@ TEST(ClosedLoop, ShadowExpertLabelsAndFallbackRescues) {
   EXPECT_GE(with_fallback.fallback_monitor().engagements, 1u);
   EXPECT_LT(max_tilt, 30.0);
   EXPECT_FALSE(with_fallback.sim_state().on_ground);
-  // AND the same with the shadow's attitude integrals held while the bad controller flies
-  fb.hold_shadow_attitude_integral = true;
+  // AND the same with the shadow's attitude integrals held while the bad controller flies (the default)
+  fb.hold_shadow_attitude_integral = SimLoopOptions{}.hold_shadow_attitude_integral;
+  EXPECT_TRUE(fb.hold_shadow_attitude_integral);
   SimLoop held(rig.sim, rig.cmd, bad, 1, fb);
   max_tilt = 0;
   for (int k = 0; k < 2500; ++k) max_tilt = std::max(max_tilt, double(std::fabs(held.step().pose.roll_deg)));
@@ -209,6 +212,34 @@ TEST(ClosedLoop, ShadowAttitudeIntegralsRunLikeTheForksOrHoldWhileTheNetworkFlie
   // AND the rate setpoint differs by that integral alone
   EXPECT_NEAR(running.controller_rollRate - held.controller_rollRate,
               running.pid_attitude_roll_outI - held.pid_attitude_roll_outI, 1.5f);
+}
+
+TEST(ClosedLoop, RunningShadowIntegralsEngageTheSwitchOnAHeldOffsetGivenTimeAndTheForkCountSaysSo) {
+  // GIVEN a controller that hovers 1 degree off the setpoint for 12 s, the switch counting (not applied)
+  Rig rig("hover");
+  auto fly = [&](bool hold) {
+    OffsetExpert off;
+    SimLoopOptions o;
+    o.shadow_expert = true;
+    o.hold_shadow_attitude_integral = hold;
+    o.count_fork_rule = true;
+    auto loop = std::make_unique<SimLoop>(rig.sim, rig.cmd, off, 3, o);
+    for (int k = 0; k < 6000; ++k) loop->step();
+    return loop;
+  };
+  const auto running = fly(false), held = fly(true);
+  // WHEN the integrals run THEN the rate error the rule sees grows with the time flown: kp·1 + ki·∫1 dt
+  // passes 35 deg/s after ≈10 s, and the switch engages on a controller that only holds a steady offset
+  EXPECT_GE(running->fallback_monitor().engagements, 1u);
+  EXPECT_EQ(running->fork_monitor(), nullptr);  // (with them running, the rule is the fork's already)
+  // WHEN they are held THEN it never does
+  EXPECT_EQ(held->fallback_monitor().engagements, 0u);
+  EXPECT_LT(held->fallback_monitor().longest_over, 25);
+  // AND the held loop's fork count is exactly the running loop's, on the same flight
+  ASSERT_NE(held->fork_monitor(), nullptr);
+  EXPECT_EQ(held->fork_monitor()->engagements, running->fallback_monitor().engagements);
+  EXPECT_EQ(held->fork_monitor()->over_steps, running->fallback_monitor().over_steps);
+  EXPECT_EQ(held->fork_monitor()->longest_over, running->fallback_monitor().longest_over);
 }
 
 TEST(ClosedLoop, ExpertSurvivesThePapersDisturbances) {
