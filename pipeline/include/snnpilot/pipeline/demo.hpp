@@ -29,7 +29,10 @@ struct DemoConfig {
   // Data (simulated minutes of manual flight; the paper: 20 minutes)
   double record_minutes = 30;  ///< per dataset: augmented (disturbances) and clean (cheap: ≈400× real time)
   double flight_minutes = 0.5;  ///< one CSV per flight; Validation and Test get ≈10 % of flights each
-  double dagger_minutes = 4;    ///< the second collection (the merged SNN flying, expert in shadow)
+  /// The second collection (the merged SNN flying, expert in shadow). 8 and retrain_epochs 200 since
+  /// session 7: 4 and 100 engaged the fallback 5 times in 40 validation runs, 8 and 200 once
+  /// (pipeline/README.md).
+  double dagger_minutes = 8;
   /// The shadow expert's roll/pitch attitude integrals held while the SNN flies, in the second collection
   /// and the step tests (flight::SimLoopOptions::hold_shadow_attitude_integral; pipeline/README.md says
   /// why). false: they run all the time, as in the firmware fork.
@@ -57,7 +60,7 @@ struct DemoConfig {
   // Training (recipes in trainer/recipes; these override their keys)
   int estimator_epochs = 220;
   int controller_epochs = 200;  ///< first round
-  int retrain_epochs = 100;     ///< on the union after the second collection (the un-augmented
+  int retrain_epochs = 200;     ///< on the union after the second collection (the un-augmented
                                 ///< variants get controller_epochs + retrain_epochs in one go)
   int seq_len = 500;            ///< controllers; the estimator keeps its recipe's (estimator.xml)
   int batch = 16;
