@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <memory>
+#include <optional>
 
 #include "snnpilot/flight/metrics.hpp"
 #include "snnpilot/flight/sim_loop.hpp"
@@ -47,6 +47,26 @@ class OffsetExpert final : public Controller {
  private:
   expert::ExpertController e_;
 };
+
+// The offset controller flown for `steps` with a shadow expert whose attitude integrals are held or run:
+// the last record's target row and the switch's figures (the fork's too, when they are held).
+struct OffsetFlight {
+  TrainingSample last;
+  expert::FallbackMonitor rule;
+  std::optional<expert::FallbackMonitor> fork;
+};
+OffsetFlight fly_offset(const Rig& rig, bool hold, int steps) {
+  OffsetExpert off;
+  SimLoopOptions o;
+  o.shadow_expert = true;
+  o.hold_shadow_attitude_integral = hold;
+  o.count_fork_rule = true;
+  SimLoop loop(rig.sim, rig.cmd, off, 3, o);
+  for (int k = 0; k < steps; ++k) loop.step();
+  OffsetFlight f{loop.last().target, loop.fallback_monitor(), std::nullopt};
+  if (loop.fork_monitor()) f.fork = *loop.fork_monitor();
+  return f;
+}
 }  // namespace
 
 TEST(ClosedLoop, ExpertHovers60sWithinTwoDegrees) {
@@ -190,23 +210,14 @@ TEST(ClosedLoop, ShadowExpertLabelsAndFallbackRescues) {
 TEST(ClosedLoop, ShadowAttitudeIntegralsRunLikeTheForksOrHoldWhileTheNetworkFlies) {
   // GIVEN a controller that hovers 1 degree off the setpoint, with a shadow expert, for 5 s
   Rig rig("hover");
-  auto fly = [&](bool hold) {
-    OffsetExpert off;
-    SimLoopOptions o;
-    o.shadow_expert = true;
-    o.hold_shadow_attitude_integral = hold;
-    SimLoop loop(rig.sim, rig.cmd, off, 3, o);
-    for (int k = 0; k < 2500; ++k) loop.step();
-    return loop.last().target;
-  };
   // WHEN the shadow's integrals run (the firmware fork) THEN its roll integral winds up on the offset:
   // ki·∫e ≈ 3 × (−1 deg) × 5 s = −15 deg/s in the rate setpoint it records
-  const TrainingSample running = fly(false);
+  const TrainingSample running = fly_offset(rig, false, 2500).last;
   EXPECT_LT(running.pid_attitude_roll_outI, -10.0f);
   EXPECT_GT(running.pid_attitude_roll_outI, -20.0f);
   // WHEN they are held THEN they stay where the expert left them (zero: it never flew), up to one step's
   // increment
-  const TrainingSample held = fly(true);
+  const TrainingSample held = fly_offset(rig, true, 2500).last;
   EXPECT_LT(std::fabs(held.pid_attitude_roll_outI), 0.05f);
   EXPECT_LT(std::fabs(held.pid_attitude_pitch_outI), 0.05f);
   // AND the rate setpoint differs by that integral alone
@@ -217,29 +228,19 @@ TEST(ClosedLoop, ShadowAttitudeIntegralsRunLikeTheForksOrHoldWhileTheNetworkFlie
 TEST(ClosedLoop, RunningShadowIntegralsEngageTheSwitchOnAHeldOffsetGivenTimeAndTheForkCountSaysSo) {
   // GIVEN a controller that hovers 1 degree off the setpoint for 12 s, the switch counting (not applied)
   Rig rig("hover");
-  auto fly = [&](bool hold) {
-    OffsetExpert off;
-    SimLoopOptions o;
-    o.shadow_expert = true;
-    o.hold_shadow_attitude_integral = hold;
-    o.count_fork_rule = true;
-    auto loop = std::make_unique<SimLoop>(rig.sim, rig.cmd, off, 3, o);
-    for (int k = 0; k < 6000; ++k) loop->step();
-    return loop;
-  };
-  const auto running = fly(false), held = fly(true);
+  const OffsetFlight running = fly_offset(rig, false, 6000), held = fly_offset(rig, true, 6000);
   // WHEN the integrals run THEN the rate error the rule sees grows with the time flown: kp·1 + ki·∫1 dt
   // passes 35 deg/s after ≈10 s, and the switch engages on a controller that only holds a steady offset
-  EXPECT_GE(running->fallback_monitor().engagements, 1u);
-  EXPECT_EQ(running->fork_monitor(), nullptr);  // (with them running, the rule is the fork's already)
+  EXPECT_GE(running.rule.engagements, 1u);
+  EXPECT_FALSE(running.fork.has_value());  // (with them running, the rule is the fork's already)
   // WHEN they are held THEN it never does
-  EXPECT_EQ(held->fallback_monitor().engagements, 0u);
-  EXPECT_LT(held->fallback_monitor().longest_over, 25);
+  EXPECT_EQ(held.rule.engagements, 0u);
+  EXPECT_LT(held.rule.longest_over, 25);
   // AND the held loop's fork count is exactly the running loop's, on the same flight
-  ASSERT_NE(held->fork_monitor(), nullptr);
-  EXPECT_EQ(held->fork_monitor()->engagements, running->fallback_monitor().engagements);
-  EXPECT_EQ(held->fork_monitor()->over_steps, running->fallback_monitor().over_steps);
-  EXPECT_EQ(held->fork_monitor()->longest_over, running->fallback_monitor().longest_over);
+  ASSERT_TRUE(held.fork.has_value());
+  EXPECT_EQ(held.fork->engagements, running.rule.engagements);
+  EXPECT_EQ(held.fork->over_steps, running.rule.over_steps);
+  EXPECT_EQ(held.fork->longest_over, running.rule.longest_over);
 }
 
 TEST(ClosedLoop, ExpertSurvivesThePapersDisturbances) {
