@@ -146,15 +146,10 @@ class ExpertComponent : public Component {
     }
     const std::optional<std::uint64_t> previous = last_seq_;
     last_seq_ = imu.seq;
-    const float roll_integ = state_.roll.integ, pitch_integ = state_.pitch.integ;
-    TorqueCommand cmd = expert_step(expert_params_, state_, imu, setpoint);
-    if (hold_) {
-      last_by_expert_ = *expert_flew;
-      if (!*expert_flew) {  // a standby that does not integrate while another controller flies
-        state_.roll.integ = roll_integ;
-        state_.pitch.integ = pitch_integ;
-      }
-    }
+    if (hold_) last_by_expert_ = *expert_flew;
+    const TorqueCommand cmd = hold_ && !*expert_flew  // a standby: another controller flew the step before
+                                  ? expert_step_standby(expert_params_, state_, imu, setpoint)
+                                  : expert_step(expert_params_, state_, imu, setpoint);
     torque_pub_.publish(to_msg(cmd, "expert"));
     AttitudeEstimate est = state_.estimate;  // refreshed at 250 Hz; published every step with this seq
     est.seq = imu.seq;

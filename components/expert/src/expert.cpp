@@ -151,6 +151,15 @@ TorqueCommand expert_step(const ExpertParams& p, ExpertState& s, const Imu& imu,
   return cmd;
 }
 
+TorqueCommand expert_step_standby(const ExpertParams& p, ExpertState& s, const Imu& imu,
+                                  const AttitudeSetpoint& sp) {
+  const float roll_integ = s.roll.integ, pitch_integ = s.pitch.integ;
+  const TorqueCommand cmd = expert_step(p, s, imu, sp);
+  s.roll.integ = roll_integ;
+  s.pitch.integ = pitch_integ;
+  return cmd;
+}
+
 TrainingSample expert_sample(const ExpertState& s) {
   TrainingSample r;
   const Imu& m = s.last_imu;

@@ -37,10 +37,10 @@ void SimLoop::control_step() {
   r.flown = r.controller;
   r.fell_back = false;
   if (shadow_) {
-    const float held_roll = shadow_->state().roll.integ, held_pitch = shadow_->state().pitch.integ;
-    const TorqueCommand expert_cmd = shadow_->step(r.imu, r.setpoint);
-    if (opt_.hold_shadow_attitude_integral && !monitor_.engaged)  // the switch is off: the network flies
-      shadow_->hold_attitude_integrals(held_roll, held_pitch);
+    // The switch was off on the step before: the network flew it, so the shadow is a standby.
+    const TorqueCommand expert_cmd = opt_.hold_shadow_attitude_integral && !monitor_.engaged
+                                         ? shadow_->step_standby(r.imu, r.setpoint)
+                                         : shadow_->step(r.imu, r.setpoint);
     if (r.setpoint.thrust <= 0) monitor_.reset();  // a new flight (the PIDs reset too)
     const bool engaged = monitor_.update(opt_.fallback_rule, shadow_->state(), r.imu);
     if (fork_shadow_) {

@@ -44,6 +44,11 @@ struct ExpertState {
 
 /// One control step on an explicit state (the Controller below wraps it).
 TorqueCommand expert_step(const ExpertParams& p, ExpertState& s, const Imu& imu, const AttitudeSetpoint& sp);
+/// The same step as a standby (a shadow while another controller flies, expert/fallback.hpp): the roll and
+/// pitch attitude integrals are put back where they were afterwards. The step's outputs already used the
+/// new integral: one step's increment, ki·error·2 ms. Used by the SimLoop and the `expert` component.
+TorqueCommand expert_step_standby(const ExpertParams& p, ExpertState& s, const Imu& imu,
+                                  const AttitudeSetpoint& sp);
 
 /// The training-sample row of the last step (timestamp = seq · 2 ms; flight_id left 0).
 TrainingSample expert_sample(const ExpertState& s);
@@ -73,12 +78,9 @@ class ExpertController final : public Controller {
   std::string_view name() const override { return "expert"; }
 
   const ExpertState& state() const { return s_; }
-  /// Puts the roll and pitch attitude integrals back to these values after a step (a standby expert
-  /// that does not integrate while another controller flies: flight/sim_loop.hpp). The step's outputs
-  /// already used the new integral: one step's increment, ki·error·2 ms.
-  void hold_attitude_integrals(float roll_integ, float pitch_integ) {
-    s_.roll.integ = roll_integ;
-    s_.pitch.integ = pitch_integ;
+  /// expert_step_standby on this controller's state.
+  TorqueCommand step_standby(const Imu& imu, const AttitudeSetpoint& setpoint) {
+    return expert_step_standby(p_, s_, imu, setpoint);
   }
   const ExpertParams& params() const { return p_; }
   /// The row of the last step: imu, setpoint, estimate and every PID internal.
