@@ -734,6 +734,15 @@ class Demo {
     return std::strtod(rest.c_str(), nullptr);
   }
 
+  // The same for a "key": "string" pair (empty when absent).
+  static std::string json_string(const std::string& text, const std::string& key) {
+    const auto k = text.find("\"" + key + "\"");
+    if (k == std::string::npos) return {};
+    const auto open = text.find('"', text.find(':', k));
+    const auto close = open == std::string::npos ? open : text.find('"', open + 1);
+    return close == std::string::npos ? std::string() : text.substr(open + 1, close - open - 1);
+  }
+
   void write_table(const std::string& json) {
     struct Row {
       std::string label;
@@ -762,8 +771,7 @@ class Demo {
     const double held = json_number(json, pos_snn, "held"), pos_runs = json_number(json, pos_snn, "runs");
     const auto& f = rows.front();
     // Which rule the switch's figures are under (results.json: shadow_integrals "held" or "running").
-    const auto si = json.find("\"shadow_integrals\"");
-    const bool held_rule = si != std::string::npos && json.compare(json.find(':', si) + 2, 5, "\"held") == 0;
+    const bool held_rule = json_string(json, "shadow_integrals") == "held";
     const std::string rule = held_rule ? "the shadow's attitude integrals held while the SNN flies"
                                        : "the shadow's attitude integrals running, as in the firmware fork";
     const double ratio = f.rmse / pid;
