@@ -138,7 +138,7 @@ Eigen::MatrixXd readers_of(const NetworkParams& params, std::size_t l) {
 // affected, and on the demo's networks this choice already kept the flights (pipeline/README.md). λ here
 // uses the full layer's mean diagonal, the final refit the kept neurons' (the same at 10⁻³, within noise).
 std::vector<int> select_by_refit(const Eigen::MatrixXd& gram, const Eigen::MatrixXd& readers, int size,
-                                 double ridge) {
+                                 double ridge, const Vector& integrator) {
   const Eigen::Index n = gram.rows();
   std::vector<int> kept(static_cast<std::size_t>(n));
   std::iota(kept.begin(), kept.end(), 0);
@@ -154,6 +154,7 @@ std::vector<int> select_by_refit(const Eigen::MatrixXd& gram, const Eigen::Matri
     Eigen::Index drop = 0;
     double lowest = std::numeric_limits<double>::infinity();
     for (Eigen::Index a = 0; a < k; ++a) {
+      if (integrator[kept[static_cast<std::size_t>(a)]] != 0.0f) continue;  // integrators always stay
       const double cost = beta.col(a).squaredNorm() / p(a, a);
       if (cost < lowest) {  // ties: the lower index is dropped first (deterministic)
         lowest = cost;
@@ -319,6 +320,13 @@ PruneResult prune(const NetworkParams& params, const std::vector<int>& sizes,
       throw SnnError("size " + std::to_string(sizes[l]) + " for layer `" + params.layers[l].name +
                      "` must be 1-" + std::to_string(current[l]) + " (pruning only removes neurons)");
     }
+    const int n_int = params.layers[l].integrator_count();
+    if (sizes[l] < n_int) {
+      throw SnnError("size " + std::to_string(sizes[l]) + " for layer `" + params.layers[l].name +
+                     "` is below its " + std::to_string(n_int) +
+                     " integrator neurons, which pruning always keeps; give at least " +
+                     std::to_string(n_int) + "-" + std::to_string(current[l]));
+    }
   }
   if (options.selection == PruneSelection::refit && (!options.refit || sequences.empty()))
     throw SnnError(
@@ -332,8 +340,13 @@ PruneResult prune(const NetworkParams& params, const std::vector<int>& sizes,
     const auto& c = r.contributions[l];
     std::vector<int> order(c.size());
     std::iota(order.begin(), order.end(), 0);
-    // Highest contribution first; ties keep the lower index so the result is deterministic.
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return c[a] > c[b]; });
+    // Integrator neurons first (always kept: the integral path), then the highest contribution; ties
+    // keep the lower index so the result is deterministic.
+    const LifLayerParams& L = params.layers[l];
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+      if (L.is_integrator(a) != L.is_integrator(b)) return L.is_integrator(a);
+      return c[a] > c[b];
+    });
     order.resize(static_cast<std::size_t>(sizes[l]));
     std::sort(order.begin(), order.end());
     r.kept.push_back(std::move(order));
@@ -354,7 +367,8 @@ PruneResult prune(const NetworkParams& params, const std::vector<int>& sizes,
     if (options.selection == PruneSelection::refit) {
       std::vector<std::vector<int>> keep(sizes.size());
       for (std::size_t l = 0; l < sizes.size(); ++l)
-        keep[l] = select_by_refit(gram[l], readers_of(params, l), sizes[l], options.ridge);
+        keep[l] = select_by_refit(gram[l], readers_of(params, l), sizes[l], options.ridge,
+                                  params.layers[l].integrator);
       candidates.emplace_back(PruneSelection::refit, std::move(keep));
     }
     for (auto& [selection, keep] : candidates) {

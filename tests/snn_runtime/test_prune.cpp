@@ -30,14 +30,17 @@ TEST(Prune, MergedToThePaperSizesKeepsTheHighestContributions) {
   EXPECT_EQ(r.pruned.layer_sizes(), (std::vector<int>{150, 100, 80}));
   EXPECT_NO_THROW(r.pruned.check());
   EXPECT_LT(r.dense_ops_after, r.dense_ops_before * 7 / 10);
-  // AND every kept neuron contributes at least as much as every dropped one, per layer
+  // AND every kept LIF neuron contributes at least as much as every dropped one, per layer (integrator
+  // neurons are kept whatever their contribution: Prune.IntegratorNeuronsAreAlwaysKept)
   for (std::size_t l = 0; l < 3; ++l) {
     const auto& c = r.contributions[l];
     double min_kept = 1e300, max_dropped = -1;
     std::vector<bool> kept(c.size(), false);
     for (int k : r.kept[l]) kept[static_cast<std::size_t>(k)] = true;
-    for (std::size_t k = 0; k < c.size(); ++k)
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      if (p.layers[l].is_integrator(static_cast<int>(k))) continue;
       (kept[k] ? min_kept = std::min(min_kept, c[k]) : max_dropped = std::max(max_dropped, c[k]));
+    }
     EXPECT_GE(min_kept, max_dropped) << "layer " << l;
     EXPECT_DOUBLE_EQ(*std::max_element(c.begin(), c.end()), 1.0);
   }
@@ -174,6 +177,44 @@ TEST(Prune, SelectionByTheRefitKeepsOneOfEachFiringPairAndLosesNothing) {
   PruneOptions no_refit = by_refit;
   no_refit.refit = false;
   EXPECT_THROW(prune(p, {65}, seqs, no_refit), SnnError);
+}
+
+TEST(Prune, IntegratorNeuronsAreAlwaysKeptEvenWhenSilent) {
+  // GIVEN the merged network whose controller layer's integrator neurons never receive input (their
+  // contribution is 0, the lowest of the layer)
+  NetworkParams p = tuned_params(NetworkKind::merged);
+  LifLayerParams& last = p.layers.back();
+  std::vector<int> integ;
+  for (int k = 0; k < last.size(); ++k)
+    if (last.is_integrator(k)) integ.push_back(k);
+  ASSERT_EQ(integ.size(), 10u);
+  for (int k : integ) {
+    last.w_ff.row(k).setZero();
+    last.w_in.row(k).setZero();
+    last.w_rec.row(k).setZero();
+  }
+  const auto seqs = sequences(NetworkKind::merged, 2, 600, 8);
+  for (const double c : neuron_contributions(p, seqs).back()) EXPECT_GE(c, 0.0);
+  for (int k : integ) ASSERT_EQ(neuron_contributions(p, seqs).back()[static_cast<std::size_t>(k)], 0.0);
+  for (const PruneSelection sel : {PruneSelection::contribution, PruneSelection::refit}) {
+    PruneOptions o;
+    o.selection = sel;
+    // WHEN pruned to 150-100-80 by either selection
+    const PruneResult r = prune(p, {150, 100, 80}, seqs, o);
+    // THEN all 10 stay, still flagged as integrators, and the pruned layer has 80 neurons
+    const auto& kept = r.kept.back();
+    for (int k : integ)
+      EXPECT_TRUE(std::find(kept.begin(), kept.end(), k) != kept.end()) << to_string(sel) << " dropped " << k;
+    EXPECT_EQ(r.pruned.layers.back().integrator_count(), 10) << to_string(sel);
+    EXPECT_EQ(r.pruned.layers.back().size(), 80);
+  }
+  // AND a size below the integrator count is refused, naming it
+  try {
+    prune(p, {150, 100, 8}, seqs);
+    FAIL();
+  } catch (const SnnError& e) {
+    EXPECT_NE(std::string(e.what()).find("below its 10 integrator neurons"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Prune, BadSizesAreRejectedWithTheLayerSizes) {

@@ -83,7 +83,9 @@ PruneSelection parse_prune_selection(const std::string& name);
 /// "plain removal by contribution".
 std::string describe_method(const PruneResult& r);
 
-/// Throws SnnError when sizes has the wrong length or a size is < 1 or larger than the layer.
+/// Integrator neurons are always kept (both selections): they are the network's integral path, and the
+/// deck reports their readout share as the integral term. Throws SnnError when sizes has the wrong length
+/// or a size is < 1, larger than the layer, or smaller than the layer's integrator count.
 PruneResult prune(const NetworkParams& params, const std::vector<int>& sizes,
                   const std::vector<Matrix>& sequences, const PruneOptions& options = {});
 
