@@ -257,6 +257,9 @@ void run_steptest(const StepTestOptions& o) {
   std::printf("  per run RMSE (estimated):");
   for (double v : m.est_roll.rmse_per_run) std::printf(" %.2f", v);
   std::printf("\n");
+  std::printf("  plateau error (estimated roll - setpoint, mean over each hold's last 0.5 s, mean of runs):");
+  for (double v : m.est_roll.plateau_per_hold_deg) std::printf(" %+.2f", v);
+  std::printf(" deg; largest |.| %.2f\n", m.est_roll.plateau_max_abs_deg);
   // The margin to the switch: a stretch of `engage_steps` over the limit engages it.
   std::printf("  per run longest stretch over 35 deg/s [steps; the switch engages at %d]:",
               snnpilot::expert::FallbackRule{}.engage_steps);
@@ -294,6 +297,7 @@ void run_steptest(const StepTestOptions& o) {
       j.set("rmse_per_run", s.rmse_per_run)
           .set("sd_per_run", s.sd_per_run)
           .set("rise_per_run", s.rise_per_run);
+      j.set("plateau_per_hold_deg", s.plateau_per_hold_deg).set("plateau_max_abs_deg", s.plateau_max_abs_deg);
       return j;
     };
     flight::JsonObject j;

@@ -61,6 +61,26 @@ TEST(Metrics, OvershootIsMeasuredBeyondTheNewSetpoint) {
   EXPECT_NEAR(overshoot_pct(r.true_deg, tr[0]), 20.0, 1e-9);
 }
 
+TEST(Metrics, PlateauErrorIsTheMeanErrorOverEachHoldsLastHalfSecond) {
+  // GIVEN two runs of a first-order response (tau 0.1 s, settled long before each hold ends) held 0.4° and
+  // 0.2° above every setpoint
+  const auto m = step_test_metrics({first_order_run(0.1, 0.4), first_order_run(0.1, 0.2)});
+  // THEN each of the three holds (+10, −10, 0) has the mean offset 0.3° as its plateau error
+  ASSERT_EQ(m.est_roll.plateau_per_hold_deg.size(), 3u);
+  for (double p : m.est_roll.plateau_per_hold_deg) EXPECT_NEAR(p, 0.3, 1e-3);
+  EXPECT_NEAR(m.est_roll.plateau_max_abs_deg, 0.3, 1e-3);
+  // AND over a hand-made hold the window is its last 0.5 s only: 1 s at 10° whose last 0.5 s read 9°
+  StepRun r;
+  for (int k = 0; k < 600; ++k) {
+    r.t_s.push_back(k * 0.002);
+    r.setpoint_deg.push_back(k < 100 ? 0 : 10);
+    r.true_deg.push_back(k < 100 ? 0 : k < 350 ? 20 : 9);
+  }
+  const auto tr = find_transitions(r.setpoint_deg);
+  EXPECT_NEAR(plateau_error_deg(r.t_s, r.true_deg, tr[0]), -1.0, 1e-9);
+  EXPECT_NEAR(plateau_error_deg(r.t_s, r.true_deg, tr[0], 0.7), (-1.0 * 250 + 10.0 * 100) / 350, 1e-9);
+}
+
 TEST(SvgPlot, WritesEverySeriesAndNiceTicks) {
   EXPECT_THAT(nice_ticks(0, 7.5), ::testing::ElementsAre(0, 1, 2, 3, 4, 5, 6, 7));
   EXPECT_THAT(nice_ticks(-18, 18), ::testing::ElementsAre(-15, -10, -5, 0, 5, 10, 15));

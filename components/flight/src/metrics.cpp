@@ -82,6 +82,22 @@ double rmse(const std::vector<double>& a, const std::vector<double>& b) {
   return std::sqrt(s / double(n));
 }
 
+double plateau_error_deg(const std::vector<double>& t, const std::vector<double>& y, const Transition& tr,
+                         double window_s) {
+  const std::size_t end = std::min({tr.end, y.size(), t.size()});
+  if (end <= tr.begin) return kNaN;
+  const double t_end = t[end - 1];
+  // Half a sample of slack so that the window holds window_s / dt samples despite rounding in t.
+  const double dt = end - 1 > tr.begin ? (t_end - t[tr.begin]) / double(end - 1 - tr.begin) : 0.0;
+  double s = 0;
+  int n = 0;
+  for (std::size_t i = end; i-- > tr.begin && t[i] > t_end - window_s + 0.5 * dt;) {
+    s += y[i] - tr.to;
+    ++n;
+  }
+  return n ? s / n : kNaN;
+}
+
 std::vector<double> mean_response(const std::vector<std::vector<double>>& runs) {
   if (runs.empty()) return {};
   std::vector<double> m(runs.front().size(), 0.0);
@@ -123,6 +139,13 @@ StepTestMetrics step_test_metrics(const std::vector<StepRun>& runs) {
       m.overshoot_per_run.push_back(mean_finite(over_run));
       rise_all.insert(rise_all.end(), rise_run.begin(), rise_run.end());
       over_all.insert(over_all.end(), over_run.begin(), over_run.end());
+    }
+    for (const auto& tr : transitions) {
+      std::vector<double> per_run;
+      for (const auto& r : runs) per_run.push_back(plateau_error_deg(r.t_s, r.*signal, tr));
+      m.plateau_per_hold_deg.push_back(mean_finite(per_run));
+      if (std::isfinite(m.plateau_per_hold_deg.back()))
+        m.plateau_max_abs_deg = std::max(m.plateau_max_abs_deg, std::fabs(m.plateau_per_hold_deg.back()));
     }
     m.rmse_deg = mean_finite(m.rmse_per_run);
     m.avg_sd_deg = mean_finite(m.sd_per_run);

@@ -1,6 +1,7 @@
 // The paper's step-test metrics (REFERENCE.md §6): RMSE between the roll setpoint and the roll (true and
 // estimated), the average SD (per run, the standard deviation of the run minus the mean response of all
-// runs; averaged), the 10–90 % rise time and the overshoot of each setpoint transition.
+// runs; averaged), the 10–90 % rise time and the overshoot of each setpoint transition, and the plateau
+// error of each hold (the mean error over its last 0.5 s: what is left when the response has settled).
 #pragma once
 
 #include <cstddef>
@@ -28,6 +29,10 @@ double time_to_half_s(const std::vector<double>& t_s, const std::vector<double>&
 /// Largest excursion beyond the new setpoint, in % of the step size (0 if none).
 double overshoot_pct(const std::vector<double>& y, const Transition& tr);
 double rmse(const std::vector<double>& a, const std::vector<double>& b);
+/// The hold's steady error: mean of y − setpoint over the transition's last `window_s` seconds (the whole
+/// hold when it is shorter); NaN for an empty hold.
+double plateau_error_deg(const std::vector<double>& t_s, const std::vector<double>& y, const Transition& tr,
+                         double window_s = 0.5);
 
 /// One signal's figures (true or estimated roll), averaged over runs and transitions.
 struct SignalMetrics {
@@ -37,6 +42,9 @@ struct SignalMetrics {
   double time_to_half_s = 0;
   double overshoot_pct = 0;
   std::vector<double> rmse_per_run, sd_per_run, rise_per_run, overshoot_per_run;
+  /// Per hold (transition), plateau_error_deg averaged over the runs (signed), and the largest |·| of them.
+  std::vector<double> plateau_per_hold_deg;
+  double plateau_max_abs_deg = 0;
 };
 
 struct StepTestMetrics {
