@@ -127,6 +127,11 @@ TrainResult train_network(const TrainJob& o) {
       join(o.data, " + ").c_str());
   std::printf("%strain: %d epochs × %d batches × %d sequences × %d steps, %d threads, recipe %s\n", px,
               cfg.epochs, cfg.batches_per_epoch, cfg.batch, cfg.seq_len, cfg.threads, o.recipe.c_str());
+  if (cfg.integrator_epochs > 0)
+    std::printf(
+        "%strain: first %d epochs [integrators]: only the integrator neurons' input weights and "
+        "readout learn, on the integral columns' change since each sequence's start\n",
+        px, cfg.integrator_epochs);
   std::fflush(stdout);
   const int start_epoch = run.epoch();
   const double start_elapsed = run.history().empty() ? 0.0 : run.history().back().elapsed_s;
@@ -142,7 +147,8 @@ TrainResult train_network(const TrainJob& o) {
       const double per_epoch = (r.elapsed_s - start_elapsed) / double(r.epoch - start_epoch);
       std::string line = o.prefix;
       char b[256];
-      std::snprintf(b, sizeof b, "epoch %4d/%d  train %.5f", r.epoch, cfg.epochs, r.train_loss);
+      std::snprintf(b, sizeof b, "epoch %4d/%d %s train %.5f", r.epoch, run.total_epochs(),
+                    r.integrator_phase ? "[integrators]" : "", r.train_loss);
       line += b;
       if (r.validated) {
         std::snprintf(b, sizeof b, "  val %.5f%s  rmse", r.validation.loss, r.improved ? " *" : "  ");
@@ -150,9 +156,12 @@ TrainResult train_network(const TrainJob& o) {
         for (double x : r.validation.rmse) std::snprintf(b, sizeof b, " %.3g", x), line += b;
         line += "  rho";
         for (double x : r.validation.rho) std::snprintf(b, sizeof b, " %.3f", x), line += b;
+        std::snprintf(b, sizeof b, "  act %.1f%%", 100.0 * r.validation.spike_rate);
+        line += b;
       }
       std::snprintf(b, sizeof b, "  %.1fk sample-steps/s  %s  ETA %s", r.sample_steps_per_s / 1e3,
-                    duration(r.elapsed_s).c_str(), duration(per_epoch * (cfg.epochs - r.epoch)).c_str());
+                    duration(r.elapsed_s).c_str(),
+                    duration(per_epoch * (run.total_epochs() - r.epoch)).c_str());
       line += b;
       std::puts(line.c_str());
       std::fflush(stdout);
@@ -178,6 +187,8 @@ TrainResult train_network(const TrainJob& o) {
       std::printf("%s  %-24s validation RMSE %.4g %s, Pearson %.4f\n", px, outputs[k].c_str(),
                   best->validation.rmse[k], snn::network_spec(cfg.kind).outputs[k].unit.c_str(),
                   best->validation.rho[k]);
+    std::printf("%s  spiking activity %.1f %% of neurons per step on the validation sequences\n", px,
+                100.0 * best->validation.spike_rate);
     res.best = best->validation;
   }
   std::printf("%s  model %s, checkpoint %s, loss curve %s, plot %s\n", px, o.out.c_str(), ckpt.c_str(),
@@ -204,7 +215,7 @@ TrainResult train_network(const TrainJob& o) {
         rm.set(outputs[k], best->validation.rmse[k]);
         rh.set(outputs[k], best->validation.rho[k]);
       }
-      j.set("val_rmse", rm).set("val_pearson", rh);
+      j.set("val_rmse", rm).set("val_pearson", rh).set("val_spike_rate", best->validation.spike_rate);
     }
     j.write(o.json);
   }

@@ -91,6 +91,41 @@ TEST(Data, InitialIntegralRemovalSubtractsTheSequenceStart) {
   EXPECT_FLOAT_EQ(b.targets(0, 2), 0.1f * (60.0f - 4.0f));
 }
 
+TEST(Data, AnIntegralCanBeASumOfWeightedColumns) {
+  // GIVEN the integral of output 0 written as outI + 2.5 · b (the rate PID's integral plus the attitude
+  // PID's times the rate loop's kp, as the controller recipes write it)
+  TempDir d;
+  write_csv(d.path / "f0.csv", 20);
+  ColumnRecipe r = small_recipe();
+  r.subtract = {"outI + 2.5 * b"};
+  r.target_shift = 0;
+  const FlightSet full = FlightSet::load(d.path.string(), r);
+  // THEN the integral removed at every step is the sum: out(6) − (outI(6) + 2.5 · b(6))
+  EXPECT_FLOAT_EQ(full.flights()[0].targets(0, 6), 0.1f * (60.0f - (6.0f + 2.5f * 12.0f)));
+  // AND with the sequence-start removal the integral part alone is its change since the window's start
+  r.integral = IntegralRemoval::initial;
+  const FlightSet init = FlightSet::load(d.path.string(), r);
+  SequenceBatch<float> b;
+  init.fill({{0, 4}}, 5, b, TargetPart::integral);
+  EXPECT_FLOAT_EQ(b.targets(0, 2), 0.1f * ((6.0f + 2.5f * 12.0f) - (4.0f + 2.5f * 8.0f)));
+  EXPECT_FLOAT_EQ(b.targets(0, 0), 0.0f);
+  // AND the integral part alone is refused without the sequence-start removal
+  r.integral = IntegralRemoval::full;
+  EXPECT_THROW(FlightSet::load(d.path.string(), r).fill({{0, 4}}, 5, b, TargetPart::integral), Error);
+  // AND malformed sums are refused, naming the term
+  EXPECT_EQ(parse_integral("").size(), 0u);
+  EXPECT_EQ(parse_integral(" a + -3e2*b ").size(), 2u);
+  EXPECT_DOUBLE_EQ(parse_integral("a + -3e2*b")[1].gain, -300.0);
+  for (const char* bad : {"a +", "x * b", "2 * ", "a b", "+ a"}) {
+    try {
+      parse_integral(bad);
+      ADD_FAILURE() << bad;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("integral"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Data, ErrorsNameTheFileAndTheProblem) {
   TempDir d;
   // GIVEN a missing folder THEN the error names it

@@ -36,6 +36,9 @@ Problem make_problem(std::uint64_t seed, int steps, int batch) {
   p.loss.smooth_l1_beta = 0.3;
   p.loss.pearson_weight = 0.5;
   p.loss.skip_steps = 2;
+  // The activity penalty on (smooth spikes average ≈0.5, so every layer and sequence is above 0.05)
+  p.loss.activity_weight = 2.0;
+  p.loss.activity_target = 0.05;
   p.options.spike = SpikeMode::smooth;
   p.options.surrogate = {1.0, 3.0};
   return p;
@@ -43,7 +46,8 @@ Problem make_problem(std::uint64_t seed, int steps, int batch) {
 
 TEST(GradientCheck, EveryParameterKindMatchesCentralDifferences) {
   // GIVEN a small two-layer network (feed-forward, then recurrent with direct input and two integrator
-  // neurons), a batch of 3 sequences of 14 steps and the weighted MSE + smooth-L1 + Pearson loss
+  // neurons), a batch of 3 sequences of 14 steps and the weighted MSE + smooth-L1 + Pearson + activity
+  // loss
   Problem p = make_problem(7, 14, 3);
   BpttEngine<double> engine(p.arch, p.options, 2);
   NetTensors<double> grad;
@@ -90,6 +94,54 @@ TEST(GradientCheck, EveryParameterKindMatchesCentralDifferences) {
   EXPECT_EQ(grad.layers[1].threshold[3], 0.0);
   EXPECT_EQ(grad.layers[0].threshold[1], 0.0);
   for (const auto& [kind, e] : max_err) RecordProperty("max_rel_err_" + kind, std::to_string(e));
+}
+
+TEST(GradientCheck, TheActivityPenaltyIsTheHandValueAndLeavesIntegratorsAlone) {
+  // GIVEN the problem with Heaviside spikes (binary, as training runs them)
+  Problem p = make_problem(5, 30, 2);
+  p.options.spike = SpikeMode::heaviside;
+  p.loss.activity_target = 0.1;
+  // (no neuron reads the two integrators' spikes but the readout)
+  p.params.layers[1].w_rec.col(3).setZero();
+  p.params.layers[1].w_rec.col(4).setZero();
+  BpttEngine<double> engine(p.arch, p.options, 2);
+  NetTensors<double> grad;
+  const LossValue lv = engine.loss_and_gradient(p.params, p.batch, p.loss, grad);
+  // WHEN the penalty is computed by hand from the spikes of a single-sequence forward pass
+  double hand = 0.0, all_spikes = 0.0;
+  for (int b = 0; b < 2; ++b) {
+    BpttWorker<double> w;
+    Mat<double> x(3, 30);
+    for (int t = 0; t < 30; ++t) x.col(t) = p.batch.inputs.col(t * 2 + b);
+    w.forward(p.arch, p.params, x, 30, 1, p.options);
+    for (int l = 0; l < 2; ++l) {
+      double lif = 0.0;
+      int n_lif = 0;
+      for (int k = 0; k < p.arch.sizes[l]; ++k) {
+        const double n = w.spikes(l).row(k).sum();
+        all_spikes += n;
+        if (p.arch.integrator[l][k] == 0.0f) lif += n, ++n_lif;
+      }
+      const double excess = std::max(0.0, lif / (30.0 * n_lif) - 0.1);
+      hand += excess * excess / 2.0;
+    }
+  }
+  // THEN the engine's penalty and spike rate equal it
+  ASSERT_GT(hand, 0.0);
+  EXPECT_NEAR(lv.activity, hand, 1e-12);
+  EXPECT_NEAR(lv.spike_rate, all_spikes / (30.0 * 9 * 2), 1e-12);
+  // AND it enters the total with its weight
+  LossOptions off = p.loss;
+  off.activity_weight = 0.0;
+  EXPECT_NEAR(lv.total(p.loss) - lv.total(off), 2.0 * hand, 1e-12);
+  // AND turning it on changes LIF neurons' input gradients but not the integrator neurons' rows (they are
+  // not penalised, and only the readout reads them)
+  NetTensors<double> grad_off;
+  engine.loss_and_gradient(p.params, p.batch, off, grad_off);
+  const auto& on_l2 = grad.layers[1].w_in;
+  const auto& off_l2 = grad_off.layers[1].w_in;
+  EXPECT_GT((on_l2.topRows(3) - off_l2.topRows(3)).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_EQ(on_l2.bottomRows(2), off_l2.bottomRows(2));
 }
 
 TEST(GradientCheck, ThreadsDoNotChangeTheGradient) {

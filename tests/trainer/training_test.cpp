@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <random>
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/snn/init.hpp"
@@ -164,6 +165,132 @@ TEST(Training, FrozenTensorsDoNotChange) {
   EXPECT_EQ(p.layers[0].leak_i, init.layers[0].leak_i);
   EXPECT_NE(p.layers[0].leak_v, init.layers[0].leak_v);
   EXPECT_NE(p.readout.w, init.readout.w);
+}
+
+// Controller-shaped flights whose rate-PID integral is known: outI(t) = 5 · Σ_{u ≤ t} controller.roll(u)
+// (a slowly switching level, like a persistent rate error), output = 100 · gyro.x + outI. The other inputs
+// are noise.
+FlightSet integral_task(const TrainConfig& cfg, int flights, int length, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::uniform_real_distribution<double> level(-8.0, 8.0);
+  FlightSet set(cfg.columns);
+  set.set_origin("synthetic");
+  std::vector<std::string> header = cfg.columns.inputs;
+  for (const auto& o : cfg.columns.outputs) header.push_back(o);
+  for (const auto& c : cfg.columns.subtract) header.push_back(c);
+  for (int f = 0; f < flights; ++f) {
+    std::vector<std::vector<double>> rows;
+    std::vector<int> lines;
+    double e = level(rng), integral = 0.0;
+    for (int t = 0; t < length; ++t) {
+      if (t % 150 == 0) e = level(rng);
+      std::vector<double> r(header.size(), 0.0);
+      r[0] = e;
+      for (std::size_t k = 1; k < 8; ++k) r[k] = 5.0 * noise(rng);
+      integral += 5.0 * e;
+      r[8] = 100.0 * r[3] + integral;  // pid_rate.roll_output
+      r[11] = integral;                // pid_rate.roll_outI
+      rows.push_back(r);
+      lines.push_back(t + 2);
+    }
+    set.add(FlightSet::make_flight("synthetic", header, rows, lines, cfg.columns));
+  }
+  return set;
+}
+
+TrainConfig integrator_config() {
+  RawParams raw;
+  auto put = [&](const std::string& k, const std::string& v) { raw[k] = RawParam{v, {"test", 0}}; };
+  put("network", "controller");
+  put("layer_sizes", "24");
+  put("integrators", "6");
+  put("integral_removal", "initial");
+  put("integrator_epochs", "30");
+  put("seq_len", "300");
+  put("train_stride", "50");
+  put("validation_stride", "300");
+  put("skip_steps", "10");
+  put("loss_pearson", "0");
+  put("lr", "1e-2");
+  put("optimizer", "adam");
+  put("batch", "8");
+  put("batches_per_epoch", "4");
+  put("epochs", "3");
+  put("threads", "2");
+  put("seed", "5");
+  return make_config(raw, "test");
+}
+
+TEST(Training, TheIntegratorPhaseTrainsOnlyTheIntegratorsOnTheIntegralThenEverything) {
+  // GIVEN a 24-neuron controller with 6 integrator neurons (the last 6) and flights whose integral is known
+  const TrainConfig cfg = integrator_config();
+  const snn::NetworkParams init = initial_params(cfg);
+  Training run(cfg, integral_task(cfg, 4, 1500, 1), integral_task(cfg, 2, 900, 2), init);
+  EXPECT_EQ(run.total_epochs(), 33);
+  // WHEN the 30 integrator epochs run
+  std::vector<double> phase_loss;
+  while (run.in_integrator_phase()) {
+    const EpochRecord r = run.run_epoch();
+    EXPECT_TRUE(r.integrator_phase);
+    EXPECT_FALSE(r.improved);
+    if (r.validated) phase_loss.push_back(r.validation.loss);
+  }
+  ASSERT_EQ(run.epoch(), 30);
+  // THEN the integral alone was learned: its validation MSE fell to below half the first epoch's
+  ASSERT_GE(phase_loss.size(), 2u);
+  EXPECT_LT(phase_loss.back(), 0.5 * phase_loss.front()) << "first " << phase_loss.front();
+  // AND only the integrator neurons' input rows and readout columns moved; no best model was kept
+  const snn::NetworkParams p = run.current_params();
+  const auto& L = p.layers[0];
+  const auto& L0 = init.layers[0];
+  EXPECT_EQ(L.leak_i, L0.leak_i);
+  EXPECT_EQ(L.leak_v, L0.leak_v);
+  EXPECT_EQ(L.threshold, L0.threshold);
+  EXPECT_EQ(L.w_ff.topRows(18), L0.w_ff.topRows(18));
+  EXPECT_EQ(L.w_rec.topRows(18), L0.w_rec.topRows(18));
+  EXPECT_EQ(p.readout.w.leftCols(18), init.readout.w.leftCols(18));
+  EXPECT_NE(L.w_ff.bottomRows(6), L0.w_ff.bottomRows(6));
+  EXPECT_NE(p.readout.w.rightCols(6), init.readout.w.rightCols(6));
+  EXPECT_EQ(run.best_epoch(), 0);
+  // WHEN the whole network then trains its 3 epochs
+  while (!run.done()) EXPECT_FALSE(run.run_epoch().integrator_phase);
+  // THEN the LIF neurons' weights and leaks move too, the integrators' leaks and threshold never, and the
+  // best model comes from those epochs
+  const snn::NetworkParams q = run.current_params();
+  EXPECT_NE(q.layers[0].w_ff.topRows(18), L0.w_ff.topRows(18));
+  EXPECT_NE(q.readout.w.leftCols(18), init.readout.w.leftCols(18));
+  EXPECT_NE(q.layers[0].leak_i.head(18), L0.leak_i.head(18));
+  EXPECT_EQ(q.layers[0].leak_i.tail(6), L0.leak_i.tail(6));
+  EXPECT_EQ(q.layers[0].threshold.tail(6), L0.threshold.tail(6));
+  EXPECT_GT(run.best_epoch(), 30);
+  EXPECT_EQ(run.history().size(), 33u);
+}
+
+TEST(Training, TheIntegratorPhaseNeedsIntegratorsAndTheSequenceStartRemoval) {
+  // GIVEN the integrator recipe with the integral removed at every step
+  TrainConfig cfg = integrator_config();
+  RawParams raw;
+  auto put = [&](const std::string& k, const std::string& v) { raw[k] = RawParam{v, {"r.xml", 7}}; };
+  put("network", "controller");
+  put("integral_removal", "full");
+  put("integrator_epochs", "5");
+  // WHEN the recipe is read THEN it is refused, naming the key that fixes it
+  try {
+    make_config(raw, "r.xml");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("integral_removal=initial"));
+    EXPECT_THAT(e.what(), HasSubstr("r.xml"));
+  }
+  // AND a network without integrator neurons is refused when training is set up
+  cfg.integrators = 0;
+  try {
+    Training run(cfg, integral_task(cfg, 1, 600, 1), integral_task(cfg, 1, 600, 2), initial_params(cfg));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("needs integrator neurons"));
+  }
 }
 
 }  // namespace

@@ -194,7 +194,7 @@ struct BpttWorker<S>::Impl {
     }
   }
 
-  void backward_layer(int l, NetTensors<S>& grad) {
+  void backward_layer(int l, NetTensors<S>& grad, const Mat<S>* spike_grad) {
     LayerWork<S>& w = layers[static_cast<std::size_t>(l)];
     const LayerTensors<S>& t = params->layers[static_cast<std::size_t>(l)];
     LayerTensors<S>& g = grad.layers[static_cast<std::size_t>(l)];
@@ -213,6 +213,13 @@ struct BpttWorker<S>::Impl {
       const bool has_next = step + 1 < steps;
       // dL/ds_t from outside the layer, and through W_rec from I_in at t+1.
       w.gs_t = w.gs.middleCols(c0, B);
+      if (spike_grad)
+        for (int b = 0; b < B; ++b) {
+          const S g = (*spike_grad)(l, b);
+          const Vec<float>& integ = arch->integrator[static_cast<std::size_t>(l)];
+          for (int k = 0; k < n; ++k)
+            if (integ[k] == 0.0f) w.gs_t(k, b) += g;
+        }
       if (rec && has_next)
         product<S>(true, view<S>(t.w_rec), false, view<S>(gI.middleCols(c0 + B, B)), S(1), view<S>(w.gs_t));
       for (int b = 0; b < B; ++b) {
@@ -300,14 +307,16 @@ const Mat<S>& BpttWorker<S>::forward(const Architecture& arch, const NetTensors<
 }
 
 template <class S>
-void BpttWorker<S>::backward(const Mat<S>& grad_y, NetTensors<S>& grad) {
+void BpttWorker<S>::backward(const Mat<S>& grad_y, NetTensors<S>& grad, const Mat<S>* spike_grad) {
   Impl& m = *impl_;
   if (!m.params || grad_y.rows() != m.y.rows() || grad_y.cols() != m.y.cols())
     throw Error("bptt: backward() needs dL/dy of the last forward's shape");
+  if (spike_grad && (spike_grad->rows() != m.arch->layer_count() || spike_grad->cols() != m.batch))
+    throw Error("bptt: backward()'s spike gradient needs layers × sequences of the last forward");
   LayerWork<S>& last = m.layers.back();
   product<S>(false, view<S>(grad_y), true, view<S>(last.s), S(1), view<S>(grad.readout));
   product<S>(true, view<S>(m.params->readout), false, view<S>(grad_y), S(0), view<S>(last.gs));
-  for (int l = m.arch->layer_count() - 1; l >= 0; --l) m.backward_layer(l, grad);
+  for (int l = m.arch->layer_count() - 1; l >= 0; --l) m.backward_layer(l, grad, spike_grad);
 }
 
 template <class S>

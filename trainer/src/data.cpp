@@ -17,7 +17,40 @@ std::string join(const std::vector<std::string>& v, std::size_t max_items = 40) 
   return s;
 }
 
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\n\r");
+  if (b == std::string::npos) return {};
+  return s.substr(b, s.find_last_not_of(" \t\n\r") - b + 1);
+}
+
 }  // namespace
+
+std::vector<IntegralTerm> parse_integral(const std::string& expression) {
+  std::vector<IntegralTerm> terms;
+  if (trim(expression).empty()) return terms;
+  std::size_t at = 0;
+  while (at <= expression.size()) {
+    const std::size_t plus = std::min(expression.find('+', at), expression.size());
+    const std::string term = trim(expression.substr(at, plus - at));
+    IntegralTerm t;
+    const std::size_t star = term.find('*');
+    t.column = trim(star == std::string::npos ? term : term.substr(star + 1));
+    if (star != std::string::npos) {
+      const std::string g = trim(term.substr(0, star));
+      char* end = nullptr;
+      t.gain = std::strtod(g.c_str(), &end);
+      if (g.empty() || *end != '\0' || !std::isfinite(t.gain))
+        throw Error("integral `" + expression + "`: `" + g + "` in term `" + term +
+                    "` is not a finite gain (write `gain * column`)");
+    }
+    if (t.column.empty() || t.column.find_first_of(" \t*") != std::string::npos)
+      throw Error("integral `" + expression + "`: term `" + term +
+                  "` is not `column` or `gain * column` (terms are joined by +)");
+    terms.push_back(t);
+    at = plus + 1;
+  }
+  return terms;
+}
 
 Flight FlightSet::make_flight(const std::string& path, const std::vector<std::string>& header,
                               const std::vector<std::vector<double>>& rows,
@@ -31,13 +64,17 @@ Flight FlightSet::make_flight(const std::string& path, const std::vector<std::st
   };
   const int n_in = static_cast<int>(r.inputs.size());
   const int n_out = static_cast<int>(r.outputs.size());
-  std::vector<int> ci, co, cs;
+  std::vector<int> ci, co;
   for (int k = 0; k < n_in; ++k) ci.push_back(column(r.inputs[k], "input " + std::to_string(k)));
   for (int k = 0; k < n_out; ++k) co.push_back(column(r.outputs[k], "output " + std::to_string(k)));
   const bool sub = r.integral != IntegralRemoval::none;
+  // Per output, (gain, column index) of each integral term.
+  std::vector<std::vector<std::pair<double, int>>> cs(static_cast<std::size_t>(n_out));
   for (int k = 0; k < n_out && sub; ++k) {
     const std::string& s = k < static_cast<int>(r.subtract.size()) ? r.subtract[k] : std::string();
-    cs.push_back(s.empty() ? -1 : column(s, "the integral of output " + std::to_string(k)));
+    for (const IntegralTerm& t : parse_integral(s))
+      cs[static_cast<std::size_t>(k)].emplace_back(
+          t.gain, column(t.column, "the integral of output " + std::to_string(k)));
   }
   const int shift = std::max(0, r.target_shift);
   const int n = std::max(0, static_cast<int>(rows.size()) - shift);
@@ -62,7 +99,9 @@ Flight FlightSet::make_flight(const std::string& path, const std::vector<std::st
       f.inputs(k, t) = static_cast<float>(value(ti, ci[k], r.inputs[k]) * r.input_scales[k]);
     for (int k = 0; k < n_out; ++k) {
       double y = value(to, co[k], r.outputs[k]);
-      const double integ = sub && cs[k] >= 0 ? value(to, cs[k], r.subtract[k]) : 0.0;
+      double integ = 0.0;
+      for (const auto& [gain, col] : cs[static_cast<std::size_t>(k)])
+        integ += gain * value(to, col, header[static_cast<std::size_t>(col)]);
       if (r.integral == IntegralRemoval::full) y -= integ;
       f.targets(k, t) = static_cast<float>(y * r.output_scales[k]);
       if (r.integral == IntegralRemoval::initial)
@@ -118,7 +157,13 @@ std::vector<Window> FlightSet::windows(int seq_len, int stride, const std::strin
   return w;
 }
 
-void FlightSet::fill(const std::vector<Window>& windows, int seq_len, SequenceBatch<float>& batch) const {
+void FlightSet::fill(const std::vector<Window>& windows, int seq_len, SequenceBatch<float>& batch,
+                     TargetPart part) const {
+  if (part == TargetPart::integral && recipe_.integral != IntegralRemoval::initial)
+    throw Error(SourceLocation{recipe_.origin, 0},
+                "integral targets alone need integral_removal=initial (the integral columns' change since "
+                "each sequence's start); this recipe removes `" +
+                    std::string(recipe_.integral == IntegralRemoval::full ? "full" : "none") + "`");
   const int B = static_cast<int>(windows.size());
   const Eigen::Index cols = static_cast<Eigen::Index>(seq_len) * B;
   const auto n_in = static_cast<Eigen::Index>(recipe_.inputs.size());
@@ -133,8 +178,12 @@ void FlightSet::fill(const std::vector<Window>& windows, int seq_len, SequenceBa
     for (int t = 0; t < seq_len; ++t) {
       const Eigen::Index c = static_cast<Eigen::Index>(t) * B + b;
       batch.inputs.col(c) = f.inputs.col(s0 + t);
-      batch.targets.col(c) = f.targets.col(s0 + t);
-      if (recipe_.integral == IntegralRemoval::initial) batch.targets.col(c) -= f.integral.col(s0);
+      if (part == TargetPart::integral)
+        batch.targets.col(c) = f.integral.col(s0 + t) - f.integral.col(s0);
+      else
+        batch.targets.col(c) = f.targets.col(s0 + t);
+      if (part == TargetPart::all && recipe_.integral == IntegralRemoval::initial)
+        batch.targets.col(c) -= f.integral.col(s0);
     }
   }
 }

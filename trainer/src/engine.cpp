@@ -120,7 +120,44 @@ struct BpttEngine<S>::Chunk {
   NetTensors<S> grad;
   LossValue loss;
   std::vector<int> skips;  ///< per sequence of the chunk: unscored steps (capacity kept between passes)
+  Mat<S> spike_grad;       ///< layers × sequences: the activity penalty's dL/ds (LIF neurons)
 };
+
+// The chunk's spike rate and, when asked, the activity penalty (loss.hpp) and its gradient: per layer and
+// sequence, r = Σ_t Σ_{LIF k} s / (T·n_LIF); penalty Σ_l max(0, r − r*)² / B; dP/ds = 2·max(0, r − r*) /
+// (T·n_LIF·B) times the weight, the same for every LIF neuron and step of that sequence.
+template <class S>
+void BpttEngine<S>::activity_terms(Chunk& c, int T, int bw, int B, double total_neurons,
+                                   const LossOptions& loss, bool gradient) const {
+  const int L = arch_.layer_count();
+  if (gradient && (c.spike_grad.rows() != L || c.spike_grad.cols() != bw)) c.spike_grad.resize(L, bw);
+  double spikes_all = 0.0;
+  for (int l = 0; l < L; ++l) {
+    const Mat<S>& s = c.worker.spikes(l);
+    const Vec<float>& integ = arch_.integrator[static_cast<std::size_t>(l)];
+    const int n = arch_.sizes[static_cast<std::size_t>(l)];
+    int n_lif = 0;
+    for (int k = 0; k < n; ++k) n_lif += integ[k] == 0.0f;
+    for (int b = 0; b < bw; ++b) {
+      double all = 0.0, lif = 0.0;
+      for (int t = 0; t < T; ++t) {
+        const S* col = s.col(static_cast<Eigen::Index>(t) * bw + b).data();
+        for (int k = 0; k < n; ++k) {
+          all += double(col[k]);
+          if (integ[k] == 0.0f) lif += double(col[k]);
+        }
+      }
+      spikes_all += all;
+      const double r = n_lif > 0 ? lif / (double(T) * n_lif) : 0.0;
+      const double excess = std::max(0.0, r - loss.activity_target);
+      if (loss.activity_weight > 0.0) c.loss.activity += excess * excess / double(B);
+      if (gradient)
+        c.spike_grad(l, b) =
+            n_lif > 0 ? static_cast<S>(loss.activity_weight * 2.0 * excess / (double(T) * n_lif * B)) : S(0);
+    }
+  }
+  c.loss.spike_rate = spikes_all / (double(T) * total_neurons * B);
+}
 
 template <class S>
 BpttEngine<S>::BpttEngine(Architecture arch, BpttOptions options, int threads)
@@ -160,6 +197,8 @@ LossValue BpttEngine<S>::run(const NetTensors<S>& params, const SequenceBatch<S>
   };
   double total_scored = 0;
   for (int b = 0; b < B; ++b) total_scored += T - skip_of(b);
+  double total_neurons = 0;
+  for (int n : arch_.sizes) total_neurons += n;
   auto job = [&](int w) {
     if (w >= workers) return;
     const DenormalsOff ftz(options_.flush_denormals && std::is_same_v<S, float>);
@@ -181,10 +220,12 @@ LossValue BpttEngine<S>::run(const NetTensors<S>& params, const SequenceBatch<S>
     for (int b = 0; b < bw; ++b) c.skips[static_cast<std::size_t>(b)] = skip_of(b0 + b);
     c.loss =
         sequence_loss<S>(out, c.targets, T, bw, total_scored, c.skips, B, loss, grad ? &c.grad_y : nullptr);
+    const bool penalise = loss.activity_weight > 0.0;
+    activity_terms(c, T, bw, B, total_neurons, loss, penalise && grad);
     if (grad) {
       if (c.grad.layers.size() != params.layers.size() || c.grad.size() != params.size()) c.grad = params;
       c.grad.set_constant(S(0));
-      c.worker.backward(c.grad_y, c.grad);
+      c.worker.backward(c.grad_y, c.grad, penalise ? &c.spike_grad : nullptr);
     }
     if (y)
       for (int t = 0; t < T; ++t)

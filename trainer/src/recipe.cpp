@@ -53,7 +53,8 @@ const ParamTable& recipe_table() {
       param_string("outputs", "", "target columns in network order (empty: the network's)"),
       param_string("output_scales", "", "network output = column × scale, per output (empty: REFERENCE §2)"),
       param_string("integral_columns", "",
-                   "per output, the PID integral column (empty: the network's target_subtract)"),
+                   "per output, the PID integral: a column or a sum of `gain * column` terms joined by + "
+                   "(empty: the network's target_subtract)"),
       param_string("integral_removal", "full",
                    "remove the PID integral from targets: none, at every step, or its value "
                    "at each sequence's start (the paper)",
@@ -80,6 +81,15 @@ const ParamTable& recipe_table() {
       param_double("smooth_l1_beta", 1.0, "", 1e-6, 1e6,
                    "smooth-L1 switches from quadratic to linear at |error| = beta"),
       param_double("loss_pearson", 0.5, "", 0.0, 1e6, "weight of 1 − Pearson correlation (paper: 0.5)"),
+      param_double("loss_activity", 0.0, "", 0.0, 1e6,
+                   "weight of the activity penalty: per sequence and layer, (fraction of LIF neurons "
+                   "spiking per step − activity_target)² where positive (0: off)"),
+      param_double("activity_target", 0.15, "fraction", 0.0, 1.0,
+                   "spiking fraction a layer may reach without penalty (paper: about 0.15)"),
+      param_int("integrator_epochs", 0, "epochs", 0, 100000,
+                "epochs before `epochs` that train only the integrator neurons' input weights and readout, "
+                "on the integral columns' change since each sequence's start (needs integral_removal="
+                "initial; the paper's integrator training)"),
       // Surrogate.
       param_double("surrogate_height", 1.0, "", 1e-6, 100.0, "h in dS/dx = h / (1 + (s·x)²)"),
       param_double("surrogate_slope", 7.0, "", 0.01, 1000.0, "s in dS/dx = h / (1 + (s·x)²) (paper: 7)"),
@@ -177,6 +187,13 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
     throw Error(where("integral_columns"), "`integral_columns` needs one entry per output (" +
                                                std::to_string(spec.outputs.size()) +
                                                "; empty entries for none)");
+  for (const auto& e : c.columns.subtract) {
+    try {
+      parse_integral(e);
+    } catch (const Error& err) {
+      throw Error(where("integral_columns"), err.message());
+    }
+  }
   c.columns.target_shift = static_cast<int>(p.get_int("target_shift"));
   c.train_folder = p.get_string("train_folder");
   c.validation_folder = p.get_string("validation_folder");
@@ -201,6 +218,15 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
   c.loss.pearson_weight = p.get_double("loss_pearson");
   if (c.loss.mse_weight + c.loss.smooth_l1_weight + c.loss.pearson_weight <= 0)
     throw Error(where("loss_mse"), "every loss weight is 0: nothing to train");
+  c.loss.activity_weight = p.get_double("loss_activity");
+  c.loss.activity_target = p.get_double("activity_target");
+  c.integrator_epochs = static_cast<int>(p.get_int("integrator_epochs"));
+  if (c.integrator_epochs > 0 && c.columns.integral != IntegralRemoval::initial)
+    throw Error(where("integrator_epochs"),
+                "integrator_epochs (" + std::to_string(c.integrator_epochs) +
+                    ") trains the integrator neurons on the integral columns' change since each sequence's "
+                    "start, so it needs integral_removal=initial (this recipe has `" +
+                    removal + "`)");
   c.bptt.surrogate.height = p.get_double("surrogate_height");
   c.bptt.surrogate.slope = p.get_double("surrogate_slope");
   c.optimizer.kind = p.get_string("optimizer") == "adam" ? OptimizerKind::adam : OptimizerKind::radam;

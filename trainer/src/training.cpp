@@ -162,6 +162,38 @@ Training::Training(TrainConfig cfg, FlightSet train, FlightSet validation, snn::
   grad_ = params_.constant_like(0.0f);
   masks_ = default_masks(base_);
   for (const auto& f : cfg_.freeze) freeze(masks_, arch_, f);
+  if (cfg_.integrator_epochs > 0) {
+    // Only the integrator neurons' input rows and readout columns learn (and never what --freeze froze).
+    const auto& last = base_.layers.back();
+    bool integral = false;
+    for (const auto& col : cfg_.columns.subtract) integral = integral || !col.empty();
+    if (last.integrator_count() == 0 || !integral)
+      throw Error(SourceLocation{cfg_.origin, 0},
+                  "integrator_epochs (" + std::to_string(cfg_.integrator_epochs) +
+                      ") needs integrator neurons " + "in the last layer (this network's `" + last.name +
+                      "` has " + std::to_string(last.integrator_count()) +
+                      ") and an integral column for an output " +
+                      "(integral_columns); set integrators or integrator_epochs=0");
+    integrator_masks_ = masks_.constant_like(0.0f);
+    for (std::size_t l = 0; l < base_.layers.size(); ++l) {
+      const auto& L = base_.layers[l];
+      auto& m = integrator_masks_.layers[l];
+      const auto& keep = masks_.layers[l];
+      for (int k = 0; k < L.size(); ++k) {
+        if (!L.is_integrator(k)) continue;
+        if (m.w_ff.size()) m.w_ff.row(k) = keep.w_ff.row(k);
+        if (m.w_in.size()) m.w_in.row(k) = keep.w_in.row(k);
+        if (m.w_rec.size()) m.w_rec.row(k) = keep.w_rec.row(k);
+      }
+    }
+    for (int k = 0; k < last.size(); ++k)
+      if (last.is_integrator(k)) integrator_masks_.readout.col(k) = masks_.readout.col(k);
+    integrator_loss_ = LossOptions{};
+    integrator_loss_.mse_weight = 1.0;
+    integrator_loss_.smooth_l1_weight = 0.0;
+    integrator_loss_.pearson_weight = 0.0;
+    integrator_loss_.skip_steps = cfg_.loss.skip_steps;
+  }
   set_data(std::move(train), std::move(validation));
   engine_ = std::make_unique<BpttEngine<float>>(arch_, cfg_.bptt, cfg_.threads);
   val_engine_ = std::make_unique<BpttEngine<float>>(arch_, cfg_.bptt, cfg_.threads);
@@ -201,14 +233,28 @@ snn::NetworkParams Training::current_params() const {
 }
 
 bool Training::done() const {
-  if (epoch_ >= cfg_.epochs) return true;
+  if (epoch_ >= total_epochs()) return true;
   return cfg_.patience > 0 && stale_validations_ >= cfg_.patience;
+}
+
+const NetTensors<float>& Training::integrator_view() {
+  integrator_params_ = params_;
+  const auto& last = base_.layers.back();
+  for (int k = 0; k < last.size(); ++k)
+    if (!last.is_integrator(k)) integrator_params_.readout.col(k).setZero();
+  return integrator_params_;
 }
 
 EpochRecord Training::run_epoch() {
   const auto t0 = Clock::now();
   EpochRecord r;
-  r.lr = cfg_.schedule.at(epoch_);
+  const bool integ = in_integrator_phase();
+  // The whole network starts its training with fresh optimiser moments (RAdam's warm-up included).
+  if (cfg_.integrator_epochs > 0 && epoch_ == cfg_.integrator_epochs)
+    optimizer_ = std::make_unique<Optimizer>(params_, arch_, cfg_.optimizer);
+  r.integrator_phase = integ;
+  r.lr = integ ? cfg_.schedule.lr : cfg_.schedule.at(epoch_ - cfg_.integrator_epochs);
+  const LossOptions& loss = integ ? integrator_loss_ : cfg_.loss;
   const int B = cfg_.batch;
   const int n = static_cast<int>(train_windows_.size());
   std::vector<Window> sel(static_cast<std::size_t>(B));
@@ -228,20 +274,25 @@ EpochRecord Training::run_epoch() {
       }
       sel[static_cast<std::size_t>(b)] = train_windows_[static_cast<std::size_t>(pick)];
     }
-    train_.fill(sel, cfg_.seq_len, batch_);
+    train_.fill(sel, cfg_.seq_len, batch_, integ ? TargetPart::integral : TargetPart::all);
     set_skips(sel, batch_);
     const auto tb = Clock::now();
-    const LossValue lv = engine_->loss_and_gradient(params_, batch_, cfg_.loss, grad_);
-    norm_sum += optimizer_->step(params_, grad_, masks_, r.lr);
+    const LossValue lv = engine_->loss_and_gradient(integ ? integrator_view() : params_, batch_, loss, grad_);
+    norm_sum += optimizer_->step(params_, grad_, integ ? integrator_masks_ : masks_, r.lr);
     train_s += std::chrono::duration<double>(Clock::now() - tb).count();
-    loss_sum += lv.total(cfg_.loss);
+    loss_sum += lv.total(loss);
   }
   ++epoch_;
   r.epoch = epoch_;
   r.train_loss = loss_sum / cfg_.batches_per_epoch;
   r.grad_norm = norm_sum / cfg_.batches_per_epoch;
   r.sample_steps_per_s = double(cfg_.batches_per_epoch) * B * cfg_.seq_len / std::max(train_s, 1e-9);
-  if (epoch_ % cfg_.validate_every == 0 || epoch_ >= cfg_.epochs) {
+  if (integ) {
+    if (epoch_ % cfg_.validate_every == 0 || epoch_ == cfg_.integrator_epochs) {
+      r.validated = true;
+      r.validation = validate_part(integrator_view(), TargetPart::integral, integrator_loss_);
+    }
+  } else if (epoch_ % cfg_.validate_every == 0 || epoch_ >= total_epochs()) {
     r.validated = true;
     r.validation = validate(params_);
     if (r.validation.loss < best_loss_) {
@@ -270,6 +321,11 @@ void Training::set_skips(const std::vector<Window>& windows, SequenceBatch<float
 }
 
 Validation Training::validate(const NetTensors<float>& params) {
+  return validate_part(params, TargetPart::all, cfg_.loss);
+}
+
+Validation Training::validate_part(const NetTensors<float>& params, TargetPart part,
+                                   const LossOptions& loss_options) {
   Validation v;
   const int n_out = arch_.n_outputs;
   const int T = cfg_.seq_len;
@@ -282,10 +338,11 @@ Validation Training::validate(const NetTensors<float>& params) {
   for (std::size_t b0 = 0; b0 < total; b0 += B) {
     sel.assign(val_windows_.begin() + static_cast<std::ptrdiff_t>(b0),
                val_windows_.begin() + static_cast<std::ptrdiff_t>(std::min(total, b0 + B)));
-    val_.fill(sel, T, val_batch_);
+    val_.fill(sel, T, val_batch_, part);
     set_skips(sel, val_batch_);
-    const LossValue lv = val_engine_->evaluate(params, val_batch_, cfg_.loss, &val_y_);
-    loss += lv.total(cfg_.loss) * double(sel.size()) / double(total);
+    const LossValue lv = val_engine_->evaluate(params, val_batch_, loss_options, &val_y_);
+    loss += lv.total(loss_options) * double(sel.size()) / double(total);
+    v.spike_rate += lv.spike_rate * double(sel.size()) / double(total);
     const int nb = static_cast<int>(sel.size());
     for (int t = 0; t < T; ++t)
       for (int b = 0; b < nb; ++b) {
@@ -411,6 +468,7 @@ void Training::load_checkpoint(const std::string& path) {
     for (std::uint64_t i = 0; i < k; ++i)
       h.validation.rmse.push_back(r.pod<double>()), h.validation.rho.push_back(r.pod<double>());
   }
+  for (auto& h : hist) h.integrator_phase = h.epoch <= cfg_.integrator_epochs;
   params_ = std::move(t);
   base_ = pc;
   best_ = pb;

@@ -64,7 +64,9 @@ class BpttWorker {
                         int steps, int batch, const BpttOptions& options);
   /// Adds dL/dparameters to `grad` (which must have the shapes of params), given dL/dy. Uses the
   /// states of the last forward().
-  void backward(const Mat<S>& grad_y, NetTensors<S>& grad);
+  /// `spike_grad` (layers × batch, optional): a constant added to dL/ds of every LIF neuron of layer l
+  /// at every step of sequence b (the activity penalty's gradient; integrator neurons get none).
+  void backward(const Mat<S>& grad_y, NetTensors<S>& grad, const Mat<S>* spike_grad = nullptr);
   /// Spikes of layer l from the last forward (N × steps·batch).
   const Mat<S>& spikes(int layer) const;
 

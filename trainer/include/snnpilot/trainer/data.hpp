@@ -20,13 +20,24 @@ enum class IntegralRemoval {
   initial,  ///< minus the integral's value at the first step of each sequence (the paper's text)
 };
 
+/// One term of an output's integral: gain × column.
+struct IntegralTerm {
+  double gain = 1.0;
+  std::string column;
+};
+/// Parses an output's integral, `column` or a sum of `[gain *] column` terms joined by `+`
+/// ("pid_rate.roll_outI + 250 * pid_attitude.roll_outI": the rate PID's integral plus the attitude PID's,
+/// carried into the rate output by the rate loop's kp); "" is no integral. Throws snnpilot::Error naming
+/// the bad term.
+std::vector<IntegralTerm> parse_integral(const std::string& expression);
+
 /// Which columns feed the network and how they are scaled.
 struct ColumnRecipe {
   std::vector<std::string> inputs;
   std::vector<float> input_scales;
   std::vector<std::string> outputs;
   std::vector<float> output_scales;
-  std::vector<std::string> subtract;  ///< per output: the integral column ("" for none)
+  std::vector<std::string> subtract;  ///< per output: its integral (parse_integral's form; "" for none)
   IntegralRemoval integral = IntegralRemoval::none;
   int target_shift = 0;  ///< steps; target(t) = output(t + shift)
   std::string origin;    ///< where the recipe came from, for error messages ("recipes/x.xml")
@@ -39,6 +50,13 @@ struct Flight {
   Mat<float> targets;   ///< n_outputs × length, scaled (shifted; the integral removed for `full`)
   Mat<float> integral;  ///< n_outputs × length, scaled integral columns (for `initial`), else empty
   int length() const { return static_cast<int>(inputs.cols()); }
+};
+
+/// What a batch's targets hold.
+enum class TargetPart {
+  all,       ///< the recipe's targets (the integral removed as the recipe says)
+  integral,  ///< the integral columns' change since the sequence's first step, alone (needs `initial`):
+             ///< what the integrator neurons learn first (Training, integrator_epochs)
 };
 
 /// A sequence: `seq_len` steps of flight `flight` from step `start`.
@@ -66,7 +84,9 @@ class FlightSet {
   /// folder) when not a single sequence fits.
   std::vector<Window> windows(int seq_len, int stride, const std::string& what) const;
   /// Fills `batch` with the windows (inputs and targets; the `initial` integral removal applied).
-  void fill(const std::vector<Window>& windows, int seq_len, SequenceBatch<float>& batch) const;
+  /// TargetPart::integral needs the `initial` removal (throws snnpilot::Error otherwise).
+  void fill(const std::vector<Window>& windows, int seq_len, SequenceBatch<float>& batch,
+            TargetPart part = TargetPart::all) const;
 
   const std::vector<Flight>& flights() const { return flights_; }
   const ColumnRecipe& recipe() const { return recipe_; }

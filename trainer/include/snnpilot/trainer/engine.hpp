@@ -51,6 +51,8 @@ class BpttEngine {
   struct Chunk;
   LossValue run(const NetTensors<S>& params, const SequenceBatch<S>& batch, const LossOptions& loss,
                 NetTensors<S>* grad, Mat<S>* y);
+  void activity_terms(Chunk& c, int steps, int chunk_batch, int batch, double total_neurons,
+                      const LossOptions& loss, bool gradient) const;
   Architecture arch_;
   BpttOptions options_;
   ThreadPool pool_;

@@ -3,7 +3,10 @@
 //   smooth-L1  the same mean of ½d²/β for |d| < β, |d| − ½β otherwise (PyTorch's SmoothL1Loss)
 //   Pearson    1 − mean over sequences and outputs of ρ, the correlation along time (steps ≥ skip) of
 //              the mean-centred y and ŷ: ρ = Σ a·c / (‖a‖·‖c‖ + ε)
-//   total      w_mse·MSE + w_l1·smooth-L1 + w_p·(1 − ρ̄)   (the paper: MSE + ½(1 − ρ))
+//   activity   mean over sequences of Σ_layers max(0, r − r*)², r the fraction of a layer's LIF neurons
+//              that spike per step over the sequence (integrator neurons not counted: their rate is the
+//              integral they carry), r* the target; computed by the engine from the spikes
+//   total      w_mse·MSE + w_l1·smooth-L1 + w_p·(1 − ρ̄) + w_a·activity   (the paper: MSE + ½(1 − ρ))
 #pragma once
 
 #include <vector>
@@ -18,7 +21,9 @@ struct LossOptions {
   double pearson_weight = 0.5;
   double smooth_l1_beta = 1.0;
   double pearson_eps = 1e-8;
-  int skip_steps = 0;  ///< the first steps of every sequence are not scored (the state settles)
+  int skip_steps = 0;             ///< the first steps of every sequence are not scored (the state settles)
+  double activity_weight = 0.0;   ///< w_a: weight of the activity penalty (0: off)
+  double activity_target = 0.15;  ///< r*: spiking fraction per step a layer may reach without penalty
 };
 
 /// The parts of a loss. Parts of chunks of one batch add up (each is already divided by the batch's
@@ -26,14 +31,21 @@ struct LossOptions {
 struct LossValue {
   double mse = 0.0;
   double smooth_l1 = 0.0;
-  double rho = 0.0;  ///< mean Pearson correlation (a chunk's share of it)
+  double rho = 0.0;       ///< mean Pearson correlation (a chunk's share of it)
+  double activity = 0.0;  ///< the activity penalty before its weight (a chunk's share); 0 when off
+  /// Spiking fraction per neuron and step over every layer (all neurons; a chunk's share), whether or
+  /// not the penalty is on.
+  double spike_rate = 0.0;
   double total(const LossOptions& o) const {
-    return o.mse_weight * mse + o.smooth_l1_weight * smooth_l1 + o.pearson_weight * (1.0 - rho);
+    return o.mse_weight * mse + o.smooth_l1_weight * smooth_l1 + o.pearson_weight * (1.0 - rho) +
+           o.activity_weight * activity;
   }
   LossValue& operator+=(const LossValue& b) {
     mse += b.mse;
     smooth_l1 += b.smooth_l1;
     rho += b.rho;
+    activity += b.activity;
+    spike_rate += b.spike_rate;
     return *this;
   }
 };

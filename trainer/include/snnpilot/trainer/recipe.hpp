@@ -36,6 +36,8 @@ struct TrainConfig {
   int batch = 32;
   int batches_per_epoch = 10;
   int epochs = 100;
+  /// Epochs before `epochs` that train the integrator neurons alone (Training: the integrator phase).
+  int integrator_epochs = 0;
   int validate_every = 1;
   int checkpoint_every = 10;
   int patience = 0;  ///< stop after this many validations without improvement (0: never)

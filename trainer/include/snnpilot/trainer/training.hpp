@@ -30,6 +30,7 @@ struct Validation {
   std::vector<double> rmse;
   std::vector<double> rho;
   std::size_t sequences = 0;
+  double spike_rate = 0.0;  ///< fraction of all neurons spiking per step, over the validation sequences
 };
 
 struct EpochRecord {
@@ -41,6 +42,9 @@ struct EpochRecord {
   double elapsed_s = 0.0;           ///< since the start of training (accumulates over resumes)
   bool validated = false;
   bool improved = false;
+  /// An epoch of the integrator phase (the first integrator_epochs): its losses are on the integral
+  /// targets alone, and it never sets the best model.
+  bool integrator_phase = false;
   Validation validation;
 };
 
@@ -56,8 +60,18 @@ class Training {
   ~Training();
 
   /// One epoch (batches_per_epoch batches) and, when due, validation.
+  ///
+  /// With integrator_epochs > 0 the first that many epochs are the integrator phase (the paper's
+  /// integrator training): only the integrator neurons' input rows (w_ff, w_in, w_rec) and their readout
+  /// columns learn, the other neurons' readout columns are left out of the output, and the targets are
+  /// the integral columns' change since each sequence's start (TargetPart::integral), scored by MSE
+  /// alone. Then the whole network trains on the full targets for `epochs` epochs with a fresh optimiser
+  /// state, and only those epochs count for the best model and patience.
   EpochRecord run_epoch();
   bool done() const;
+  /// integrator_epochs + epochs.
+  int total_epochs() const { return cfg_.integrator_epochs + cfg_.epochs; }
+  bool in_integrator_phase() const { return epoch_ < cfg_.integrator_epochs; }
   int epoch() const { return epoch_; }
 
   /// Validation of any parameters (e.g. the current ones).
@@ -87,12 +101,17 @@ class Training {
   /// The loss's unscored steps per sequence: skip_steps, or flight_start_skip_steps for a window at a
   /// flight's first sample.
   void set_skips(const std::vector<Window>& windows, SequenceBatch<float>& batch) const;
+  Validation validate_part(const NetTensors<float>& params, TargetPart part, const LossOptions& loss);
+  /// params_ as the integrator phase runs it: the readout columns of non-integrator neurons zeroed.
+  const NetTensors<float>& integrator_view();
   TrainConfig cfg_;
   FlightSet train_, val_;
   std::vector<Window> train_windows_, val_windows_;
   snn::NetworkParams base_;  // kind, names, scales, integrator masks
   Architecture arch_;
   NetTensors<float> params_, grad_, masks_;
+  NetTensors<float> integrator_masks_, integrator_params_;  // the integrator phase's (run_epoch)
+  LossOptions integrator_loss_;
   std::unique_ptr<BpttEngine<float>> engine_, val_engine_;
   std::unique_ptr<Optimizer> optimizer_;
   std::mt19937_64 rng_;
