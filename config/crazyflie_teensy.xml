@@ -17,10 +17,20 @@
   <param name="motor.max_thrust_n" value="0.18"/>  <!-- N [0.05, 1]: thrust of one motor at full command (thrust-upgrade kit, closest to 20 mm motors) -->
   <param name="motor.fit_a2" value="0.0915"/>  <!-- [0, 1]: Bitcraze thrust fit, u^2 coefficient (shape) -->
   <param name="motor.fit_a1" value="0.0677"/>  <!-- [0, 1]: Bitcraze thrust fit, u coefficient (shape) -->
+  <param name="motor.thrust_scale_m1" value="1"/>  <!-- [0.5, 1.5]: thrust of M1 (front-right) over the fit's at every command (imbalance: a weak motor < 1) -->
+  <param name="motor.thrust_scale_m2" value="1"/>  <!-- [0.5, 1.5]: thrust of M2 (back-right) over the fit's -->
+  <param name="motor.thrust_scale_m3" value="1"/>  <!-- [0.5, 1.5]: thrust of M3 (back-left) over the fit's -->
+  <param name="motor.thrust_scale_m4" value="1"/>  <!-- [0.5, 1.5]: thrust of M4 (front-left) over the fit's -->
+  <param name="battery.sag_per_min" value="0"/>  <!-- 1/min [0, 0.5]: fraction of full thrust lost per minute of flight (linear in time from step 0; 0 = off) -->
+  <param name="battery.min_fraction" value="0.7"/>  <!-- [0.1, 1]: floor of that fraction: full thrust never falls below this share of the fit's -->
   <param name="env.gravity_mps2" value="9.81"/>  <!-- m/s^2 [0, 20]: gravitational acceleration -->
   <param name="env.ground_enabled" value="true"/>  <!--: a floor at z = 0 the drone cannot fall through -->
   <param name="env.turbulence_torque_sd_nm" value="2e-05"/>  <!-- N*m [0, 0.01]: SD of a slowly varying random body torque (air, prop imbalance); spreads repeated runs -->
   <param name="env.turbulence_tau_s" value="0.3"/>  <!-- s [0.001, 100]: correlation time of that torque -->
+  <param name="disturb.torque_roll_nm" value="0"/>  <!-- N*m [-0.002, 0.002]: constant roll torque (CoM offset: 2 mm at hover ~7e-4); > 0 rolls right (+x), as a + roll command -->
+  <param name="disturb.torque_pitch_nm" value="0"/>  <!-- N*m [-0.002, 0.002]: constant pitch torque; > 0 raises the nose (legacy pitch grows), as a + pitch command -->
+  <param name="disturb.torque_sd_nm" value="0"/>  <!-- N*m [0, 0.0005]: SD of a per-flight random part added to each of those two (drawn from the seed) -->
+  <param name="disturb.torque_onset_s" value="0"/>  <!-- s [0, 3600]: flight time the constant torque starts at (0 = from the start) -->
   <param name="sim.rk4_substeps" value="1"/>  <!-- [1, 100]: RK4 steps per 1 kHz tick (1 = integrate at 1 kHz) -->
   <param name="imu.gyro_noise_density_dps_rthz" value="0.01"/>  <!-- deg/s/sqrt(Hz) [0, 10]: gyro white noise density -->
   <param name="imu.acc_noise_density_g_rthz" value="0.0003"/>  <!-- g/sqrt(Hz) [0, 1]: accelerometer white noise density -->
@@ -39,5 +49,5 @@
   <param name="init.roll_deg" value="0"/>  <!-- deg [-90, 90]: start roll -->
   <param name="init.pitch_deg" value="0"/>  <!-- deg [-90, 90]: start pitch (legacy sign, nose up > 0) -->
   <param name="init.yaw_deg" value="0"/>  <!-- deg [-180, 180]: start yaw -->
-  <param name="seed" value="1"/>  <!-- [0, 9e+15]: seed of the sensor noise and biases -->
+  <param name="seed" value="1"/>  <!-- [0, 9e+15]: seed of the sensor noise and biases, and (streams of their own) the torque draw and --randomize -->
 </simulator>

@@ -1,6 +1,7 @@
 #include "snnpilot/sim/params.hpp"
 
 #include <filesystem>
+#include <string>
 
 #include "snnpilot/common/xml.hpp"
 
@@ -36,11 +37,30 @@ const ParamTable& sim_param_table() {
                    "thrust of one motor at full command (thrust-upgrade kit, closest to 20 mm motors)"),
       param_double("motor.fit_a2", 0.0915, "", 0.0, 1.0, "Bitcraze thrust fit, u^2 coefficient (shape)"),
       param_double("motor.fit_a1", 0.0677, "", 0.0, 1.0, "Bitcraze thrust fit, u coefficient (shape)"),
+      param_double(
+          "motor.thrust_scale_m1", 1.0, "", 0.5, 1.5,
+          "thrust of M1 (front-right) over the fit's at every command (imbalance: a weak motor < 1)"),
+      param_double("motor.thrust_scale_m2", 1.0, "", 0.5, 1.5, "thrust of M2 (back-right) over the fit's"),
+      param_double("motor.thrust_scale_m3", 1.0, "", 0.5, 1.5, "thrust of M3 (back-left) over the fit's"),
+      param_double("motor.thrust_scale_m4", 1.0, "", 0.5, 1.5, "thrust of M4 (front-left) over the fit's"),
+      param_double("battery.sag_per_min", 0.0, "1/min", 0.0, 0.5,
+                   "fraction of full thrust lost per minute of flight (linear in time from step 0; 0 = off)"),
+      param_double("battery.min_fraction", 0.7, "", 0.1, 1.0,
+                   "floor of that fraction: full thrust never falls below this share of the fit's"),
       param_double("env.gravity_mps2", 9.81, "m/s^2", 0.0, 20.0, "gravitational acceleration"),
       param_bool("env.ground_enabled", true, "a floor at z = 0 the drone cannot fall through"),
       param_double("env.turbulence_torque_sd_nm", 2e-5, "N*m", 0.0, 1e-2,
                    "SD of a slowly varying random body torque (air, prop imbalance); spreads repeated runs"),
       param_double("env.turbulence_tau_s", 0.3, "s", 0.001, 100.0, "correlation time of that torque"),
+      param_double("disturb.torque_roll_nm", 0.0, "N*m", -2e-3, 2e-3,
+                   "constant roll torque (CoM offset: 2 mm at hover ~7e-4); > 0 rolls right (+x), as a + "
+                   "roll command"),
+      param_double("disturb.torque_pitch_nm", 0.0, "N*m", -2e-3, 2e-3,
+                   "constant pitch torque; > 0 raises the nose (legacy pitch grows), as a + pitch command"),
+      param_double("disturb.torque_sd_nm", 0.0, "N*m", 0.0, 5e-4,
+                   "SD of a per-flight random part added to each of those two (drawn from the seed)"),
+      param_double("disturb.torque_onset_s", 0.0, "s", 0.0, 3600.0,
+                   "flight time the constant torque starts at (0 = from the start)"),
       param_int("sim.rk4_substeps", 1, "", 1, 100, "RK4 steps per 1 kHz tick (1 = integrate at 1 kHz)"),
       param_double("imu.gyro_noise_density_dps_rthz", 0.01, "deg/s/sqrt(Hz)", 0.0, 10.0,
                    "gyro white noise density"),
@@ -68,7 +88,9 @@ const ParamTable& sim_param_table() {
       param_double("init.roll_deg", 0.0, "deg", -90.0, 90.0, "start roll"),
       param_double("init.pitch_deg", 0.0, "deg", -90.0, 90.0, "start pitch (legacy sign, nose up > 0)"),
       param_double("init.yaw_deg", 0.0, "deg", -180.0, 180.0, "start yaw"),
-      param_int("seed", 1, "", 0, 9.0e15, "seed of the sensor noise and biases"),
+      param_int(
+          "seed", 1, "", 0, 9.0e15,
+          "seed of the sensor noise and biases, and (streams of their own) the torque draw and --randomize"),
   };
   return table;
 }
@@ -89,10 +111,18 @@ SimParams sim_params_from(const ParamSet& s) {
   p.motor_max_thrust_n = s.get_double("motor.max_thrust_n");
   p.motor_fit_a2 = s.get_double("motor.fit_a2");
   p.motor_fit_a1 = s.get_double("motor.fit_a1");
+  for (int i = 0; i < 4; ++i)
+    p.motor_thrust_scale[i] = s.get_double("motor.thrust_scale_m" + std::to_string(i + 1));
+  p.battery_sag_per_min = s.get_double("battery.sag_per_min");
+  p.battery_min_fraction = s.get_double("battery.min_fraction");
   p.gravity_mps2 = s.get_double("env.gravity_mps2");
   p.ground_enabled = s.get_bool("env.ground_enabled");
   p.turbulence_torque_sd_nm = s.get_double("env.turbulence_torque_sd_nm");
   p.turbulence_tau_s = s.get_double("env.turbulence_tau_s");
+  p.torque_offset_roll_nm = s.get_double("disturb.torque_roll_nm");
+  p.torque_offset_pitch_nm = s.get_double("disturb.torque_pitch_nm");
+  p.torque_offset_sd_nm = s.get_double("disturb.torque_sd_nm");
+  p.torque_offset_onset_s = s.get_double("disturb.torque_onset_s");
   p.rk4_substeps = static_cast<int>(s.get_int("sim.rk4_substeps"));
   p.gyro_noise_density_dps_rthz = s.get_double("imu.gyro_noise_density_dps_rthz");
   p.acc_noise_density_g_rthz = s.get_double("imu.acc_noise_density_g_rthz");

@@ -9,6 +9,9 @@ namespace snnpilot::sim {
 namespace {
 constexpr double kDeg = 180.0 / std::numbers::pi;
 constexpr double kStandardGravity = 9.80665;  // the accelerometer's "g"
+// The per-flight draw of the constant torque comes from its own stream of the seed, so the sensor-noise
+// stream (State::rng) is the same with and without it.
+constexpr std::uint64_t kTorqueOffsetStream = 0x746f7271756530ffull;
 
 // x + h·dx for the RK4 stages (the quaternion is renormalised once per step, not per stage).
 BodyState axpy(const BodyState& x, double h, const BodyState& dx) {
@@ -50,6 +53,7 @@ Simulator::Simulator(const SimParams& params)
       inertia_(params.ixx(), params.iyy(), params.izz()),
       lever_m_(params.arm_length_m * std::sqrt(0.5)),
       dt_s_(1.0 / kTickHz),
+      onset_tick_(static_cast<std::uint64_t>(std::ceil(params.torque_offset_onset_s * kTickHz - 1e-6))),
       gyro_lpf_(lpf2p_design(float(kTickHz), float(params.gyro_lpf_hz))),
       acc_lpf_(lpf2p_design(float(kTickHz), float(params.acc_lpf_hz))) {}
 
@@ -57,6 +61,22 @@ double Simulator::motor_thrust_n(double u) const {
   u = std::clamp(u, 0.0, 1.0);
   const double full = p_.motor_fit_a2 + p_.motor_fit_a1;
   return p_.motor_max_thrust_n * (p_.motor_fit_a2 * u * u + p_.motor_fit_a1 * u) / full;
+}
+
+double Simulator::battery_fraction(std::uint64_t tick) const {
+  if (p_.battery_sag_per_min <= 0) return 1.0;
+  const double minutes = static_cast<double>(tick) / (60.0 * kTickHz);
+  return std::max(p_.battery_min_fraction, 1.0 - p_.battery_sag_per_min * minutes);
+}
+
+Simulator::Drive Simulator::drive_at(const State& s, const std::array<double, 4>& u_cmd) const {
+  Drive d;
+  d.u_cmd = u_cmd;
+  const double battery = battery_fraction(s.tick);
+  for (int i = 0; i < 4; ++i) d.thrust_gain[i] = p_.motor_thrust_scale[i] * battery;
+  if (s.tick >= onset_tick_ && s.torque_offset_nm != Eigen::Vector3d::Zero())
+    d.offset_torque_nm = &s.torque_offset_nm;
+  return d;
 }
 
 double Simulator::hover_command() const {
@@ -72,12 +92,12 @@ double Simulator::hover_command() const {
   return std::clamp(u, 0.0, 1.0) * 65535.0;
 }
 
-void Simulator::derivative(const BodyState& x, const std::array<double, 4>& u_cmd, BodyState& dx,
+void Simulator::derivative(const BodyState& x, const Drive& d, BodyState& dx,
                            Eigen::Vector3d* specific_force_body) const {
   std::array<double, 4> f{};
   for (int i = 0; i < 4; ++i) {
-    f[i] = motor_thrust_n(x.motor_u[i]);
-    dx.motor_u[i] = p_.motor_tau_s > 0 ? (u_cmd[i] - x.motor_u[i]) / p_.motor_tau_s : 0.0;
+    f[i] = d.thrust_gain[i] * motor_thrust_n(x.motor_u[i]);
+    dx.motor_u[i] = p_.motor_tau_s > 0 ? (d.u_cmd[i] - x.motor_u[i]) / p_.motor_tau_s : 0.0;
   }
   const Eigen::Quaterniond qn = x.q.normalized();
   const Eigen::Matrix3d R = qn.toRotationMatrix();
@@ -92,6 +112,7 @@ void Simulator::derivative(const BodyState& x, const std::array<double, 4>& u_cm
                          p_.yaw_torque_per_thrust_m * (-f[0] + f[1] - f[2] + f[3]));
   torque -= p_.rot_drag_nms_per_rad * x.w_radps;
   torque += x.disturbance_torque_nm;
+  if (d.offset_torque_nm) torque += *d.offset_torque_nm;
   const Eigen::Vector3d& w = x.w_radps;
   dx.w_radps = (torque - w.cross(inertia_.cwiseProduct(w))).cwiseQuotient(inertia_);
   const Eigen::Quaterniond wq(0.0, w.x(), w.y(), w.z());
@@ -123,13 +144,15 @@ void Simulator::tick(State& s, const TorqueCommand& applied) const {
     for (int i = 0; i < 3; ++i)
       x.disturbance_torque_nm[i] = a * x.disturbance_torque_nm[i] + b * s.rng.normal();
   }
+  // Thrust gains and the constant torque are those of the tick's start, held over the tick.
+  const Drive d = drive_at(s, u_cmd);
   const double h = dt_s_ / p_.rk4_substeps;
   for (int k = 0; k < p_.rk4_substeps; ++k) {
     BodyState k1, k2, k3, k4;
-    derivative(x, u_cmd, k1, nullptr);
-    derivative(axpy(x, 0.5 * h, k1), u_cmd, k2, nullptr);
-    derivative(axpy(x, 0.5 * h, k2), u_cmd, k3, nullptr);
-    derivative(axpy(x, h, k3), u_cmd, k4, nullptr);
+    derivative(x, d, k1, nullptr);
+    derivative(axpy(x, 0.5 * h, k1), d, k2, nullptr);
+    derivative(axpy(x, 0.5 * h, k2), d, k3, nullptr);
+    derivative(axpy(x, h, k3), d, k4, nullptr);
     x.p_m += h / 6.0 * (k1.p_m + 2.0 * k2.p_m + 2.0 * k3.p_m + k4.p_m);
     x.v_mps += h / 6.0 * (k1.v_mps + 2.0 * k2.v_mps + 2.0 * k3.v_mps + k4.v_mps);
     x.q.coeffs() += h / 6.0 * (k1.q.coeffs() + 2.0 * k2.q.coeffs() + 2.0 * k3.q.coeffs() + k4.q.coeffs());
@@ -142,7 +165,7 @@ void Simulator::tick(State& s, const TorqueCommand& applied) const {
   }
 
   BodyState dx;
-  derivative(x, u_cmd, dx, &s.specific_force_body_mps2);
+  derivative(x, d, dx, &s.specific_force_body_mps2);
   s.on_ground = false;
   if (p_.ground_enabled && x.p_m.z() <= 0.0) {
     // Floor contact: no falling through; the floor holds the drone (and levels it on its legs) until the
@@ -164,8 +187,10 @@ void Simulator::tick(State& s, const TorqueCommand& applied) const {
 
 void Simulator::sample_imu(State& s) const {
   const double white_bw = std::sqrt(kTickHz / 2.0);  // noise density over the Nyquist band
+  const double battery = battery_fraction(s.tick);
   double thrust_frac = 0;
-  for (double u : s.body.motor_u) thrust_frac += motor_thrust_n(u);
+  for (int i = 0; i < 4; ++i)
+    thrust_frac += p_.motor_thrust_scale[i] * battery * motor_thrust_n(s.body.motor_u[i]);
   thrust_frac /= 4.0 * p_.motor_max_thrust_n;
   const double sqrt_dt = std::sqrt(dt_s_);
   const Eigen::Vector3d gyro_true = s.body.w_radps * kDeg;
@@ -208,8 +233,14 @@ State Simulator::initial_state(std::uint64_t seed) const {
     s.imu.acc_bias_g[i] = s.rng.normal() * p_.acc_bias_sd_g;
   }
   for (int i = 0; i < 3; ++i) s.body.disturbance_torque_nm[i] = s.rng.normal() * p_.turbulence_torque_sd_nm;
+  // The constant torque in body axes: roll about +x, pitch (nose up > 0, as the legacy angle) about −y.
+  Rng offset_rng = Rng::from_seed(seed ^ kTorqueOffsetStream);
+  const double roll_draw = offset_rng.normal() * p_.torque_offset_sd_nm;
+  const double pitch_draw = offset_rng.normal() * p_.torque_offset_sd_nm;
+  s.torque_offset_nm =
+      Eigen::Vector3d(p_.torque_offset_roll_nm + roll_draw, -(p_.torque_offset_pitch_nm + pitch_draw), 0.0);
   BodyState dx;
-  derivative(s.body, s.body.motor_u, dx, &s.specific_force_body_mps2);
+  derivative(s.body, drive_at(s, s.body.motor_u), dx, &s.specific_force_body_mps2);
   if (!airborne) {
     s.on_ground = true;
     s.body.q = yaw_only(s.body.q);

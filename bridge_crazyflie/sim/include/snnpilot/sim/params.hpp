@@ -3,6 +3,7 @@
 // all, and `--sim-config FILE` overrides any subset.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -23,13 +24,22 @@ struct SimParams {
   double rot_drag_nms_per_rad;
   // motors
   double motor_tau_s;
-  double motor_max_thrust_n;          // thrust of one motor at command 65535
-  double motor_fit_a2, motor_fit_a1;  // shape of the Bitcraze fit a2·u² + a1·u, u = command/65535
+  double motor_max_thrust_n;                 // thrust of one motor at command 65535
+  double motor_fit_a2, motor_fit_a1;         // shape of the Bitcraze fit a2·u² + a1·u, u = command/65535
+  std::array<double, 4> motor_thrust_scale;  // per motor (M1..M4), times the fit's thrust
+  // battery: full thrust is max(battery_min_fraction, 1 - battery_sag_per_min · t/60 s) of the fit's
+  double battery_sag_per_min;
+  double battery_min_fraction;
   // environment
   double gravity_mps2;
   bool ground_enabled;
   double turbulence_torque_sd_nm;  // stationary SD of a random body torque (air, prop imbalance)
   double turbulence_tau_s;         // its correlation time (Ornstein–Uhlenbeck)
+  // a constant body torque (CoM offset), signs as the TorqueCommand's: roll > 0 rolls right (+τx),
+  // pitch > 0 raises the nose (−τy); plus a per-flight normal draw of SD torque_offset_sd_nm on each axis
+  double torque_offset_roll_nm, torque_offset_pitch_nm;
+  double torque_offset_sd_nm;
+  double torque_offset_onset_s;  // flight time it starts at
   // integration
   int rk4_substeps;  // RK4 steps per 1 kHz tick (1 = 1 kHz)
   // IMU

@@ -1,7 +1,9 @@
 // The simulated Crazyflie: rigid body with quaternion attitude (RK4 at 1 kHz or finer), the legacy X
 // mixer, first-order motors with the Bitcraze thrust fit, yaw torque from thrust, gravity, ground
-// contact and linear drag; an MPU-9250-like IMU at 1 kHz (white noise, constant + random-walk bias,
-// thrust-dependent vibration, the firmware's Butterworth low-pass), and the deck's torque delay.
+// contact and linear drag; persistent disturbances (a constant body torque from an onset time, per-motor
+// thrust scales, battery sag of full thrust); an MPU-9250-like IMU at 1 kHz (white noise, constant +
+// random-walk bias, thrust-dependent vibration, the firmware's Butterworth low-pass), and the deck's torque
+// delay.
 //
 // The simulator itself holds only parameters; everything that changes lives in sim::State (no hidden
 // state, STYLE.md §4), including the random stream, so two runs with one seed are bit-identical.
@@ -64,6 +66,9 @@ struct State {
   MotorCommands motors;   // the mixer's output of the last tick
   TorqueCommand applied;  // the command the mixer used in the last step (after the delay)
   Eigen::Vector3d specific_force_body_mps2 = Eigen::Vector3d::Zero();
+  /// The flight's constant body torque (body frame, N·m: the disturb.* torques with their per-flight draw),
+  /// applied from tick Simulator::torque_offset_onset_tick() on.
+  Eigen::Vector3d torque_offset_nm = Eigen::Vector3d::Zero();
 };
 
 class Simulator {
@@ -95,11 +100,23 @@ class Simulator {
 
   /// Motor command (0..65535) at which the four motors together carry the weight.
   double hover_command() const;
-  /// Thrust of one motor [N] for a normalised command u in [0, 1] (the Bitcraze fit, scaled).
+  /// Thrust of one motor [N] for a normalised command u in [0, 1] (the Bitcraze fit, scaled), nominal:
+  /// without motor.thrust_scale_m* and battery sag.
   double motor_thrust_n(double u) const;
+  /// Full thrust at base tick `tick` over the nominal: max(battery.min_fraction, 1 - sag_per_min · t/60 s).
+  double battery_fraction(std::uint64_t tick) const;
+  /// The first base tick the constant torque acts in (disturb.torque_onset_s rounded up to a tick).
+  std::uint64_t torque_offset_onset_tick() const { return onset_tick_; }
 
  private:
-  void derivative(const BodyState& x, const std::array<double, 4>& u_cmd, BodyState& dx,
+  // What drives the body over one tick besides its state.
+  struct Drive {
+    std::array<double, 4> u_cmd{};                      // mixer output, normalised
+    std::array<double, 4> thrust_gain{};                // motor.thrust_scale_m* times battery_fraction
+    const Eigen::Vector3d* offset_torque_nm = nullptr;  // the constant torque, when it acts
+  };
+  Drive drive_at(const State& s, const std::array<double, 4>& u_cmd) const;
+  void derivative(const BodyState& x, const Drive& d, BodyState& dx,
                   Eigen::Vector3d* specific_force_body) const;
   void sample_imu(State& s) const;
 
@@ -107,6 +124,7 @@ class Simulator {
   Eigen::Vector3d inertia_;
   double lever_m_;
   double dt_s_;
+  std::uint64_t onset_tick_;
   Lpf2pCoeffs gyro_lpf_, acc_lpf_;
 };
 
