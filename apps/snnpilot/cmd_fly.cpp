@@ -38,6 +38,7 @@ struct FlightOptions {
   std::uint64_t seed = 1;
   bool seed_given = false;
   std::vector<std::string> sim_configs;
+  std::string randomize;
   std::string json;
   std::string disturbance = "off";
   std::string shadow_integral = "held";
@@ -59,6 +60,11 @@ void add_flight_options(CLI::App* cmd, FlightOptions& o, const std::string& defa
   cmd->add_option(
       "--sim-config", o.sim_configs,
       "XML file overriding simulator parameters (<simulator><param name=.. value=../>); repeatable");
+  cmd->add_option(
+      "--randomize", o.randomize,
+      "XML file of parameter ranges drawn per flight from its seed (<randomize><param name=.. lo=.. "
+      "hi=.. [dist=loguniform]/>; e.g. config/randomize.xml); record writes the draws to "
+      "OUT/airframes.csv");
   cmd->add_option("--json", o.json, "write the figures to this JSON file");
   cmd->add_option("--disturbance", o.disturbance,
                   "disturbance injection: off, paper, firmware (REFERENCE §6)")
@@ -76,7 +82,9 @@ std::unique_ptr<Controller> make_controller(const FlightOptions& o) {
 }
 
 pipeline::SimSetup sim_setup(const FlightOptions& o) {
-  return {o.sim_configs, o.seed, o.seed_given};
+  pipeline::SimSetup s{o.sim_configs, o.seed, o.seed_given, {}};
+  if (!o.randomize.empty()) s.randomize = pipeline::load_randomization(o.randomize);
+  return s;
 }
 
 // Spiking figures of a flight flown by an SNN (nothing for the expert): printed, or into `j` when given.
@@ -348,6 +356,9 @@ void run_record(const RecordOptions& o, const char* command = "record") {
       o.f.disturbance.c_str(),
       100.0 * double(r.disturbed_steps) / double(std::max<std::uint64_t>(r.rows, 1)));
   std::printf("  steps on the ground (crashes): %llu\n", static_cast<unsigned long long>(r.ground_steps));
+  if (!r.airframes_csv.empty())
+    std::printf("  randomised airframe (%s): each flight's values in %s\n", o.f.randomize.c_str(),
+                r.airframes_csv.c_str());
   if (o.f.controller != "expert")
     std::printf("  steps on the PID fallback: %llu (%.2f %%)%s\n",
                 static_cast<unsigned long long>(r.fallback_steps),
@@ -364,6 +375,7 @@ void run_record(const RecordOptions& o, const char* command = "record") {
         .set("disturbed_fraction", double(r.disturbed_steps) / double(std::max<std::uint64_t>(r.rows, 1)));
     j.set("ground_steps", static_cast<long long>(r.ground_steps)).set("out", o.out);
     j.set("fallback_steps", static_cast<long long>(r.fallback_steps));
+    if (!r.airframes_csv.empty()) j.set("airframes_csv", r.airframes_csv);
     j.write(o.f.json);
   }
 }

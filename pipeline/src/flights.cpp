@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/params.hpp"
@@ -56,7 +57,7 @@ class ExpertEstimateSnnController final : public Controller {
 
 }  // namespace
 
-sim::SimParams load_sim(const SimSetup& s, std::uint64_t offset) {
+sim::SimParams load_sim(const SimSetup& s, std::uint64_t offset, RawParams* drawn) {
   const auto files = sim::config_files(s.configs);
   RawParams overrides;
   if (s.seed_given) overrides["seed"] = RawParam{std::to_string(s.seed + offset), {"--seed", 0}};
@@ -64,6 +65,13 @@ sim::SimParams load_sim(const SimSetup& s, std::uint64_t offset) {
   if (!s.seed_given && offset) {
     overrides["seed"] = RawParam{std::to_string(p.seed + offset), {"--seed", 0}};
     p = sim::load_sim_params(files, overrides);
+  }
+  if (drawn) drawn->clear();
+  if (!s.randomize.empty()) {
+    const RawParams draws = sim::draw_randomization(s.randomize, p.seed);
+    for (const auto& [k, v] : draws) overrides[k] = v;
+    p = sim::load_sim_params(files, overrides);
+    if (drawn) *drawn = draws;
   }
   return p;
 }
@@ -137,9 +145,20 @@ RecordResult record_dataset(Controller& flying, const RecordOptions& o) {
   res.flights = flights;
   res.flight_s = total_s / flights;
   const auto t0 = std::chrono::steady_clock::now();
+  std::ofstream airframes;
+  if (!o.sim.randomize.empty()) {
+    std::filesystem::create_directories(o.out);
+    res.airframes_csv = (std::filesystem::path(o.out) / "airframes.csv").string();
+    airframes.open(res.airframes_csv);
+    if (!airframes) throw Error("record: cannot write `" + res.airframes_csv + "`");
+    airframes << "file,seed";
+    for (const auto& r : o.sim.randomize.ranges) airframes << "," << r.name;
+    airframes << "\n";
+  }
   double done_s = 0, last_progress = -1.0;
   for (int k = 0; k < flights; ++k) {
-    const sim::SimParams sp = load_sim(o.sim, static_cast<std::uint64_t>(k));
+    RawParams drawn;
+    const sim::SimParams sp = load_sim(o.sim, static_cast<std::uint64_t>(k), &drawn);
     if (k == 0) res.base_seed = sp.seed;
     const sim::Simulator sim(sp);
     auto fcp = cp;
@@ -158,6 +177,11 @@ RecordResult record_dataset(Controller& flying, const RecordOptions& o) {
     char name[64];
     std::snprintf(name, sizeof name, "flight_%03d.csv", o.first_flight_id + k);
     const std::string path = (std::filesystem::path(o.out) / recorder::split_folder(split) / name).string();
+    if (airframes.is_open()) {
+      airframes << recorder::split_folder(split) << "/" << name << "," << sp.seed;
+      for (const auto& r : o.sim.randomize.ranges) airframes << "," << drawn.at(r.name).text;
+      airframes << "\n" << std::flush;
+    }
     recorder::FlightCsvWriter w;
     w.open(path);
     const auto steps = static_cast<std::uint64_t>(std::llround(res.flight_s / kControlDt));

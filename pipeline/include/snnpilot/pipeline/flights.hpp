@@ -13,21 +13,28 @@
 #include "snnpilot/flight/json.hpp"
 #include "snnpilot/flight/metrics.hpp"
 #include "snnpilot/sim/params.hpp"
+#include "snnpilot/sim/randomize.hpp"
 #include "snnpilot/snn_control/snn_controllers.hpp"
 #include "snnpilot/types/controller.hpp"
 
 namespace snnpilot::pipeline {
 
+using sim::load_randomization;  // `--randomize FILE` (sim/randomize.hpp)
+using sim::Randomization;
+
 /// Which simulated Crazyflie: the repo's config/crazyflie_teensy.xml, then `configs` in order; `seed`
-/// replaces the configured seed when `seed_given`.
+/// replaces the configured seed when `seed_given`; each run's draws from `randomize` (when not empty)
+/// replace the configured values of the parameters it names.
 struct SimSetup {
   std::vector<std::string> configs;
   std::uint64_t seed = 1;
   bool seed_given = false;
+  Randomization randomize;
 };
 
-/// The simulator parameters of run `offset` (its seed is the base seed + offset).
-sim::SimParams load_sim(const SimSetup& s, std::uint64_t offset = 0);
+/// The simulator parameters of run `offset` (its seed is the base seed + offset; the randomised values are
+/// drawn from that seed). `drawn`, when given, receives those values (empty without randomisation).
+sim::SimParams load_sim(const SimSetup& s, std::uint64_t offset = 0, RawParams* drawn = nullptr);
 /// "off" | "paper" | "firmware" (REFERENCE §6). Throws Error for anything else.
 commander::DisturbanceParams disturbance_from(const std::string& mode);
 
@@ -74,11 +81,14 @@ struct RecordResult {
   std::uint64_t base_seed = 0;
   double wall_s = 0;
   std::vector<std::string> files;
+  std::string airframes_csv;  ///< out/airframes.csv when the airframe was randomised, else empty
 };
 
 /// `flying` flies the manual-flight profile for `minutes`, in flights of `flight_minutes` with seeds
 /// base, base + 1, …; each flight is one CSV of the expert's rows (the flying expert's, or the shadow's
 /// when `flying` is not the expert: its would-be torques are the targets) in out/{Train,Validation,Test}.
+/// With `o.sim.randomize`, out/airframes.csv gets one row per flight: its file (relative to out), its
+/// seed and the drawn value of every randomised parameter (columns in the randomisation file's order).
 RecordResult record_dataset(Controller& flying, const RecordOptions& o);
 
 // ---- step tests ----------------------------------------------------------------------------------------
