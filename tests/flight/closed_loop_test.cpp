@@ -257,3 +257,44 @@ TEST(ClosedLoop, ExpertSurvivesThePapersDisturbances) {
   }
   EXPECT_GT(disturbed, 1000);
 }
+
+namespace {
+// The expert hovering with a constant body torque (sim disturb.*) stepping in at 4 s: the roll error at
+// each step from the onset on (roll − setpoint; the hover setpoint is level).
+std::vector<double> roll_error_after_torque_step(double roll_nm, double pitch_nm) {
+  sim::SimParams p = sim::default_sim_params();
+  p.torque_offset_roll_nm = roll_nm;
+  p.torque_offset_pitch_nm = pitch_nm;
+  p.torque_offset_onset_s = 4.0;
+  Rig rig("hover", p);
+  expert::ExpertController expert;
+  SimLoop loop(rig.sim, rig.cmd, expert, 5);
+  std::vector<double> err;
+  for (int k = 0; k < 4500; ++k) {  // 9 s
+    const auto& r = loop.step();
+    EXPECT_FALSE(loop.sim_state().on_ground) << "crashed at step " << k;
+    if (r.t_s >= 4.0) err.push_back(r.pose.roll_deg - r.setpoint.roll_deg);
+  }
+  return err;
+}
+double mean_abs(const std::vector<double>& v, std::size_t from, std::size_t to) {
+  double s = 0;
+  for (std::size_t i = from; i < to; ++i) s += std::fabs(v[i]);
+  return s / double(to - from);
+}
+}  // namespace
+
+TEST(ClosedLoop, ExpertRejectsAStepOfConstantTorque) {
+  // GIVEN a 2 mm CoM offset's roll torque (7e-4 N·m) stepping in at 4 s of a hover, and the declared
+  // range's end (2e-3 N·m), on both axes
+  for (const double tau : {7e-4, 2e-3}) {
+    const auto err = roll_error_after_torque_step(tau, tau);
+    ASSERT_GE(err.size(), 2000u);
+    // THEN it tips the drone (the disturbance bites) ...
+    double peak = 0;
+    for (double e : err) peak = std::max(peak, e);
+    EXPECT_GT(peak, tau > 1e-3 ? 2.0 : 0.5) << tau;
+    // ... and 3 s after the onset the roll error is back below 0.5° (mean |error| over 3.0-3.5 s)
+    EXPECT_LT(mean_abs(err, 1500, 1750), 0.5) << tau << " N·m, peak " << peak << " deg";
+  }
+}
