@@ -330,6 +330,7 @@ struct RecordOptions {
   std::string out = "data";
   bool fallback = false;
   std::vector<std::string> commander_sets;
+  std::string shadow_targets = "held";
 };
 
 void run_record(const RecordOptions& o, const char* command = "record") {
@@ -343,6 +344,11 @@ void run_record(const RecordOptions& o, const char* command = "record") {
   ro.sim = sim_setup(o.f);
   ro.fallback = o.fallback;
   ro.hold_shadow_integral = o.f.shadow_integral == "held";
+  ro.running_shadow_targets = o.shadow_targets == "running";
+  if (ro.running_shadow_targets && !ro.hold_shadow_integral)
+    throw snnpilot::Error(std::string(command) +
+                          ": --shadow-targets running is for held shadow integrals (with --shadow-integral "
+                          "running the targets are the running shadow's already)");
   ro.label = command;
   const pipeline::RecordResult r = pipeline::record_dataset(*controller, ro);
   const double total_s = o.minutes * 60.0;
@@ -468,6 +474,12 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
     c->add_option(
         "--commander-set", o->commander_sets,
         "override a commander parameter, e.g. manual.max_bw_radps=60 (repeatable; components/commander)");
+    c->add_option("--shadow-targets", o->shadow_targets,
+                  "with held shadow integrals, whose rows are the targets: held (the shadow that judges the "
+                  "fallback) or running (a second shadow whose attitude integrals run: they respond to what "
+                  "the network flew, as an expert with integral action would)")
+        ->check(CLI::IsMember({"held", "running"}))
+        ->capture_default_str();
     c->callback([o] {
       if (o->f.controller == "expert")
         throw snnpilot::Error(

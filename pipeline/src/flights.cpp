@@ -169,6 +169,7 @@ RecordResult record_dataset(Controller& flying, const RecordOptions& o) {
     lo.shadow_expert = !is_expert;
     lo.fallback = o.fallback && !is_expert;
     lo.hold_shadow_attitude_integral = o.hold_shadow_integral;
+    lo.running_shadow_targets = o.running_shadow_targets;
     flight::SimLoop loop(sim, cmd, flying, sp.seed, lo);
     const auto split = recorder::split_for_flight(k, flights);
     (split == recorder::Split::Train        ? res.train

@@ -55,12 +55,13 @@ struct OffsetFlight {
   expert::FallbackMonitor rule;
   std::optional<expert::FallbackMonitor> fork;
 };
-OffsetFlight fly_offset(const Rig& rig, bool hold, int steps) {
+OffsetFlight fly_offset(const Rig& rig, bool hold, int steps, bool running_targets = false) {
   OffsetExpert off;
   SimLoopOptions o;
   o.shadow_expert = true;
   o.hold_shadow_attitude_integral = hold;
   o.count_fork_rule = true;
+  o.running_shadow_targets = running_targets;
   SimLoop loop(rig.sim, rig.cmd, off, 3, o);
   for (int k = 0; k < steps; ++k) loop.step();
   OffsetFlight f{loop.last().target, loop.fallback_monitor(), std::nullopt};
@@ -223,6 +224,21 @@ TEST(ClosedLoop, ShadowAttitudeIntegralsRunLikeTheForksOrHoldWhileTheNetworkFlie
   // AND the rate setpoint differs by that integral alone
   EXPECT_NEAR(running.controller_rollRate - held.controller_rollRate,
               running.pid_attitude_roll_outI - held.pid_attitude_roll_outI, 1.5f);
+}
+
+TEST(ClosedLoop, HeldIntegralsCanRecordTheRunningShadowsTargetsWhileTheHeldOneJudges) {
+  // GIVEN the 1-degree offset controller, 5 s, the shadow's integrals held
+  Rig rig("hover");
+  // WHEN the targets come from the running shadow THEN they are the running loop's row, bit for bit
+  // (its attitude integral wound up on the offset), while the switch is still the held one's
+  const OffsetFlight both = fly_offset(rig, true, 2500, true);
+  const OffsetFlight running = fly_offset(rig, false, 2500);
+  const OffsetFlight held = fly_offset(rig, true, 2500);
+  EXPECT_EQ(both.last.pid_attitude_roll_outI, running.last.pid_attitude_roll_outI);
+  EXPECT_EQ(both.last.pid_rate_roll_output, running.last.pid_rate_roll_output);
+  EXPECT_LT(both.last.pid_attitude_roll_outI, -10.0f);
+  EXPECT_EQ(both.rule.over_steps, held.rule.over_steps);
+  EXPECT_EQ(both.rule.longest_over, held.rule.longest_over);
 }
 
 TEST(ClosedLoop, RunningShadowIntegralsEngageTheSwitchOnAHeldOffsetGivenTimeAndTheForkCountSaysSo) {

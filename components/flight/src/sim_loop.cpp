@@ -9,7 +9,7 @@ SimLoop::SimLoop(const sim::Simulator& sim, const commander::Commander& commande
     : sim_(sim), commander_(commander), flying_(flying), opt_(options) {
   flying_expert_ = dynamic_cast<expert::ExpertController*>(&flying_);
   if (!flying_expert_ && (opt_.shadow_expert || opt_.fallback)) shadow_.emplace(shadow_params);
-  if (shadow_ && opt_.hold_shadow_attitude_integral && opt_.count_fork_rule)
+  if (shadow_ && opt_.hold_shadow_attitude_integral && (opt_.count_fork_rule || opt_.running_shadow_targets))
     fork_shadow_.emplace(shadow_params);
   reset(seed);
 }
@@ -61,6 +61,8 @@ void SimLoop::control_step() {
   r.has_target = flying_expert_ != nullptr || shadow_.has_value();
   if (flying_expert_)
     r.target = flying_expert_->sample();
+  else if (fork_shadow_ && opt_.running_shadow_targets)
+    r.target = fork_shadow_->sample();
   else if (shadow_)
     r.target = shadow_->sample();
   sim_.apply_command(sim_state_, r.flown);

@@ -63,6 +63,9 @@ struct RecordOptions {
   bool progress = true;  ///< a \r progress line on stderr (rate, ETA)
   /// The shadow expert's attitude integrals held while the SNN flies (flight::SimLoopOptions).
   bool hold_shadow_integral = true;
+  /// With the integrals held, the recorded targets are a second shadow's whose integrals run
+  /// (flight::SimLoopOptions::running_shadow_targets); the held shadow still decides the fallback.
+  bool running_shadow_targets = false;
   std::string label = "record";
   int first_flight_id = 0;  ///< flight ids (and file names) start here
   /// Commander parameters overridden for this recording ("manual.max_bw_radps=5"; commander README).

@@ -41,6 +41,11 @@ struct SimLoopOptions {
   /// With the integrals held: also step a second shadow expert whose integrals run, as the fork's, and
   /// count what the fork's switch would do on the same flight (fork_monitor()). It never flies.
   bool count_fork_rule = false;
+  /// With the integrals held: record the targets of a second shadow expert whose integrals run (the one
+  /// count_fork_rule steps; implies it), while the held shadow still decides and flies the fallback. The
+  /// running shadow's targets carry the attitude integral's response to what the network flew, which is
+  /// what a controller with integral action should imitate; the held one's do not.
+  bool running_shadow_targets = false;
   commander::DisturbanceParams disturbance;  // added to the flown command (augmentation)
 };
 
@@ -56,7 +61,7 @@ struct StepRecord {
   float disturbance[3] = {0, 0, 0};
   bool fell_back = false;
   bool has_target = false;
-  TrainingSample target;  // the expert's row: the flying expert's, or the shadow's
+  TrainingSample target;  // the expert's row: the flying expert's, or the (running, when asked) shadow's
 };
 
 class SimLoop {
