@@ -324,6 +324,11 @@ const Mat<S>& BpttWorker<S>::spikes(int layer) const {
   return impl_->layers.at(static_cast<std::size_t>(layer)).s;
 }
 
+template <class S>
+const Mat<S>& BpttWorker<S>::currents(int layer) const {
+  return impl_->layers.at(static_cast<std::size_t>(layer)).i;
+}
+
 template class BpttWorker<float>;
 template class BpttWorker<double>;
 

@@ -17,7 +17,7 @@ double global_norm(NetTensors<float>& t, const Architecture& arch) {
 }
 
 double Optimizer::step(NetTensors<float>& params, NetTensors<float>& grad, const NetTensors<float>& masks,
-                       double lr) {
+                       double lr, const NetTensors<float>* lr_scale) {
   const auto& names = arch_->names;
   // Mask first, so frozen scalars count neither in the norm nor in the moments.
   grad.visit_with(const_cast<NetTensors<float>&>(masks), names,
@@ -44,12 +44,17 @@ double Optimizer::step(NetTensors<float>& params, NetTensors<float>& grad, const
   v_.visit(names, [&](const std::string&, float* d, Eigen::Index) { vs.push_back(d); });
   const_cast<NetTensors<float>&>(masks).visit(
       names, [&](const std::string&, float* d, Eigen::Index) { mk.push_back(d); });
+  std::vector<float*> ls;
+  if (lr_scale)
+    const_cast<NetTensors<float>*>(lr_scale)->visit(
+        names, [&](const std::string&, float* d, Eigen::Index) { ls.push_back(d); });
   std::size_t idx = 0;
   params.visit(names, [&](const std::string&, float* p, Eigen::Index n) {
     float* g = gs[idx];
     float* m = ms[idx];
     float* v = vs[idx];
     const float* mask = mk[idx];
+    const float* rate = lr_scale ? ls[idx] : nullptr;
     ++idx;
     for (Eigen::Index k = 0; k < n; ++k) {
       if (mask[k] == 0.0f) continue;
@@ -67,7 +72,7 @@ double Optimizer::step(NetTensors<float>& params, NetTensors<float>& grad, const
       } else {
         upd = mhat;  // RAdam's un-rectified early steps: SGD with momentum
       }
-      p[k] = static_cast<float>(p[k] - lr * upd);
+      p[k] = static_cast<float>(p[k] - (rate ? lr * double(rate[k]) : lr) * upd);
     }
   });
   return norm;

@@ -1,5 +1,6 @@
 #include "snnpilot/trainer/training.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -195,6 +196,23 @@ Training::Training(TrainConfig cfg, FlightSet train, FlightSet validation, snn::
     integrator_loss_.skip_steps = cfg_.loss.skip_steps;
   }
   set_data(std::move(train), std::move(validation));
+  if (cfg_.integrator_epochs > 0) prepare_integrators();
+  lr_scale_ = params_.constant_like(1.0f);
+  for (std::size_t l = 0; l < base_.layers.size(); ++l) {
+    const auto& L = base_.layers[l];
+    auto& t = params_.layers[l];
+    auto& r = lr_scale_.layers[l];
+    for (int k = 0; k < L.size(); ++k) {
+      if (!L.is_integrator(k)) continue;
+      for (auto [w, s] : {std::pair{&t.w_ff, &r.w_ff}, {&t.w_in, &r.w_in}, {&t.w_rec, &r.w_rec}}) {
+        if (!w->size()) continue;
+        const double kaiming_rms = 1.0 / std::sqrt(3.0 * double(w->cols()));  // U(±1/√fan_in)
+        // Rows of about Kaiming size (a fresh network) keep the recipe's rate.
+        const double ratio = std::sqrt(double(w->row(k).squaredNorm()) / double(w->cols())) / kaiming_rms;
+        s->row(k).setConstant(static_cast<float>(ratio < 0.5 ? std::max(ratio, 1e-2) : 1.0));
+      }
+    }
+  }
   engine_ = std::make_unique<BpttEngine<float>>(arch_, cfg_.bptt, cfg_.threads);
   val_engine_ = std::make_unique<BpttEngine<float>>(arch_, cfg_.bptt, cfg_.threads);
   optimizer_ = std::make_unique<Optimizer>(params_, arch_, cfg_.optimizer);
@@ -235,6 +253,46 @@ snn::NetworkParams Training::current_params() const {
 bool Training::done() const {
   if (epoch_ >= total_epochs()) return true;
   return cfg_.patience > 0 && stale_validations_ >= cfg_.patience;
+}
+
+void Training::prepare_integrators() {
+  // The integrators' currents over up to 32 training windows spread over the data, w_rec rows zeroed
+  // (their current is then the running sum of their feed-forward and direct input alone).
+  NetTensors<float> probe = params_;
+  for (std::size_t l = 0; l < base_.layers.size(); ++l)
+    for (int k = 0; k < base_.layers[l].size(); ++k)
+      if (base_.layers[l].is_integrator(k) && probe.layers[l].w_rec.size())
+        probe.layers[l].w_rec.row(k).setZero();
+  std::vector<Window> sel;
+  const std::size_t n = train_windows_.size(), want = std::min<std::size_t>(32, n);
+  for (std::size_t j = 0; j < want; ++j) sel.push_back(train_windows_[j * n / want]);
+  SequenceBatch<float> batch;
+  train_.fill(sel, cfg_.seq_len, batch);
+  BpttWorker<float> worker;
+  worker.forward(arch_, probe, batch.inputs, cfg_.seq_len, static_cast<int>(sel.size()), cfg_.bptt);
+  for (std::size_t l = 0; l < base_.layers.size(); ++l) {
+    const auto& L = base_.layers[l];
+    auto& t = params_.layers[l];
+    std::vector<int> hot;  // integrators that would saturate
+    for (int k = 0; k < L.size(); ++k) {
+      if (!L.is_integrator(k)) continue;
+      const auto& cur = worker.currents(static_cast<int>(l));
+      const double rms =
+          std::sqrt(double(cur.row(k).squaredNorm()) / double(std::max<Eigen::Index>(cur.cols(), 1)));
+      if (rms <= 1.0) continue;
+      const float g = static_cast<float>(0.5 / rms);
+      if (t.w_ff.size()) t.w_ff.row(k) *= g;
+      if (t.w_in.size()) t.w_in.row(k) *= g;
+      if (t.w_rec.size()) t.w_rec.row(k).setZero();
+      hot.push_back(k);
+    }
+    const std::size_t half = hot.size() / 2;
+    for (std::size_t j = 0; j < half; ++j) {
+      const int a = hot[j], b = hot[half + j];
+      if (t.w_ff.size()) t.w_ff.row(b) = -t.w_ff.row(a);
+      if (t.w_in.size()) t.w_in.row(b) = -t.w_in.row(a);
+    }
+  }
 }
 
 const NetTensors<float>& Training::integrator_view() {
@@ -278,7 +336,7 @@ EpochRecord Training::run_epoch() {
     set_skips(sel, batch_);
     const auto tb = Clock::now();
     const LossValue lv = engine_->loss_and_gradient(integ ? integrator_view() : params_, batch_, loss, grad_);
-    norm_sum += optimizer_->step(params_, grad_, integ ? integrator_masks_ : masks_, r.lr);
+    norm_sum += optimizer_->step(params_, grad_, integ ? integrator_masks_ : masks_, r.lr, &lr_scale_);
     train_s += std::chrono::duration<double>(Clock::now() - tb).count();
     loss_sum += lv.total(loss);
   }

@@ -69,6 +69,8 @@ class BpttWorker {
   void backward(const Mat<S>& grad_y, NetTensors<S>& grad, const Mat<S>* spike_grad = nullptr);
   /// Spikes of layer l from the last forward (N × steps·batch).
   const Mat<S>& spikes(int layer) const;
+  /// Synaptic currents i of layer l from the last forward (N × steps·batch).
+  const Mat<S>& currents(int layer) const;
 
  private:
   struct Impl;

@@ -24,9 +24,12 @@ class Optimizer {
  public:
   Optimizer(const NetTensors<float>& like, const Architecture& arch, OptimizerOptions options);
 
-  /// One update with learning rate `lr`. Masks the gradient in place, clips it, then steps.
-  /// Returns the gradient norm before clipping.
-  double step(NetTensors<float>& params, NetTensors<float>& grad, const NetTensors<float>& masks, double lr);
+  /// One update with learning rate `lr`. Masks the gradient in place, clips it, then steps; with
+  /// `lr_scale`, scalar k steps with lr × lr_scale[k] (Adam's step is about lr in parameter units, so a
+  /// tensor much smaller than the rest needs a proportionally smaller rate). Returns the gradient norm
+  /// before clipping.
+  double step(NetTensors<float>& params, NetTensors<float>& grad, const NetTensors<float>& masks, double lr,
+              const NetTensors<float>* lr_scale = nullptr);
 
   std::int64_t steps() const { return t_; }
   // State, for checkpoints.

@@ -67,6 +67,14 @@ class Training {
   /// the integral columns' change since each sequence's start (TargetPart::integral), scored by MSE
   /// alone. Then the whole network trains on the full targets for `epochs` epochs with a fresh optimiser
   /// state, and only those epochs count for the best model and patience.
+  ///
+  /// An integrator's rate is its synaptic current clamped to [0, 1], and that current is the running sum
+  /// of its input, so rows of Kaiming scale saturate it within a few steps (no spike or one every step: no
+  /// gradient). Before the integrator phase, rows whose current over a training batch has an RMS above 1
+  /// are scaled to an RMS of 0.5, their w_rec rows zeroed, and the second half of them set to minus the
+  /// first (± pairs: an integrator only counts positive input). In every phase an integrator row smaller
+  /// than half a Kaiming-uniform row (RMS) learns at lr × its RMS / that row's (at least 1 %): Adam steps
+  /// about lr in parameter units, so a row that small needs a rate in proportion.
   EpochRecord run_epoch();
   bool done() const;
   /// integrator_epochs + epochs.
@@ -104,6 +112,8 @@ class Training {
   Validation validate_part(const NetTensors<float>& params, TargetPart part, const LossOptions& loss);
   /// params_ as the integrator phase runs it: the readout columns of non-integrator neurons zeroed.
   const NetTensors<float>& integrator_view();
+  /// Before the integrator phase: integrator rows whose input would saturate them (run_epoch's comment).
+  void prepare_integrators();
   TrainConfig cfg_;
   FlightSet train_, val_;
   std::vector<Window> train_windows_, val_windows_;
@@ -111,6 +121,7 @@ class Training {
   Architecture arch_;
   NetTensors<float> params_, grad_, masks_;
   NetTensors<float> integrator_masks_, integrator_params_;  // the integrator phase's (run_epoch)
+  NetTensors<float> lr_scale_;  // per scalar: 1, or the integrator rows' size against a Kaiming row's
   LossOptions integrator_loss_;
   std::unique_ptr<BpttEngine<float>> engine_, val_engine_;
   std::unique_ptr<Optimizer> optimizer_;
