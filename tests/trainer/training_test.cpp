@@ -228,6 +228,26 @@ TEST(Training, TheIntegratorPhaseTrainsOnlyTheIntegratorsOnTheIntegralThenEveryt
   const snn::NetworkParams init = initial_params(cfg);
   Training run(cfg, integral_task(cfg, 4, 1500, 1), integral_task(cfg, 2, 900, 2), init);
   EXPECT_EQ(run.total_epochs(), 33);
+  // THEN before any epoch the integrators' rows are scaled into range (Kaiming rows would saturate them),
+  // in ± pairs, with no recurrent input; the LIF neurons' rows are untouched
+  {
+    const snn::NetworkParams p0 = run.current_params();
+    const auto& W = p0.layers[0].w_ff;
+    std::vector<int> scaled;
+    for (int k = 18; k < 24; ++k) {
+      if (W.row(k) == init.layers[0].w_ff.row(k)) continue;  // in range already: untouched
+      scaled.push_back(k);
+      EXPECT_TRUE(p0.layers[0].w_rec.row(k).isZero()) << k;
+    }
+    ASSERT_GE(scaled.size(), 4u);  // Kaiming rows integrate this task's inputs far out of [0, 1]
+    const std::size_t half = scaled.size() / 2;
+    for (std::size_t j = 0; j < half; ++j) {
+      const int a = scaled[j], b = scaled[half + j];
+      EXPECT_EQ(W.row(b), (-W.row(a)).eval()) << a << " " << b;
+      EXPECT_LT(W.row(a).norm(), 0.5f * init.layers[0].w_ff.row(a).norm()) << a;
+    }
+    EXPECT_EQ(W.topRows(18), init.layers[0].w_ff.topRows(18));
+  }
   // WHEN the 30 integrator epochs run
   std::vector<double> phase_loss;
   while (run.in_integrator_phase()) {
