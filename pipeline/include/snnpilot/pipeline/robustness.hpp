@@ -1,0 +1,57 @@
+// The robustness table: one network and the PID flown through the attitude step test under each of a list
+// of conditions (the nominal airframe, perturbed airframes, a gyro bias, a constant torque), with the same
+// seeds for both. Per condition and controller: the RMSE and its ratio to the PID's, crashes, fallback
+// engagements (the held rule and the fork's) and the plateau error of each hold. `snnpilot robustness` and
+// the demo's report call the same code.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "snnpilot/flight/json.hpp"
+#include "snnpilot/pipeline/flights.hpp"
+
+namespace snnpilot::pipeline {
+
+/// A condition: a name and the sim-config overrides that make it (empty: the nominal airframe).
+struct Condition {
+  std::string name;
+  std::vector<std::string> sim_configs;
+  std::string what;  ///< one line for the table's legend
+};
+
+/// nominal, then config/airframes/{heavy,light,gyro_bias,offset}.xml of the source tree.
+std::vector<Condition> default_conditions();
+/// "NAME=FILE" (repeatable FILE: "NAME=A.xml,B.xml"); throws Error naming the expected form.
+Condition parse_condition(const std::string& spec);
+
+struct RobustnessRow {
+  std::string condition, controller;
+  double rmse_deg = 0;      ///< estimated roll, mean of runs
+  double ratio_to_pid = 0;  ///< rmse / the PID's on the same condition and seeds
+  int runs = 0, crashes = 0;
+  std::uint64_t engagements = 0, fork_engagements = 0;
+  int longest_over_steps = 0;
+  std::vector<double> plateau_per_hold_deg;  ///< estimated roll − setpoint over each hold's last 0.5 s
+  double plateau_max_abs_deg = 0;
+};
+
+struct RobustnessOptions {
+  std::vector<Condition> conditions = default_conditions();
+  int runs = 10;
+  std::uint64_t base_seed = 30001;  ///< run k of every condition flies seed base + k
+  bool hold_shadow_integral = true;
+  bool progress = true;  ///< one line per condition on stdout
+};
+
+/// Flies `network` and the PID under every condition. `network_label` names the network's rows.
+std::vector<RobustnessRow> run_robustness(Controller& network, const std::string& network_label,
+                                          const RobustnessOptions& o);
+
+/// The table as Markdown (one row per condition and controller) with a legend of the conditions.
+std::string robustness_markdown(const std::vector<RobustnessRow>& rows, const std::vector<Condition>& conds);
+/// The rows as JSON: {condition: {controller: {rmse_deg, ratio_to_pid, …}}}.
+flight::JsonObject robustness_json(const std::vector<RobustnessRow>& rows);
+
+}  // namespace snnpilot::pipeline

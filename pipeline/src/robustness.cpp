@@ -1,0 +1,144 @@
+#include "snnpilot/pipeline/robustness.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+
+#include "snnpilot/common/error.hpp"
+#include "snnpilot/expert/expert.hpp"
+
+namespace snnpilot::pipeline {
+namespace {
+
+std::string airframe(const std::string& name) {
+  return std::string(SNNPILOT_SOURCE_DIR) + "/config/airframes/" + name + ".xml";
+}
+
+RobustnessRow row_of(const StepTestResult& r, const std::string& condition, const std::string& label) {
+  RobustnessRow row;
+  row.condition = condition;
+  row.controller = label;
+  row.rmse_deg = r.metrics.est_roll.rmse_deg;
+  row.runs = static_cast<int>(r.runs.size());
+  row.crashes = r.crashes;
+  row.engagements = r.fallback_engagements;
+  row.fork_engagements = r.fork_engagements;
+  row.longest_over_steps = r.longest_over_steps;
+  row.plateau_per_hold_deg = r.metrics.est_roll.plateau_per_hold_deg;
+  row.plateau_max_abs_deg = r.metrics.est_roll.plateau_max_abs_deg;
+  return row;
+}
+
+std::string fixed(double v, int digits) {
+  if (!std::isfinite(v)) return "n/a";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+
+}  // namespace
+
+std::vector<Condition> default_conditions() {
+  return {
+      {"nominal", {}, "the step test's airframe (config/crazyflie_teensy.xml)"},
+      {"heavy", {airframe("heavy")}, "+30 % mass and inertia, 40 ms motor lag, 2 steps of torque delay"},
+      {"light", {airframe("light")}, "-20 % mass and inertia, 20 ms motor lag"},
+      {"gyro_bias", {airframe("gyro_bias")}, "a constant gyro bias per flight, SD 3 deg/s per axis"},
+      {"offset",
+       {airframe("offset")},
+       "a constant body torque from the start: 7e-4 N*m roll, -4e-4 N*m pitch"},
+  };
+}
+
+Condition parse_condition(const std::string& spec) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+    throw Error("--condition `" + spec + "`: expected NAME=FILE.xml[,FILE2.xml…] (sim-config overrides)");
+  Condition c{spec.substr(0, eq), {}, ""};
+  std::stringstream ss(spec.substr(eq + 1));
+  for (std::string f; std::getline(ss, f, ',');)
+    if (!f.empty()) c.sim_configs.push_back(f);
+  if (c.sim_configs.empty())
+    throw Error("--condition `" + spec +
+                "`: no sim-config file after `=`; expected NAME=FILE.xml[,FILE2.xml…]");
+  c.what = "sim-config " + spec.substr(eq + 1);
+  return c;
+}
+
+std::vector<RobustnessRow> run_robustness(Controller& network, const std::string& network_label,
+                                          const RobustnessOptions& o) {
+  std::vector<RobustnessRow> rows;
+  expert::ExpertController pid;
+  for (const Condition& c : o.conditions) {
+    StepTestOptions so;
+    so.runs = o.runs;
+    so.sim.configs = c.sim_configs;
+    so.sim.seed = o.base_seed;
+    so.sim.seed_given = true;
+    so.hold_shadow_integral = o.hold_shadow_integral;
+    const StepTestResult rp = run_step_test(pid, so);
+    const StepTestResult rn = run_step_test(network, so);
+    RobustnessRow p = row_of(rp, c.name, "PID");
+    RobustnessRow n = row_of(rn, c.name, network_label);
+    p.ratio_to_pid = 1.0;
+    n.ratio_to_pid = p.rmse_deg > 0 ? n.rmse_deg / p.rmse_deg : NAN;
+    if (o.progress) {
+      std::printf(
+          "robustness %-10s %s %.2f deg (%.3fx the PID's %.2f), crashes %d, fallback %llu (fork %llu), "
+          "plateau max %.2f deg (PID %.2f)\n",
+          c.name.c_str(), network_label.c_str(), n.rmse_deg, n.ratio_to_pid, p.rmse_deg, n.crashes,
+          static_cast<unsigned long long>(n.engagements), static_cast<unsigned long long>(n.fork_engagements),
+          n.plateau_max_abs_deg, p.plateau_max_abs_deg);
+      std::fflush(stdout);
+    }
+    rows.push_back(std::move(n));
+    rows.push_back(std::move(p));
+  }
+  return rows;
+}
+
+std::string robustness_markdown(const std::vector<RobustnessRow>& rows, const std::vector<Condition>& conds) {
+  std::ostringstream o;
+  o << "| condition | controller | RMSE [deg] | / PID | crashes | fallback (fork) | longest | plateau per "
+       "hold "
+       "[deg] | max abs |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : rows) {
+    std::string holds;
+    for (double p : r.plateau_per_hold_deg) holds += (holds.empty() ? "" : " / ") + fixed(p, 2);
+    o << "| " << r.condition << " | " << r.controller << " | " << fixed(r.rmse_deg, 2) << " | "
+      << fixed(r.ratio_to_pid, 3) << " | " << r.crashes << "/" << r.runs << " | " << r.engagements << " ("
+      << r.fork_engagements << ") | " << r.longest_over_steps << " | " << holds << " | "
+      << fixed(r.plateau_max_abs_deg, 2) << " |\n";
+  }
+  o << "\n";
+  for (const auto& c : conds) o << "- `" << c.name << "`: " << c.what << "\n";
+  o << "\nRMSE and plateau on the estimated roll (the shadow expert's complementary filter); the plateau is "
+       "the mean "
+       "error over each hold's last 0.5 s (+10, -10, 0 deg), averaged over the runs; fallback = engagements "
+       "of "
+       "the 35 deg/s switch with the shadow's attitude integrals held (fork: with them running); longest = "
+       "the "
+       "longest stretch over 35 deg/s in any run (it engages at 25 steps).\n";
+  return o.str();
+}
+
+flight::JsonObject robustness_json(const std::vector<RobustnessRow>& rows) {
+  std::map<std::string, flight::JsonObject> by_condition;
+  std::vector<std::string> order;
+  for (const auto& r : rows) {
+    if (!by_condition.count(r.condition)) order.push_back(r.condition);
+    flight::JsonObject j;
+    j.set("rmse_deg", r.rmse_deg).set("ratio_to_pid", r.ratio_to_pid).set("runs", r.runs);
+    j.set("crashes", r.crashes).set("fallback_engagements", static_cast<long long>(r.engagements));
+    j.set("fork_rule_engagements", static_cast<long long>(r.fork_engagements));
+    j.set("longest_over_steps", r.longest_over_steps);
+    j.set("plateau_per_hold_deg", r.plateau_per_hold_deg).set("plateau_max_abs_deg", r.plateau_max_abs_deg);
+    by_condition[r.condition].set(r.controller, j);
+  }
+  flight::JsonObject out;
+  for (const auto& c : order) out.set(c, by_condition[c]);
+  return out;
+}
+
+}  // namespace snnpilot::pipeline
