@@ -6,6 +6,7 @@ add_library(snnpilot::pipeline ALIAS snnpilot_pipeline)
 target_include_directories(snnpilot_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(snnpilot_pipeline PUBLIC snnpilot::flight snnpilot::snn_control snnpilot::trainer
                                                snnpilot::replay snnpilot::recorder snnpilot::commander
-                                               snnpilot::sim snnpilot::expert snnpilot::snn_runtime snnpilot::common)
+                                               snnpilot::sim snnpilot::expert snnpilot::deploy_teensy
+                                               snnpilot::snn_runtime snnpilot::common)
 target_compile_definitions(snnpilot_pipeline PRIVATE SNNPILOT_SOURCE_DIR="${SNNPILOT_SOURCE_DIR}")
 snnpilot_expose(snnpilot_pipeline)

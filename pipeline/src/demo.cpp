@@ -12,12 +12,15 @@
 #include <sstream>
 
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/deploy/teensy.hpp"
 #include "snnpilot/expert/expert.hpp"
 #include "snnpilot/expert/fallback.hpp"
 #include "snnpilot/flight/json.hpp"
 #include "snnpilot/flight/svg_plot.hpp"
 #include "snnpilot/pipeline/flights.hpp"
+#include "snnpilot/pipeline/integrator_task.hpp"
 #include "snnpilot/pipeline/learn.hpp"
+#include "snnpilot/pipeline/robustness.hpp"
 #include "snnpilot/recorder/dataset.hpp"
 #include "snnpilot/replay/replay.hpp"
 #include "snnpilot/snn/blob.hpp"
@@ -84,6 +87,8 @@ DemoConfig DemoConfig::miniature() {
   c.prune_sizes = {12, 8, 6};
   c.prune_steps = 500;
   c.runs = 2;
+  c.robustness_conditions = {"nominal", "offset"};
+  c.integrator_task_epochs = 3;
   return c;
 }
 
@@ -488,6 +493,63 @@ class Demo {
     write_position_figure(pos_snn, pos_pid);
     write_delay_analysis();
     write_results_json(evals, pos_snn, pos_pid);
+    write_robustness(*snn, so);
+    write_teensy_report();
+    write_integrator_task();
+  }
+
+  // The final SNN and the PID on the perturbed airframes (pipeline/robustness.hpp), the step test's seeds;
+  // any --sim-config applies under each condition's own overrides.
+  void write_robustness(Controller& snn, const StepTestOptions& so) {
+    const fs::path md = p_.report / "robustness.md";
+    fs::remove(md);
+    if (c_.robustness_conditions.empty()) return;
+    RobustnessOptions ro;
+    ro.runs = c_.runs;
+    ro.base_seed = so.sim.seed;
+    ro.hold_shadow_integral = so.hold_shadow_integral;
+    ro.conditions.clear();
+    for (const auto& name : c_.robustness_conditions) {
+      const auto all = default_conditions();
+      const auto it =
+          std::find_if(all.begin(), all.end(), [&](const Condition& c) { return c.name == name; });
+      if (it == all.end()) throw Error("demo: no robustness condition `" + name + "`");
+      Condition c = *it;
+      c.sim_configs.insert(c.sim_configs.begin(), sim_.configs.begin(), sim_.configs.end());
+      ro.conditions.push_back(std::move(c));
+    }
+    const auto rows = run_robustness(snn, "final SNN", ro);
+    write_text(md.string(), robustness_markdown(rows, ro.conditions));
+    robustness_json(rows).write((p_.report / "robustness.json").string());
+  }
+
+  // The final network on the Teensy 4.0: flash, RAM, and its step's instructions counted in qemu.
+  void write_teensy_report() {
+    const fs::path md = p_.report / "teensy.md";
+    fs::remove(md);
+    if (!c_.teensy_report) return;
+    std::string text;
+    try {
+      const auto params = load_blob_or_explain(p_.pruned("final"));
+      const std::string dir = (p_.work / "teensy").string();
+      deploy::write_project(params, dir);
+      text = deploy::build_report(params, dir).table();
+    } catch (const std::exception& e) {
+      text = std::string("not measured: ") + e.what() + "\n";
+    }
+    std::printf("teensy: %s", text.c_str());
+    write_text(md.string(), text);
+  }
+
+  // The paper's integration task (Fig. 5): fixed against free integrator parameters.
+  void write_integrator_task() {
+    if (c_.integrator_task_epochs <= 0) return;
+    IntegratorTaskOptions o;
+    o.out = p_.report.string();
+    o.epochs = c_.integrator_task_epochs;
+    o.threads = c_.threads;
+    const IntegratorTaskResult r = run_integrator_task(o);
+    std::printf("integrator task: %s (%.1f s)\n", r.svg.c_str(), r.wall_s);
   }
 
   void print_eval(const Eval& e) {
@@ -951,7 +1013,22 @@ class Demo {
       << "<h2>Position step (Fig. 3)</h2><img src=\"position.svg\" width=\"900\">\n"
       << "<h2>Delay analysis (Fig. 2)</h2><img src=\"delay.svg\" width=\"900\"><pre>" << delay_text()
       << "</pre>\n"
-      << "<h2>Loss curves</h2><img src=\"loss.svg\" width=\"900\">\n<h2>Stage wall times</h2><pre>";
+      << "<h2>Loss curves</h2><img src=\"loss.svg\" width=\"900\">\n";
+    if (fs::exists(p_.report / "robustness.md"))
+      h << "<h2>Robustness: the final SNN and the PID on other airframes</h2><pre>"
+        << html_escape(read_text((p_.report / "robustness.md").string()))
+        << "</pre><p>Also as <a href=\"robustness.md\">Markdown</a>, <a "
+           "href=\"robustness.json\">JSON</a>.</p>\n";
+    if (fs::exists(p_.report / "teensy.md"))
+      h << "<h2>The final network on the Teensy 4.0</h2><pre>"
+        << html_escape(read_text((p_.report / "teensy.md").string())) << "</pre>\n";
+    if (fs::exists(p_.report / "integrator_task.svg"))
+      h << "<h2>Integrator neurons: the integration task (Fig. 5)</h2><img src=\"integrator_task.svg\" "
+           "width=\"900\"><p>Validation loss of one layer learning running integrals, with the integrator "
+           "neurons' leaks and threshold fixed to 1 (only weights trained) against the same neurons as free "
+           "LIF "
+           "(every parameter trained), from the same start (<a href=\"integrator_task.csv\">CSV</a>).</p>\n";
+    h << "<h2>Stage wall times</h2><pre>";
     for (const auto& s : res_.stages) h << s.stage << ": " << fmt("%.1f", s.wall_s) << " s\n";
     h << "report: (this stage)</pre>\n</body></html>\n";
     res_.report_index = (p_.report / "index.html").string();
@@ -994,6 +1071,12 @@ class Demo {
     }
     o << "</svg>\n";
     return o.str();
+  }
+
+  static std::string html_escape(const std::string& t) {
+    std::string o;
+    for (char ch : t) o += ch == '<' ? "&lt;" : ch == '>' ? "&gt;" : ch == '&' ? "&amp;" : std::string(1, ch);
+    return o;
   }
 
   static void write_text(const std::string& path, const std::string& text) {

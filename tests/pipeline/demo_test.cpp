@@ -80,6 +80,18 @@ TEST(Demo, MiniatureRunsEveryStageAndWritesTheReport) {
   for (const char* f : {"steptest.svg", "position.svg", "delay.svg", "loss.svg", "<table>"})
     EXPECT_NE(index.find(f), std::string::npos) << f;
   EXPECT_EQ(index.find("http"), std::string::npos) << "the index must need no network";
+  // AND the robustness table (the final SNN and the PID on each configured condition), the Teensy report
+  // and the integration task's curves are there and shown
+  const std::string robust = read(out / "report" / "robustness.md");
+  for (const char* row :
+       {"| nominal | final SNN |", "| nominal | PID |", "| offset | final SNN |", "| offset | PID |"})
+    EXPECT_NE(robust.find(row), std::string::npos) << row << "\n" << robust;
+  EXPECT_TRUE(fs::exists(out / "report" / "robustness.json"));
+  EXPECT_NE(read(out / "report" / "teensy.md").find("instructions per step, event-driven"), std::string::npos)
+      << read(out / "report" / "teensy.md");
+  EXPECT_TRUE(fs::exists(out / "report" / "integrator_task.svg"));
+  for (const char* f : {"Robustness", "Teensy 4.0", "integrator_task.svg"})
+    EXPECT_NE(index.find(f), std::string::npos) << f;
   // AND the table has the paper's five rows with our numbers and the paper's
   for (const char* row : {"SNN (time-shifted & augm.)", "SNN (augmented)", "SNN (time-shifted)",
                           "SNN (baseline)", "PID", "3.03", "2.67"})

@@ -75,6 +75,15 @@ struct DemoConfig {
 
   // Evaluation
   int runs = 10;
+  /// The robustness table (pipeline/robustness.hpp): the final SNN and the PID on every condition, `runs`
+  /// runs each, on the step test's seeds. Empty: none.
+  std::vector<std::string> robustness_conditions{"nominal", "heavy", "light", "gyro_bias", "offset"};
+  /// The final network cross-compiled for the Teensy 4.0 and its step counted in qemu (deploy_teensy);
+  /// when the toolchain is missing the report says so and the demo goes on.
+  bool teensy_report = true;
+  /// Epochs of the integration task (pipeline/integrator_task.hpp) whose loss curves the report shows
+  /// (0: not run).
+  int integrator_task_epochs = 120;
   int delay_max_shift = 12;
   int shift = 6;  ///< the time-shifted variants' target shift (paper ≈6)
 
