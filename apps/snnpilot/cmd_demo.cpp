@@ -26,6 +26,8 @@ struct DemoOptions {
   int estimator_epochs = 0, controller_epochs = 0, retrain_epochs = 0, seq_len = 0;
   std::string prune_select;
   std::string shadow_integral = "held";
+  std::string randomize, dagger_targets;
+  std::vector<std::string> estimator_sets, controller_sets;
 };
 
 void run(const DemoOptions& o) {
@@ -47,6 +49,10 @@ void run(const DemoOptions& o) {
   if (o.retrain_epochs) c.retrain_epochs = o.retrain_epochs;
   if (o.seq_len) c.seq_len = o.seq_len;
   c.hold_shadow_integral = o.shadow_integral == "held";
+  if (!o.randomize.empty()) c.randomize = o.randomize == "none" ? std::string() : o.randomize;
+  if (!o.dagger_targets.empty()) c.dagger_running_targets = o.dagger_targets == "running";
+  for (const auto& s : o.estimator_sets) c.estimator_sets.push_back(s);
+  for (const auto& s : o.controller_sets) c.controller_sets.push_back(s);
   if (!o.prune_select.empty()) c.prune_selection = snn::parse_prune_selection(o.prune_select);
   std::printf(
       "snnpilot demo (%s): data %.1f + %.1f simulated min, second collection %.1f min; estimator %d "
@@ -93,6 +99,17 @@ SNNPILOT_CLI_COMMANDS(90, "demo", [](CLI::App& root) {
       ->check(CLI::IsMember({"held", "running"}));
   d->add_option("--dagger-step-pilot-minutes", o->dagger_step_pilot_minutes,
                 "simulated minutes of the step pilot in the second collection, the SNN flying (0: none)");
+  d->add_option("--randomize", o->randomize,
+                "per-flight airframe randomisation of the recordings and the second collection (e.g. "
+                "config/randomize.xml; `none`: the nominal airframe); the step tests fly the nominal one");
+  d->add_option("--dagger-targets", o->dagger_targets,
+                "the second collection's targets with held shadow integrals: held (the judging shadow's) or "
+                "running (a second shadow whose attitude integrals run)")
+      ->check(CLI::IsMember({"held", "running"}));
+  d->add_option("--estimator-set", o->estimator_sets,
+                "override an estimator recipe key (key=value; repeatable)");
+  d->add_option("--controller-set", o->controller_sets,
+                "override a controller recipe key, every variant and round (key=value; repeatable)");
   d->add_option("--estimator-epochs", o->estimator_epochs, "estimator epochs");
   d->add_option("--controller-epochs", o->controller_epochs, "controller epochs, first round");
   d->add_option("--retrain-epochs", o->retrain_epochs, "controller epochs after the second collection");

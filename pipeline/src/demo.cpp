@@ -88,6 +88,8 @@ DemoConfig DemoConfig::miniature() {
   c.prune_steps = 500;
   c.runs = 2;
   c.robustness_conditions = {"nominal", "offset"};
+  c.randomize = std::string(SNNPILOT_SOURCE_DIR) + "/config/randomize.xml";
+  c.dagger_running_targets = true;
   c.integrator_task_epochs = 3;
   return c;
 }
@@ -194,6 +196,7 @@ class Demo {
     sim_.configs = c.sim_configs;
     sim_.seed = c.seed;
     sim_.seed_given = true;
+    if (!c.randomize.empty()) randomization_ = load_randomization(c.randomize);
   }
 
   DemoResult run() {
@@ -279,6 +282,7 @@ class Demo {
       o.out = rec.out;
       o.sim = sim_;
       o.sim.seed = c_.seed + rec.seed_offset;
+      o.sim.randomize = randomization_;
       o.label = rec.label;
       o.commander_sets = rec.commander_sets;
       fs::remove_all(o.out);
@@ -423,6 +427,8 @@ class Demo {
         o.out = col.out;
         o.sim = sim_;
         o.sim.seed = c_.seed + col.seed_offset;
+        o.sim.randomize = randomization_;
+        o.running_shadow_targets = c_.dagger_running_targets && c_.hold_shadow_integral;
         o.fallback = true;  // as the firmware fork: the PID takes over while a rate error exceeds 35 deg/s
         o.hold_shadow_integral = c_.hold_shadow_integral;
         o.label = col.label;
@@ -443,7 +449,8 @@ class Demo {
       TrainJob j = controller_job(v, c_.retrain_epochs);
       j.data = controller_data(true, true);
       j.init = p_.ctrl(v.key, true);
-      j.sets.push_back("lr=1e-3");  // fine-tuning: a quarter of the first round's starting rate
+      j.sets.push_back("lr=1e-3");              // fine-tuning: a quarter of the first round's starting rate
+      j.sets.push_back("integrator_epochs=0");  // the first round trained the integrators
       require(j.init, "train");
       j.out = p_.ctrl(v.key);
       j.title = "controller, " + v.label + ", round 2 (union with the second collection)";
@@ -1095,6 +1102,7 @@ class Demo {
   DemoConfig c_;
   Paths p_;
   SimSetup sim_;
+  Randomization randomization_;  // the recordings' (DemoConfig::randomize); the step tests fly nominal
   DemoResult res_;
   std::string table_html_, delay_text_;
 };

@@ -90,6 +90,9 @@ TEST(Demo, MiniatureRunsEveryStageAndWritesTheReport) {
   EXPECT_NE(read(out / "report" / "teensy.md").find("instructions per step, event-driven"), std::string::npos)
       << read(out / "report" / "teensy.md");
   EXPECT_TRUE(fs::exists(out / "report" / "integrator_task.svg"));
+  // AND the recordings drew each flight's airframe (the miniature randomises them)
+  EXPECT_TRUE(fs::exists(out / "demo_work" / "data_augmented" / "airframes.csv"));
+  EXPECT_TRUE(fs::exists(out / "demo_work" / "data_dagger" / "airframes.csv"));
   for (const char* f : {"Robustness", "Teensy 4.0", "integrator_task.svg"})
     EXPECT_NE(index.find(f), std::string::npos) << f;
   // AND the table has the paper's five rows with our numbers and the paper's

@@ -287,6 +287,25 @@ TEST(Training, TheIntegratorPhaseTrainsOnlyTheIntegratorsOnTheIntegralThenEveryt
   EXPECT_EQ(run.history().size(), 33u);
 }
 
+TEST(Training, TheSeparatePathKeepsTheIntegratorsAndTrainsTheRestWithoutTheIntegral) {
+  // GIVEN the integrator recipe with integral_path=separate
+  TrainConfig cfg = integrator_config();
+  cfg.separate_integral_path = true;
+  Training run(cfg, integral_task(cfg, 4, 1500, 1), integral_task(cfg, 2, 900, 2), initial_params(cfg));
+  while (run.in_integrator_phase()) run.run_epoch();
+  const snn::NetworkParams after_phase = run.current_params();
+  // WHEN the other neurons train
+  while (!run.done()) run.run_epoch();
+  // THEN the integrators' rows and readout columns are as the phase left them, the rest moved
+  const snn::NetworkParams q = run.current_params();
+  EXPECT_EQ(q.layers[0].w_ff.bottomRows(6), after_phase.layers[0].w_ff.bottomRows(6));
+  EXPECT_EQ(q.readout.w.rightCols(6), after_phase.readout.w.rightCols(6));
+  EXPECT_NE(q.layers[0].w_ff.topRows(18), after_phase.layers[0].w_ff.topRows(18));
+  EXPECT_NE(q.readout.w.leftCols(18), after_phase.readout.w.leftCols(18));
+  // AND the best model comes from those epochs
+  EXPECT_GT(run.best_epoch(), 30);
+}
+
 TEST(Training, TheIntegratorPhaseNeedsIntegratorsAndTheSequenceStartRemoval) {
   // GIVEN the integrator recipe with the integral removed at every step
   TrainConfig cfg = integrator_config();
@@ -302,6 +321,15 @@ TEST(Training, TheIntegratorPhaseNeedsIntegratorsAndTheSequenceStartRemoval) {
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), HasSubstr("integral_removal=initial"));
     EXPECT_THAT(e.what(), HasSubstr("r.xml"));
+  }
+  // AND so does the separate path
+  raw.erase("integrator_epochs");
+  put("integral_path", "separate");
+  try {
+    make_config(raw, "r.xml");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("integral_removal=initial"));
   }
   // AND a network without integrator neurons is refused when training is set up
   cfg.integrators = 0;

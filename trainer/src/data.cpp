@@ -159,10 +159,10 @@ std::vector<Window> FlightSet::windows(int seq_len, int stride, const std::strin
 
 void FlightSet::fill(const std::vector<Window>& windows, int seq_len, SequenceBatch<float>& batch,
                      TargetPart part) const {
-  if (part == TargetPart::integral && recipe_.integral != IntegralRemoval::initial)
+  if (part != TargetPart::all && recipe_.integral != IntegralRemoval::initial)
     throw Error(SourceLocation{recipe_.origin, 0},
-                "integral targets alone need integral_removal=initial (the integral columns' change since "
-                "each sequence's start); this recipe removes `" +
+                "integral targets apart from the rest need integral_removal=initial (the integral columns' "
+                "change since each sequence's start); this recipe removes `" +
                     std::string(recipe_.integral == IntegralRemoval::full ? "full" : "none") + "`");
   const int B = static_cast<int>(windows.size());
   const Eigen::Index cols = static_cast<Eigen::Index>(seq_len) * B;
@@ -180,6 +180,8 @@ void FlightSet::fill(const std::vector<Window>& windows, int seq_len, SequenceBa
       batch.inputs.col(c) = f.inputs.col(s0 + t);
       if (part == TargetPart::integral)
         batch.targets.col(c) = f.integral.col(s0 + t) - f.integral.col(s0);
+      else if (part == TargetPart::without_integral)
+        batch.targets.col(c) = f.targets.col(s0 + t) - f.integral.col(s0 + t);
       else
         batch.targets.col(c) = f.targets.col(s0 + t);
       if (part == TargetPart::all && recipe_.integral == IntegralRemoval::initial)

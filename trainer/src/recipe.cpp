@@ -90,6 +90,12 @@ const ParamTable& recipe_table() {
                 "epochs before `epochs` that train only the integrator neurons' input weights and readout, "
                 "on the integral columns' change since each sequence's start (needs integral_removal="
                 "initial; the paper's integrator training)"),
+      param_string("integral_path", "joint",
+                   "after the integrator phase: joint (the whole network learns the targets with the "
+                   "sequence-start removal) or separate (the integrators stay as trained; the other "
+                   "neurons learn the targets without their integral, at every step, and the output is "
+                   "their sum)",
+                   {"joint", "separate"}),
       // Surrogate.
       param_double("surrogate_height", 1.0, "", 1e-6, 100.0, "h in dS/dx = h / (1 + (s·x)²)"),
       param_double("surrogate_slope", 7.0, "", 0.01, 1000.0, "s in dS/dx = h / (1 + (s·x)²) (paper: 7)"),
@@ -221,6 +227,14 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
   c.loss.activity_weight = p.get_double("loss_activity");
   c.loss.activity_target = p.get_double("activity_target");
   c.integrator_epochs = static_cast<int>(p.get_int("integrator_epochs"));
+  c.separate_integral_path = p.get_string("integral_path") == "separate";
+  if (c.separate_integral_path && c.columns.integral != IntegralRemoval::initial)
+    throw Error(
+        where("integral_path"),
+        "integral_path=separate trains the other neurons on the targets without their integral and the "
+        "integrators on its change since each sequence's start, so it needs integral_removal=initial "
+        "(this recipe has `" +
+            removal + "`)");
   if (c.integrator_epochs > 0 && c.columns.integral != IntegralRemoval::initial)
     throw Error(where("integrator_epochs"),
                 "integrator_epochs (" + std::to_string(c.integrator_epochs) +

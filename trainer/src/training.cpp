@@ -163,7 +163,7 @@ Training::Training(TrainConfig cfg, FlightSet train, FlightSet validation, snn::
   grad_ = params_.constant_like(0.0f);
   masks_ = default_masks(base_);
   for (const auto& f : cfg_.freeze) freeze(masks_, arch_, f);
-  if (cfg_.integrator_epochs > 0) {
+  if (cfg_.integrator_epochs > 0 || cfg_.separate_integral_path) {
     // Only the integrator neurons' input rows and readout columns learn (and never what --freeze froze).
     const auto& last = base_.layers.back();
     bool integral = false;
@@ -171,9 +171,9 @@ Training::Training(TrainConfig cfg, FlightSet train, FlightSet validation, snn::
     if (last.integrator_count() == 0 || !integral)
       throw Error(SourceLocation{cfg_.origin, 0},
                   "integrator_epochs (" + std::to_string(cfg_.integrator_epochs) +
-                      ") needs integrator neurons " + "in the last layer (this network's `" + last.name +
-                      "` has " + std::to_string(last.integrator_count()) +
-                      ") and an integral column for an output " +
+                      ") or integral_path=separate needs integrator neurons " +
+                      "in the last layer (this network's `" + last.name + "` has " +
+                      std::to_string(last.integrator_count()) + ") and an integral column for an output " +
                       "(integral_columns); set integrators or integrator_epochs=0");
     integrator_masks_ = masks_.constant_like(0.0f);
     for (std::size_t l = 0; l < base_.layers.size(); ++l) {
@@ -189,6 +189,19 @@ Training::Training(TrainConfig cfg, FlightSet train, FlightSet validation, snn::
     }
     for (int k = 0; k < last.size(); ++k)
       if (last.is_integrator(k)) integrator_masks_.readout.col(k) = masks_.readout.col(k);
+    others_masks_ = masks_;
+    for (std::size_t l = 0; l < base_.layers.size(); ++l) {
+      const auto& L = base_.layers[l];
+      auto& m = others_masks_.layers[l];
+      for (int k = 0; k < L.size(); ++k) {
+        if (!L.is_integrator(k)) continue;
+        if (m.w_ff.size()) m.w_ff.row(k).setZero();
+        if (m.w_in.size()) m.w_in.row(k).setZero();
+        if (m.w_rec.size()) m.w_rec.row(k).setZero();
+      }
+    }
+    for (int k = 0; k < last.size(); ++k)
+      if (last.is_integrator(k)) others_masks_.readout.col(k).setZero();
     integrator_loss_ = LossOptions{};
     integrator_loss_.mse_weight = 1.0;
     integrator_loss_.smooth_l1_weight = 0.0;
@@ -295,11 +308,11 @@ void Training::prepare_integrators() {
   }
 }
 
-const NetTensors<float>& Training::integrator_view() {
+const NetTensors<float>& Training::integrator_view(bool others) {
   integrator_params_ = params_;
   const auto& last = base_.layers.back();
   for (int k = 0; k < last.size(); ++k)
-    if (!last.is_integrator(k)) integrator_params_.readout.col(k).setZero();
+    if (last.is_integrator(k) == others) integrator_params_.readout.col(k).setZero();
   return integrator_params_;
 }
 
@@ -313,6 +326,11 @@ EpochRecord Training::run_epoch() {
   r.integrator_phase = integ;
   r.lr = integ ? cfg_.schedule.lr : cfg_.schedule.at(epoch_ - cfg_.integrator_epochs);
   const LossOptions& loss = integ ? integrator_loss_ : cfg_.loss;
+  const bool separate = !integ && cfg_.separate_integral_path;
+  const TargetPart part = integ      ? TargetPart::integral
+                          : separate ? TargetPart::without_integral
+                                     : TargetPart::all;
+  const NetTensors<float>& masks = integ ? integrator_masks_ : separate ? others_masks_ : masks_;
   const int B = cfg_.batch;
   const int n = static_cast<int>(train_windows_.size());
   std::vector<Window> sel(static_cast<std::size_t>(B));
@@ -332,11 +350,14 @@ EpochRecord Training::run_epoch() {
       }
       sel[static_cast<std::size_t>(b)] = train_windows_[static_cast<std::size_t>(pick)];
     }
-    train_.fill(sel, cfg_.seq_len, batch_, integ ? TargetPart::integral : TargetPart::all);
+    train_.fill(sel, cfg_.seq_len, batch_, part);
     set_skips(sel, batch_);
     const auto tb = Clock::now();
-    const LossValue lv = engine_->loss_and_gradient(integ ? integrator_view() : params_, batch_, loss, grad_);
-    norm_sum += optimizer_->step(params_, grad_, integ ? integrator_masks_ : masks_, r.lr, &lr_scale_);
+    const LossValue lv = engine_->loss_and_gradient(integ      ? integrator_view()
+                                                    : separate ? integrator_view(true)
+                                                               : params_,
+                                                    batch_, loss, grad_);
+    norm_sum += optimizer_->step(params_, grad_, masks, r.lr, &lr_scale_);
     train_s += std::chrono::duration<double>(Clock::now() - tb).count();
     loss_sum += lv.total(loss);
   }
@@ -352,7 +373,8 @@ EpochRecord Training::run_epoch() {
     }
   } else if (epoch_ % cfg_.validate_every == 0 || epoch_ >= total_epochs()) {
     r.validated = true;
-    r.validation = validate(params_);
+    r.validation = separate ? validate_part(integrator_view(true), TargetPart::without_integral, cfg_.loss)
+                            : validate(params_);
     if (r.validation.loss < best_loss_) {
       r.improved = true;
       best_loss_ = r.validation.loss;

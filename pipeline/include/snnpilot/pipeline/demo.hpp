@@ -41,6 +41,14 @@ struct DemoConfig {
   /// (step_pilot_commander_sets) for this many more minutes, added to the augmented controllers' round 2.
   double dagger_step_pilot_minutes = 0;
   std::string disturbance = "paper";
+  /// Per-flight airframe randomisation of every recording and of the second collection (a
+  /// config/randomize.xml-style file; sim/randomize.hpp); empty: the nominal airframe. The step tests
+  /// always fly the nominal one.
+  std::string randomize;
+  /// The second collection's targets with the shadow's integrals held: from a second shadow whose
+  /// attitude integrals run (flight::SimLoopOptions::running_shadow_targets), so they carry the
+  /// integral's response to what the SNN flew; false: the held shadow's own.
+  bool dagger_running_targets = false;
   /// A third recording for the estimator only (0: none): the same pilot with a slower stick (and the
   /// disturbances), so attitudes held for a second or more — as in the step test — are in its data. Off by
   /// default: it did not measurably help (pipeline/README.md has the figures).

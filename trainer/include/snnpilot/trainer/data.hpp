@@ -57,6 +57,8 @@ enum class TargetPart {
   all,       ///< the recipe's targets (the integral removed as the recipe says)
   integral,  ///< the integral columns' change since the sequence's first step, alone (needs `initial`):
              ///< what the integrator neurons learn first (Training, integrator_epochs)
+  without_integral,  ///< the outputs minus their integral at every step (as `full`; needs `initial`):
+                     ///< what the other neurons learn beside trained integrators (integral_path=separate)
 };
 
 /// A sequence: `seq_len` steps of flight `flight` from step `start`.

@@ -38,6 +38,9 @@ struct TrainConfig {
   int epochs = 100;
   /// Epochs before `epochs` that train the integrator neurons alone (Training: the integrator phase).
   int integrator_epochs = 0;
+  /// After the integrator phase: false (joint) trains the whole network on the targets; true (separate)
+  /// freezes the integrators and trains the other neurons alone on the targets without their integral.
+  bool separate_integral_path = false;
   int validate_every = 1;
   int checkpoint_every = 10;
   int patience = 0;  ///< stop after this many validations without improvement (0: never)

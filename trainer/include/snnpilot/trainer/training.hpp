@@ -66,7 +66,11 @@ class Training {
   /// columns learn, the other neurons' readout columns are left out of the output, and the targets are
   /// the integral columns' change since each sequence's start (TargetPart::integral), scored by MSE
   /// alone. Then the whole network trains on the full targets for `epochs` epochs with a fresh optimiser
-  /// state, and only those epochs count for the best model and patience.
+  /// state, and only those epochs count for the best model and patience. With integral_path=separate
+  /// those epochs keep the integrators' rows and readout columns as the phase (or, without one, the
+  /// initial network) left them and train the
+  /// other neurons alone (the integrators' readout left out) on the targets without their integral
+  /// (TargetPart::without_integral): the output is then their P and D plus the integrators' integral.
   ///
   /// An integrator's rate is its synaptic current clamped to [0, 1], and that current is the running sum
   /// of its input, so rows of Kaiming scale saturate it within a few steps (no spike or one every step: no
@@ -110,8 +114,9 @@ class Training {
   /// flight's first sample.
   void set_skips(const std::vector<Window>& windows, SequenceBatch<float>& batch) const;
   Validation validate_part(const NetTensors<float>& params, TargetPart part, const LossOptions& loss);
-  /// params_ as the integrator phase runs it: the readout columns of non-integrator neurons zeroed.
-  const NetTensors<float>& integrator_view();
+  /// params_ as the integrator phase runs it: the readout columns of non-integrator neurons zeroed (or,
+  /// `others`, those of the integrators: the separate path's second phase).
+  const NetTensors<float>& integrator_view(bool others = false);
   /// Before the integrator phase: integrator rows whose input would saturate them (run_epoch's comment).
   void prepare_integrators();
   TrainConfig cfg_;
@@ -121,7 +126,8 @@ class Training {
   Architecture arch_;
   NetTensors<float> params_, grad_, masks_;
   NetTensors<float> integrator_masks_, integrator_params_;  // the integrator phase's (run_epoch)
-  NetTensors<float> lr_scale_;  // per scalar: 1, or the integrator rows' size against a Kaiming row's
+  NetTensors<float> others_masks_;  // integral_path=separate after the phase: the integrators frozen
+  NetTensors<float> lr_scale_;      // per scalar: 1, or the integrator rows' size against a Kaiming row's
   LossOptions integrator_loss_;
   std::unique_ptr<BpttEngine<float>> engine_, val_engine_;
   std::unique_ptr<Optimizer> optimizer_;
