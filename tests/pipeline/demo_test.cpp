@@ -20,25 +20,16 @@
 #include "snnpilot/snn/init.hpp"
 #include "snnpilot/snn/spec.hpp"
 #include "snnpilot/snn_control/snn_controllers.hpp"
+#include "test_util.hpp"
 
 namespace fs = std::filesystem;
 using namespace snnpilot;
 
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("snnpilot_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using pipeline::testing::fresh_dir;
 
-std::string read(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using pipeline::testing::read;
 
 int csv_count(const fs::path& d) {
   int n = 0;

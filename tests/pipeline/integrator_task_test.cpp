@@ -16,6 +16,7 @@
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/pipeline/integrator_task.hpp"
+#include "test_util.hpp"
 
 namespace fs = std::filesystem;
 using namespace snnpilot;
@@ -23,12 +24,7 @@ using pipeline::IntegratorTaskOptions;
 
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("snnpilot_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using pipeline::testing::fresh_dir;
 
 IntegratorTaskOptions tiny() {
   IntegratorTaskOptions o;

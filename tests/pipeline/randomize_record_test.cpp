@@ -12,17 +12,13 @@
 #include "snnpilot/expert/expert.hpp"
 #include "snnpilot/pipeline/flights.hpp"
 #include "snnpilot/sim/simulator.hpp"
+#include "test_util.hpp"
 
 namespace fs = std::filesystem;
 using namespace snnpilot;
 
 namespace {
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("snnpilot_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using pipeline::testing::fresh_dir;
 
 pipeline::Randomization ranges(const fs::path& dir) {
   const fs::path path = dir / "ranges.xml";
