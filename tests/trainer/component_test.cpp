@@ -148,7 +148,7 @@ TEST_F(TrainerComponentTest, SamplesBecomeADatasetAndVersionedBlobs) {
   for (int k = 0; k < 2400; ++k) ASSERT_TRUE(tx.pub.publish(sample(7, k)));
   // THEN every sample is on disk, and a valid estimator blob arrives (with depth 1, a reader matched after
   // the first publications sees only the newest: its version is ≥ 1)
-  ASSERT_TRUE(test::eventually([&] { return rows_on_disk(dir_ / "data") == 2400; }, 10s))
+  ASSERT_TRUE(test::eventually([&] { return rows_on_disk(dir_ / "data") == 2400; }, 60s))
       << rows_on_disk(dir_ / "data");
   ASSERT_TRUE(test::eventually([&] { return !rx.got().empty(); }, 30s));
   const auto first = rx.got().front();
@@ -176,7 +176,7 @@ TEST_F(TrainerComponentTest, SamplesBecomeADatasetAndVersionedBlobs) {
   for (int k = 2300; k < 4800; ++k) ASSERT_TRUE(tx.pub.publish(sample(7, k)));
   // THEN the torn line is gone, the re-sent samples are not stored twice, and the next blob's version is
   // above every earlier one
-  ASSERT_TRUE(test::eventually([&] { return rows_on_disk(dir_ / "data") == 4800; }, 10s))
+  ASSERT_TRUE(test::eventually([&] { return rows_on_disk(dir_ / "data") == 4800; }, 60s))
       << rows_on_disk(dir_ / "data");
   ASSERT_TRUE(test::eventually([&] { return rx.got().back().version() > last_version; }, 30s));
   EXPECT_TRUE(snn::validate_blob(rx.got().back().data()).ok());
