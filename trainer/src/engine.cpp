@@ -221,7 +221,8 @@ LossValue BpttEngine<S>::run(const NetTensors<S>& params, const SequenceBatch<S>
     c.loss =
         sequence_loss<S>(out, c.targets, T, bw, total_scored, c.skips, B, loss, grad ? &c.grad_y : nullptr);
     const bool penalise = loss.activity_weight > 0.0;
-    activity_terms(c, T, bw, B, total_neurons, loss, penalise && grad);
+    // The spike rate is for validation's figures; a training pass without the penalty skips the count.
+    if (penalise || !grad) activity_terms(c, T, bw, B, total_neurons, loss, penalise && grad);
     if (grad) {
       if (c.grad.layers.size() != params.layers.size() || c.grad.size() != params.size()) c.grad = params;
       c.grad.set_constant(S(0));

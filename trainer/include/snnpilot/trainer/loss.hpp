@@ -33,8 +33,8 @@ struct LossValue {
   double smooth_l1 = 0.0;
   double rho = 0.0;       ///< mean Pearson correlation (a chunk's share of it)
   double activity = 0.0;  ///< the activity penalty before its weight (a chunk's share); 0 when off
-  /// Spiking fraction per neuron and step over every layer (all neurons; a chunk's share), whether or
-  /// not the penalty is on.
+  /// Spiking fraction per neuron and step over every layer (all neurons; a chunk's share): always from
+  /// evaluate(), from loss_and_gradient() only with the penalty on (0 otherwise).
   double spike_rate = 0.0;
   double total(const LossOptions& o) const {
     return o.mse_weight * mse + o.smooth_l1_weight * smooth_l1 + o.pearson_weight * (1.0 - rho) +
