@@ -37,7 +37,7 @@ include(SnnpilotHelpers)
 # Where tests and apps find repo files (configs, pipelines, recipes).
 set(SNNPILOT_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
-# Modules, lowest layer first. Arrows point one way (DESIGN.md): snn_runtime knows nothing of DDS.
+# Modules, lowest layer first. Arrows point one way (docs/architecture.md): snn_runtime knows nothing of DDS.
 set(SNNPILOT_MODULES
   common
   idl

@@ -1,8 +1,9 @@
 // BPTT training throughput: forward + backward + optimiser step, in sample-steps per second (one
 // sample-step = one 2 ms step of one sequence), for the paper's estimator (6 → 150 LIF → 150
 // recurrent LIF → 2) and controller (8 → 130 recurrent LIF with 10 integrators → 3), at batch 32,
-// 500 steps and 2 threads: the shape of the PyTorch anchor (../shared/anchors/torch_bptt.py), whose
-// figures this is compared with. Loss MSE + 0.5·(1 − ρ) as the anchor's; inputs synthetic.
+// 500 steps and 2 threads: the shape of the PyTorch reference run it is compared with (a plain PyTorch
+// BPTT of the same layers; not shipped, trainer/README.md). Loss MSE + 0.5·(1 − ρ) as the reference's;
+// inputs synthetic.
 //
 //   snnpilot_bench --benchmark_filter=Bptt
 #include <benchmark/benchmark.h>
@@ -22,7 +23,7 @@ void bptt_train_step(benchmark::State& state, snn::NetworkKind kind) {
   const int threads = static_cast<int>(state.range(2));
   snn::Rng rng(1);
   snn::NetworkParams p = snn::init_params(kind, rng);
-  // Trained networks spike ≈15 % (REFERENCE §2); random ones barely do. Tune to that activity so the
+  // Trained networks spike ≈15 % (docs/method.md §2); random ones barely do. Tune to that activity so the
   // figure is that of a network in training.
   snn::tune_activity(p, snn::synthetic_inputs(kind, 500, rng), 0.15);
   const Architecture arch = architecture_of(p);

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- The simulated Crazyflie (35 g Teensy-deck airframe), REFERENCE.md section 4. Every parameter of
+<!-- The simulated Crazyflie (35 g Teensy-deck airframe), docs/method.md section 4. Every parameter of
      bridge_crazyflie/sim/src/params.cpp, with its default; a file given to the sim-config option may list any subset.
      Regenerate with: snnpilot sim-config > config/crazyflie_teensy.xml -->
 <simulator name="crazyflie_teensy">
@@ -13,7 +13,7 @@
   <param name="airframe.drag_xy_ns_per_m" value="0.01"/>  <!-- N*s/m [0, 1]: linear (rotor) drag along body x and y (Förster 2015: ~0.006 at 27 g hover) -->
   <param name="airframe.drag_z_ns_per_m" value="0.01"/>  <!-- N*s/m [0, 1]: linear drag along body z -->
   <param name="airframe.rot_drag_nms_per_rad" value="1e-07"/>  <!-- N*m*s/rad [0, 0.001]: rotational damping -->
-  <param name="motor.tau_s" value="0.03"/>  <!-- s [0, 0.2]: first-order motor lag time constant (REFERENCE: 30-70 ms, ?) -->
+  <param name="motor.tau_s" value="0.03"/>  <!-- s [0, 0.2]: first-order motor lag time constant (30-70 ms, not fitted to logs) -->
   <param name="motor.max_thrust_n" value="0.18"/>  <!-- N [0.05, 1]: thrust of one motor at full command (thrust-upgrade kit, closest to 20 mm motors) -->
   <param name="motor.fit_a2" value="0.0915"/>  <!-- [0, 1]: Bitcraze thrust fit, u^2 coefficient (shape) -->
   <param name="motor.fit_a1" value="0.0677"/>  <!-- [0, 1]: Bitcraze thrust fit, u coefficient (shape) -->

@@ -11,7 +11,7 @@
   <param name="airframe.inertia_ref_xx" lo="1.33e-05" hi="1.99e-05"/>
   <param name="airframe.inertia_ref_yy" lo="1.33e-05" hi="2.00e-05"/>
   <param name="airframe.inertia_ref_zz" lo="2.34e-05" hi="3.51e-05"/>
-  <!-- motor lag 25-70 ms (REFERENCE: 30-70 ms) -->
+  <!-- motor lag 25-70 ms (docs/method.md §4: 30-70 ms) -->
   <param name="motor.tau_s" lo="0.025" hi="0.07" dist="loguniform"/>
   <!-- the deck's reply: one or two control steps -->
   <param name="link.torque_delay_steps" lo="1" hi="2"/>

@@ -67,7 +67,7 @@ void add_flight_options(CLI::App* cmd, FlightOptions& o, const std::string& defa
       "OUT/airframes.csv");
   cmd->add_option("--json", o.json, "write the figures to this JSON file");
   cmd->add_option("--disturbance", o.disturbance,
-                  "disturbance injection: off, paper, firmware (REFERENCE §6)")
+                  "disturbance injection: off, paper, firmware (docs/method.md §6)")
       ->check(CLI::IsMember({"off", "paper", "firmware"}));
   cmd->add_option("--shadow-integral", o.shadow_integral,
                   "the shadow expert's roll/pitch attitude integrals while a network flies: held (they "
@@ -393,7 +393,7 @@ void run_record(const RecordOptions& o, const char* command = "record") {
 void run_sim_config() {
   std::printf("<?xml version=\"1.0\"?>\n");
   std::printf(
-      "<!-- The simulated Crazyflie (35 g Teensy-deck airframe), REFERENCE.md section 4. Every parameter of\n"
+      "<!-- The simulated Crazyflie (35 g Teensy-deck airframe), docs/method.md section 4. Every parameter of\n"
       "     bridge_crazyflie/sim/src/params.cpp, with its default; a file given to the sim-config option may "
       "list any subset.\n"
       "     Regenerate with: snnpilot sim-config > config/crazyflie_teensy.xml -->\n");

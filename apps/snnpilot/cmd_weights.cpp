@@ -131,7 +131,7 @@ void add_weights(CLI::App& root) {
   weights->require_subcommand(1);
 
   auto* init =
-      weights->add_subcommand("init", "Write a randomly initialised network (paper sizes, REFERENCE §1)");
+      weights->add_subcommand("init", "Write a randomly initialised network (paper sizes, docs/method.md §1)");
   auto kind = std::make_shared<std::string>();
   auto seed = std::make_shared<std::uint64_t>(1);
   auto version = std::make_shared<std::uint64_t>(1);

@@ -74,7 +74,7 @@ void check_deployable(const NetworkParams& p) {
     throw Error(
         "a " + std::string(snn::to_string(p.kind)) +
         " network cannot run on the deck: the UART frame "
-        "carries IMU and setpoints only (REFERENCE §5); deploy a merged network (`snnpilot merge EST CTRL "
+        "carries IMU and setpoints only (docs/method.md §5); deploy a merged network (`snnpilot merge EST CTRL "
         "--out merged.snnw`, or `snnpilot weights init --kind merged`)");
   }
   for (const auto& c : p.spec().inputs) {
@@ -626,7 +626,7 @@ static void snn_dense_matvec(float* acc, const float* w, int rows, int cols, con
 std::string deck_h(const NetworkParams& p) {
   std::ostringstream o;
   o << generated_banner(p);
-  o << "/* The deck's side of the UART link (REFERENCE §5), without any Arduino code: bytes in, reply "
+  o << "/* The deck's side of the UART link (docs/method.md §5), without any Arduino code: bytes in, reply "
        "frames\n"
        "   out. The Arduino sketch only moves bytes between the UART and snn_deck_push_byte(). */\n";
   o << guard_begin("SNN_DECK_H") << "#include \"deck_uart.h\"\n#include \"snn_net.h\"\n\n";

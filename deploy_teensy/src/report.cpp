@@ -1,5 +1,5 @@
 // Cross-build of the generated project for the Cortex-M7, section sizes against the Teensy 4.0's budget,
-// and instructions per step counted in qemu's Cortex-M7 model (REFERENCE §8).
+// and instructions per step counted in qemu's Cortex-M7 model (docs/method.md §8).
 #include <sys/wait.h>
 
 #include <cstdio>
@@ -13,7 +13,7 @@
 namespace snnpilot::deploy {
 namespace {
 
-constexpr std::uint64_t kTeensyFlashBytes = 2u * 1024u * 1024u;  // REFERENCE §8
+constexpr std::uint64_t kTeensyFlashBytes = 2u * 1024u * 1024u;  // docs/method.md §8
 constexpr std::uint64_t kTeensyRamBytes = 1024u * 1024u;
 constexpr std::uint64_t kTeensyTcmBytes = 512u * 1024u;  // RAM1: ITCM + DTCM
 constexpr double kStepBudgetCycles = 600e6 / 500.0;      // 600 MHz, 500 Hz

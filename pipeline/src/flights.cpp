@@ -80,7 +80,7 @@ commander::DisturbanceParams disturbance_from(const std::string& mode) {
   if (mode == "paper") return commander::disturbance_defaults(commander::DisturbanceMode::Paper);
   if (mode == "firmware") return commander::disturbance_defaults(commander::DisturbanceMode::Firmware);
   if (mode == "off" || mode.empty()) return commander::disturbance_defaults(commander::DisturbanceMode::Off);
-  throw Error("disturbance `" + mode + "` is unknown; use off, paper or firmware (REFERENCE §6)");
+  throw Error("disturbance `" + mode + "` is unknown; use off, paper or firmware (docs/method.md §6)");
 }
 
 std::unique_ptr<Controller> make_controller(const ControllerChoice& o) {

@@ -27,7 +27,7 @@ double Rng::normal() {
 
 namespace {
 
-constexpr float kLeakInitMean = 2.0f;  // σ(2) ≈ 0.88 (REFERENCE §1)
+constexpr float kLeakInitMean = 2.0f;  // σ(2) ≈ 0.88 (docs/method.md §1)
 constexpr float kThresholdInit = 1.0f;
 
 Matrix kaiming_uniform(int rows, int cols, float gain, Rng& rng) {

@@ -3,7 +3,7 @@
 namespace snnpilot::snn {
 namespace {
 
-// REFERENCE.md §2. Scales: network value = log value × scale.
+// docs/method.md §2. Scales: network value = log value × scale.
 constexpr float kGyroScaleEstimator = 0.01f;
 constexpr float kAccXyScaleEstimator = 1.0f;
 constexpr float kAccZScaleEstimator = 0.3f;
@@ -11,7 +11,7 @@ constexpr float kControllerCommandScale = 0.03f;  // setpoints and gyro at the c
 constexpr float kAttitudeScale = 0.05f;           // stateEstimate.* (estimator output, controller input)
 constexpr float kTorqueScale = 5.0e-5f;           // pid_rate.*_output
 
-// Layer sizes and init spreads of the paper's networks (REFERENCE §1-§2).
+// Layer sizes and init spreads of the paper's networks (docs/method.md §1-§2).
 constexpr int kEstimatorL1 = 150;
 constexpr int kEstimatorL2 = 150;
 constexpr int kControllerL1 = 130;

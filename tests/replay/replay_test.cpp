@@ -245,7 +245,7 @@ TEST(Replay, OpenLoopRunResetsAtZeroThrustLikeTheDeck) {
   const snn::Matrix fresh = replay::run_open_loop(*net, tail);
   EXPECT_EQ((out.rightCols(180) - fresh).norm(), 0.0f);
   EXPECT_GT(out.rightCols(180).norm(), 0.0f);
-  // AND the target is the PID output minus its integral (REFERENCE §2)
+  // AND the target is the PID output minus its integral (docs/method.md §2)
   const snn::Matrix y = replay::logged_targets(net->params().spec(), rows);
   EXPECT_EQ(y(0, 42), row(42).pid_rate_roll_output - 1.0f);
 }

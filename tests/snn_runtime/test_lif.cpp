@@ -1,5 +1,5 @@
 // The neuron equations (lif.hpp) against their analytic behaviour and the reference formulation of
-// REFERENCE §1 / the anchors (dense_step.c, torch_bptt.py).
+// docs/method.md §1 / the anchors (dense_step.c, torch_bptt.py).
 #include <gtest/gtest.h>
 
 #include <cmath>

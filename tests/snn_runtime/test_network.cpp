@@ -168,13 +168,13 @@ TEST(Network, OutputsAreInCrazyflieUnits) {
     net->step_event(st, in_span(in), out_span(y));
   }
   ASSERT_EQ(st.layers[0].s[0], 1.0f) << "neuron 0 never spiked; pick other inputs";
-  // THEN the roll torque is 1 / 5e-5 = 20000 command units (REFERENCE §2 output scale)
+  // THEN the roll torque is 1 / 5e-5 = 20000 command units (docs/method.md §2 output scale)
   EXPECT_NEAR(y[0], 20000.0f, 0.01f);
   EXPECT_EQ(y[1], 0.0f);
 }
 
 TEST(Spec, ColumnsUseCrazyflieLogNamesAndReferenceScalings) {
-  // GIVEN the three specs  WHEN their columns are read  THEN they match REFERENCE §2 and §7
+  // GIVEN the three specs  WHEN their columns are read  THEN they match docs/method.md §2 and §7
   const NetworkSpec& e = network_spec(NetworkKind::estimator);
   EXPECT_EQ(e.input_names(),
             (std::vector<std::string>{"gyro.x", "gyro.y", "gyro.z", "acc.x", "acc.y", "acc.z"}));

@@ -389,11 +389,10 @@ TEST(TwoHosts, AirAndGroundPipelinesFlyAcrossTheLinkAndCatchUpAfterAFiveSecondCu
   // failed here), so 4 deg fails it with a margin both ways. And control was kept over the whole flight,
   // the cut and the catch-up after it included: roll and pitch within 25 deg (measured: step test at most
   // 15.4 deg, after it 5.9-7.5 deg in 8 runs; the same network and rule in the lockstep SimLoop stay within
-  // 16 deg over these 14 s). After the step test the estimated tilt used to reach 100-180 deg in every run:
-  // while the air loop ran one step behind (ground_link holding each setpoint until the next pose: the first
-  // 250 ms of the cut, and 1.5 s of the catch-up after it) the realtime bridge dropped every late torque
-  // and held one command (the SNN's or the expert's) for 125 steps, then 777 to 950+; it now flies the
-  // late ones (bridge_sim README).
+  // 16 deg over these 14 s). While the air loop runs one step behind
+  // (ground_link holding each setpoint until the next pose: the first 250 ms of the cut, and 1.5 s of the
+  // catch-up after it) the realtime bridge flies the late torques rather than holding one command
+  // (bridge_sim README); holding would flip the drone here.
   auto commanded = [](double t) { return t >= 2.0 && t < 3.5 ? 10.0 : (t >= 3.5 && t < 5.0 ? -10.0 : 0.0); };
   auto on_plateau = [](double t) {
     return (t >= 1.0 && t < 2.0) || (t >= 2.3 && t < 3.5) || (t >= 3.8 && t < 5.0);

@@ -178,7 +178,7 @@ TEST(Recipe, RepositoryRecipesLoadWithReferenceValues) {
   const TrainConfig e = load_recipe(dir + "estimator.xml");
   const TrainConfig c = load_recipe(dir + "controller.xml");
   const TrainConfig cs = load_recipe(dir + "controller_shifted.xml");
-  // THEN they carry REFERENCE §2: scalings, shift, loss, integral removal, integrators
+  // THEN they carry docs/method.md §2: scalings, shift, loss, integral removal, integrators
   EXPECT_EQ(e.kind, snn::NetworkKind::estimator);
   EXPECT_FLOAT_EQ(e.columns.input_scales[5], 0.3f);
   EXPECT_FLOAT_EQ(e.columns.input_scales[0], 0.2f);  // not the paper's 0.01: estimator.xml says why

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- The attitude controller of the paper (REFERENCE.md §2): setpoints, gyro and attitude → 130 recurrent
+<!-- The attitude controller of the paper (docs/method.md §2): setpoints, gyro and attitude → 130 recurrent
      LIF (10 integrator neurons with leaks and threshold fixed to 1) → roll/pitch/yaw torque, trained on the
      rate-PID output minus its integral, 6 steps ahead: the paper's time-shifted variant. Keys:
      trainer/README.md; override any with `snnpilot train --set key=value`. -->

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- The attitude estimator of the paper (REFERENCE.md §2): 6 IMU columns → 150 LIF → 150 recurrent LIF →
+<!-- The attitude estimator of the paper (docs/method.md §2): 6 IMU columns → 150 LIF → 150 recurrent LIF →
      pitch, roll. Keys: trainer/README.md (or `snnpilot train --list-keys`); override any with
      `snnpilot train --set key=value`. -->
 <recipe name="estimator">

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- Online fine-tuning of the merged network in flight (the `trainer` component of pipelines/ground.xml):
-     the network's own inputs, outputs and scales (snn_runtime spec.hpp, REFERENCE §2), short rounds.
+     the network's own inputs, outputs and scales (snn_runtime spec.hpp, docs/method.md §2), short rounds.
      `epochs` is per round; override any key with the component's `set` parameter ("epochs=5;lr=1e-4"). -->
 <recipe name="merged_online">
   <param name="network" value="merged"/>

@@ -49,9 +49,9 @@ const ParamTable& recipe_table() {
                    "tensors not trained, comma-separated: names (ctrl.l1.w_rec) or members (leak_i)"),
       // Data.
       param_string("inputs", "", "input columns in network order (empty: the network's, spec.hpp)"),
-      param_string("input_scales", "", "network input = column × scale, per input (empty: REFERENCE §2)"),
+      param_string("input_scales", "", "network input = column × scale, per input (empty: docs/method.md §2)"),
       param_string("outputs", "", "target columns in network order (empty: the network's)"),
-      param_string("output_scales", "", "network output = column × scale, per output (empty: REFERENCE §2)"),
+      param_string("output_scales", "", "network output = column × scale, per output (empty: docs/method.md §2)"),
       param_string("integral_columns", "",
                    "per output, the PID integral: a column or a sum of `gain * column` terms joined by + "
                    "(empty: the network's target_subtract)"),

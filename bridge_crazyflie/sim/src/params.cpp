@@ -12,7 +12,7 @@
 namespace snnpilot::sim {
 
 const ParamTable& sim_param_table() {
-  // REFERENCE.md §4. The 35 g airframe: Teensy 4.0 deck and 20 mm motors (paper).
+  // docs/method.md §4. The 35 g airframe: Teensy 4.0 deck and 20 mm motors (paper).
   static const ParamTable table = {
       param_double("airframe.mass_kg", 0.035, "kg", 0.01, 0.2,
                    "take-off mass (35 g: Teensy deck, 20 mm motors)"),
@@ -32,7 +32,7 @@ const ParamTable& sim_param_table() {
       param_double("airframe.drag_z_ns_per_m", 0.01, "N*s/m", 0.0, 1.0, "linear drag along body z"),
       param_double("airframe.rot_drag_nms_per_rad", 1e-7, "N*m*s/rad", 0.0, 1e-3, "rotational damping"),
       param_double("motor.tau_s", 0.03, "s", 0.0, 0.2,
-                   "first-order motor lag time constant (REFERENCE: 30-70 ms, ?)"),
+                   "first-order motor lag time constant (30-70 ms, not fitted to logs)"),
       param_double("motor.max_thrust_n", 0.18, "N", 0.05, 1.0,
                    "thrust of one motor at full command (thrust-upgrade kit, closest to 20 mm motors)"),
       param_double("motor.fit_a2", 0.0915, "", 0.0, 1.0, "Bitcraze thrust fit, u^2 coefficient (shape)"),

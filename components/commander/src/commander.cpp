@@ -315,7 +315,7 @@ AttitudeSetpoint Commander::step(CommanderState& s, std::uint64_t seq, const Pos
 
 const ParamTable& disturbance_param_table() {
   static const ParamTable t = {
-      param_string("disturbance.mode", "off", "off, paper (REFERENCE §6) or firmware (the fork's variant)",
+      param_string("disturbance.mode", "off", "off, paper (docs/method.md §6) or firmware (the fork's variant)",
                    {"off", "paper", "firmware"}),
       param_double("disturbance.probability", 0.0, "1/step", 0, 1,
                    "chance per step to start one (0 = mode default)"),

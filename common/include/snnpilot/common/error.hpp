@@ -1,4 +1,4 @@
-// Errors that carry values and the fix (STYLE.md §6). Thrown at configure time, never inside a 500 Hz step.
+// Errors that carry values and the fix. Thrown at configure time, never inside a 500 Hz step.
 #pragma once
 
 #include <stdexcept>

@@ -1,4 +1,4 @@
-// Parameters declared once, with units and ranges (STYLE.md §3).
+// Parameters declared once, with units and ranges.
 //
 // A module declares a ParamTable: every parameter's name, type, default, unit, range and one line of
 // meaning. Raw values (from a pipeline XML, a config XML or `--param k=v`) are checked against it, and

@@ -29,8 +29,8 @@ struct DemoConfig {
   // Data (simulated minutes of manual flight; the paper: 20 minutes)
   double record_minutes = 30;  ///< per dataset: augmented (disturbances) and clean (cheap: ≈400× real time)
   double flight_minutes = 0.5;  ///< one CSV per flight; Validation and Test get ≈10 % of flights each
-  /// The second collection (the merged SNN flying, expert in shadow). 8 and retrain_epochs 200 since
-  /// session 7: 4 and 100 engaged the fallback 5 times in 40 validation runs, 8 and 200 once
+  /// The second collection (the merged SNN flying, expert in shadow), simulated minutes. With
+  /// retrain_epochs 200 it engaged the fallback once in 40 validation runs, where 4 and 100 did 5 times
   /// (pipeline/README.md).
   double dagger_minutes = 8;
   /// The shadow expert's roll/pitch attitude integrals held while the SNN flies, in the second collection
@@ -95,7 +95,7 @@ struct DemoConfig {
   int delay_max_shift = 12;
   int shift = 6;  ///< the time-shifted variants' target shift (paper ≈6)
 
-  /// The paper's sizes, sequence length and epochs (REFERENCE §2): 20 min of data, seq 2000, 400 epochs.
+  /// The paper's sizes, sequence length and epochs (docs/method.md §2): 20 min of data, seq 2000, 400 epochs.
   static DemoConfig full();
   /// A miniature run (tiny networks, seconds of data) for the end-to-end test.
   static DemoConfig miniature();

@@ -35,7 +35,7 @@ struct SimSetup {
 /// The simulator parameters of run `offset` (its seed is the base seed + offset; the randomised values are
 /// drawn from that seed). `drawn`, when given, receives those values (empty without randomisation).
 sim::SimParams load_sim(const SimSetup& s, std::uint64_t offset = 0, RawParams* drawn = nullptr);
-/// "off" | "paper" | "firmware" (REFERENCE §6). Throws Error for anything else.
+/// "off" | "paper" | "firmware" (docs/method.md §6). Throws Error for anything else.
 commander::DisturbanceParams disturbance_from(const std::string& mode);
 
 /// Who flies: "expert", "snn" (a merged .snnw) or "split" (estimator + controller .snnw).
@@ -97,7 +97,7 @@ RecordResult record_dataset(Controller& flying, const RecordOptions& o);
 // ---- step tests ----------------------------------------------------------------------------------------
 
 struct StepTestOptions {
-  std::string profile = "step";  ///< "step" (attitude, REFERENCE §6) or "position" (1 m in x and back)
+  std::string profile = "step";  ///< "step" (attitude, docs/method.md §6) or "position" (1 m in x and back)
   int runs = 10;
   std::string disturbance = "off";
   SimSetup sim;

@@ -1,4 +1,4 @@
-// The `.snnw` parameter blob (DESIGN.md): the same bytes are a file on disk and the payload of a
+// The `.snnw` parameter blob (docs/architecture.md): the same bytes are a file on disk and the payload of a
 // WeightBlob message. Little-endian throughout. Layout (README.md has the byte-by-byte table):
 //
 //   header (64 B) | tensor table (80 B per tensor) | tensor data (float32, each 16-B aligned) |

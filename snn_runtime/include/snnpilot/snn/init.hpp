@@ -40,9 +40,9 @@ struct InitOptions {
 /// last layer (the one feeding the readout) has them, at most its size.
 int integrator_count(const NetworkSpec& spec, std::size_t layer, int size, int wanted);
 
-/// Parameters of a fresh network of `kind` at the paper's sizes (REFERENCE §1): raw leaks ~ N(2, std)
+/// Parameters of a fresh network of `kind` at the paper's sizes (docs/method.md §1): raw leaks ~ N(2, std)
 /// with std 0.5 (estimator layers) or 1 (controller layer), raw thresholds 1, weights Kaiming-uniform,
-/// readout Kaiming-uniform, scalings of REFERENCE §2.
+/// readout Kaiming-uniform, scalings of docs/method.md §2.
 NetworkParams init_params(NetworkKind kind, Rng& rng, const InitOptions& options = {});
 
 /// A synthetic sequence in Crazyflie units (n_inputs × steps, one column per 2 ms step): per column a

@@ -1,4 +1,4 @@
-// CUBA-LIF layers: parameters, state and the one-step equations (REFERENCE.md §1).
+// CUBA-LIF layers: parameters, state and the one-step equations (docs/method.md §1).
 //
 // This header is the single definition of what a layer computes. The runtime (dense and event-driven
 // paths) and the trainer (BPTT) both use it, so that what is trained is exactly what runs.

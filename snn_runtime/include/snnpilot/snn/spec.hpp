@@ -1,5 +1,5 @@
 // The three networks of the paper: their layers, input/output columns (Crazyflie log names) and the
-// default scalings of REFERENCE.md §2. Data loaders map CSV columns with these names; the runtime
+// default scalings of docs/method.md §2. Data loaders map CSV columns with these names; the runtime
 // multiplies inputs by `input_scale` and divides outputs by `output_scale`, so callers use Crazyflie units.
 #pragma once
 
@@ -24,14 +24,14 @@ struct LayerSpec {
   bool recurrent;           ///< has w_rec
   bool direct_input;        ///< has w_in (analog network input straight into this layer)
   int default_integrators;  ///< integrator neurons at init (the last ones of the layer)
-  float leak_init_std;      ///< raw leaks ~ N(2, std) at init (REFERENCE §1)
+  float leak_init_std;      ///< raw leaks ~ N(2, std) at init (docs/method.md §1)
 };
 
 /// One input or output column.
 struct ColumnSpec {
   std::string name;  ///< Crazyflie log variable name, e.g. "gyro.x"
   std::string unit;  ///< "deg/s", "g", "deg", "cmd" (PID-output units)
-  float scale;       ///< network value = column value × scale (REFERENCE §2)
+  float scale;       ///< network value = column value × scale (docs/method.md §2)
 };
 
 struct NetworkSpec {
@@ -39,7 +39,7 @@ struct NetworkSpec {
   std::vector<ColumnSpec> inputs;
   std::vector<ColumnSpec> outputs;
   /// Training target of output k is outputs[k] minus the column target_subtract[k] (empty: nothing).
-  /// Controller: the rate-PID integral `pid_rate.*_outI` (REFERENCE §2).
+  /// Controller: the rate-PID integral `pid_rate.*_outI` (docs/method.md §2).
   std::vector<std::string> target_subtract;
   std::vector<LayerSpec> layers;
   /// The first layer's input projection reads the first `first_layer_inputs` input columns only:

@@ -3,7 +3,7 @@
 //
 // Per flight, inputs are the recipe's input columns × their scales; targets are the output columns
 // `target_shift` steps later (the paper's time-shifted targets), minus the PID integral when asked
-// (REFERENCE §2), × their scales. Sequences are windows of seq_len steps starting every `stride`
+// (docs/method.md §2), × their scales. Sequences are windows of seq_len steps starting every `stride`
 // samples; a batch is a list of windows. Nothing here is random: the caller shuffles with its seed.
 #pragma once
 
@@ -16,7 +16,7 @@ namespace snnpilot::trainer {
 
 enum class IntegralRemoval {
   none,     ///< targets are the output columns
-  full,     ///< minus the integral column at every step (REFERENCE §2: the network does not model it)
+  full,     ///< minus the integral column at every step (docs/method.md §2: the network does not model it)
   initial,  ///< minus the integral's value at the first step of each sequence (the paper's text)
 };
 

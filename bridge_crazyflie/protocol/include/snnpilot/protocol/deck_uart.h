@@ -1,5 +1,5 @@
 /*
- * The UART link between a Crazyflie and the SNN deck (Teensy 4.0), REFERENCE.md §5.
+ * The UART link between a Crazyflie and the SNN deck (Teensy 4.0), docs/method.md §5.
  *
  * Dependency-free C99 (also valid C++): usable on the host, on the Teensy and in a Crazyflie app.
  * No heap, no I/O; the parser never reads or writes past its own buffer.

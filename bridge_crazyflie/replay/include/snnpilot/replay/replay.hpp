@@ -1,4 +1,4 @@
-// Replay of Crazyflie CSV logs (the paper's public dataset format, REFERENCE §7): each row becomes the
+// Replay of Crazyflie CSV logs (the paper's public dataset format, docs/method.md §7): each row becomes the
 // messages a live bridge would publish (Imu, AttitudeSetpoint) plus what the on-board expert logged
 // (its attitude estimate and rate-PID torques), and the open-loop delay analysis of a network on a log.
 // No DDS here; the bridge_replay component wraps it.

@@ -1,5 +1,5 @@
-// Every parameter of the simulated Crazyflie, declared once with unit, range and meaning (STYLE.md §3).
-// Defaults are REFERENCE.md §4 (the 35 g Teensy-deck airframe); config/crazyflie_teensy.xml lists them
+// Every parameter of the simulated Crazyflie, declared once with unit, range and meaning.
+// Defaults are docs/method.md §4 (the 35 g Teensy-deck airframe); config/crazyflie_teensy.xml lists them
 // all, and `--sim-config FILE` overrides any subset.
 #pragma once
 

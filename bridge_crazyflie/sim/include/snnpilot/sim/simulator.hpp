@@ -6,7 +6,7 @@
 // delay.
 //
 // The simulator itself holds only parameters; everything that changes lives in sim::State (no hidden
-// state, STYLE.md §4), including the random stream, so two runs with one seed are bit-identical.
+// state, ), including the random stream, so two runs with one seed are bit-identical.
 //
 // Step boundary (the same for the in-process SimLoop and a DDS lockstep bridge):
 //   at control step t (500 Hz, t = tick/2)  imu(s), pose(s)  give the Imu and Pose of step t;

@@ -1,7 +1,7 @@
 // Plain C++ mirrors of the IDL topic types (idl/*.idl), for code that runs without DDS: the simulator,
 // the expert, the commander, the recorder and the in-process SimLoop. Field for field the same as the
 // IDL (minus the strings, which would allocate per step), so a DDS wrapper copies them one to one.
-// Units are Crazyflie log units (DESIGN.md): deg/s, g, deg, int16-range mixer units.
+// Units are Crazyflie log units (docs/architecture.md): deg/s, g, deg, int16-range mixer units.
 #pragma once
 
 #include <cstdint>
@@ -72,7 +72,7 @@ struct Pose {
 };
 
 /// One 500 Hz row of a training log (idl/TrainingSample.idl); the CSV columns are the Crazyflie log
-/// names of REFERENCE.md §7 (see snnpilot/recorder/columns.hpp).
+/// names of docs/method.md §7 (see snnpilot/recorder/columns.hpp).
 struct TrainingSample {
   std::uint64_t seq = 0;
   std::int64_t stamp_ns = 0;

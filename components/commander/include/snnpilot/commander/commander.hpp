@@ -28,7 +28,7 @@ struct CommanderParams {
   double thrust_scale, thrust_min;
   int position_divider;  // control steps per position update (5: 100 Hz)
   double hover_z_m;
-  // step test (REFERENCE §6)
+  // step test (docs/method.md §6)
   double step_amplitude_deg, step_t0_s, step_t1_s, step_t2_s, step_t3_s;
   // position step
   double pos_step_x_m, pos_hold_s, pos_out_s, pos_back_s;
@@ -109,7 +109,7 @@ class Commander {
   double thrust_base_;
 };
 
-/// Disturbance injection for augmentation (REFERENCE §6). Paper: per axis, 1 % chance per step to start
+/// Disturbance injection for augmentation (docs/method.md §6). Paper: per axis, 1 % chance per step to start
 /// a 0.2 s disturbance of U(0, 50) % of the maximum command, random sign. Firmware fork: 0.75 % chance,
 /// one event on all axes, U(±7500) roll/pitch and U(±375) yaw for 101 steps.
 enum class DisturbanceMode { Off, Paper, Firmware };

@@ -1,4 +1,4 @@
-// The expert: the Crazyflie's own flight stack as the paper flew it (REFERENCE.md §3) — the Mahony
+// The expert: the Crazyflie's own flight stack as the paper flew it (docs/method.md §3) — the Mahony
 // complementary filter at 250 Hz and the cascaded attitude + rate PID at 500 Hz with the CF2 default
 // gains. It is a snnpilot::Controller, so it flies in the SimLoop exactly where an SNN will, and every
 // step also yields the training-sample row a learner needs (estimate, PID outputs and P/I/D terms).
@@ -23,7 +23,7 @@ struct ExpertParams {
   int estimator_divider = 2;    // estimator every 2nd control step (250 Hz)
 };
 
-/// Declarations (CF2 defaults from platform_defaults_cf2.h, REFERENCE.md §3).
+/// Declarations (CF2 defaults from platform_defaults_cf2.h, docs/method.md §3).
 const ParamTable& expert_param_table();
 ExpertParams expert_params_from(const ParamSet& set);
 ExpertParams default_expert_params();
@@ -53,7 +53,7 @@ TorqueCommand expert_step_standby(const ExpertParams& p, ExpertState& s, const I
 /// The training-sample row of the last step (timestamp = seq · 2 ms; flight_id left 0).
 TrainingSample expert_sample(const ExpertState& s);
 
-/// The firmware fork's runtime-assurance limit (REFERENCE §5): above it the PID takes over.
+/// The firmware fork's runtime-assurance limit (docs/method.md §5): above it the PID takes over.
 constexpr float kFallbackRateErrorDps = 35.0f;
 
 /// The fork's rate error, deg/s: the largest |rate setpoint − measured rate| over roll and pitch (and yaw

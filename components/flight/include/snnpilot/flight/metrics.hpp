@@ -1,4 +1,4 @@
-// The paper's step-test metrics (REFERENCE.md §6): RMSE between the roll setpoint and the roll (true and
+// The paper's step-test metrics (docs/method.md §6): RMSE between the roll setpoint and the roll (true and
 // estimated), the average SD (per run, the standard deviation of the run minus the mean response of all
 // runs; averaged), the 10–90 % rise time and the overshoot of each setpoint transition, and the plateau
 // error of each hold (the mean error over its last 0.5 s: what is left when the response has settled).

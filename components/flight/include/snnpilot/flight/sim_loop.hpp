@@ -1,5 +1,5 @@
 // The closed loop in one process, no DDS: simulator, commander and a Controller called directly, from
-// one 1 kHz base tick with sub-rate gating (STYLE.md §9): the simulator every tick, control (commander,
+// one 1 kHz base tick with sub-rate gating: the simulator every tick, control (commander,
 // controller, shadow expert, disturbance) on every 2nd tick (500 Hz), the expert's estimator on every
 // 4th (250 Hz, gated inside the expert on imu.seq).
 //

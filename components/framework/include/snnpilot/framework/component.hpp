@@ -268,8 +268,8 @@ bool Publisher<T>::publish(const T& msg) {
   } catch (const std::exception& e) {
     // Fast DDS 2.9's shared-memory transport delivers inside write() and can throw out of it: when a
     // reader's process was killed holding its port's lock, the lock times out with a boost interprocess
-    // exception (seen 2026-12-13: the air process terminated after the trainer's SIGKILL in
-    // MultiProcess.TrainerKilledMidTraining…). Thrown here, it costs one sample and the component goes
+    // exception (the air process of MultiProcess.TrainerKilledMidTraining… can terminate this way after the
+    // trainer's SIGKILL). Thrown here, it costs one sample and the component goes
     // on; thrown on one of Fast DDS's own threads, nothing of ours can catch it.
     owner_->report_error("publishing on `" + topic_ + "`: Fast DDS threw (" + e.what() +
                          "); the sample is dropped (a killed subscriber on shared memory?)");

@@ -1,4 +1,4 @@
-// Reading numeric CSV files with errors that name the file, line and column (STYLE.md §6). Used for
+// Reading numeric CSV files with errors that name the file, line and column. Used for
 // flight logs (ours and the real Crazyflie's) and setpoint profiles.
 #pragma once
 

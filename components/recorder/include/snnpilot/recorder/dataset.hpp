@@ -1,4 +1,4 @@
-// Training logs as CSV with the Crazyflie's log variable names (REFERENCE.md §7), the format of the
+// Training logs as CSV with the Crazyflie's log variable names (docs/method.md §7), the format of the
 // paper's public dataset: one file per flight, in Train/ Validation/ Test/ folders.
 #pragma once
 

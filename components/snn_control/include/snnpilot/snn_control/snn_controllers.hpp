@@ -1,5 +1,5 @@
 // SNN attitude estimation and control without DDS: snn_runtime networks behind snnpilot::Controller
-// (REFERENCE.md §2). The SimLoop flies them in one process; the *_snn components wrap the same classes.
+// (docs/method.md §2). The SimLoop flies them in one process; the *_snn components wrap the same classes.
 //
 //   SnnStage             one NetworkRunner (hot-swap slot + state) with its column binding and timing
 //   SnnEstimator         imu → stateEstimate.roll/pitch
