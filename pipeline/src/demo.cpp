@@ -516,8 +516,8 @@ class Demo {
     ro.base_seed = so.sim.seed;
     ro.hold_shadow_integral = so.hold_shadow_integral;
     ro.conditions.clear();
+    const auto all = default_conditions();
     for (const auto& name : c_.robustness_conditions) {
-      const auto all = default_conditions();
       const auto it =
           std::find_if(all.begin(), all.end(), [&](const Condition& c) { return c.name == name; });
       if (it == all.end()) throw Error("demo: no robustness condition `" + name + "`");

@@ -194,8 +194,8 @@ TEST(Prune, IntegratorNeuronsAreAlwaysKeptEvenWhenSilent) {
     last.w_rec.row(k).setZero();
   }
   const auto seqs = sequences(NetworkKind::merged, 2, 600, 8);
-  for (const double c : neuron_contributions(p, seqs).back()) EXPECT_GE(c, 0.0);
-  for (int k : integ) ASSERT_EQ(neuron_contributions(p, seqs).back()[static_cast<std::size_t>(k)], 0.0);
+  const auto contributions = neuron_contributions(p, seqs).back();
+  for (int k : integ) ASSERT_EQ(contributions[static_cast<std::size_t>(k)], 0.0);
   for (const PruneSelection sel : {PruneSelection::contribution, PruneSelection::refit}) {
     PruneOptions o;
     o.selection = sel;

@@ -287,9 +287,9 @@ void Training::prepare_integrators() {
     const auto& L = base_.layers[l];
     auto& t = params_.layers[l];
     std::vector<int> hot;  // integrators that would saturate
+    const auto& cur = worker.currents(static_cast<int>(l));
     for (int k = 0; k < L.size(); ++k) {
       if (!L.is_integrator(k)) continue;
-      const auto& cur = worker.currents(static_cast<int>(l));
       const double rms =
           std::sqrt(double(cur.row(k).squaredNorm()) / double(std::max<Eigen::Index>(cur.cols(), 1)));
       if (rms <= 1.0) continue;
