@@ -1,7 +1,9 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- The ground side of pipelines/air.xml: the commander (its setpoints go to the air's ground_link as
      setpoint_ground), the recorder (every sample the air flew, as CSV) and the online trainer (an
-     append-only dataset; a better model goes up on `weights`, hot-swapped by the air's SNN).
+     append-only dataset; it fine-tunes the network the air flies, read from `weights_flying`, and sends a
+     round's model up on `weights` only when it beats the flying one on validation loss and on seeded step
+     tests in the in-process simulator; the air's SNN hot-swaps it).
 
        snnpilot run pipelines/ground.xml [--vehicle cf2] [--dds config/dds_two_hosts.xml]
          [--set commander.profile=manual] [--set trainer.dataset_dir=data/online]

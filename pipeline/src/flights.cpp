@@ -111,6 +111,20 @@ std::unique_ptr<Controller> make_controller(const ControllerChoice& o) {
       snn_control::load_network_file(o.model, snn::NetworkKind::controller));
 }
 
+std::unique_ptr<Controller> make_controller(std::shared_ptr<const snn::CompiledNetwork> network) {
+  switch (network->params().kind) {
+    case snn::NetworkKind::merged:
+      return std::make_unique<snn_control::MergedSnnController>(std::move(network));
+    case snn::NetworkKind::controller:
+      return std::make_unique<ExpertEstimateSnnController>(std::move(network));
+    case snn::NetworkKind::estimator:
+      break;
+  }
+  throw Error(
+      "an estimator network does not fly alone: it needs a controller (fly it with `snnpilot "
+      "steptest --controller split --estimator EST.snnw --model CTRL.snnw`)");
+}
+
 std::vector<std::pair<std::string, const snn_control::SnnStage*>> snn_stages(Controller& c) {
   std::vector<std::pair<std::string, const snn_control::SnnStage*>> stages;
   if (auto* m = dynamic_cast<snn_control::MergedSnnController*>(&c))

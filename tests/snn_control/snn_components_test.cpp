@@ -372,6 +372,49 @@ TEST(SnnComponents, ALateJoinerStartsWithTheLatestBlob) {
   trainer.shutdown();
 }
 
+TEST(SnnComponents, TheBlobItFliesIsOnWeightsFlyingAtStartAndAfterEverySwap) {
+  // GIVEN merged_snn flying its v1 file, and a reader of `weights_flying` that joins after it started
+  const std::string dir = test::temp_dir("flying");
+  const auto v1 = test::blob(NetworkKind::merged, 1, 1);
+  const auto model = test::write_to(dir, "m.snnw", v1);
+  const std::string vehicle = test::unique_vehicle("flying");
+  Rig rig({snn_spec("merged_snn", "snn", model)}, vehicle);
+  rig.start();
+  auto* snn = snn_of(rig.container.find("snn"));
+  auto participant = std::make_shared<Participant>(DdsConfig{});
+  ComponentContext ctx;
+  ctx.participant = participant;
+  ctx.type = "test";
+  ctx.vehicle = vehicle;
+  ctx.name = "ground";
+  test::Collector<msg::WeightBlob> ground(QosProfile::Weights, "weights_flying");
+  ASSERT_TRUE(ground.configure(ctx).ok);
+  ASSERT_TRUE(ground.activate().ok);
+  // THEN it gets v1's bytes at once (TRANSIENT_LOCAL), kind and version named
+  ASSERT_TRUE(eventually([&] { return ground.count() >= 1; }));
+  EXPECT_EQ(ground.got().back().version(), 1u);
+  EXPECT_EQ(ground.got().back().kind(), "merged");
+  EXPECT_EQ(ground.got().back().data(), v1);
+  // WHEN v2 arrives on `weights` and is swapped in, and a wrong-kind v3 is rejected
+  ctx.name = "trainer";
+  test::Sender<msg::WeightBlob> trainer(QosProfile::Weights, "weights");
+  ASSERT_TRUE(trainer.configure(ctx).ok);
+  ASSERT_TRUE(trainer.activate().ok);
+  ASSERT_TRUE(trainer.pub.wait_for_matched(1, 5s));
+  const auto v2 = test::blob(NetworkKind::merged, 2, 2);
+  ASSERT_TRUE(trainer.send(weight_msg(v2)));
+  ASSERT_TRUE(eventually([&] { return snn->blobs_accepted() == 1u; }));
+  ASSERT_TRUE(trainer.send(weight_msg(test::blob(NetworkKind::controller, 3, 3))));
+  ASSERT_TRUE(eventually([&] { return snn->blobs_rejected() == 1u; }));
+  // THEN `weights_flying` carries v2 (what flies), and never the rejected one
+  ASSERT_TRUE(eventually([&] { return !ground.got().empty() && ground.got().back().version() == 2u; }));
+  EXPECT_EQ(ground.got().back().data(), v2);
+  std::this_thread::sleep_for(200ms);
+  for (const auto& b : ground.got()) EXPECT_NE(b.version(), 3u);
+  trainer.shutdown();
+  ground.shutdown();
+}
+
 TEST(SnnComponents, NanImuAndAStoppedStreamAreStaleInputWithANeutralFlaggedTorque) {
   // GIVEN merged_snn with a 40 ms imu deadline, flying
   const std::string dir = test::temp_dir("stale");

@@ -468,10 +468,11 @@ TEST(MultiProcess, TrainerKilledMidTrainingResumesFromItsDatasetAndTheFlightGoes
       "set=epochs=400;batch=2;batches_per_epoch=2;seq_len=200;train_stride=100;validation_stride=200;"
       "skip_steps=20"};
   auto trainer = std::make_unique<Process>(trainer_argv, (dir / "trainer1").string());
-  // WHEN the trainer has published its first model of a round (it is training) it is killed with SIGKILL
+  // WHEN the trainer has started its first round (it fine-tunes the network the air flies) it is killed
+  // with SIGKILL
   ASSERT_TRUE(eventually(
       [&] {
-        return trainer->err().find("published model version") != std::string::npos || !trainer->running() ||
+        return trainer->err().find("round 1: fine-tuning v") != std::string::npos || !trainer->running() ||
                !air.running();
       },
       60s))

@@ -1,5 +1,6 @@
-// The trainer component over real Fast DDS: samples in, an append-only dataset on disk, background
-// training, versioned WeightBlobs out; a restart continues from the disk; a torn line is repaired.
+// The trainer component over real Fast DDS: the flying network and samples in, an append-only dataset on
+// disk, background fine-tuning, versioned WeightBlobs out (flying + 1) only for a candidate that beats the
+// flying network; a restart continues from the disk; a torn line is repaired.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -15,6 +16,8 @@
 #include "snnpilot/msg/WeightBlob.h"
 #include "snnpilot/snn/blob.hpp"
 #include "snnpilot/trainer/online.hpp"
+#include "snnpilot/trainer/recipe.hpp"
+#include "snnpilot/trainer/training.hpp"
 
 using namespace snnpilot;
 using namespace snnpilot::framework;
@@ -29,6 +32,26 @@ class SampleSender : public Component {
 
  protected:
   void on_configure() override { pub = create_publisher<msg::TrainingSample>("sample", QosProfile::Record); }
+};
+
+// Stands in for the SNN component: publishes the blob it "flies" on `weights_flying`.
+class FlyingSender : public Component {
+ public:
+  Publisher<msg::WeightBlob> pub;
+  void fly(const snn::NetworkParams& p) {
+    msg::WeightBlob b;
+    b.seq(p.version);
+    b.kind(std::string(snn::to_string(p.kind)));
+    b.model_name(p.name);
+    b.version(p.version);
+    b.data(snn::write_blob(p));
+    ASSERT_TRUE(pub.publish(b));
+  }
+
+ protected:
+  void on_configure() override {
+    pub = create_publisher<msg::WeightBlob>("weights_flying", QosProfile::Weights);
+  }
 };
 
 class BlobCollector : public Component {
@@ -98,13 +121,15 @@ class TrainerComponentTest : public ::testing::Test {
     c.vehicle = vehicle_;
     return c;
   }
-  std::unique_ptr<Component> make_trainer() {
+  std::unique_ptr<Component> make_trainer(const std::string& set = "") {
     RawParams raw;
     raw["dataset_dir"] = RawParam{(dir_ / "data").string(), {}};
     raw["recipe"] = RawParam{recipe_, {}};
     raw["min_new_samples"] = RawParam{"2400", {}};
     raw["chunk_samples"] = RawParam{"800", {}};
     raw["validation_period"] = RawParam{"3", {}};
+    raw["check_runs"] = RawParam{"0", {}};  // an estimator does not fly alone
+    if (!set.empty()) raw["set"] = RawParam{set, {}};
     const ComponentInfo* info = ComponentRegistry::instance().find("trainer");
     EXPECT_NE(info, nullptr);
     ComponentContext c = ctx("trainer", "trainer");
@@ -134,29 +159,62 @@ std::size_t rows_on_disk(const fs::path& dir) {
 
 }  // namespace
 
-TEST_F(TrainerComponentTest, SamplesBecomeADatasetAndVersionedBlobs) {
+// The network "the drone flies": the recipe's fresh estimator at version 5, a little smaller than the
+// recipe says (as a pruned one would be).
+snn::NetworkParams flying_network(const std::string& recipe) {
+  trainer::TrainConfig cfg = trainer::load_recipe(recipe, {"layer_sizes=12,10"});
+  snn::NetworkParams p = trainer::initial_params(cfg);
+  p.version = 5;
+  return p;
+}
+
+TEST_F(TrainerComponentTest, SamplesBecomeADatasetAndTheFlyingNetworkIsFineTunedAsVersionFlyingPlusOne) {
   // GIVEN a trainer (retrain every 2400 samples, files of 800 rows, every 3rd one validation)
   auto trainer = make_trainer();
   SampleSender tx;
   BlobCollector rx;
+  FlyingSender drone;
   ASSERT_TRUE(tx.configure(ctx("tx", "test")).ok);
   ASSERT_TRUE(rx.configure(ctx("rx", "test")).ok);
+  ASSERT_TRUE(drone.configure(ctx("drone", "test")).ok);
   ASSERT_TRUE(tx.activate().ok);
   ASSERT_TRUE(rx.activate().ok);
+  ASSERT_TRUE(drone.activate().ok);
   ASSERT_TRUE(tx.pub.wait_for_matched(1, 5s));
-  // WHEN 2400 samples of one flight are published
+  // WHEN 2400 samples of one flight are published before any network flies
   for (int k = 0; k < 2400; ++k) ASSERT_TRUE(tx.pub.publish(sample(7, k)));
-  // THEN every sample is on disk, and a valid estimator blob arrives (with depth 1, a reader matched after
-  // the first publications sees only the newest: its version is ≥ 1)
+  // THEN every sample is on disk, but nothing is trained: the trainer waits for the flying network and
+  // says so on status
   ASSERT_TRUE(test::eventually([&] { return rows_on_disk(dir_ / "data") == 2400; }, 60s))
       << rows_on_disk(dir_ / "data");
-  ASSERT_TRUE(test::eventually([&] { return !rx.got().empty(); }, 30s));
+  std::this_thread::sleep_for(1500ms);
+  EXPECT_TRUE(rx.got().empty());
+  auto value = [&](const std::string& name) {
+    for (const auto& v : trainer->status().values())
+      if (v.name() == name) return v.value();
+    return -1.0;
+  };
+  EXPECT_EQ(value("waiting_for_network"), 1.0);
+  // WHEN the drone's network (v5, 12-10) appears on `weights_flying`
+  const snn::NetworkParams flying = flying_network(recipe_);
+  ASSERT_TRUE(drone.pub.wait_for_matched(1, 5s));
+  drone.fly(flying);
+  // THEN a valid estimator blob arrives: version 6, the flying network's shapes, fine-tuned (not equal)
+  ASSERT_TRUE(test::eventually([&] { return !rx.got().empty(); }, 60s)) << trainer->status().last_error();
   const auto first = rx.got().front();
-  EXPECT_GE(first.version(), 1u);
+  EXPECT_EQ(first.version(), 6u);
   EXPECT_EQ(first.kind(), "estimator");
   const snn::NetworkParams p = snn::read_blob(first.data());
   EXPECT_EQ(p.kind, snn::NetworkKind::estimator);
   EXPECT_EQ(p.version, first.version());
+  ASSERT_EQ(p.layers.size(), 2u);
+  EXPECT_EQ(p.layers[0].size(), 12);
+  EXPECT_EQ(p.layers[1].size(), 10);
+  EXPECT_FALSE(p.readout.w.isApprox(flying.readout.w));
+  EXPECT_EQ(value("waiting_for_network"), 0.0);
+  EXPECT_EQ(value("flying_version"), 5.0);
+  EXPECT_EQ(value("accepted"), 1.0);
+  EXPECT_LT(value("val_loss"), value("flying_val_loss"));
   // AND versions only ever increase
   std::this_thread::sleep_for(300ms);
   const auto all = rx.got();
@@ -178,11 +236,45 @@ TEST_F(TrainerComponentTest, SamplesBecomeADatasetAndVersionedBlobs) {
   // above every earlier one
   ASSERT_TRUE(test::eventually([&] { return rows_on_disk(dir_ / "data") == 4800; }, 60s))
       << rows_on_disk(dir_ / "data");
-  ASSERT_TRUE(test::eventually([&] { return rx.got().back().version() > last_version; }, 30s));
+  ASSERT_TRUE(test::eventually([&] { return rx.got().back().version() > last_version; }, 60s));
   EXPECT_TRUE(snn::validate_blob(rx.got().back().data()).ok());
   again->shutdown();
   rx.shutdown();
   tx.shutdown();
+  drone.shutdown();
+}
+
+TEST_F(TrainerComponentTest, ACandidateWorseThanTheFlyingNetworkIsNeverPublishedAndStatusSaysWhy) {
+  // GIVEN a trainer whose recipe destroys what it trains (learning rate 10, no clipping), and a flying
+  // network (the recipe's fresh one)
+  auto trainer = make_trainer("lr=10;clip_norm=0;epochs=3");
+  SampleSender tx;
+  BlobCollector rx;
+  FlyingSender drone;
+  for (Component* c : std::initializer_list<Component*>{&tx, &rx, &drone}) {
+    ASSERT_TRUE(c->configure(ctx(c == &tx ? "tx" : c == &rx ? "rx" : "drone", "test")).ok);
+    ASSERT_TRUE(c->activate().ok);
+  }
+  ASSERT_TRUE(drone.pub.wait_for_matched(1, 5s));
+  drone.fly(flying_network(recipe_));
+  ASSERT_TRUE(tx.pub.wait_for_matched(1, 5s));
+  // WHEN the samples for a round arrive
+  for (int k = 0; k < 2400; ++k) ASSERT_TRUE(tx.pub.publish(sample(3, k)));
+  // THEN the round runs and is rejected: nothing is published, and status gives the verdict and the figures
+  auto value = [&](const std::string& name) {
+    for (const auto& v : trainer->status().values())
+      if (v.name() == name) return v.value();
+    return -1.0;
+  };
+  ASSERT_TRUE(test::eventually([&] { return value("round") >= 1.0; }, 60s)) << trainer->status().last_error();
+  EXPECT_EQ(value("accepted"), 0.0);
+  EXPECT_EQ(value("rounds_rejected"), 1.0);
+  EXPECT_THAT(trainer->status().last_error(), ::testing::HasSubstr("candidate rejected, not published"));
+  EXPECT_THAT(trainer->status().last_error(), ::testing::HasSubstr("is not below"));
+  std::this_thread::sleep_for(500ms);
+  EXPECT_TRUE(rx.got().empty());
+  trainer->shutdown();
+  for (Component* c : std::initializer_list<Component*>{&tx, &rx, &drone}) c->shutdown();
 }
 
 TEST(OnlineDataset, RestoresCountsAndSkipsWhatIsAlreadyStored) {

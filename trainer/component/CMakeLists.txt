@@ -1,2 +1,4 @@
 # The trainer component: `sample` → append-only dataset on disk → background training → `weights`.
-snnpilot_add_component(NAME snnpilot_trainer_component SOURCES trainer_component.cpp LIBS snnpilot::trainer)
+# The closed-loop check of a candidate flies the in-process simulator's step test (snnpilot::pipeline).
+snnpilot_add_component(NAME snnpilot_trainer_component SOURCES trainer_component.cpp
+                       LIBS snnpilot::trainer snnpilot::pipeline snnpilot::snn_control)

@@ -169,8 +169,8 @@ std::pair<FlightSet, FlightSet> OnlineDataset::load(const ColumnRecipe& recipe) 
 // ------------------------------------------------------------------------------------------------------
 
 OnlineTrainer::OnlineTrainer(OnlineDataset& data, OnlineOptions options,
-                             std::function<void(const OnlineEvent&)> on_improved)
-    : data_(data), o_(std::move(options)), on_improved_(std::move(on_improved)) {
+                             std::function<void(const OnlineEvent&)> on_round)
+    : data_(data), o_(std::move(options)), on_round_(std::move(on_round)) {
   if (!o_.model_path.empty() && fs::exists(o_.model_path)) {
     snn::NetworkParams p = snn::load_blob_file(o_.model_path);
     if (p.kind != o_.config.kind)
@@ -211,6 +211,30 @@ void OnlineTrainer::notify() {
   cv_.notify_all();
 }
 
+void OnlineTrainer::set_flying(snn::NetworkParams flying) {
+  if (flying.kind != o_.config.kind)
+    throw Error("the flying network is a " + std::string(snn::to_string(flying.kind)) +
+                " network but the recipe (" + o_.config.origin + ") trains a " +
+                std::string(snn::to_string(o_.config.kind)) + "; give the trainer a " +
+                std::string(snn::to_string(flying.kind)) + " recipe (trainer/recipes/)");
+  {
+    std::lock_guard lock(m_);
+    flying_ = std::move(flying);
+    kicked_ = true;
+  }
+  cv_.notify_all();
+}
+
+bool OnlineTrainer::has_flying() const {
+  std::lock_guard lock(m_);
+  return flying_.has_value();
+}
+
+std::uint64_t OnlineTrainer::flying_version() const {
+  std::lock_guard lock(m_);
+  return flying_ ? flying_->version : 0;
+}
+
 std::string OnlineTrainer::last_error() const {
   std::lock_guard lock(m_);
   return last_error_;
@@ -223,6 +247,7 @@ void OnlineTrainer::loop() {
       cv_.wait_for(lock, std::chrono::milliseconds(500), [&] { return stop_ || kicked_; });
       if (stop_) return;
       kicked_ = false;
+      if (o_.start_from_flying && !flying_) continue;  // nothing to fine-tune yet
     }
     const std::uint64_t n = data_.samples();
     const bool due = first_ ? n > 0 : n >= trained_at_samples_ + o_.min_new_samples;
@@ -243,40 +268,79 @@ void OnlineTrainer::loop() {
 
 void OnlineTrainer::round() {
   const std::uint64_t n = data_.samples();
-  auto [train, val] = data_.load(o_.config.columns);
+  std::optional<snn::NetworkParams> flying;
+  {
+    std::lock_guard lock(m_);
+    flying = flying_;
+  }
+  const snn::NetworkParams base = flying ? *flying : (published_ ? *published_ : initial_params(o_.config));
+  const bool fresh = !flying && !published_;
+  // A network that flies keeps its own scales and name: they are part of what it learned.
+  TrainConfig cfg = o_.config;
+  if (!fresh) {
+    cfg.columns.input_scales.assign(base.input_scale.data(),
+                                    base.input_scale.data() + base.input_scale.size());
+    cfg.columns.output_scales.assign(base.output_scale.data(),
+                                     base.output_scale.data() + base.output_scale.size());
+    if (!base.name.empty()) cfg.model_name = base.name;
+  }
+  auto [train, val] = data_.load(cfg.columns);
   // Throws (and the round is retried after more data) while no sequence fits.
-  Training run(o_.config, std::move(train), std::move(val),
-               published_ ? *published_ : initial_params(o_.config));
+  Training run(std::move(cfg), std::move(train), std::move(val), base);
   trained_at_samples_ = n;
   first_ = false;
-  // The bar to beat: the published model on today's validation data.
-  double bar = published_ ? run.validate(tensors_of<float>(*published_)).loss
-                          : std::numeric_limits<double>::infinity();
-  ++rounds_;
+  OnlineEvent ev;
+  ev.round = ++rounds_;
+  ev.samples = n;
+  ev.base_version = fresh ? 0 : base.version;
+  if (o_.on_round_start) o_.on_round_start(ev.round, ev.base_version, n);
+  // The bar to beat: the base on this round's validation data (a fresh network has none).
+  ev.base_validation_loss =
+      fresh ? std::numeric_limits<double>::infinity() : run.validate(tensors_of<float>(base)).loss;
+  double best = std::numeric_limits<double>::infinity();
   while (!run.done()) {
     {
       std::lock_guard lock(m_);
       if (stop_) return;
     }
     const EpochRecord r = run.run_epoch();
-    if (!r.validated || !(r.validation.loss < bar)) continue;
-    bar = r.validation.loss;
-    snn::NetworkParams best = run.best_params();
-    best.version = version_.load() + 1;
-    OnlineEvent ev;
-    ev.blob = snn::write_blob(best);
-    ev.version = best.version;
-    ev.validation_loss = r.validation.loss;
-    ev.round = rounds_.load();
-    if (!o_.model_path.empty()) {
-      const std::string tmp = o_.model_path + ".tmp";
-      snn::write_file_bytes(tmp, ev.blob);
-      fs::rename(tmp, o_.model_path);
-    }
-    version_ = best.version;
-    published_ = std::move(best);
-    if (on_improved_) on_improved_(ev);
+    if (r.validated && !r.integrator_phase && r.validation.loss < best) best = r.validation.loss;
   }
+  ev.validation_loss = best;
+  char line[256];
+  if (!(best < ev.base_validation_loss)) {
+    std::snprintf(line, sizeof line,
+                  "validation loss %.6g is not below %.6g, the starting network's (v%llu), on the same data",
+                  best, ev.base_validation_loss, static_cast<unsigned long long>(ev.base_version));
+    ev.reason = line;
+    if (on_round_) on_round_(ev);
+    return;
+  }
+  snn::NetworkParams candidate = run.best_params();
+  if (o_.closed_loop && !fresh) {
+    ev.closed_loop = o_.closed_loop(candidate, base);
+    if (!ev.closed_loop->accepted) {
+      ev.reason = ev.closed_loop->reason;
+      if (on_round_) on_round_(ev);
+      return;
+    }
+  }
+  candidate.version = std::max(base.version, version_.load()) + 1;
+  std::snprintf(line, sizeof line, "validation loss %.6g below %.6g, the starting network's (v%llu)", best,
+                ev.base_validation_loss, static_cast<unsigned long long>(ev.base_version));
+  ev.reason = line;
+  if (ev.closed_loop) ev.reason += "; " + ev.closed_loop->reason;
+  ev.accepted = true;
+  ev.blob = snn::write_blob(candidate);
+  ev.version = candidate.version;
+  if (!o_.model_path.empty()) {
+    const std::string tmp = o_.model_path + ".tmp";
+    snn::write_file_bytes(tmp, ev.blob);
+    fs::rename(tmp, o_.model_path);
+  }
+  version_ = candidate.version;
+  published_ = std::move(candidate);
+  if (on_round_) on_round_(ev);
 }
 
 }  // namespace snnpilot::trainer

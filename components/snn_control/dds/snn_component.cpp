@@ -105,6 +105,14 @@ void SnnComponent::on_configure() {
     create_subscription<msg::AttitudeEstimate>(
         "attitude", [this](const msg::AttitudeEstimate& m) { on_attitude(m); },
         input_options(QosProfile::Sensor));
+  try {
+    flying_pub_ = create_publisher<msg::WeightBlob>("weights_flying", QosProfile::Weights);
+    flying_ok_ = true;
+    model_bytes_ = bytes;
+  } catch (const std::exception& e) {
+    // e.g. DDS Security permissions without `weights_flying`: fly on, an online trainer cannot start.
+    report_error(std::string("the flown blob is not published on `weights_flying`: ") + e.what());
+  }
   create_timer(kStatusFlushPeriod, [this] { flush_status(); });
   create_timer(kSubscribePeriod, [this] { subscribe_weights_once(); });
 
@@ -129,6 +137,22 @@ void SnnComponent::subscribe_weights_once() {
     // e.g. DDS Security permissions without `weights`: keep flying the model file, say why.
     report_error(std::string("no hot reload: ") + e.what());
   }
+  if (!model_bytes_.empty())
+    publish_flying(std::move(model_bytes_), stage_->version(), stage_->current()->params().name);
+  model_bytes_.clear();
+}
+
+void SnnComponent::publish_flying(std::vector<std::uint8_t> bytes, std::uint64_t version,
+                                  const std::string& name) {
+  if (!flying_ok_) return;
+  msg::WeightBlob b;
+  b.seq(++flying_seq_);
+  b.stamp_ns(now_ns());
+  b.model_name(name);
+  b.kind(std::string(snn::to_string(kind_)));
+  b.version(version);
+  b.data(std::move(bytes));
+  flying_pub_.publish(b);
 }
 
 void SnnComponent::on_shutdown() {
@@ -372,8 +396,10 @@ void SnnComponent::validation_loop() {
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     last_validation_ms_ = ms;
     const std::uint64_t running_version = stage_->version();
+    std::vector<std::uint8_t> flown;
+    if (v.ok) flown = std::move(job.bytes);
     post([this, ok = v.ok, issue = v.issue, reason = v.reason, version = v.version, name = v.model_name, ms,
-          running_version] {
+          running_version, flown = std::move(flown)]() mutable {
       char t[32];
       std::snprintf(t, sizeof t, "%.2f", ms);
       if (ok) {
@@ -381,6 +407,7 @@ void SnnComponent::validation_loop() {
              " ms)");
         set_status_value("weights_version", static_cast<double>(running_version));
         accepted_.fetch_add(1);
+        publish_flying(std::move(flown), version, name);
       } else {
         report_error("weights rejected, still flying v" + std::to_string(running_version) + ": " + reason);
         rejected_.fetch_add(1);

@@ -46,6 +46,9 @@ struct ControllerChoice {
 };
 /// Throws Error naming the missing option or the bad file.
 std::unique_ptr<Controller> make_controller(const ControllerChoice& c);
+/// A network that flies alone: a merged one (`snn`), or a controller on the complementary filter's
+/// estimate (`split` with `--estimator expert`). Throws Error for an estimator, which needs a controller.
+std::unique_ptr<Controller> make_controller(std::shared_ptr<const snn::CompiledNetwork> network);
 /// The SNN stages of a controller (empty for the expert), labelled "merged", "estimator", "controller".
 std::vector<std::pair<std::string, const snn_control::SnnStage*>> snn_stages(Controller& c);
 

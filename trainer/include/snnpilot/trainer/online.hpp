@@ -68,33 +68,64 @@ class OnlineDataset {
   std::vector<char> line_;
 };
 
+/// The closed-loop check of a round: `candidate` and `flying` fly the same seeded flights; accepted only
+/// when the candidate flies better. Supplied by the owner (the trainer component flies the in-process
+/// simulator); the trainer library does not fly.
+struct ClosedLoopVerdict {
+  bool accepted = false;
+  double candidate = 0.0;  ///< the figure compared (the component's: step-test RMSE, deg)
+  double flying = 0.0;
+  std::string reason;  ///< one line with both figures
+};
+using ClosedLoopCheck =
+    std::function<ClosedLoopVerdict(const snn::NetworkParams& candidate, const snn::NetworkParams& flying)>;
+
 struct OnlineOptions {
   TrainConfig config;                 ///< the recipe (epochs = epochs per round)
   std::uint64_t min_new_samples = 0;  ///< retrain after this many new samples (and at start if data suffices)
-  std::string model_path;             ///< where the published model is kept (its version survives restarts)
+  std::string model_path;             ///< where the last published model is kept
+  /// true: no round runs before set_flying() gave the network the drone flies; every round fine-tunes it.
+  /// false: rounds start from the last published model (model_path) or a fresh network.
+  bool start_from_flying = true;
+  ClosedLoopCheck closed_loop;  ///< empty: the validation loss alone decides
+  /// Called (from the training thread) when a round starts: its number, the version it starts from (0: a
+  /// fresh network) and the samples on disk.
+  std::function<void(int round, std::uint64_t base_version, std::uint64_t samples)> on_round_start;
 };
 
-/// What the background trainer tells its owner.
+/// The outcome of one round, published or not.
 struct OnlineEvent {
-  std::vector<std::uint8_t> blob;  ///< the .snnw bytes of the improved model
-  std::uint64_t version = 0;       ///< strictly increasing, also across restarts
-  double validation_loss = 0.0;
+  bool accepted = false;
+  std::string reason;              ///< why it was accepted or rejected (the figures)
+  std::vector<std::uint8_t> blob;  ///< the .snnw bytes of the accepted model (empty when rejected)
+  std::uint64_t version = 0;       ///< accepted: max(flying, last published) + 1
+  std::uint64_t base_version = 0;  ///< the version the round started from (0: a fresh network)
+  double validation_loss = 0.0;    ///< the candidate's best, on this round's validation data
+  double base_validation_loss = 0.0;
+  std::optional<ClosedLoopVerdict> closed_loop;  ///< when the check ran
   int round = 0;
+  std::uint64_t samples = 0;  ///< on disk when the round started
 };
 
-/// Trains in its own thread: whenever `min_new_samples` new samples are on disk and the data holds at
-/// least one training and one validation sequence, runs `epochs` epochs from the last published model
-/// (or a fresh one), and calls `on_improved` (from the training thread) every time the validation loss
-/// beats that of the published model on the same validation data.
+/// Trains in its own thread. A round runs whenever `min_new_samples` new samples are on disk and the data
+/// holds at least one training and one validation sequence (and, with start_from_flying, a flying network
+/// is known): `epochs` epochs from the base (the flying network, else the last published model, else a
+/// fresh one). The round's best model is a candidate. It is accepted when its validation loss is below the
+/// base's on the same data and the closed-loop check (when set) accepts it; `on_round` hears every round's
+/// verdict (from the training thread), the blob only for an accepted one.
 class OnlineTrainer {
  public:
-  OnlineTrainer(OnlineDataset& data, OnlineOptions options,
-                std::function<void(const OnlineEvent&)> on_improved);
+  OnlineTrainer(OnlineDataset& data, OnlineOptions options, std::function<void(const OnlineEvent&)> on_round);
   ~OnlineTrainer();
   void start();
   void stop();
   /// Wakes the thread to check for new data (cheap; call after appends).
   void notify();
+  /// The network the drone flies now (its kind must be the recipe's; throws Error otherwise). Thread-safe;
+  /// the next round starts from it.
+  void set_flying(snn::NetworkParams flying);
+  bool has_flying() const;
+  std::uint64_t flying_version() const;
   std::uint64_t version() const { return version_.load(); }
   int rounds() const { return rounds_.load(); }
   /// The last error of a round (data that does not fit yet, …), empty if none.
@@ -105,8 +136,9 @@ class OnlineTrainer {
   void round();
   OnlineDataset& data_;
   OnlineOptions o_;
-  std::function<void(const OnlineEvent&)> on_improved_;
+  std::function<void(const OnlineEvent&)> on_round_;
   std::optional<snn::NetworkParams> published_;
+  std::optional<snn::NetworkParams> flying_;  // under m_
   std::atomic<std::uint64_t> version_{0};
   std::atomic<int> rounds_{0};
   std::uint64_t trained_at_samples_ = 0;

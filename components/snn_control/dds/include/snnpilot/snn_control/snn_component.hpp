@@ -5,7 +5,8 @@
 //              starts the validation thread.
 //   activate   the first timer tick after activation creates the `weights` reader (reliable,
 //              TRANSIENT_LOCAL, depth 1), so the newest blob a late joiner receives at once is not
-//              dropped by a component that is not ACTIVE yet.
+//              dropped by a component that is not ACTIVE yet, and publishes the blob it flies on
+//              `weights_flying` (same QoS: a trainer that starts later still gets it).
 //   inputs     imu, setpoint (and attitude for controller_snn) are paired by seq in a small ring; a seq
 //              steps once, when all its inputs are there, in any arrival order; seqs at or below the last
 //              stepped one are late and dropped (counted). With `inline_inputs` (default) they are
@@ -15,7 +16,8 @@
 //   weights    the executor only copies the bytes to the validation thread (latest wins); that thread runs
 //              check_weights() against the running set and, when it passes, SnnStage::swap() — the slot
 //              publishes the new set for every step that starts afterwards, so the swap falls between two
-//              steps and a step never waits for a validation. A verdict is reported on the executor.
+//              steps and a step never waits for a validation. A verdict is reported on the executor; an
+//              accepted blob is published on `weights_flying` (the online trainer fine-tunes it).
 //   stale      an imu sample with NaN/Inf or beyond the MPU-9250's ranges, or a missed imu deadline after
 //              the stream had started, puts the component in "stale input" (status stale_input = 1, error
 //              logged once; the deadline is a timer watchdog, not DDS deadline QoS). Torque components then
@@ -69,7 +71,8 @@ class SnnComponent : public framework::Component {
   void on_shutdown() override;
 
  private:
-  static constexpr std::size_t kRing = 512;  // seqs awaiting their other inputs (1 s at 500 Hz, 51 ms at 10 kHz)
+  static constexpr std::size_t kRing =
+      512;  // seqs awaiting their other inputs (1 s at 500 Hz, 51 ms at 10 kHz)
   struct Pending {
     std::uint64_t seq = ~0ull;
     bool has_imu = false, has_setpoint = false, has_attitude = false, imu_bad = false;
@@ -90,6 +93,7 @@ class SnnComponent : public framework::Component {
   void on_attitude(const msg::AttitudeEstimate& m);
   void on_weights(const msg::WeightBlob& m);
   void subscribe_weights_once();
+  void publish_flying(std::vector<std::uint8_t> bytes, std::uint64_t version, const std::string& name);
   void check_deadline();
   void enter_stale(const std::string& why);
   void publish_neutral(std::uint64_t seq, std::int64_t stamp_ns, float thrust);
@@ -107,6 +111,10 @@ class SnnComponent : public framework::Component {
 
   framework::Publisher<msg::TorqueCommand> torque_pub_;
   framework::Publisher<msg::AttitudeEstimate> attitude_pub_;
+  framework::Publisher<msg::WeightBlob> flying_pub_;  // `weights_flying`: the blob flown now
+  std::vector<std::uint8_t> model_bytes_;             // the model file's, published once active
+  std::uint64_t flying_seq_ = 0;
+  bool flying_ok_ = false;
   bool weights_subscribed_ = false;
 
   std::array<Pending, kRing> ring_{};
