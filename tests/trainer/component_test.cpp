@@ -145,6 +145,13 @@ class TrainerComponentTest : public ::testing::Test {
   std::string recipe_;
 };
 
+// A value on the component's status, or -1 when it has none of that name.
+double status_value(const Component& c, const std::string& name) {
+  for (const auto& v : c.status().values())
+    if (v.name() == name) return v.value();
+  return -1.0;
+}
+
 std::size_t rows_on_disk(const fs::path& dir) {
   std::size_t n = 0;
   for (const char* sub : {"Train", "Validation"})
@@ -189,11 +196,7 @@ TEST_F(TrainerComponentTest, SamplesBecomeADatasetAndTheFlyingNetworkIsFineTuned
       << rows_on_disk(dir_ / "data");
   std::this_thread::sleep_for(1500ms);
   EXPECT_TRUE(rx.got().empty());
-  auto value = [&](const std::string& name) {
-    for (const auto& v : trainer->status().values())
-      if (v.name() == name) return v.value();
-    return -1.0;
-  };
+  auto value = [&](const std::string& name) { return status_value(*trainer, name); };
   EXPECT_EQ(value("waiting_for_network"), 1.0);
   // WHEN the drone's network (v5, 12-10) appears on `weights_flying`
   const snn::NetworkParams flying = flying_network(recipe_);
@@ -261,11 +264,7 @@ TEST_F(TrainerComponentTest, ACandidateWorseThanTheFlyingNetworkIsNeverPublished
   // WHEN the samples for a round arrive
   for (int k = 0; k < 2400; ++k) ASSERT_TRUE(tx.pub.publish(sample(3, k)));
   // THEN the round runs and is rejected: nothing is published, and status gives the verdict and the figures
-  auto value = [&](const std::string& name) {
-    for (const auto& v : trainer->status().values())
-      if (v.name() == name) return v.value();
-    return -1.0;
-  };
+  auto value = [&](const std::string& name) { return status_value(*trainer, name); };
   ASSERT_TRUE(test::eventually([&] { return value("round") >= 1.0; }, 60s)) << trainer->status().last_error();
   EXPECT_EQ(value("accepted"), 0.0);
   EXPECT_EQ(value("rounds_rejected"), 1.0);

@@ -188,7 +188,11 @@ class TrainerComponent : public framework::Component {
       auto c = pipeline::make_controller(snn::CompiledNetwork::compile(p));
       return pipeline::run_step_test(*c, so);
     };
-    const pipeline::StepTestResult a = fly(candidate), b = fly(flying);
+    // The flying network's flights depend only on it and the seeds: flown once per flying version.
+    if (!flying_check_ || flying_check_->first != flying.version)
+      flying_check_.emplace(flying.version, fly(flying));
+    const pipeline::StepTestResult a = fly(candidate);
+    const pipeline::StepTestResult& b = flying_check_->second;
     ClosedLoopVerdict v;
     v.candidate = a.metrics.est_roll.rmse_deg;
     v.flying = b.metrics.est_roll.rmse_deg;
@@ -262,6 +266,7 @@ class TrainerComponent : public framework::Component {
   int check_runs_ = 0;
   std::uint64_t check_seed_ = 0;
   std::optional<snn_control::SecretKey> key_;
+  std::optional<std::pair<std::uint64_t, pipeline::StepTestResult>> flying_check_;  // training thread only
   int since_notify_ = 0;
   std::string last_reported_;
   std::string model_name_;
