@@ -67,7 +67,9 @@ void apply_dds_log_level() {
 }
 }  // namespace
 
-Participant::Participant(const DdsConfig& config) : config_(config) {
+Participant::Participant(const DdsConfig& config, DomainParticipantListener* listener) : config_(config) {
+  // Discovery callbacks only; statuses of entities stay with their own listeners.
+  const StatusMask mask = StatusMask::none();
   apply_dds_log_level();
   auto* factory = DomainParticipantFactory::get_instance();
   if (config_.domain_id < 0 || config_.domain_id > 232)
@@ -76,14 +78,15 @@ Participant::Participant(const DdsConfig& config) : config_(config) {
     if (config_.participant_profile.empty())
       config_.participant_profile = first_participant_profile(config_.profiles_file);
     load_profiles_once(config_.profiles_file);
-    participant_ = factory->create_participant_with_profile(config_.domain_id, config_.participant_profile);
+    participant_ = factory->create_participant_with_profile(config_.domain_id, config_.participant_profile,
+                                                            listener, mask);
     if (!participant_)
       throw Error({config_.profiles_file, 0},
                   "cannot create a DDS participant with profile `" + config_.participant_profile +
                       "` on domain " + std::to_string(config_.domain_id) +
                       " (is the profile name right? with security on: are the certificates valid?)");
   } else {
-    participant_ = factory->create_participant(config_.domain_id, PARTICIPANT_QOS_DEFAULT);
+    participant_ = factory->create_participant(config_.domain_id, PARTICIPANT_QOS_DEFAULT, listener, mask);
     if (!participant_)
       throw Error("cannot create a DDS participant on domain " + std::to_string(config_.domain_id));
   }
@@ -97,6 +100,7 @@ Participant::Participant(const DdsConfig& config) : config_(config) {
 
 Participant::~Participant() {
   if (!participant_) return;
+  participant_->set_listener(nullptr);
   participant_->delete_contained_entities();
   DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
@@ -29,7 +30,9 @@ int domain_from_env(int fallback = 0);
 class Participant {
  public:
   /// Creates the participant; a bad profile file or a failing creation throws Error with the reason.
-  explicit Participant(const DdsConfig& config);
+  /// `listener` (optional, outliving the participant) hears discovery from the start.
+  explicit Participant(const DdsConfig& config,
+                       eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
