@@ -6,6 +6,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <mutex>
 #include <numbers>
 
@@ -113,15 +115,16 @@ class TrainerComponentTest : public ::testing::Test {
                               "</recipe>\n";
   }
   void TearDown() override { fs::remove_all(dir_); }
-  ComponentContext ctx(const std::string& name, const std::string& type) {
+  ComponentContext ctx(const std::string& name, const std::string& type, const std::string& vehicle = "") {
     ComponentContext c;
     c.participant = participant_;
     c.name = name;
     c.type = type;
-    c.vehicle = vehicle_;
+    c.vehicle = vehicle.empty() ? vehicle_ : vehicle;
     return c;
   }
-  std::unique_ptr<Component> make_trainer(const std::string& set = "") {
+  std::unique_ptr<Component> make_trainer(const std::string& set = "",
+                                          const std::map<std::string, std::string>& more = {}) {
     RawParams raw;
     raw["dataset_dir"] = RawParam{(dir_ / "data").string(), {}};
     raw["recipe"] = RawParam{recipe_, {}};
@@ -130,6 +133,7 @@ class TrainerComponentTest : public ::testing::Test {
     raw["validation_period"] = RawParam{"3", {}};
     raw["check_runs"] = RawParam{"0", {}};  // an estimator does not fly alone
     if (!set.empty()) raw["set"] = RawParam{set, {}};
+    for (const auto& [k, v] : more) raw[k] = RawParam{v, {}};
     const ComponentInfo* info = ComponentRegistry::instance().find("trainer");
     EXPECT_NE(info, nullptr);
     ComponentContext c = ctx("trainer", "trainer");
@@ -274,6 +278,102 @@ TEST_F(TrainerComponentTest, ACandidateWorseThanTheFlyingNetworkIsNeverPublished
   EXPECT_TRUE(rx.got().empty());
   trainer->shutdown();
   for (Component* c : std::initializer_list<Component*>{&tx, &rx, &drone}) c->shutdown();
+}
+
+// One vehicle of a fleet: what its SNN flies, its samples, and what comes back on its `weights`.
+struct Vehicle {
+  SampleSender tx;
+  BlobCollector rx;
+  FlyingSender drone;
+  void start(const std::function<ComponentContext(const std::string&)>& ctx) {
+    for (Component* c : std::initializer_list<Component*>{&tx, &rx, &drone}) {
+      ASSERT_TRUE(c->configure(ctx(c == &tx ? "tx" : c == &rx ? "rx" : "drone")).ok);
+      ASSERT_TRUE(c->activate().ok);
+    }
+  }
+  ~Vehicle() {
+    for (Component* c : std::initializer_list<Component*>{&tx, &rx, &drone}) c->shutdown();
+  }
+};
+
+TEST_F(TrainerComponentTest, AFleetSharesOneModelOrGetsOneEachByParameter) {
+  const std::string a = vehicle_ + "a", b = vehicle_ + "b";
+  for (const std::string fleet : {"shared", "per_vehicle"}) {
+    SCOPED_TRACE("fleet=" + fleet);
+    // GIVEN one ground trainer for two vehicles, vehicle a flying v5 and vehicle b v3 (shared) or v8
+    const fs::path data = dir_ / ("data_" + fleet);
+    auto trainer =
+        make_trainer("", {{"vehicles", a + ", " + b}, {"fleet", fleet}, {"dataset_dir", data.string()}});
+    Vehicle va, vb;
+    va.start([&](const std::string& n) { return ctx(n, "test", a); });
+    vb.start([&](const std::string& n) { return ctx(n, "test", b); });
+    snn::NetworkParams fa = flying_network(recipe_), fb = flying_network(recipe_);
+    fb.version = fleet == "shared" ? 3 : 8;
+    ASSERT_TRUE(va.drone.pub.wait_for_matched(1, 5s));
+    ASSERT_TRUE(vb.drone.pub.wait_for_matched(1, 5s));
+    va.drone.fly(fa);
+    vb.drone.fly(fb);
+    ASSERT_TRUE(va.tx.pub.wait_for_matched(1, 5s));
+    ASSERT_TRUE(vb.tx.pub.wait_for_matched(1, 5s));
+    // WHEN each vehicle sends its own flight (per vehicle: a round's worth, 3 files, one of them validation;
+    // shared: the first try at 2400 samples in all finds no validation file yet, the next one 2400 later)
+    const int n = fleet == "shared" ? 3200 : 2400;
+    for (int k = 0; k < n; ++k) {
+      ASSERT_TRUE(va.tx.pub.publish(sample(1, k)));
+      ASSERT_TRUE(vb.tx.pub.publish(sample(2, k)));
+    }
+    // THEN each vehicle's samples are in its own folder
+    ASSERT_TRUE(test::eventually([&] { return rows_on_disk(data / a) == static_cast<std::size_t>(n); }, 60s));
+    ASSERT_TRUE(test::eventually([&] { return rows_on_disk(data / b) == static_cast<std::size_t>(n); }, 60s));
+    auto value = [&](const std::string& name) { return status_value(*trainer, name); };
+    EXPECT_EQ(value("vehicles"), 2.0);
+    if (fleet == "shared") {
+      // AND one model, fine-tuned from the newest flying network (v5) on both flights, goes to both as v6
+      ASSERT_TRUE(test::eventually([&] { return !va.rx.got().empty() && !vb.rx.got().empty(); }, 60s))
+          << trainer->status().last_error();
+      EXPECT_EQ(va.rx.got().front().version(), 6u);
+      EXPECT_EQ(va.rx.got().front().data(), vb.rx.got().front().data());
+      EXPECT_EQ(value("flying_version"), 5.0);
+      EXPECT_GE(value("round_samples"), 2400.0);
+      EXPECT_TRUE(fs::exists(data / "model.snnw"));
+    } else {
+      // AND each vehicle gets its own model, flying + 1, trained on its own samples, named on status
+      ASSERT_TRUE(test::eventually([&] { return !va.rx.got().empty() && !vb.rx.got().empty(); }, 60s))
+          << trainer->status().last_error();
+      EXPECT_EQ(va.rx.got().front().version(), 6u);
+      EXPECT_EQ(vb.rx.got().front().version(), 9u);
+      EXPECT_NE(va.rx.got().front().data(), vb.rx.got().front().data());
+      ASSERT_TRUE(test::eventually(
+          [&] { return value(a + ".version") == 6.0 && value(b + ".version") == 9.0; }, 10s));
+      EXPECT_EQ(value(a + ".round_samples"), 2400.0);
+      EXPECT_EQ(value(b + ".flying_version"), 8.0);
+      EXPECT_TRUE(fs::exists(data / a / "model.snnw"));
+      EXPECT_TRUE(fs::exists(data / b / "model.snnw"));
+    }
+    trainer->shutdown();
+  }
+}
+
+TEST_F(TrainerComponentTest, AFleetWithABadVehicleListIsRefusedWithTheReason) {
+  const ComponentInfo* info = ComponentRegistry::instance().find("trainer");
+  ASSERT_NE(info, nullptr);
+  for (const auto& [list, why] :
+       std::vector<std::pair<std::string, std::string>>{{"cf1, cf1", "`cf1` is listed twice"},
+                                                        {"cf1,,cf2", "an empty name"},
+                                                        {"cf1, ../x", "`../x` is not a vehicle namespace"}}) {
+    RawParams raw;
+    raw["dataset_dir"] = RawParam{(dir_ / "bad").string(), {}};
+    raw["recipe"] = RawParam{recipe_, {}};
+    raw["check_runs"] = RawParam{"0", {}};
+    raw["vehicles"] = RawParam{list, {}};
+    ComponentContext c = ctx("trainer", "trainer");
+    c.params = resolve_params(info->params, raw, "trainer");
+    auto comp = info->create();
+    const Transition t = comp->configure(c);
+    EXPECT_FALSE(t.ok) << list;
+    EXPECT_THAT(t.error, ::testing::HasSubstr(why)) << list;
+    comp->shutdown();
+  }
 }
 
 TEST(OnlineDataset, RestoresCountsAndSkipsWhatIsAlreadyStored) {

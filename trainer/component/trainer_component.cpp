@@ -4,6 +4,12 @@
 // goes up on `weights` (WeightBlob; reliable, TRANSIENT_LOCAL, depth 1) as version flying + 1, signed when
 // a key is set, only if it beats the flying network on validation loss and on seeded step tests in the
 // in-process simulator. Restarted on the same dataset_dir, it continues from the samples on disk.
+//
+// A fleet (`vehicles`): the same topics of each vehicle, a dataset folder each, and either one model for
+// all (fleet=shared: trained on the union, sent to every vehicle) or one model per vehicle (per_vehicle:
+// its status values are prefixed with the vehicle, e.g. `cf2.version`).
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -55,16 +61,38 @@ std::vector<std::string> split_overrides(const std::string& s) {
   return out;
 }
 
+// The vehicle names of `vehicles` ("cf1, cf2"): letters, digits and '_', no duplicates. Empty: none.
+std::vector<std::string> parse_vehicles(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
+    if (b == std::string::npos) throw Error("vehicles=\"" + s + "\": an empty name (write `cf1, cf2`)");
+    item = item.substr(b, e - b + 1);
+    for (const char c : item)
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_')
+        throw Error("vehicles=\"" + s + "\": `" + item +
+                    "` is not a vehicle namespace (letters, digits and '_' only, as in rt/<vehicle>/...)");
+    if (std::find(out.begin(), out.end(), item) != out.end())
+      throw Error("vehicles=\"" + s + "\": `" + item + "` is listed twice");
+    out.push_back(item);
+  }
+  return out;
+}
+
 class TrainerComponent : public framework::Component {
  public:
   static ParamTable parameters() {
     return {
         param_required("dataset_dir", ParamType::String,
-                       "folder of the append-only dataset (Train/, Validation/)"),
+                       "folder of the append-only dataset (Train/, Validation/; with `vehicles`, one "
+                       "subfolder per vehicle)"),
         param_required("recipe", ParamType::String, "training recipe XML (trainer/recipes/*.xml)"),
         param_string("set", "", "recipe overrides, `key=value;key=value` (epochs is per training round)"),
-        param_int("min_new_samples", 15000, "samples", 1, 1e9,
-                  "retrain after this many new samples (30 s at 500 Hz)"),
+        param_int(
+            "min_new_samples", 15000, "samples", 1, 1e9,
+            "retrain after this many new samples (30 s at 500 Hz; a fleet model counts every vehicle's)"),
         param_int("chunk_samples", 3000, "samples", 100, 1e9,
                   "rows per dataset file (6 s at 500 Hz: validation data from the first 30 s)"),
         param_int("validation_period", 5, "chunks", 2, 1000, "every this-many-th chunk is validation data"),
@@ -78,17 +106,22 @@ class TrainerComponent : public framework::Component {
         param_int("check_seed", 50001, "", 0, 1e9, "seed of the first check run (then +1, +2, ...)"),
         param_string("private_key", "",
                      "Ed25519 secret key file (snnpilot keygen): published blobs are signed with it"),
+        param_string(
+            "vehicles", "",
+            "the vehicles this trainer serves, `cf1, cf2` (their rt/<vehicle>/sample, weights_flying "
+            "and weights); empty: the pipeline's own vehicle"),
+        param_string("fleet", "shared",
+                     "with several vehicles: shared (one model from every vehicle's samples, sent to all) or "
+                     "per_vehicle (one model each, from its own samples)",
+                     {"shared", "per_vehicle"}),
     };
   }
 
  protected:
   void on_configure() override {
     const std::string dir = params().get_string("dataset_dir");
-    TrainConfig cfg = load_recipe(params().get_string("recipe"), split_overrides(params().get_string("set")));
-    data_ = std::make_unique<OnlineDataset>(dir, static_cast<int>(params().get_int("chunk_samples")),
-                                            static_cast<int>(params().get_int("validation_period")));
-    kind_ = cfg.kind;
-    model_name_ = cfg.model_name;
+    base_config_ = load_recipe(params().get_string("recipe"), split_overrides(params().get_string("set")));
+    kind_ = base_config_.kind;
     check_runs_ = static_cast<int>(params().get_int("check_runs"));
     check_seed_ = static_cast<std::uint64_t>(params().get_int("check_seed"));
     if (kind_ == snn::NetworkKind::estimator && check_runs_ > 0)
@@ -97,81 +130,160 @@ class TrainerComponent : public framework::Component {
                   "check_runs=0 (validation loss alone) or train a merged network");
     const std::string key = params().get_string("private_key");
     if (!key.empty()) key_ = snn_control::load_secret_key(key);
-    OnlineOptions o;
-    o.config = std::move(cfg);
-    o.min_new_samples = static_cast<std::uint64_t>(params().get_int("min_new_samples"));
-    o.model_path = dir + "/model.snnw";
-    o.start_from_flying = params().get_string("start_from") == "flying";
-    if (check_runs_ > 0)
-      o.closed_loop = [this](const snn::NetworkParams& candidate, const snn::NetworkParams& flying) {
-        return closed_loop_check(candidate, flying);
-      };
-    o.on_round_start = [this](int round, std::uint64_t base, std::uint64_t samples) {
-      info("round " + std::to_string(round) + ": fine-tuning v" + std::to_string(base) + " on " +
-           std::to_string(samples) + " samples");
-    };
-    trainer_ = std::make_unique<OnlineTrainer>(*data_, std::move(o), [this](const OnlineEvent& e) {
-      // From the training thread: hand the verdict (and blob) to the component's own thread.
-      auto ev = std::make_shared<OnlineEvent>(e);
-      post([this, ev] { on_round(*ev); });
-    });
-    weights_ = create_publisher<msg::WeightBlob>("weights", framework::QosProfile::Weights);
-    create_subscription<msg::TrainingSample>("sample", framework::QosProfile::Record,
-                                             [this](const msg::TrainingSample& m) { on_sample(m); });
-    if (params().get_string("start_from") == "flying") {
-      create_subscription<msg::WeightBlob>("weights_flying", framework::QosProfile::Weights,
-                                           [this](const msg::WeightBlob& m) { on_flying(m); });
-      info("waiting for the network the drone flies (on `weights_flying`); no round runs before it");
+    start_from_flying_ = params().get_string("start_from") == "flying";
+
+    // Lanes: one model each. The pipeline's own vehicle (relative topics, dataset_dir itself); or every
+    // vehicle of `vehicles` (absolute topics, dataset_dir/<vehicle>) in one shared lane or one lane each.
+    const std::vector<std::string> vehicles = parse_vehicles(params().get_string("vehicles"));
+    const bool per_vehicle = params().get_string("fleet") == "per_vehicle";
+    if (vehicles.empty()) {
+      add_lane("", {{"", dir}}, dir + "/model.snnw");
+    } else if (per_vehicle) {
+      for (const auto& v : vehicles) add_lane(v, {{v, dir + "/" + v}}, dir + "/" + v + "/model.snnw");
+    } else {
+      std::vector<std::pair<std::string, std::string>> feeds;
+      for (const auto& v : vehicles) feeds.emplace_back(v, dir + "/" + v);
+      add_lane("", feeds, dir + "/model.snnw");
     }
-    set_status_value("samples", static_cast<double>(data_->samples()));
-    set_status_value("version", static_cast<double>(trainer_->version()));
-    set_status_value("waiting_for_network", params().get_string("start_from") == "flying" ? 1.0 : 0.0);
-    set_status_value("flying_version", 0);
-    set_status_value("round", 0);
-    if (data_->restored())
-      info("continuing from " + std::to_string(data_->restored()) + " samples in " + dir);
+    if (start_from_flying_)
+      info("waiting for the network the drone flies (on `weights_flying`); no round runs before it");
+    set_status_value("vehicles", static_cast<double>(vehicles.empty() ? 1 : vehicles.size()));
+    set_status_value("rounds_accepted", 0);
+    set_status_value("rounds_rejected", 0);
   }
-  void on_activate() override { trainer_->start(); }
-  void on_deactivate() override { trainer_->stop(); }
+  void on_activate() override {
+    for (auto& l : lanes_) l->trainer->start();
+  }
+  void on_deactivate() override {
+    for (auto& l : lanes_) l->trainer->stop();
+  }
   void on_shutdown() override {
-    if (trainer_) trainer_->stop();
+    for (auto& l : lanes_)
+      if (l->trainer) l->trainer->stop();
   }
 
  private:
-  void on_sample(const msg::TrainingSample& m) {
+  // One model: its datasets (one per vehicle feeding it), its trainer and where it goes up.
+  struct Lane {
+    std::string label;  // "" (one model), else the vehicle (fleet=per_vehicle): prefixes its status values
+    std::vector<std::string> vehicles;  // "" = the pipeline's own
+    std::vector<std::unique_ptr<OnlineDataset>> data;
+    std::unique_ptr<OnlineTrainer> trainer;
+    std::vector<framework::Publisher<msg::WeightBlob>> weights;  // one per vehicle
+    std::string model_name;
+    std::uint64_t seq = 0;
+    int since_notify = 0;
+    std::string last_reported;
+    // The flying network's closed-loop flights, flown once per flying version (training thread only).
+    std::optional<std::pair<std::uint64_t, pipeline::StepTestResult>> flying_check;
+  };
+
+  // The topic `t` of vehicle `v` ("": the pipeline's own).
+  static std::string topic_of(const std::string& v, const std::string& t) {
+    return v.empty() ? t : "/" + v + "/" + t;
+  }
+  std::string value_name(const Lane& l, const std::string& n) const {
+    return l.label.empty() ? n : l.label + "." + n;
+  }
+
+  void add_lane(const std::string& label, const std::vector<std::pair<std::string, std::string>>& feeds,
+                const std::string& model_path) {
+    auto lane = std::make_unique<Lane>();
+    Lane* l = lane.get();
+    l->label = label;
+    l->model_name = base_config_.model_name;
+    std::vector<OnlineDataset*> sets;
+    for (const auto& [vehicle, folder] : feeds) {
+      l->vehicles.push_back(vehicle);
+      l->data.push_back(
+          std::make_unique<OnlineDataset>(folder, static_cast<int>(params().get_int("chunk_samples")),
+                                          static_cast<int>(params().get_int("validation_period"))));
+      sets.push_back(l->data.back().get());
+      if (l->data.back()->restored())
+        info("continuing from " + std::to_string(l->data.back()->restored()) + " samples in " + folder);
+    }
+    OnlineOptions o;
+    o.config = base_config_;
+    o.min_new_samples = static_cast<std::uint64_t>(params().get_int("min_new_samples"));
+    o.model_path = model_path;
+    o.start_from_flying = start_from_flying_;
+    if (check_runs_ > 0)
+      o.closed_loop = [this, l](const snn::NetworkParams& candidate, const snn::NetworkParams& flying) {
+        return closed_loop_check(*l, candidate, flying);
+      };
+    o.on_round_start = [this, l](int round, std::uint64_t base, std::uint64_t samples) {
+      info(head_of(*l) + "round " + std::to_string(round) + ": fine-tuning v" + std::to_string(base) +
+           " on " + std::to_string(samples) + " samples");
+    };
+    l->trainer =
+        std::make_unique<OnlineTrainer>(std::move(sets), std::move(o), [this, l](const OnlineEvent& e) {
+          // From the training thread: hand the verdict (and blob) to the component's own thread.
+          auto ev = std::make_shared<OnlineEvent>(e);
+          post([this, l, ev] { on_round(*l, *ev); });
+        });
+    for (std::size_t k = 0; k < l->vehicles.size(); ++k) {
+      const std::string v = l->vehicles[k];
+      OnlineDataset* d = l->data[k].get();
+      l->weights.push_back(
+          create_publisher<msg::WeightBlob>(topic_of(v, "weights"), framework::QosProfile::Weights));
+      create_subscription<msg::TrainingSample>(
+          topic_of(v, "sample"), framework::QosProfile::Record,
+          [this, l, d](const msg::TrainingSample& m) { on_sample(*l, *d, m); });
+      if (start_from_flying_)
+        create_subscription<msg::WeightBlob>(topic_of(v, "weights_flying"), framework::QosProfile::Weights,
+                                             [this, l, v](const msg::WeightBlob& m) { on_flying(*l, v, m); });
+    }
+    set_status_value(value_name(*l, "samples"), static_cast<double>(samples_of(*l)));
+    set_status_value(value_name(*l, "version"), static_cast<double>(l->trainer->version()));
+    set_status_value(value_name(*l, "waiting_for_network"), start_from_flying_ ? 1.0 : 0.0);
+    set_status_value(value_name(*l, "flying_version"), 0);
+    set_status_value(value_name(*l, "round"), 0);
+    lanes_.push_back(std::move(lane));
+  }
+
+  static std::uint64_t samples_of(const Lane& l) {
+    std::uint64_t n = 0;
+    for (const auto& d : l.data) n += d->samples();
+    return n;
+  }
+  static std::string head_of(const Lane& l) { return l.label.empty() ? std::string() : l.label + ": "; }
+
+  void on_sample(Lane& l, OnlineDataset& d, const msg::TrainingSample& m) {
     try {
-      data_->append(from_msg(m));
+      d.append(from_msg(m));
     } catch (const std::exception& e) {
-      report_error(e.what());
+      report_error(head_of(l) + e.what());
       return;
     }
-    if (++since_notify_ >= 500) {
-      since_notify_ = 0;
-      trainer_->notify();
-      set_status_value("samples", static_cast<double>(data_->samples()));
-      const std::string err = trainer_->last_error();
-      if (!err.empty() && err != last_reported_) report_error(last_reported_ = err);
+    if (++l.since_notify >= 500) {
+      l.since_notify = 0;
+      l.trainer->notify();
+      set_status_value(value_name(l, "samples"), static_cast<double>(samples_of(l)));
+      const std::string err = l.trainer->last_error();
+      if (!err.empty() && err != l.last_reported) report_error(head_of(l) + (l.last_reported = err));
     }
   }
 
-  // The network the drone flies: checked (structure, checksum, values, kind) and handed to the trainer.
-  void on_flying(const msg::WeightBlob& m) {
+  // The network a vehicle flies: checked (structure, checksum, values, kind) and handed to the trainer. A
+  // fleet model fine-tunes the newest version any of its vehicles flies.
+  void on_flying(Lane& l, const std::string& vehicle, const msg::WeightBlob& m) {
+    const std::string who = vehicle.empty() ? std::string("the drone") : vehicle;
     const snn_control::WeightsVerdict v = snn_control::check_weights(m.data(), kind_, nullptr, nullptr);
     if (!v.ok) {
-      report_error("flying network v" + std::to_string(m.version()) + " not usable: " + v.reason);
+      report_error(who + ": flying network v" + std::to_string(m.version()) + " not usable: " + v.reason);
       return;
     }
-    if (v.version <= trainer_->flying_version() && trainer_->has_flying()) return;  // already known
+    if (v.version <= l.trainer->flying_version() && l.trainer->has_flying()) return;  // already known
     try {
-      trainer_->set_flying(v.network->params());
+      l.trainer->set_flying(v.network->params());
     } catch (const std::exception& e) {
-      report_error(e.what());
+      report_error(who + ": " + e.what());
       return;
     }
-    model_name_ = v.network->params().name.empty() ? model_name_ : v.network->params().name;
-    set_status_value("waiting_for_network", 0);
-    set_status_value("flying_version", static_cast<double>(v.version));
-    info("the drone flies \"" + v.model_name + "\" v" + std::to_string(v.version) +
+    l.model_name = v.network->params().name.empty() ? l.model_name : v.network->params().name;
+    set_status_value(value_name(l, "waiting_for_network"), 0);
+    set_status_value(value_name(l, "flying_version"), static_cast<double>(v.version));
+    info(head_of(l) + who + " flies \"" + v.model_name + "\" v" + std::to_string(v.version) +
          "; the next round fine-tunes it");
     publish_status_now();
   }
@@ -179,7 +291,8 @@ class TrainerComponent : public framework::Component {
   // Both the candidate and the flying network fly the same seeded attitude step tests, the expert in
   // shadow (pipeline/flights.hpp). The candidate must fly a lower mean RMSE with no more crashes and no
   // more fallback engagements.
-  ClosedLoopVerdict closed_loop_check(const snn::NetworkParams& candidate, const snn::NetworkParams& flying) {
+  ClosedLoopVerdict closed_loop_check(Lane& l, const snn::NetworkParams& candidate,
+                                      const snn::NetworkParams& flying) {
     pipeline::StepTestOptions so;
     so.runs = check_runs_;
     so.sim.seed = check_seed_;
@@ -188,11 +301,10 @@ class TrainerComponent : public framework::Component {
       auto c = pipeline::make_controller(snn::CompiledNetwork::compile(p));
       return pipeline::run_step_test(*c, so);
     };
-    // The flying network's flights depend only on it and the seeds: flown once per flying version.
-    if (!flying_check_ || flying_check_->first != flying.version)
-      flying_check_.emplace(flying.version, fly(flying));
+    if (!l.flying_check || l.flying_check->first != flying.version)
+      l.flying_check.emplace(flying.version, fly(flying));
     const pipeline::StepTestResult a = fly(candidate);
-    const pipeline::StepTestResult& b = flying_check_->second;
+    const pipeline::StepTestResult& b = l.flying_check->second;
     ClosedLoopVerdict v;
     v.candidate = a.metrics.est_roll.rmse_deg;
     v.flying = b.metrics.est_roll.rmse_deg;
@@ -212,22 +324,21 @@ class TrainerComponent : public framework::Component {
     return v;
   }
 
-  void on_round(const OnlineEvent& e) {
-    set_status_value("round", e.round);
-    set_status_value("round_samples", static_cast<double>(e.samples));
-    set_status_value("val_loss", e.validation_loss);
-    set_status_value("flying_val_loss", e.base_validation_loss);
+  void on_round(Lane& l, const OnlineEvent& e) {
+    set_status_value(value_name(l, "round"), e.round);
+    set_status_value(value_name(l, "round_samples"), static_cast<double>(e.samples));
+    set_status_value(value_name(l, "val_loss"), e.validation_loss);
+    set_status_value(value_name(l, "flying_val_loss"), e.base_validation_loss);
     if (e.closed_loop) {
-      set_status_value("check_rmse_deg", e.closed_loop->candidate);
-      set_status_value("flying_check_rmse_deg", e.closed_loop->flying);
+      set_status_value(value_name(l, "check_rmse_deg"), e.closed_loop->candidate);
+      set_status_value(value_name(l, "flying_check_rmse_deg"), e.closed_loop->flying);
     }
-    set_status_value("accepted", e.accepted ? 1 : 0);
-    const std::string head = "round " + std::to_string(e.round) + " (from v" +
+    set_status_value(value_name(l, "accepted"), e.accepted ? 1 : 0);
+    const std::string head = head_of(l) + "round " + std::to_string(e.round) + " (from v" +
                              std::to_string(e.base_version) + ", " + std::to_string(e.samples) +
                              " samples): ";
     if (!e.accepted) {
-      ++rejected_;
-      set_status_value("rounds_rejected", static_cast<double>(rejected_));
+      set_status_value("rounds_rejected", static_cast<double>(++rejected_));
       report_error(head + "candidate rejected, not published: " + e.reason);
       return;
     }
@@ -241,35 +352,32 @@ class TrainerComponent : public framework::Component {
       }
     }
     msg::WeightBlob b;
-    b.seq(++seq_);
+    b.seq(++l.seq);
     b.stamp_ns(std::chrono::duration_cast<std::chrono::nanoseconds>(
                    std::chrono::system_clock::now().time_since_epoch())
                    .count());
     b.kind(std::string(snn::to_string(kind_)));
-    b.model_name(model_name_);
+    b.model_name(l.model_name);
     b.version(e.version);
     b.data(std::move(blob));
-    weights_.publish(b);
-    ++accepted_;
-    set_status_value("rounds_accepted", static_cast<double>(accepted_));
-    set_status_value("version", static_cast<double>(e.version));
-    info(head + "published model version " + std::to_string(e.version) + (key_ ? " (signed)" : "") + ": " +
+    for (auto& w : l.weights) w.publish(b);
+    set_status_value("rounds_accepted", static_cast<double>(++accepted_));
+    set_status_value(value_name(l, "version"), static_cast<double>(e.version));
+    std::string to;
+    for (const auto& v : l.vehicles) to += (to.empty() ? "" : ", ") + v;
+    info(head + "published model version " + std::to_string(e.version) + (key_ ? " (signed)" : "") +
+         (l.vehicles.size() > 1 || !l.vehicles.front().empty() ? " to " + to : std::string()) + ": " +
          e.reason);
     publish_status_now();
   }
 
-  std::unique_ptr<OnlineDataset> data_;
-  std::unique_ptr<OnlineTrainer> trainer_;
-  framework::Publisher<msg::WeightBlob> weights_;
-  std::uint64_t seq_ = 0;
+  TrainConfig base_config_;
+  bool start_from_flying_ = true;
+  std::vector<std::unique_ptr<Lane>> lanes_;
   std::uint64_t accepted_ = 0, rejected_ = 0;
   int check_runs_ = 0;
   std::uint64_t check_seed_ = 0;
   std::optional<snn_control::SecretKey> key_;
-  std::optional<std::pair<std::uint64_t, pipeline::StepTestResult>> flying_check_;  // training thread only
-  int since_notify_ = 0;
-  std::string last_reported_;
-  std::string model_name_;
   snn::NetworkKind kind_ = snn::NetworkKind::controller;
 };
 

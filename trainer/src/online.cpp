@@ -170,7 +170,13 @@ std::pair<FlightSet, FlightSet> OnlineDataset::load(const ColumnRecipe& recipe) 
 
 OnlineTrainer::OnlineTrainer(OnlineDataset& data, OnlineOptions options,
                              std::function<void(const OnlineEvent&)> on_round)
-    : data_(data), o_(std::move(options)), on_round_(std::move(on_round)) {
+    : OnlineTrainer(std::vector<OnlineDataset*>{&data}, std::move(options), std::move(on_round)) {}
+
+OnlineTrainer::OnlineTrainer(std::vector<OnlineDataset*> data, OnlineOptions options,
+                             std::function<void(const OnlineEvent&)> on_round)
+    : data_(std::move(data)), o_(std::move(options)), on_round_(std::move(on_round)) {
+  if (data_.empty() || std::find(data_.begin(), data_.end(), nullptr) != data_.end())
+    throw Error("the online trainer needs at least one dataset, and no null one");
   if (!o_.model_path.empty() && fs::exists(o_.model_path)) {
     snn::NetworkParams p = snn::load_blob_file(o_.model_path);
     if (p.kind != o_.config.kind)
@@ -240,6 +246,12 @@ std::string OnlineTrainer::last_error() const {
   return last_error_;
 }
 
+std::uint64_t OnlineTrainer::samples() const {
+  std::uint64_t n = 0;
+  for (const OnlineDataset* d : data_) n += d->samples();
+  return n;
+}
+
 void OnlineTrainer::loop() {
   for (;;) {
     {
@@ -249,7 +261,7 @@ void OnlineTrainer::loop() {
       kicked_ = false;
       if (o_.start_from_flying && !flying_) continue;  // nothing to fine-tune yet
     }
-    const std::uint64_t n = data_.samples();
+    const std::uint64_t n = samples();
     const bool due = first_ ? n > 0 : n >= trained_at_samples_ + o_.min_new_samples;
     if (!due || (first_ && n < o_.min_new_samples)) continue;
     try {
@@ -267,7 +279,7 @@ void OnlineTrainer::loop() {
 }
 
 void OnlineTrainer::round() {
-  const std::uint64_t n = data_.samples();
+  const std::uint64_t n = samples();
   std::optional<snn::NetworkParams> flying;
   {
     std::lock_guard lock(m_);
@@ -284,7 +296,14 @@ void OnlineTrainer::round() {
                                      base.output_scale.data() + base.output_scale.size());
     if (!base.name.empty()) cfg.model_name = base.name;
   }
-  auto [train, val] = data_.load(cfg.columns);
+  auto [train, val] = data_.front()->load(cfg.columns);
+  for (std::size_t k = 1; k < data_.size(); ++k) {
+    auto [t, v] = data_[k]->load(cfg.columns);
+    for (auto& f : t.flights()) train.add(f);
+    for (auto& f : v.flights()) val.add(f);
+    train.set_origin(train.origin() + " + " + t.origin());
+    val.set_origin(val.origin() + " + " + v.origin());
+  }
   // Throws (and the round is retried after more data) while no sequence fits.
   Training run(std::move(cfg), std::move(train), std::move(val), base);
   trained_at_samples_ = n;

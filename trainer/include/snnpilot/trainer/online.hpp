@@ -116,6 +116,10 @@ struct OnlineEvent {
 class OnlineTrainer {
  public:
   OnlineTrainer(OnlineDataset& data, OnlineOptions options, std::function<void(const OnlineEvent&)> on_round);
+  /// Trains on the union of several datasets (a fleet: one per vehicle, so that each file holds one
+  /// vehicle's flight); `min_new_samples` counts over all of them. None may be null.
+  OnlineTrainer(std::vector<OnlineDataset*> data, OnlineOptions options,
+                std::function<void(const OnlineEvent&)> on_round);
   ~OnlineTrainer();
   void start();
   void stop();
@@ -134,7 +138,8 @@ class OnlineTrainer {
  private:
   void loop();
   void round();
-  OnlineDataset& data_;
+  std::uint64_t samples() const;
+  std::vector<OnlineDataset*> data_;
   OnlineOptions o_;
   std::function<void(const OnlineEvent&)> on_round_;
   std::optional<snn::NetworkParams> published_;
