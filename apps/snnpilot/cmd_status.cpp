@@ -17,9 +17,13 @@ namespace {
 using namespace snnpilot;
 using Clock = std::chrono::steady_clock;
 
+// The profile pipelines/air.xml and ground.xml use (shared memory only): a participant without it would not
+// discover them.
+const char* const kPipelinesProfile = SNNPILOT_SOURCE_DIR "/config/dds_one_host.xml";
+
 struct StatusOptions {
   std::vector<std::string> vehicles;
-  std::string dds;
+  std::string dds = kPipelinesProfile;
   int domain = -1;
   double wait_s = 3.0;
   bool follow = false;
@@ -30,7 +34,7 @@ std::atomic<bool> g_interrupted{false};
 
 void run_status(const StatusOptions& o) {
   framework::DdsConfig cfg;
-  if (!o.dds.empty()) cfg.profiles_file = framework::resolve_profiles_file(o.dds, "");
+  cfg.profiles_file = framework::resolve_profiles_file(o.dds, "");
   cfg.domain_id = o.domain >= 0 ? o.domain : framework::domain_from_env(0);
 
   std::mutex out;
@@ -60,7 +64,7 @@ void run_status(const StatusOptions& o) {
     std::lock_guard<std::mutex> lock(out);
     if (rows.empty()) {
       std::printf(
-          "no component on %s within %.1f s (is a pipeline running, on the same --domain and --dds?)\n",
+          "no component on %s within %.1f s (is a pipeline running, on the same --domain? with another --dds profile, e.g. config/dds_default.xml?)\n",
           where.c_str(), o.wait_s);
     } else {
       std::printf("%zu component(s) on %s:\n%s", rows.size(), where.c_str(),

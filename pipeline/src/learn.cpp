@@ -89,8 +89,6 @@ TrainResult train_network(const TrainJob& o) {
   if (o.recipe.empty() || o.out.empty()) throw Error("train: --recipe and --out are required");
   const char* px = o.prefix.c_str();
   TrainConfig cfg = load_recipe(o.recipe, o.sets);
-  FlightSet train = load_union(o.data, cfg.train_folder, cfg.columns);
-  FlightSet val = load_union(o.data, cfg.validation_folder, cfg.columns);
   const std::string ckpt = o.checkpoint.empty() ? o.out + ".ckpt" : o.checkpoint;
   snn::NetworkParams initial;
   if (!o.init.empty()) {
@@ -99,9 +97,15 @@ TrainResult train_network(const TrainJob& o) {
       throw Error(SourceLocation{o.init, 0}, "holds a " + std::string(snn::to_string(initial.kind)) +
                                                  " network but the recipe (" + o.recipe + ") trains a " +
                                                  std::string(snn::to_string(cfg.kind)));
+    // Its weights were learned on its own scalings: the data is scaled (and the blob written) with them.
+    const std::string differ = adopt_scales_of(initial, cfg);
+    if (!differ.empty())
+      std::printf("%strain: --init %s keeps its own scales: %s\n", px, o.init.c_str(), differ.c_str());
   } else {
     initial = initial_params(cfg);
   }
+  FlightSet train = load_union(o.data, cfg.train_folder, cfg.columns);
+  FlightSet val = load_union(o.data, cfg.validation_folder, cfg.columns);
   const std::size_t train_samples = train.samples(), val_samples = val.samples();
   if (!std::filesystem::path(o.out).parent_path().empty())
     std::filesystem::create_directories(std::filesystem::path(o.out).parent_path());

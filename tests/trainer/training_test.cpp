@@ -341,5 +341,34 @@ TEST(Training, TheIntegratorPhaseNeedsIntegratorsAndTheSequenceStartRemoval) {
   }
 }
 
+TEST(Training, FineTuningKeepsTheNetworksOwnScalesAndSaysWhichDifferedFromTheRecipe) {
+  // GIVEN a network trained with a gyro.x scale of 0.2 and a roll output scale of 0.04, and a recipe
+  // that says 0.01 and 0.05 (as the online recipe does for a network trained with estimator.xml)
+  TrainConfig cfg = small_config();
+  snn::NetworkParams p = initial_params(cfg);
+  p.input_scale[0] = 0.2f;
+  p.output_scale[1] = 0.04f;
+  p.name = "first_round";
+  cfg.columns.input_scales[0] = 0.01f;
+  cfg.columns.output_scales[1] = 0.05f;
+  // WHEN the recipe adopts the network's scales
+  const std::string note = adopt_scales_of(p, cfg);
+  // THEN the note names both with both values, and the data and the trained blob use the network's
+  EXPECT_THAT(note, HasSubstr("gyro.x 0.2 (recipe 0.01)"));
+  EXPECT_THAT(note, HasSubstr("stateEstimate.roll 0.04 (recipe 0.05)"));
+  EXPECT_EQ(cfg.columns.input_scales[0], 0.2f);
+  EXPECT_EQ(cfg.columns.output_scales[1], 0.04f);
+  EXPECT_EQ(cfg.model_name, "first_round");
+  cfg.epochs = 1;
+  Training run(cfg, delay_task(cfg, 1, 400, 1), delay_task(cfg, 1, 400, 2), p);
+  while (!run.done()) run.run_epoch();
+  const snn::NetworkParams out = run.best_params();
+  EXPECT_EQ(out.input_scale[0], 0.2f);
+  EXPECT_EQ(out.output_scale[1], 0.04f);
+  EXPECT_EQ(out.name, "first_round");
+  // AND a network whose scales are the recipe's gives no note
+  EXPECT_EQ(adopt_scales_of(out, cfg), "");
+}
+
 }  // namespace
 }  // namespace snnpilot::trainer

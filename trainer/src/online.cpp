@@ -289,13 +289,7 @@ void OnlineTrainer::round() {
   const bool fresh = !flying && !published_;
   // A network that flies keeps its own scales and name: they are part of what it learned.
   TrainConfig cfg = o_.config;
-  if (!fresh) {
-    cfg.columns.input_scales.assign(base.input_scale.data(),
-                                    base.input_scale.data() + base.input_scale.size());
-    cfg.columns.output_scales.assign(base.output_scale.data(),
-                                     base.output_scale.data() + base.output_scale.size());
-    if (!base.name.empty()) cfg.model_name = base.name;
-  }
+  if (!fresh) adopt_scales_of(base, cfg);
   auto [train, val] = data_.front()->load(cfg.columns);
   for (std::size_t k = 1; k < data_.size(); ++k) {
     auto [t, v] = data_[k]->load(cfg.columns);

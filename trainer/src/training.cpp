@@ -149,6 +149,27 @@ snn::NetworkParams initial_params(const TrainConfig& cfg) {
   return p;
 }
 
+std::string adopt_scales_of(const snn::NetworkParams& p, TrainConfig& cfg) {
+  std::string note;
+  auto adopt = [&](const snn::Vector& have, std::vector<float>& recipe,
+                   const std::vector<std::string>& names) {
+    for (int k = 0; k < have.size(); ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      if (i < recipe.size() && recipe[i] != have[k]) {
+        char one[160];
+        std::snprintf(one, sizeof one, "%s%s %g (recipe %g)", note.empty() ? "" : ", ",
+                      i < names.size() ? names[i].c_str() : "?", have[k], recipe[i]);
+        note += one;
+      }
+    }
+    recipe.assign(have.data(), have.data() + have.size());
+  };
+  adopt(p.input_scale, cfg.columns.input_scales, cfg.columns.inputs);
+  adopt(p.output_scale, cfg.columns.output_scales, cfg.columns.outputs);
+  if (!p.name.empty()) cfg.model_name = p.name;
+  return note;
+}
+
 Training::Training(TrainConfig cfg, FlightSet train, FlightSet validation, snn::NetworkParams initial)
     : cfg_(std::move(cfg)), base_(std::move(initial)) {
   check_fits(base_, "the initial parameters");

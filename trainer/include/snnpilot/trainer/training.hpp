@@ -51,6 +51,10 @@ struct EpochRecord {
 /// A fresh network for the recipe: the paper's init (snn::init_params) with the recipe's sizes, seed,
 /// integrators and scalings.
 snn::NetworkParams initial_params(const TrainConfig& cfg);
+/// Fine-tuning `p`: the recipe takes the network's own input and output scales and its name, which are part
+/// of what it learned (Training gives the blob the recipe's). Returns a note naming the scales that differed
+/// from the recipe's ("" when none did).
+std::string adopt_scales_of(const snn::NetworkParams& p, TrainConfig& cfg);
 
 class Training {
  public:
