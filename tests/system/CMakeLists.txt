@@ -5,3 +5,11 @@ snnpilot_add_gtest(NAME system_tests
                    TIMEOUT 180)
 target_include_directories(system_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/framework)
 add_dependencies(system_tests snnpilot)
+
+# The online loop end to end (a first-round network trained in the test, the default air and ground
+# pipelines, the step test before and after): about a minute each.
+snnpilot_add_gtest(NAME online_loop_tests SOURCES online_loop_test.cpp
+                   LIBS snnpilot::framework snnpilot::snn_runtime
+                   TIMEOUT 300)
+target_include_directories(online_loop_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/framework)
+add_dependencies(online_loop_tests snnpilot)

@@ -2,3 +2,4 @@
 # The closed-loop check of a candidate flies the in-process simulator's step test (snnpilot::pipeline).
 snnpilot_add_component(NAME snnpilot_trainer_component SOURCES trainer_component.cpp
                        LIBS snnpilot::trainer snnpilot::pipeline snnpilot::snn_control)
+target_compile_definitions(snnpilot_trainer_component PRIVATE SNNPILOT_SOURCE_DIR="${SNNPILOT_SOURCE_DIR}")

@@ -12,6 +12,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <sstream>
 
@@ -81,6 +82,17 @@ std::vector<std::string> parse_vehicles(const std::string& s) {
   return out;
 }
 
+// A relative recipe path names a file from where the pipeline runs, else one of the project's own
+// (`trainer/recipes/merged_online.xml` then works from any folder).
+std::string find_recipe(const std::string& path) {
+  namespace fs = std::filesystem;
+  if (path.empty() || fs::path(path).is_absolute() || fs::exists(path)) return path;
+  const fs::path shipped = fs::path(SNNPILOT_SOURCE_DIR) / path;
+  if (fs::exists(shipped)) return shipped.string();
+  throw Error("recipe `" + path + "`: no such file here (" + fs::current_path().string() +
+              ") nor in the project (" + std::string(SNNPILOT_SOURCE_DIR) + "); give its path");
+}
+
 class TrainerComponent : public framework::Component {
  public:
   static ParamTable parameters() {
@@ -88,7 +100,10 @@ class TrainerComponent : public framework::Component {
         param_required("dataset_dir", ParamType::String,
                        "folder of the append-only dataset (Train/, Validation/; with `vehicles`, one "
                        "subfolder per vehicle)"),
-        param_required("recipe", ParamType::String, "training recipe XML (trainer/recipes/*.xml)"),
+        param_required(
+            "recipe", ParamType::String,
+            "training recipe XML (a relative path not found from here is looked up in the project: "
+            "trainer/recipes/*.xml)"),
         param_string("set", "", "recipe overrides, `key=value;key=value` (epochs is per training round)"),
         param_int(
             "min_new_samples", 15000, "samples", 1, 1e9,
@@ -120,7 +135,8 @@ class TrainerComponent : public framework::Component {
  protected:
   void on_configure() override {
     const std::string dir = params().get_string("dataset_dir");
-    base_config_ = load_recipe(params().get_string("recipe"), split_overrides(params().get_string("set")));
+    base_config_ =
+        load_recipe(find_recipe(params().get_string("recipe")), split_overrides(params().get_string("set")));
     kind_ = base_config_.kind;
     check_runs_ = static_cast<int>(params().get_int("check_runs"));
     check_seed_ = static_cast<std::uint64_t>(params().get_int("check_seed"));
