@@ -115,7 +115,7 @@ class TrainerComponent : public framework::Component {
                      "flying: wait for the network on `weights_flying` and fine-tune it; last: the last "
                      "published model in dataset_dir, else a fresh network",
                      {"flying", "last"}),
-        param_int("check_runs", 3, "runs", 0, 100,
+        param_int("check_runs", 10, "runs", 0, 100,
                   "seeded attitude step tests the candidate and the flying network fly before a candidate "
                   "goes up (0: validation loss alone; an estimator trainer needs 0)"),
         param_int("check_seed", 50001, "", 0, 1e9, "seed of the first check run (then +1, +2, ...)"),
