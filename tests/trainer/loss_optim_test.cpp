@@ -95,6 +95,8 @@ TEST(Loss, GradientMatchesFiniteDifferences) {
   o.smooth_l1_weight = 0.3;
   o.smooth_l1_beta = 0.5;
   o.pearson_weight = 0.7;
+  o.lowpass_weight = 0.9;
+  o.lowpass_tau_ms = 6.0;
   o.skip_steps = 3;
   Mat<double> g;
   // WHEN the analytic gradient is taken, with this batch as the first of a batch of 5 sequences
@@ -110,6 +112,32 @@ TEST(Loss, GradientMatchesFiniteDifferences) {
     y.data()[k] = y0;
     EXPECT_NEAR(g.data()[k], (lp - lm) / (2 * h), 1e-7) << "element " << k;
   }
+}
+
+TEST(Loss, TheLowPassTermWeighsABiasAndNotTheNoise) {
+  // GIVEN 1 output, 200 steps: an error of a constant 0.5, or of ±0.5 alternating every step
+  const int T = 200;
+  const Mat<double> tgt = sine(1, T, 1, 0.0);
+  Mat<double> bias = tgt, noise = tgt;
+  bias.array() += 0.5;
+  for (int t = 0; t < T; ++t) noise(0, t) += t % 2 ? 0.5 : -0.5;
+  LossOptions o;
+  o.mse_weight = 0.0;
+  o.pearson_weight = 0.0;
+  o.lowpass_weight = 1.0;
+  o.lowpass_tau_ms = 10.0;  // a = e^-0.2
+  // WHEN both are scored THEN the MSE would be 0.25 for both, but the low-pass term is the filtered bias
+  const double a = std::exp(-0.2);
+  double z = 0.0, want = 0.0;
+  for (int t = 0; t < T; ++t) z = a * z + (1 - a) * 0.5, want += z * z / T;
+  EXPECT_NEAR(sequence_loss<double>(bias, tgt, T, 1, 1, o, nullptr).lowpass, want, 1e-12);
+  // AND the alternating error is mostly filtered out: (1 − a)/(1 + a) of its amplitude remains
+  const double left = (1 - a) / (1 + a) * 0.5;
+  EXPECT_NEAR(sequence_loss<double>(noise, tgt, T, 1, 1, o, nullptr).lowpass, left * left,
+              0.1 * left * left);
+  EXPECT_LT(sequence_loss<double>(noise, tgt, T, 1, 1, o, nullptr).lowpass, 0.02 * want);
+  // AND its weight enters the total
+  EXPECT_NEAR(sequence_loss<double>(bias, tgt, T, 1, 1, o, nullptr).total(o), want, 1e-12);
 }
 
 struct Quadratic {

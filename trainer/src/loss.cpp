@@ -64,6 +64,31 @@ LossValue sequence_loss(const Mat<S>& y, const Mat<S>& target, int steps, int ba
       }
     }
   }
+  if (o.lowpass_weight != 0.0) {
+    // z_t = a·z_{t−1} + (1 − a)·d_t from z = 0 before the first scored step; L = Σ z² / n_el. Backward:
+    // dL/dz_t = 2·z_t/n_el + a·dL/dz_{t+1}, dL/dd_t = (1 − a)·dL/dz_t.
+    const double a = std::exp(-2.0 / std::max(o.lowpass_tau_ms, 1e-3));
+    std::vector<double> z(static_cast<std::size_t>(steps));
+    for (int b = 0; b < batch; ++b) {
+      const int skip = skip_of(b);
+      for (int k = 0; k < n_out; ++k) {
+        double zt = 0.0;
+        for (int t = skip; t < steps; ++t) {
+          const Eigen::Index c = static_cast<Eigen::Index>(t) * batch + b;
+          zt = a * zt + (1.0 - a) * (double(y(k, c)) - double(target(k, c)));
+          z[static_cast<std::size_t>(t)] = zt;
+          r.lowpass += zt * zt / n_el;
+        }
+        if (!grad) continue;
+        double gz = 0.0;
+        for (int t = steps - 1; t >= skip; --t) {
+          const Eigen::Index c = static_cast<Eigen::Index>(t) * batch + b;
+          gz = 2.0 * z[static_cast<std::size_t>(t)] / n_el + a * gz;
+          (*grad)(k, c) += static_cast<S>(o.lowpass_weight * (1.0 - a) * gz);
+        }
+      }
+    }
+  }
   if (o.pearson_weight == 0.0) return r;
   for (int b = 0; b < batch; ++b) {
     const int skip = skip_of(b), scored = steps - skip;

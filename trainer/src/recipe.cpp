@@ -49,9 +49,11 @@ const ParamTable& recipe_table() {
                    "tensors not trained, comma-separated: names (ctrl.l1.w_rec) or members (leak_i)"),
       // Data.
       param_string("inputs", "", "input columns in network order (empty: the network's, spec.hpp)"),
-      param_string("input_scales", "", "network input = column × scale, per input (empty: docs/method.md §2)"),
+      param_string("input_scales", "",
+                   "network input = column × scale, per input (empty: docs/method.md §2)"),
       param_string("outputs", "", "target columns in network order (empty: the network's)"),
-      param_string("output_scales", "", "network output = column × scale, per output (empty: docs/method.md §2)"),
+      param_string("output_scales", "",
+                   "network output = column × scale, per output (empty: docs/method.md §2)"),
       param_string("integral_columns", "",
                    "per output, the PID integral: a column or a sum of `gain * column` terms joined by + "
                    "(empty: the network's target_subtract)"),
@@ -86,6 +88,11 @@ const ParamTable& recipe_table() {
                    "spiking per step − activity_target)² where positive (0: off)"),
       param_double("activity_target", 0.15, "fraction", 0.0, 1.0,
                    "spiking fraction a layer may reach without penalty (paper: about 0.15)"),
+      param_double(
+          "loss_lowpass", 0.0, "", 0.0, 1e6,
+          "weight of the low-pass error: the mean square of the error through a first-order low-pass "
+          "of lowpass_ms (its slow part: a bias held over a hold; 0: off)"),
+      param_double("lowpass_ms", 200.0, "ms", 2.0, 1e5, "time constant of loss_lowpass's low-pass"),
       param_int("integrator_epochs", 0, "epochs", 0, 100000,
                 "epochs before `epochs` that train only the integrator neurons' input weights and readout, "
                 "on the integral columns' change since each sequence's start (needs integral_removal="
@@ -222,7 +229,9 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
   c.loss.smooth_l1_weight = p.get_double("loss_smooth_l1");
   c.loss.smooth_l1_beta = p.get_double("smooth_l1_beta");
   c.loss.pearson_weight = p.get_double("loss_pearson");
-  if (c.loss.mse_weight + c.loss.smooth_l1_weight + c.loss.pearson_weight <= 0)
+  c.loss.lowpass_weight = p.get_double("loss_lowpass");
+  c.loss.lowpass_tau_ms = p.get_double("lowpass_ms");
+  if (c.loss.mse_weight + c.loss.smooth_l1_weight + c.loss.pearson_weight + c.loss.lowpass_weight <= 0)
     throw Error(where("loss_mse"), "every loss weight is 0: nothing to train");
   c.loss.activity_weight = p.get_double("loss_activity");
   c.loss.activity_target = p.get_double("activity_target");

@@ -6,7 +6,13 @@
 //   activity   mean over sequences of Σ_layers max(0, r − r*)², r the fraction of a layer's LIF neurons
 //              that spike per step over the sequence (integrator neurons not counted: their rate is the
 //              integral they carry), r* the target; computed by the engine from the spikes
-//   total      w_mse·MSE + w_l1·smooth-L1 + w_p·(1 − ρ̄) + w_a·activity   (the paper: MSE + ½(1 − ρ))
+//   low-pass   mean over steps ≥ skip, sequences and outputs of z², z the error d = y − ŷ through a
+//   first-order
+//              low-pass started at zero at the first scored step (z ← a·z + (1 − a)·d, a = exp(−2 ms / τ)):
+//              the slow part of the error (a bias held over a hold), which the per-step terms weigh no more
+//              than the spike noise a closed loop filters out anyway
+//   total      w_mse·MSE + w_l1·smooth-L1 + w_p·(1 − ρ̄) + w_a·activity + w_lp·low-pass
+//              (the paper: MSE + ½(1 − ρ))
 #pragma once
 
 #include <vector>
@@ -24,6 +30,8 @@ struct LossOptions {
   int skip_steps = 0;             ///< the first steps of every sequence are not scored (the state settles)
   double activity_weight = 0.0;   ///< w_a: weight of the activity penalty (0: off)
   double activity_target = 0.15;  ///< r*: spiking fraction per step a layer may reach without penalty
+  double lowpass_weight = 0.0;    ///< w_lp: weight of the low-pass error term (0: off)
+  double lowpass_tau_ms = 200.0;  ///< τ of its low-pass
 };
 
 /// The parts of a loss. Parts of chunks of one batch add up (each is already divided by the batch's
@@ -33,18 +41,20 @@ struct LossValue {
   double smooth_l1 = 0.0;
   double rho = 0.0;       ///< mean Pearson correlation (a chunk's share of it)
   double activity = 0.0;  ///< the activity penalty before its weight (a chunk's share); 0 when off
+  double lowpass = 0.0;   ///< the low-pass error term before its weight; 0 when off
   /// Spiking fraction per neuron and step over every layer (all neurons; a chunk's share): always from
   /// evaluate(), from loss_and_gradient() only with the penalty on (0 otherwise).
   double spike_rate = 0.0;
   double total(const LossOptions& o) const {
     return o.mse_weight * mse + o.smooth_l1_weight * smooth_l1 + o.pearson_weight * (1.0 - rho) +
-           o.activity_weight * activity;
+           o.activity_weight * activity + o.lowpass_weight * lowpass;
   }
   LossValue& operator+=(const LossValue& b) {
     mse += b.mse;
     smooth_l1 += b.smooth_l1;
     rho += b.rho;
     activity += b.activity;
+    lowpass += b.lowpass;
     spike_rate += b.spike_rate;
     return *this;
   }
