@@ -121,11 +121,9 @@ TEST_F(OnlineLoop, TheGroundTrainerImprovesTheNetworkTheDroneFliesAndItIsSwapped
   EXPECT_LE(end.engagements, start.engagements);
   EXPECT_LE(end.crashes, start.crashes);
   std::printf(
-      "[ figures ] online loop, one vehicle: v1 -> v%llu in a 110 s lockstep flight (%zu rounds accepted, "
-      "%zu "
-      "rejected); step test seeds 1-10: RMSE %.3f -> %.3f deg, fallback engagements %lld -> %lld, crashes %d "
-      "-> "
-      "%d\n",
+      "[ figures ] online loop, one vehicle: v1 -> v%llu in a 110 s lockstep flight (rounds accepted %zu, "
+      "rejected %zu); step test seeds 1-10: RMSE %.3f -> %.3f deg, fallback engagements %lld -> %lld, "
+      "crashes %d -> %d\n",
       static_cast<unsigned long long>(swapped), count_of(glog, "published model version"),
       count_of(glog, "candidate rejected"), start.rmse, end.rmse, start.engagements, end.engagements,
       start.crashes, end.crashes);
