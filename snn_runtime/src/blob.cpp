@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -230,6 +231,8 @@ std::string_view to_string(BlobIssue issue) {
   switch (issue) {
     case BlobIssue::truncated:
       return "truncated";
+    case BlobIssue::too_large:
+      return "too large";
     case BlobIssue::bad_magic:
       return "bad magic";
     case BlobIssue::unknown_format_version:
@@ -391,6 +394,11 @@ BlobReport validate_blob(std::span<const std::uint8_t> b, const NetworkParams* r
   BlobReport r;
   auto fail = [&](BlobIssue i, std::string m) { r.problems.push_back({i, std::move(m)}); };
   const std::uint64_t size = b.size();
+  if (size > kMaxBlobBytes) {
+    fail(BlobIssue::too_large, "blob is " + std::to_string(size) + " bytes, more than the " +
+                                   std::to_string(kMaxBlobBytes) + " (64 MiB) a blob may have");
+    return r;
+  }
   if (size < kMagic.size() || std::memcmp(b.data(), kMagic.data(), kMagic.size()) != 0) {
     if (size >= kMagic.size() || (size > 0 && std::memcmp(b.data(), kMagic.data(), size) != 0)) {
       fail(BlobIssue::bad_magic,
@@ -651,10 +659,31 @@ std::vector<std::uint8_t> attach_signature(std::span<const std::uint8_t> blob,
 // ---------------------------------------------------------------------------------------------- files
 
 std::vector<std::uint8_t> read_file_bytes(const std::string& path) {
+  const std::string cap = std::to_string(kMaxBlobBytes) + " bytes (64 MiB) a blob may have";
+  const auto too_large = [&](std::uint64_t n) {
+    return SnnError("`" + path + "` is " + std::to_string(n) + " bytes, more than the " + cap +
+                    ": not read (is it a blob?)");
+  };
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(path, ec)) {
+    const auto n = std::filesystem::file_size(path, ec);
+    if (!ec && n > kMaxBlobBytes) throw too_large(n);
+  }
   std::ifstream f(path, std::ios::binary);
   if (!f) throw SnnError("cannot open `" + path + "` for reading: " + std::strerror(errno));
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  // Read at most one byte past the cap: a device or pipe that never ends is refused, not read forever.
+  std::vector<std::uint8_t> bytes;
+  constexpr std::size_t kChunk = 1 << 16;
+  while (f) {
+    const std::size_t at = bytes.size();
+    if (at > kMaxBlobBytes)
+      throw SnnError("`" + path + "` goes on past the " + cap + ": not read further (is it a blob?)");
+    bytes.resize(at + kChunk);
+    f.read(reinterpret_cast<char*>(bytes.data() + at), static_cast<std::streamsize>(kChunk));
+    bytes.resize(at + static_cast<std::size_t>(f.gcount()));
+  }
   if (f.bad()) throw SnnError("error reading `" + path + "`");
+  if (bytes.size() > kMaxBlobBytes) throw too_large(bytes.size());
   return bytes;
 }
 

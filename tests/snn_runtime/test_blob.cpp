@@ -332,5 +332,35 @@ TEST(Blob, FilesAreWrittenAndErrorsNameTheFile) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Blob, NothingLargerThanABlobMayBeIsRead) {
+  // GIVEN a sparse file one byte over the cap, and a device that never ends
+  const auto dir = std::filesystem::temp_directory_path() / ("snnw_big_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string big = (dir / "big.snnw").string();
+  write_file_bytes(big, write_blob(small_params()));
+  std::filesystem::resize_file(big, blob_format::kMaxBlobBytes + 1);
+  // WHEN they are read THEN each is refused with the cap named, the sparse file by its size unread
+  for (const std::string& path : {big, std::string("/dev/zero")}) {
+    try {
+      read_file_bytes(path);
+      ADD_FAILURE() << path << " was read";
+    } catch (const SnnError& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("64 MiB"), std::string::npos) << e.what();
+    }
+  }
+  // AND a blob over the cap that arrives in memory (a message) is rejected as too large, unparsed
+  Bytes b = write_blob(small_params());
+  b.resize(blob_format::kMaxBlobBytes + 1);
+  const BlobReport r = validate_blob(b);
+  ASSERT_EQ(r.problems.size(), 1u);
+  EXPECT_EQ(r.problems[0].issue, BlobIssue::too_large);
+  EXPECT_FALSE(r.contents.has_value());
+  // AND a file of exactly the cap is read whole (and found to be no blob only then: its tail is zeros)
+  std::filesystem::resize_file(big, blob_format::kMaxBlobBytes);
+  EXPECT_EQ(read_file_bytes(big).size(), blob_format::kMaxBlobBytes);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace snnpilot::snn

@@ -35,6 +35,10 @@ inline constexpr std::uint8_t kDtypeFloat32 = 1;
 inline constexpr std::uint32_t kMaxTensors = 256;
 inline constexpr std::uint32_t kMaxRank = 4;
 inline constexpr std::uint64_t kMaxTensorElements = 1ull << 26;  ///< 256 MB of float32
+/// The largest blob read or accepted: 64 MiB (the paper's merged network is 0.3 MB; the largest network the
+/// trainer's recipe ranges allow, three layers of 1000 with two recurrent, about 20 MB). A larger file is
+/// refused without reading past this, whatever it is (a device, a pipe, a sparse file).
+inline constexpr std::uint64_t kMaxBlobBytes = 64ull << 20;
 }  // namespace blob_format
 
 enum class BlobIssue {
@@ -54,6 +58,7 @@ enum class BlobIssue {
   unexpected_tensor,  ///< a tensor the model kind does not have
   shape_mismatch,     ///< shapes that do not fit the network (or the running one)
   stale_version,      ///< not newer than the running parameter set
+  too_large,          ///< larger than kMaxBlobBytes
 };
 
 std::string_view to_string(BlobIssue issue);
