@@ -3,6 +3,9 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <functional>
 #include <string>
 
@@ -19,6 +22,35 @@ struct CommandGroup {
 
 /// Registers a group of subcommands; called from static initialisers in cmd_*.cpp.
 int register_commands(int order, std::string name, CommandAdder add);
+
+/// A finite number in [lo, hi]. (CLI::Range lets `nan` through, since every comparison with NaN is false,
+/// and `inf` through an open top.)
+inline CLI::Validator finite_range(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        if (s.empty() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi)
+          return "`" + s + "` is not a number in [" + CLI::detail::to_string(lo) + ", " +
+                 CLI::detail::to_string(hi) + "]";
+        return std::string();
+      },
+      "FLOAT in [" + CLI::detail::to_string(lo) + " - " + CLI::detail::to_string(hi) + "]");
+}
+
+/// A whole number in [0, hi] written as digits only: an unsigned option would take `-1` as 2^64 - 1.
+inline CLI::Validator whole_upto(std::uint64_t hi) {
+  return CLI::Validator(
+      [hi](std::string& s) -> std::string {
+        const bool digits = !s.empty() && s.find_first_not_of("0123456789") == std::string::npos;
+        if (!digits || s.size() > 19 || std::strtoull(s.c_str(), nullptr, 10) > hi)
+          return "`" + s + "` is not a whole number in [0, " + std::to_string(hi) + "]";
+        return std::string();
+      },
+      "UINT in [0 - " + std::to_string(hi) + "]");
+}
+/// Model versions and seeds: at most 2^53 (exact in a double, so JSON and status values carry them).
+inline constexpr std::uint64_t kMaxVersionOrSeed = 1ull << 53;
 
 /// The process exit code a subcommand's callback sets (0 when it never does).
 void set_exit_code(int code);

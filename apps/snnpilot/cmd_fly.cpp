@@ -393,7 +393,8 @@ void run_record(const RecordOptions& o, const char* command = "record") {
 void run_sim_config() {
   std::printf("<?xml version=\"1.0\"?>\n");
   std::printf(
-      "<!-- The simulated Crazyflie (35 g Teensy-deck airframe), docs/method.md section 4. Every parameter of\n"
+      "<!-- The simulated Crazyflie (35 g Teensy-deck airframe), docs/method.md section 4. Every parameter "
+      "of\n"
       "     bridge_crazyflie/sim/src/params.cpp, with its default; a file given to the sim-config option may "
       "list any subset.\n"
       "     Regenerate with: snnpilot sim-config > config/crazyflie_teensy.xml -->\n");
@@ -421,7 +422,8 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
     add_flight_options(c, o->f, "off");
     c->add_option("--profile", o->profile,
                   "step, hover, manual, position, or a CSV file t,roll,pitch,yaw_rate[,thrust]");
-    c->add_option("--seconds", o->seconds, "simulated seconds (default: the profile's length)");
+    c->add_option("--seconds", o->seconds, "simulated seconds (default: the profile's length)")
+        ->check(cli::finite_range(0.002, 1e6));
     c->add_option("--log", o->log, "write the flight as a training log (Crazyflie column names)");
     c->add_option("--commander-set", o->commander_sets,
                   "override a commander parameter, e.g. step.t0_s=7 (repeatable; components/commander)");
@@ -444,9 +446,10 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
     auto* c = root.add_subcommand(
         "record", "the expert flies the manual profile; write a Train/Validation/Test dataset");
     add_flight_options(c, o->f, "paper");
-    c->add_option("--minutes", o->minutes, "simulated minutes in total")->check(CLI::Range(0.01, 10000.0));
+    c->add_option("--minutes", o->minutes, "simulated minutes in total")
+        ->check(cli::finite_range(0.01, 10000.0));
     c->add_option("--flight-minutes", o->flight_minutes, "length of one flight (one file)")
-        ->check(CLI::Range(0.01, 1000.0));
+        ->check(cli::finite_range(0.01, 1000.0));
     c->add_option("--out", o->out, "dataset folder (Train/, Validation/, Test/ inside)");
     c->add_option(
         "--commander-set", o->commander_sets,
@@ -465,9 +468,10 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
         "--data B --init CTRL.snnw`, then `snnpilot merge`)");
     add_flight_options(c, o->f, "off");
     o->f.controller = "snn";
-    c->add_option("--minutes", o->minutes, "simulated minutes in total")->check(CLI::Range(0.01, 10000.0));
+    c->add_option("--minutes", o->minutes, "simulated minutes in total")
+        ->check(cli::finite_range(0.01, 10000.0));
     c->add_option("--flight-minutes", o->flight_minutes, "length of one flight (one file)")
-        ->check(CLI::Range(0.01, 1000.0));
+        ->check(cli::finite_range(0.01, 1000.0));
     c->add_option("--out", o->out, "dataset folder (Train/, Validation/, Test/ inside)");
     c->add_flag("--fallback,!--no-fallback", o->fallback,
                 "fly the PID while a rate error exceeds 35 deg/s, as the firmware fork (default on)");

@@ -86,10 +86,10 @@ SNNPILOT_CLI_COMMANDS(55, "integrator-task", [](CLI::App& root) {
   s->add_option("--steps", c->o.steps, "steps per sequence, state reset at its start (default 600)")
       ->check(CLI::Range(10, 100000));
   s->add_option("--lr", c->o.lr, "RAdam learning rate, both variants (default 4e-3)")
-      ->check(CLI::Range(1e-8, 10.0));
+      ->check(cli::finite_range(1e-8, 10.0));
   s->add_option("--free-leak", c->o.free_leak,
                 "the free variant's initial sigma(raw leak), both leaks (default 0.98: tau ~ 50 steps)")
-      ->check(CLI::Range(1e-6, 0.999999));
+      ->check(cli::finite_range(1e-6, 0.999999));
   s->add_option("--threads", c->o.threads, "threads over the batch (default 2)")->check(CLI::Range(1, 256));
   s->add_flag("--quiet", c->quiet, "no progress lines");
   s->callback([c] {

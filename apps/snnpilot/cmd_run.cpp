@@ -40,7 +40,7 @@ void add_common_options(CLI::App* cmd, RunOptions& o) {
                   "vehicle namespace of the topics (rt/<vehicle>/<topic>; default cf1)");
   cmd->add_option("--seconds", o.seconds,
                   "stop after this many seconds (default: until Ctrl-C or a component ends the run)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(finite_range(0.0, 1e7));
 }
 
 // --set COMPONENT.PARAM=VALUE: one parameter of one component of the pipeline, checked against the

@@ -64,7 +64,8 @@ void run_status(const StatusOptions& o) {
     std::lock_guard<std::mutex> lock(out);
     if (rows.empty()) {
       std::printf(
-          "no component on %s within %.1f s (is a pipeline running, on the same --domain? with another --dds profile, e.g. config/dds_default.xml?)\n",
+          "no component on %s within %.1f s (is a pipeline running, on the same --domain? with another --dds "
+          "profile, e.g. config/dds_default.xml?)\n",
           where.c_str(), o.wait_s);
     } else {
       std::printf("%zu component(s) on %s:\n%s", rows.size(), where.c_str(),
@@ -102,10 +103,10 @@ SNNPILOT_CLI_COMMANDS(12, "status", [](CLI::App& root) {
   c->add_option("--domain", o->domain, "DDS domain id (default $SNNPILOT_DOMAIN_ID, else 0)")
       ->check(CLI::Range(0, 232));
   c->add_option("--wait-s", o->wait_s, "listen this long before printing the table (s)")
-      ->check(CLI::Range(0.1, 600.0));
+      ->check(cli::finite_range(0.1, 600.0));
   c->add_flag("-f,--follow", o->follow, "after the table, print every status received");
   c->add_option("--seconds", o->seconds, "with --follow: stop after this long (s; default: until Ctrl-C)")
-      ->check(CLI::Range(0.0, 1e7));
+      ->check(cli::finite_range(0.0, 1e7));
   c->callback([o] { run_status(*o); });
 });
 

@@ -130,19 +130,22 @@ void add_weights(CLI::App& root) {
   auto* weights = root.add_subcommand("weights", "Create, inspect and check .snnw parameter blobs");
   weights->require_subcommand(1);
 
-  auto* init =
-      weights->add_subcommand("init", "Write a randomly initialised network (paper sizes, docs/method.md §1)");
+  auto* init = weights->add_subcommand(
+      "init", "Write a randomly initialised network (paper sizes, docs/method.md §1)");
   auto kind = std::make_shared<std::string>();
   auto seed = std::make_shared<std::uint64_t>(1);
   auto version = std::make_shared<std::uint64_t>(1);
   auto activity = std::make_shared<double>(kDefaultActivity);
   auto out = std::make_shared<std::string>();
   init->add_option("--kind", *kind, "estimator | controller | merged")->required();
-  init->add_option("--seed", *seed, "random seed (same seed, same bytes)");
-  init->add_option("--version", *version, "model version written in the blob");
+  init->add_option("--seed", *seed, "random seed (same seed, same bytes)")
+      ->check(snnpilot::cli::whole_upto(snnpilot::cli::kMaxVersionOrSeed));
+  init->add_option("--version", *version, "model version written in the blob")
+      ->check(snnpilot::cli::whole_upto(snnpilot::cli::kMaxVersionOrSeed));
   init->add_option("--activity", *activity,
                    "scale each layer's random weights so this fraction spikes on synthetic flight inputs "
-                   "(0: plain Kaiming init)");
+                   "(0: plain Kaiming init)")
+      ->check(snnpilot::cli::finite_range(0.0, 1.0));
   init->add_option("--out", *out, "output .snnw file")->required();
   init->callback([=] {
     const auto k = parse_network_kind(*kind);
@@ -199,7 +202,8 @@ void add_merge(CLI::App& root) {
   merge_cmd->add_option("EST", *est, "estimator .snnw")->required();
   merge_cmd->add_option("CTRL", *ctrl, "controller .snnw")->required();
   merge_cmd->add_option("--out", *out, "merged .snnw")->required();
-  merge_cmd->add_option("--version", *version, "model version (default: the larger input version)");
+  merge_cmd->add_option("--version", *version, "model version (default: the larger input version)")
+      ->check(snnpilot::cli::whole_upto(snnpilot::cli::kMaxVersionOrSeed));
   merge_cmd->callback([=] {
     NetworkParams m = merge(load_or_explain(*est), load_or_explain(*ctrl));
     if (*version) m.version = *version;

@@ -154,9 +154,9 @@ SNNPILOT_CLI_COMMANDS(41, "weights trust", [](CLI::App& root) {
     c->add_option("--domain", o->domain, "DDS domain id (default $SNNPILOT_DOMAIN_ID, else 0)")
         ->check(CLI::Range(0, 232));
     c->add_option("--wait-s", o->wait_s, "wait this long for a subscriber, and for acknowledgements (s)")
-        ->check(CLI::Range(0.0, 600.0));
+        ->check(cli::finite_range(0.0, 600.0));
     c->add_option("--linger-s", o->linger_s, "stay this long after the write, serving late joiners (s)")
-        ->check(CLI::Range(0.0, 1e6));
+        ->check(cli::finite_range(0.0, 1e6));
     c->add_flag("--force", o->force, "push even a blob that fails validation (to test receivers)");
     c->callback([o] { run_push(*o); });
   }

@@ -116,4 +116,28 @@ TEST_F(Cli, BadBlobsExitNonZeroNamingTheFileAndTheProblem) {
   EXPECT_NE(r.out.find("has 1 layers (130)"), std::string::npos) << r.out;
 }
 
+TEST_F(Cli, NumbersThatWouldWrapOrNeverEndAreRefusedWithTheirRange) {
+  // GIVEN values an unsigned or a plain range check lets through: -1 (wraps to 2^64 - 1), nan, inf, -5
+  for (const auto& [args, want] : std::vector<std::pair<std::string, std::string>>{
+           {"weights init --kind merged --version -1 --out " + path("v.snnw"),
+            "`-1` is not a whole number in [0, 9007199254740992]"},
+           {"weights init --kind merged --seed 1e3 --out " + path("v.snnw"), "`1e3` is not a whole number"},
+           {"weights init --kind merged --activity nan --out " + path("v.snnw"),
+            "`nan` is not a number in [0, 1]"},
+           {"fly --seconds nan", "`nan` is not a number in [0.002, 1e+06]"},
+           {"fly --seconds inf", "`inf` is not a number"},
+           {"fly --seconds -5", "`-5` is not a number"},
+           {"record --minutes nan --out " + path("d"), "`nan` is not a number in [0.01, 10000]"}}) {
+    // WHEN the command runs THEN it stops before doing anything, naming the value and the allowed range
+    const RunResult r = run(args);
+    EXPECT_NE(r.code, 0) << args;
+    EXPECT_NE(r.out.find(want), std::string::npos) << args << "\n" << r.out;
+  }
+  EXPECT_FALSE(std::filesystem::exists(path("v.snnw")));
+  EXPECT_FALSE(std::filesystem::exists(path("d")));
+  // AND the largest allowed version is written as given
+  ASSERT_EQ(run("weights init --kind controller --version 9007199254740992 --out " + path("v.snnw")).code, 0);
+  EXPECT_NE(run("weights info " + path("v.snnw")).out.find("version 9007199254740992"), std::string::npos);
+}
+
 }  // namespace
