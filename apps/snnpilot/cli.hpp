@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <filesystem>
 #include <functional>
+#include <stdexcept>
 #include <string>
 
 namespace snnpilot::cli {
@@ -51,6 +53,30 @@ inline CLI::Validator whole_upto(std::uint64_t hi) {
 }
 /// Model versions and seeds: at most 2^53 (exact in a double, so JSON and status values carry them).
 inline constexpr std::uint64_t kMaxVersionOrSeed = 1ull << 53;
+
+/// Refuses an output that would replace or sit inside what the command reads: `out` (given as
+/// `out_option`) must not be the same path as any input, nor a folder holding one, nor inside an input
+/// folder. Paths are compared after resolving `.`, `..` and links, so `./a.snnw` and `a.snnw` are the same.
+inline void refuse_overwrite(const std::string& out_option, const std::string& out,
+                             const std::vector<std::pair<std::string, std::string>>& inputs) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path o = fs::weakly_canonical(out, ec);
+  for (const auto& [option, in] : inputs) {
+    if (in.empty()) continue;
+    const fs::path i = fs::weakly_canonical(in, ec);
+    const auto within = [](const fs::path& inner, const fs::path& outer) {
+      auto a = inner.begin(), b = outer.begin();
+      for (; b != outer.end(); ++a, ++b)
+        if (a == inner.end() || *a != *b) return false;
+      return true;
+    };
+    if (within(o, i) || within(i, o))
+      throw std::runtime_error(out_option + " " + out + " would " + (o == i ? "overwrite" : "mix with") +
+                               " " + option + " " + in +
+                               ", which this command reads; write it somewhere else");
+  }
+}
 
 /// The process exit code a subcommand's callback sets (0 when it never does).
 void set_exit_code(int code);

@@ -141,6 +141,13 @@ struct FlyOptions {
 };
 
 void run_fly(const FlyOptions& o) {
+  if (!o.log.empty()) {
+    std::vector<std::pair<std::string, std::string>> inputs{{"--model", o.f.model},
+                                                            {"--estimator", o.f.estimator}};
+    if (std::filesystem::exists(o.profile)) inputs.emplace_back("--profile", o.profile);
+    for (const auto& c : o.f.sim_configs) inputs.emplace_back("--sim-config", c);
+    cli::refuse_overwrite("--log", o.log, inputs);
+  }
   auto controller = make_controller(o.f);
   const sim::SimParams sp = load_sim(o.f);
   const sim::Simulator sim(sp);

@@ -87,6 +87,7 @@ SNNPILOT_CLI_COMMANDS(51, "relabel", [](CLI::App& root) {
   c->add_option("--data", *in, "dataset folder (Train/, Validation/, Test/)")->required();
   c->add_option("--out", *out, "new dataset folder")->required();
   c->callback([=] {
+    cli::refuse_overwrite("--out", *out, {{"--data", *in}, {"--estimator", *est}});
     const auto r = pipeline::relabel_estimates(*est, *in, *out);
     std::printf(
         "relabel: %d flights, %llu rows -> %s; network vs complementary filter RMSE roll %.2f deg, pitch "

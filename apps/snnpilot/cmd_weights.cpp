@@ -205,6 +205,7 @@ void add_merge(CLI::App& root) {
   merge_cmd->add_option("--version", *version, "model version (default: the larger input version)")
       ->check(snnpilot::cli::whole_upto(snnpilot::cli::kMaxVersionOrSeed));
   merge_cmd->callback([=] {
+    snnpilot::cli::refuse_overwrite("--out", *out, {{"the estimator", *est}, {"the controller", *ctrl}});
     NetworkParams m = merge(load_or_explain(*est), load_or_explain(*ctrl));
     if (*version) m.version = *version;
     save_blob_file(*out, m);
@@ -251,6 +252,7 @@ void add_prune(CLI::App& root) {
       throw std::runtime_error(
           "--select refit ranks neurons by the refit's residual, so it needs the refit; drop --no-refit or "
           "use --select contribution");
+    snnpilot::cli::refuse_overwrite("--out", *out, {{"the model", *model}});
     const NetworkParams p = load_or_explain(*model);
     const std::vector<int> target = sizes->empty() ? default_prune_sizes(p.kind) : parse_sizes(*sizes);
     if (*n_seq < 1 || *steps < 1) throw std::runtime_error("--sequences and --steps must be at least 1");

@@ -2,6 +2,7 @@
 // publishing one on the `weights` topic by hand.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <thread>
@@ -26,6 +27,12 @@ struct KeygenOptions {
 };
 
 void run_keygen(const KeygenOptions& o) {
+  // A second keygen on the same name would replace the secret key every signed blob depends on.
+  for (const char* ext : {".key", ".pub"})
+    if (std::filesystem::exists(o.out + ext))
+      throw Error(o.out + ext +
+                  " exists: keygen never replaces a key (blobs signed with it would no longer "
+                  "verify); move it away or choose another --out");
   const auto key = snn_control::generate_key();
   snn_control::save_key_pair(o.out, key);
   std::printf("wrote %s.key (secret, mode 0600: keep it on the ground station) and %s.pub (public)\n",

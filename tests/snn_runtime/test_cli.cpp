@@ -140,4 +140,37 @@ TEST_F(Cli, NumbersThatWouldWrapOrNeverEndAreRefusedWithTheirRange) {
   EXPECT_NE(run("weights info " + path("v.snnw")).out.find("version 9007199254740992"), std::string::npos);
 }
 
+TEST_F(Cli, AnOutputNeverReplacesWhatTheCommandReads) {
+  // GIVEN an estimator, a controller, a profile CSV, a dataset folder and a key pair
+  ASSERT_EQ(run("weights init --kind estimator --out " + path("est.snnw")).code, 0);
+  ASSERT_EQ(run("weights init --kind controller --out " + path("ctrl.snnw")).code, 0);
+  std::ofstream(path("p.csv")) << "t,roll,pitch,yaw_rate\n0,0,0,0\n1,5,0,0\n";
+  std::filesystem::create_directories(path("D") + "/Train");
+  ASSERT_EQ(run("keygen --out " + path("k")).code, 0);
+  const auto est = snnpilot::snn::read_file_bytes(path("est.snnw"));
+  const auto key = snnpilot::snn::read_file_bytes(path("k.key"));
+  const auto profile = snnpilot::snn::read_file_bytes(path("p.csv"));
+  // WHEN a command is told to write over one of its inputs (also through ./ or into an input folder)
+  for (const auto& [args, want] : std::vector<std::pair<std::string, std::string>>{
+           {"merge " + path("est.snnw") + " " + path("ctrl.snnw") + " --out " + dir_.string() + "/./est.snnw",
+            "would overwrite the estimator"},
+           {"prune " + path("est.snnw") + " --out " + path("est.snnw"), "would overwrite the model"},
+           {"fly --profile " + path("p.csv") + " --log " + path("p.csv"), "would overwrite --profile"},
+           {"relabel --estimator " + path("est.snnw") + " --data " + path("D") + " --out " + path("D") +
+                "/new",
+            "would mix with --data"},
+           {"keygen --out " + path("k"), "k.key exists: keygen never replaces a key"}}) {
+    // THEN it stops with the reason, and the input is as it was
+    const RunResult r = run(args);
+    EXPECT_NE(r.code, 0) << args;
+    EXPECT_NE(r.out.find(want), std::string::npos) << args << "\n" << r.out;
+  }
+  EXPECT_EQ(snnpilot::snn::read_file_bytes(path("est.snnw")), est);
+  EXPECT_EQ(snnpilot::snn::read_file_bytes(path("k.key")), key);
+  EXPECT_EQ(snnpilot::snn::read_file_bytes(path("p.csv")), profile);
+  EXPECT_FALSE(std::filesystem::exists(path("D") + "/new"));
+  // AND an output beside the inputs is written
+  EXPECT_EQ(run("merge " + path("est.snnw") + " " + path("ctrl.snnw") + " --out " + path("m.snnw")).code, 0);
+}
+
 }  // namespace
