@@ -114,6 +114,13 @@ void NetworkParams::check() const {
   expect_vector(output_scale, static_cast<long>(sp.outputs.size()), "output_scale", fix);
   expect_finite(input_scale, "input_scale");
   expect_finite(output_scale, "output_scale");
+  for (Eigen::Index k = 0; k < input_scale.size(); ++k) {
+    if (input_scale[k] == 0.0f) {
+      throw ShapeError("tensor `input_scale` is 0 for input `" + sp.inputs[static_cast<std::size_t>(k)].name +
+                       "` (the network sees the signal times it: 0 blinds it); use " +
+                       std::to_string(sp.inputs[k].scale));
+    }
+  }
   for (Eigen::Index k = 0; k < output_scale.size(); ++k) {
     if (output_scale[k] == 0.0f) {
       throw ShapeError("tensor `output_scale` is 0 for output `" +

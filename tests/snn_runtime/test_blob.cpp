@@ -362,5 +362,32 @@ TEST(Blob, NothingLargerThanABlobMayBeIsRead) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Blob, AnInputScaleOfZeroIsRejectedThoughTheBlobIsWellFormed) {
+  // GIVEN a valid blob whose input_scale[2] is then set to 0, with the checksum made valid again (a blob
+  // that only a hand or a bug makes: write_blob refuses such parameters)
+  NetworkParams p = small_params();
+  Bytes b = write_blob(p);
+  const BlobReport good = validate_blob(b);
+  ASSERT_TRUE(good.ok());
+  std::size_t at = 0;
+  for (const auto& t : good.contents->tensors)
+    if (t.name == "input_scale") at = t.offset + 2 * sizeof(float);
+  ASSERT_GT(at, 0u);
+  std::memset(b.data() + at, 0, sizeof(float));
+  fix_checksum(b);
+  // WHEN validated THEN it is rejected, naming the tensor, the input and the scale to use, with no network
+  const BlobReport r = validate_blob(b);
+  ASSERT_FALSE(r.ok());
+  EXPECT_FALSE(r.params.has_value());
+  EXPECT_NE(r.summary().find("tensor `input_scale` is 0 for input `" + p.spec().inputs[2].name + "`"),
+            std::string::npos)
+      << r.summary();
+  // AND write_blob refuses the same parameters; a negative scale (a sensor mounted the other way) flies
+  p.input_scale[2] = 0.0f;
+  EXPECT_THROW(write_blob(p), ShapeError);
+  p.input_scale[2] = -0.5f;
+  EXPECT_TRUE(validate_blob(write_blob(p)).ok());
+}
+
 }  // namespace
 }  // namespace snnpilot::snn
