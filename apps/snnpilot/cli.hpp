@@ -60,17 +60,21 @@ inline constexpr std::uint64_t kMaxVersionOrSeed = 1ull << 53;
 inline void refuse_overwrite(const std::string& out_option, const std::string& out,
                              const std::vector<std::pair<std::string, std::string>>& inputs) {
   namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::path o = fs::weakly_canonical(out, ec);
+  const auto resolved = [](const std::string& p) {  // links resolved where it can, else just made absolute
+    std::error_code ec;
+    const fs::path r = fs::weakly_canonical(p, ec);
+    return ec ? fs::absolute(p).lexically_normal() : r;
+  };
+  const auto within = [](const fs::path& inner, const fs::path& outer) {
+    auto a = inner.begin(), b = outer.begin();
+    for (; b != outer.end(); ++a, ++b)
+      if (a == inner.end() || *a != *b) return false;
+    return true;
+  };
+  const fs::path o = resolved(out);
   for (const auto& [option, in] : inputs) {
     if (in.empty()) continue;
-    const fs::path i = fs::weakly_canonical(in, ec);
-    const auto within = [](const fs::path& inner, const fs::path& outer) {
-      auto a = inner.begin(), b = outer.begin();
-      for (; b != outer.end(); ++a, ++b)
-        if (a == inner.end() || *a != *b) return false;
-      return true;
-    };
+    const fs::path i = resolved(in);
     if (within(o, i) || within(i, o))
       throw std::runtime_error(out_option + " " + out + " would " + (o == i ? "overwrite" : "mix with") +
                                " " + option + " " + in +

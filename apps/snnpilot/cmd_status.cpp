@@ -3,12 +3,10 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <iostream>
 #include <mutex>
 #include <thread>
 
 #include "cli.hpp"
-#include "snnpilot/common/error.hpp"
 #include "snnpilot/framework/container.hpp"
 #include "snnpilot/framework/status_monitor.hpp"
 
@@ -99,7 +97,8 @@ SNNPILOT_CLI_COMMANDS(12, "status", [](CLI::App& root) {
       "values and last error; --follow prints every status as it arrives. Exit 2 when none is found");
   c->add_option("--vehicle", o->vehicles, "only this vehicle namespace (repeatable; default: all)");
   c->add_option("--dds", o->dds,
-                "Fast DDS XML profiles file (the pipelines' one, e.g. config/dds_two_hosts.xml)");
+                "Fast DDS XML profiles file the pipelines run with (default config/dds_one_host.xml, as "
+                "air.xml and ground.xml; config/dds_two_hosts.xml across machines)");
   c->add_option("--domain", o->domain, "DDS domain id (default $SNNPILOT_DOMAIN_ID, else 0)")
       ->check(CLI::Range(0, 232));
   c->add_option("--wait-s", o->wait_s, "listen this long before printing the table (s)")

@@ -665,15 +665,18 @@ std::vector<std::uint8_t> read_file_bytes(const std::string& path) {
                     ": not read (is it a blob?)");
   };
   std::error_code ec;
+  std::uintmax_t known = 0;  // a regular file's size: refused unread when too large, else reserved
   if (std::filesystem::is_regular_file(path, ec)) {
     const auto n = std::filesystem::file_size(path, ec);
     if (!ec && n > kMaxBlobBytes) throw too_large(n);
+    if (!ec) known = n;
   }
   std::ifstream f(path, std::ios::binary);
   if (!f) throw SnnError("cannot open `" + path + "` for reading: " + std::strerror(errno));
   // Read at most one byte past the cap: a device or pipe that never ends is refused, not read forever.
   std::vector<std::uint8_t> bytes;
   constexpr std::size_t kChunk = 1 << 16;
+  bytes.reserve(static_cast<std::size_t>(known) + kChunk);
   while (f) {
     const std::size_t at = bytes.size();
     if (at > kMaxBlobBytes)

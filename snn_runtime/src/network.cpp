@@ -114,20 +114,18 @@ void NetworkParams::check() const {
   expect_vector(output_scale, static_cast<long>(sp.outputs.size()), "output_scale", fix);
   expect_finite(input_scale, "input_scale");
   expect_finite(output_scale, "output_scale");
-  for (Eigen::Index k = 0; k < input_scale.size(); ++k) {
-    if (input_scale[k] == 0.0f) {
-      throw ShapeError("tensor `input_scale` is 0 for input `" + sp.inputs[static_cast<std::size_t>(k)].name +
-                       "` (the network sees the signal times it: 0 blinds it); use " +
-                       std::to_string(sp.inputs[k].scale));
-    }
-  }
-  for (Eigen::Index k = 0; k < output_scale.size(); ++k) {
-    if (output_scale[k] == 0.0f) {
-      throw ShapeError("tensor `output_scale` is 0 for output `" +
-                       sp.outputs[static_cast<std::size_t>(k)].name + "` (outputs are divided by it); use " +
-                       std::to_string(sp.outputs[k].scale));
-    }
-  }
+  // A scale of 0 blinds the network to an input, or divides an output by 0.
+  const auto nonzero = [](const Vector& v, const auto& columns, const char* tensor, const char* what,
+                          const char* why) {
+    for (Eigen::Index k = 0; k < v.size(); ++k)
+      if (v[k] == 0.0f)
+        throw ShapeError("tensor `" + std::string(tensor) + "` is 0 for " + what + " `" +
+                         columns[static_cast<std::size_t>(k)].name + "` (" + why + "); use " +
+                         std::to_string(columns[static_cast<std::size_t>(k)].scale));
+  };
+  nonzero(input_scale, sp.inputs, "input_scale", "input",
+          "the network sees the signal times it: 0 blinds it");
+  nonzero(output_scale, sp.outputs, "output_scale", "output", "outputs are divided by it");
   if (layers.size() != sp.layers.size()) {
     throw ShapeError("a " + std::string(to_string(kind)) + " network has " +
                      std::to_string(sp.layers.size()) + " layers but these parameters have " +

@@ -39,10 +39,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path work_dir(const std::string& name) {
-  const auto d = fs::temp_directory_path() / ("snnpilot_airground_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return fresh_dir("snnpilot_airground_", name);
 }
 
 void run_ok(const std::vector<std::string>& argv, const fs::path& log) {

@@ -21,10 +21,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path work_dir(const std::string& name) {
-  const auto d = fs::temp_directory_path() / ("snnpilot_online_loop_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return fresh_dir("snnpilot_online_loop_", name);
 }
 
 // The step test's figures on seeds 1..10 (not the trainer's check seeds, 50001...).
@@ -47,6 +44,14 @@ StepFigures steptest(const std::string& model, const fs::path& dir, const std::s
     f.engagements = std::stoll(m[1].str());
   if (std::regex_search(out, m, std::regex("crashes ([0-9]+) of"))) f.crashes = std::stoi(m[1].str());
   return f;
+}
+
+// The network after the loop flies the step test better than before: lower RMSE, no more fallback
+// engagements, no more crashes.
+void expect_better(const StepFigures& start, const StepFigures& end) {
+  EXPECT_LT(end.rmse, start.rmse);
+  EXPECT_LE(end.engagements, start.engagements);
+  EXPECT_LE(end.crashes, start.crashes);
 }
 
 // The highest version the air log says was swapped in (1: none).
@@ -117,9 +122,7 @@ TEST_F(OnlineLoop, TheGroundTrainerImprovesTheNetworkTheDroneFliesAndItIsSwapped
   const std::uint64_t published = snn::load_blob_file(model).version;
   ASSERT_EQ(published, swapped) << "the last published version was not swapped in before the flight ended";
   const StepFigures end = steptest(model, dir, "end");
-  EXPECT_LT(end.rmse, start.rmse);
-  EXPECT_LE(end.engagements, start.engagements);
-  EXPECT_LE(end.crashes, start.crashes);
+  expect_better(start, end);
   std::printf(
       "[ figures ] online loop, one vehicle: v1 -> v%llu in a 110 s lockstep flight (rounds accepted %zu, "
       "rejected %zu); step test seeds 1-10: RMSE %.3f -> %.3f deg, fallback engagements %lld -> %lld, "
@@ -164,13 +167,12 @@ TEST_F(OnlineLoop, TwoVehiclesFeedOneTrainerAndBothFlyTheFleetModel) {
   const std::uint64_t sa = last_swapped(air_a->err()), sb = last_swapped(air_b->err());
   EXPECT_GE(sa, 2u) << air_a->err();
   EXPECT_GE(sb, 2u) << air_b->err();
-  EXPECT_THAT(air_a->err(), HasSubstr("0 misses"));
-  EXPECT_THAT(air_b->err(), HasSubstr("0 misses"));
+  EXPECT_THAT(air_a->err(), HasSubstr("simulated 55000 steps, 0 misses"));
+  EXPECT_THAT(air_b->err(), HasSubstr("simulated 55000 steps, 0 misses"));
   // AND the fleet model flies the step test better than the network both started with
   const std::string model = (dir / "online" / "model.snnw").string();
   const StepFigures end = steptest(model, dir, "end");
-  EXPECT_LT(end.rmse, start.rmse);
-  EXPECT_LE(end.engagements, start.engagements);
+  expect_better(start, end);
   std::printf(
       "[ figures ] online loop, two vehicles, one fleet model: a v1 -> v%llu, b v1 -> v%llu, model v%llu; "
       "step "

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
@@ -98,6 +99,14 @@ class Process {
   std::optional<int> exit_code_;
   std::string out_path_, err_path_;
 };
+
+/// An empty folder for one test: <tmp>/<prefix><pid>/<name>, whatever an earlier run left there removed.
+inline std::filesystem::path fresh_dir(const std::string& prefix, const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / (prefix + std::to_string(::getpid())) / name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
 
 inline std::string snnpilot_binary() {
   return std::string(SNNPILOT_BINARY_DIR) + "/bin/snnpilot";

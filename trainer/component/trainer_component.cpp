@@ -65,12 +65,8 @@ std::vector<std::string> split_overrides(const std::string& s) {
 // The vehicle names of `vehicles` ("cf1, cf2"): letters, digits and '_', no duplicates. Empty: none.
 std::vector<std::string> parse_vehicles(const std::string& s) {
   std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
-    if (b == std::string::npos) throw Error("vehicles=\"" + s + "\": an empty name (write `cf1, cf2`)");
-    item = item.substr(b, e - b + 1);
+  for (const std::string& item : split_list(s)) {
+    if (item.empty()) throw Error("vehicles=\"" + s + "\": an empty name (write `cf1, cf2`)");
     for (const char c : item)
       if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_')
         throw Error("vehicles=\"" + s + "\": `" + item +

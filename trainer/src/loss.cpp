@@ -68,7 +68,8 @@ LossValue sequence_loss(const Mat<S>& y, const Mat<S>& target, int steps, int ba
     // z_t = a·z_{t−1} + (1 − a)·d_t from z = 0 before the first scored step; L = Σ z² / n_el. Backward:
     // dL/dz_t = 2·z_t/n_el + a·dL/dz_{t+1}, dL/dd_t = (1 − a)·dL/dz_t.
     const double a = std::exp(-2.0 / std::max(o.lowpass_tau_ms, 1e-3));
-    std::vector<double> z(static_cast<std::size_t>(steps));
+    thread_local std::vector<double> z;  // grows once per thread, not per batch
+    z.resize(static_cast<std::size_t>(steps));
     for (int b = 0; b < batch; ++b) {
       const int skip = skip_of(b);
       for (int k = 0; k < n_out; ++k) {

@@ -7,8 +7,6 @@
 #include "snnpilot/common/xml.hpp"
 
 namespace snnpilot::trainer {
-namespace {
-
 std::vector<std::string> split_list(const std::string& s) {
   std::vector<std::string> out;
   std::string cur;
@@ -25,8 +23,6 @@ std::vector<std::string> split_list(const std::string& s) {
   if (out.size() == 1 && out[0].empty()) out.clear();
   return out;
 }
-
-}  // namespace
 
 const ParamTable& recipe_table() {
   static const ParamTable t = {

@@ -88,13 +88,8 @@ struct StatusMonitor::Impl : public DomainParticipantListener {
       {
         std::lock_guard<std::mutex> lock(m);
         const std::string topic = reader->get_topicdescription()->get_name();
-        ObservedStatus& o = latest[std::make_pair(vehicle_of(topic), s.name().to_string())];
-        o.vehicle = vehicle_of(topic);
-        o.topic = topic;
-        o.status = s;
-        o.received = std::chrono::steady_clock::now();
-        ++o.messages;
-        row = o;
+        row = ObservedStatus{vehicle_of(topic), topic, s, std::chrono::steady_clock::now()};
+        latest[std::make_pair(row.vehicle, s.name().to_string())] = row;
       }
       if (on_status) on_status(row);
     }

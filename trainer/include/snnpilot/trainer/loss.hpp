@@ -7,10 +7,9 @@
 //              that spike per step over the sequence (integrator neurons not counted: their rate is the
 //              integral they carry), r* the target; computed by the engine from the spikes
 //   low-pass   mean over steps ≥ skip, sequences and outputs of z², z the error d = y − ŷ through a
-//   first-order
-//              low-pass started at zero at the first scored step (z ← a·z + (1 − a)·d, a = exp(−2 ms / τ)):
-//              the slow part of the error (a bias held over a hold), which the per-step terms weigh no more
-//              than the spike noise a closed loop filters out anyway
+//              first-order low-pass from zero at the first scored step (z ← a·z + (1 − a)·d,
+//              a = exp(−2 ms / τ)): the slow part of the error (a bias held over a hold), which the per-step
+//              terms weigh no more than the spike noise a closed loop filters out anyway
 //   total      w_mse·MSE + w_l1·smooth-L1 + w_p·(1 − ρ̄) + w_a·activity + w_lp·low-pass
 //              (the paper: MSE + ½(1 − ρ))
 #pragma once

@@ -73,4 +73,8 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin);
 /// The recipe keys as a Markdown table (for the README and `snnpilot train --list-keys`).
 std::string describe_recipe_keys();
 
+/// `a, b ,c` → {"a", "b", "c"}: split at commas, each item trimmed; empty items kept (so a caller can
+/// refuse `a,,b`); "" → {}.
+std::vector<std::string> split_list(const std::string& s);
+
 }  // namespace snnpilot::trainer

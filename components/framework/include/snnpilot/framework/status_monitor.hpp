@@ -24,7 +24,6 @@ struct ObservedStatus {
   std::string topic;    ///< the DDS topic it came on
   msg::ComponentStatus status;
   std::chrono::steady_clock::time_point received;
-  std::uint64_t messages = 0;  ///< statuses of this component received so far
 };
 
 class StatusMonitor {

@@ -71,8 +71,8 @@ class SnnComponent : public framework::Component {
   void on_shutdown() override;
 
  private:
-  static constexpr std::size_t kRing =
-      512;  // seqs awaiting their other inputs (1 s at 500 Hz, 51 ms at 10 kHz)
+  // Seqs awaiting their other inputs (1 s at 500 Hz, 51 ms at 10 kHz).
+  static constexpr std::size_t kRing = 512;
   struct Pending {
     std::uint64_t seq = ~0ull;
     bool has_imu = false, has_setpoint = false, has_attitude = false, imu_bad = false;
