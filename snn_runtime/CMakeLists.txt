@@ -3,11 +3,13 @@
 add_library(snnpilot_snn_runtime
   src/blob.cpp
   src/crc32.cpp
+  src/filter.cpp
   src/init.cpp
   src/kernels.cpp
   src/lif.cpp
   src/merge.cpp
   src/network.cpp
+  src/pid_integral.cpp
   src/prune.cpp
   src/spec.cpp)
 add_library(snnpilot::snn_runtime ALIAS snnpilot_snn_runtime)

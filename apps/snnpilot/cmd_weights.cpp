@@ -9,8 +9,10 @@
 #include "cli.hpp"
 #include "snnpilot/pipeline/learn.hpp"
 #include "snnpilot/snn/blob.hpp"
+#include "snnpilot/snn/filter.hpp"
 #include "snnpilot/snn/init.hpp"
 #include "snnpilot/snn/merge.hpp"
+#include "snnpilot/snn/pid_integral.hpp"
 #include "snnpilot/snn/prune.hpp"
 
 namespace {
@@ -146,6 +148,20 @@ void add_weights(CLI::App& root) {
                    "scale each layer's random weights so this fraction spikes on synthetic flight inputs "
                    "(0: plain Kaiming init)")
       ->check(snnpilot::cli::finite_range(0.0, 1.0));
+  auto filter = std::make_shared<AttitudeFilterOptions>(AttitudeFilterOptions{.pairs_per_axis = 0});
+  init->add_option("--filter-pairs", filter->pairs_per_axis,
+                   "estimator: integrator pairs per axis that hold the complementary filter (snn/filter.hpp; "
+                   "the rest of the readout starts at zero, so the network is the filter; 0: none)")
+      ->check(CLI::Range(0, 32));
+  init->add_option("--filter-range", filter->range_deg, "full scale of the narrowest filter pair [deg]")
+      ->check(snnpilot::cli::finite_range(1.0, 180.0));
+  init->add_option("--filter-two-kp", filter->two_kp, "the filter's accelerometer gain twoKp [1/s]")
+      ->check(snnpilot::cli::finite_range(0.01, 100.0));
+  auto pid = std::make_shared<PidIntegralOptions>(PidIntegralOptions{.pairs = 0});
+  init->add_option("--pid-integral-pairs", pid->pairs,
+                   "controller: integrator pairs per PID integral that hold the expert's integrals "
+                   "(snn/pid_integral.hpp, the expert's default gains; 0: the paper's 10 random integrators)")
+      ->check(CLI::Range(0, 16));
   init->add_option("--out", *out, "output .snnw file")->required();
   init->callback([=] {
     const auto k = parse_network_kind(*kind);
@@ -155,6 +171,8 @@ void add_weights(CLI::App& root) {
     Rng rng(*seed);
     NetworkParams p = init_params(*k, rng);
     p.version = *version;
+    if (filter->pairs_per_axis > 0) add_attitude_filter(p, *filter);
+    if (pid->pairs > 0) add_pid_integral(p, *pid);
     if (*activity > 0) tune_activity(p, synthetic_inputs(*k, kTuneSteps, rng), *activity);
     save_blob_file(*out, p);
     std::cout << "wrote " << *out << ": " << to_string(*k) << " " << sizes_str(p.layer_sizes())

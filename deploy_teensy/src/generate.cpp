@@ -71,11 +71,11 @@ std::string frame_field(const std::string& column) {
 void check_deployable(const NetworkParams& p) {
   p.check();
   if (p.kind != snn::NetworkKind::merged) {
-    throw Error(
-        "a " + std::string(snn::to_string(p.kind)) +
-        " network cannot run on the deck: the UART frame "
-        "carries IMU and setpoints only (docs/method.md §5); deploy a merged network (`snnpilot merge EST CTRL "
-        "--out merged.snnw`, or `snnpilot weights init --kind merged`)");
+    throw Error("a " + std::string(snn::to_string(p.kind)) +
+                " network cannot run on the deck: the UART frame "
+                "carries IMU and setpoints only (docs/method.md §5); deploy a merged network (`snnpilot "
+                "merge EST CTRL "
+                "--out merged.snnw`, or `snnpilot weights init --kind merged`)");
   }
   for (const auto& c : p.spec().inputs) {
     if (frame_field(c.name).empty())
@@ -346,6 +346,7 @@ void emit_coefficients(std::ostringstream& o, const NetworkParams& p, const std:
   for (std::size_t l = 0; l < p.layers.size(); ++l) {
     const auto& L = p.layers[l];
     const int n = L.size();
+    if (L.integrator_count() == n) continue;  // only LIF updates read them (a layer of filter pairs alone)
     std::vector<float> c[3];
     for (int k = 0; k < n; ++k) {
       const snn::NeuronCoefficients nc = snn::neuron_coefficients(L, k);

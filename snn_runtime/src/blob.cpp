@@ -93,6 +93,7 @@ struct ExpectedTensor {
   std::string name;
   int layer;  // -1: network level
   const char* what;
+  bool optional = false;  // a network may go without it (LayerSpec::direct_input_optional)
 };
 
 std::vector<ExpectedTensor> expected_tensors(const NetworkSpec& sp) {
@@ -101,7 +102,7 @@ std::vector<ExpectedTensor> expected_tensors(const NetworkSpec& sp) {
     const auto& ls = sp.layers[l];
     const int li = static_cast<int>(l);
     t.push_back({ls.name + ".w_ff", li, "w_ff"});
-    if (ls.direct_input) t.push_back({ls.name + ".w_in", li, "w_in"});
+    if (ls.direct_inputs > 0) t.push_back({ls.name + ".w_in", li, "w_in", ls.direct_input_optional});
     if (ls.recurrent) t.push_back({ls.name + ".w_rec", li, "w_rec"});
     t.push_back({ls.name + ".leak_i", li, "leak_i"});
     t.push_back({ls.name + ".leak_v", li, "leak_v"});
@@ -158,7 +159,7 @@ void to_params(const BlobContents& c, BlobReport& r) {
   bool missing = false;
   for (auto& e : expected) {
     expected_names.insert(e.name);
-    if (!by_name.count(e.name)) {
+    if (!by_name.count(e.name) && !e.optional) {
       r.problems.push_back({BlobIssue::missing_tensor, "tensor `" + e.name + "` is missing; a " +
                                                            std::string(to_string(*c.kind)) +
                                                            " blob needs it (re-export the model)"});
@@ -206,7 +207,7 @@ void to_params(const BlobContents& c, BlobReport& r) {
     LifLayerParams l;
     l.name = ls.name;
     mat(ls.name + ".w_ff", l.w_ff);
-    if (ls.direct_input) mat(ls.name + ".w_in", l.w_in);
+    if (by_name.count(ls.name + ".w_in")) mat(ls.name + ".w_in", l.w_in);
     if (ls.recurrent) mat(ls.name + ".w_rec", l.w_rec);
     vec(ls.name + ".leak_i", l.leak_i);
     vec(ls.name + ".leak_v", l.leak_v);

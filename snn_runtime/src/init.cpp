@@ -1,5 +1,7 @@
 #include "snnpilot/snn/init.hpp"
 
+#include "snnpilot/snn/filter.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -72,7 +74,8 @@ NetworkParams init_params(NetworkKind kind, Rng& rng, const InitOptions& options
     LifLayerParams l;
     l.name = ls.name;
     l.w_ff = kaiming_uniform(n, prev, options.weight_gain, rng);
-    if (ls.direct_input) l.w_in = kaiming_uniform(n, n_in, options.weight_gain, rng);
+    if (ls.direct_inputs > 0 && !ls.direct_input_optional)
+      l.w_in = kaiming_uniform(n, ls.direct_inputs, options.weight_gain, rng);
     if (ls.recurrent) l.w_rec = kaiming_uniform(n, n, options.weight_gain, rng);
     l.leak_i.resize(n);
     l.leak_v.resize(n);
@@ -153,6 +156,11 @@ std::vector<float> tune_activity(NetworkParams& params, const Matrix& inputs, do
       p.w_ff = o.w_ff * static_cast<float>(g);
       p.w_in = o.w_in * static_cast<float>(g);
       p.w_rec = o.w_rec * static_cast<float>(g);
+      for (const int k : fixed_integrators(original, l)) {  // the attitude filter keeps its weights
+        p.w_ff.row(k) = o.w_ff.row(k);
+        if (p.w_in.size()) p.w_in.row(k) = o.w_in.row(k);
+        if (p.w_rec.size()) p.w_rec.row(k) = o.w_rec.row(k);
+      }
       std::vector<double> act;
       run_sequence(*CompiledNetwork::compile(params), inputs, &act);
       return act[l];

@@ -145,9 +145,9 @@ void NetworkParams::check() const {
     const long n = p.leak_i.size();
     if (n < 1) throw ShapeError("layer `" + p.name + "` has no neurons; prune to at least 1");
     expect_matrix(p.w_ff, n, prev, p.name + ".w_ff", fix);
-    if (ls.direct_input) {
-      expect_matrix(p.w_in, n, n_inputs(), p.name + ".w_in", fix);
-    } else if (p.w_in.size() != 0) {
+    if (ls.direct_inputs > 0 && !(ls.direct_input_optional && p.w_in.size() == 0)) {
+      expect_matrix(p.w_in, n, ls.direct_inputs, p.name + ".w_in", fix);
+    } else if (ls.direct_inputs == 0 && p.w_in.size() != 0) {
       throw ShapeError("layer `" + p.name + "` takes no direct input but has a `" + p.name +
                        ".w_in` tensor (" + shape_str(p.w_in.rows(), p.w_in.cols()) + "); " + fix);
     }

@@ -8,6 +8,7 @@
 #include <Eigen/Cholesky>
 
 #include "snnpilot/snn/errors.hpp"
+#include "snnpilot/snn/filter.hpp"
 #include "snnpilot/snn/init.hpp"
 
 namespace snnpilot::snn {
@@ -204,8 +205,12 @@ NetworkParams refit_with_gram(const NetworkParams& params, const std::vector<std
       if (idx < 0 || idx >= params.layers[l].size()) throw SnnError("keep_neurons: index out of range");
     const Matrix& reads = l + 1 < n ? params.layers[l + 1].w_ff : params.readout.w;
     (l + 1 < n ? fit.layers[l + 1].w_ff : fit.readout.w) = refit_columns(reads, gram[l], keep[l], ridge);
-    if (fit.layers[l].recurrent())
+    if (fit.layers[l].recurrent()) {
       fit.layers[l].w_rec = refit_columns(params.layers[l].w_rec, gram[l], keep[l], ridge);
+      // The attitude filter's rows read only each other (always kept): plain removal keeps them exact.
+      for (const int k : fixed_integrators(params, l))
+        fit.layers[l].w_rec.row(k) = params.layers[l].w_rec.row(k);
+    }
   }
   return keep_neurons(fit, keep);
 }

@@ -37,14 +37,17 @@ std::vector<ColumnSpec> torque_outputs() {
 std::vector<std::string> torque_subtract() {
   return {"pid_rate.roll_outI", "pid_rate.pitch_outI", "pid_rate.yaw_outI"};
 }
+constexpr int kImuColumns = 6;  // imu_inputs(): the leading columns of the estimator and merged inputs
+
 LayerSpec est_l1() {
-  return {"est.l1", kEstimatorL1, false, false, 0, kEstimatorLeakStd};
+  return {"est.l1", kEstimatorL1, false, 0, false, 0, false, kEstimatorLeakStd};
 }
 LayerSpec est_l2() {
-  return {"est.l2", kEstimatorL2, true, false, 0, kEstimatorLeakStd};
+  return {"est.l2", kEstimatorL2, true, kImuColumns, true, 0, true, kEstimatorLeakStd};
 }
-LayerSpec ctrl_l1(bool direct) {
-  return {"ctrl.l1", kControllerL1, true, direct, kControllerIntegrators, kControllerLeakStd};
+LayerSpec ctrl_l1(int direct_inputs) {
+  return {"ctrl.l1", kControllerL1,          true,  direct_inputs,
+          false,     kControllerIntegrators, false, kControllerLeakStd};
 }
 
 NetworkSpec make_estimator() {
@@ -54,7 +57,7 @@ NetworkSpec make_estimator() {
   s.outputs = {{"stateEstimate.pitch", "deg", kAttitudeScale}, {"stateEstimate.roll", "deg", kAttitudeScale}};
   s.target_subtract = {"", ""};
   s.layers = {est_l1(), est_l2()};
-  s.first_layer_inputs = 6;
+  s.first_layer_inputs = kImuColumns;
   return s;
 }
 
@@ -69,7 +72,7 @@ NetworkSpec make_controller() {
   s.inputs.push_back({"stateEstimate.roll", "deg", kAttitudeScale});
   s.outputs = torque_outputs();
   s.target_subtract = torque_subtract();
-  s.layers = {ctrl_l1(false)};
+  s.layers = {ctrl_l1(0)};
   s.first_layer_inputs = 8;
   return s;
 }
@@ -81,8 +84,8 @@ NetworkSpec make_merged() {
   for (auto& c : setpoint_inputs()) s.inputs.push_back(c);
   s.outputs = torque_outputs();
   s.target_subtract = torque_subtract();
-  s.layers = {est_l1(), est_l2(), ctrl_l1(true)};
-  s.first_layer_inputs = 6;  // IMU only
+  s.layers = {est_l1(), est_l2(), ctrl_l1(static_cast<int>(s.inputs.size()))};
+  s.first_layer_inputs = kImuColumns;  // IMU only
   return s;
 }
 

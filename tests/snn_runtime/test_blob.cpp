@@ -9,6 +9,7 @@
 
 #include "helpers.hpp"
 #include "snnpilot/snn/blob.hpp"
+#include "snnpilot/snn/filter.hpp"
 
 namespace snnpilot::snn {
 namespace {
@@ -65,6 +66,27 @@ TEST(Blob, RoundTripIsExactAndCanonical) {
   EXPECT_EQ(q.readout.w, p.readout.w);
   EXPECT_EQ(q.input_scale, p.input_scale);
   EXPECT_EQ(write_blob(q), bytes);
+}
+
+TEST(Blob, TheEstimatorsDirectInputIsOptionalButMustFitWhereItIs) {
+  // GIVEN an estimator without est.l2.w_in, the same with the attitude filter (which adds it), and one
+  // whose w_in reads all 9 merged inputs instead of the 6 IMU columns
+  NetworkParams plain = tuned_params(NetworkKind::estimator);
+  NetworkParams filtered = plain;
+  add_attitude_filter(filtered, {.pairs_per_axis = 2});
+  NetworkParams wide = filtered;
+  wide.layers[1].w_in = Matrix::Zero(wide.layers[1].size(), 9);
+  // THEN both read back as written, and the wide one is refused naming the tensor and its shape
+  EXPECT_EQ(read_blob(write_blob(plain)).layers[1].w_in.size(), 0);
+  const NetworkParams back = read_blob(write_blob(filtered));
+  EXPECT_EQ(back.layers[1].w_in, filtered.layers[1].w_in);
+  EXPECT_EQ(back.layers[1].w_in.cols(), 6);
+  try {
+    wide.check();
+    FAIL() << "a 9-column est.l2.w_in passed";
+  } catch (const ShapeError& e) {
+    EXPECT_NE(std::string(e.what()).find("est.l2.w_in"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Blob, HeaderAndTableFollowTheDocumentedLayout) {

@@ -5,7 +5,9 @@
 
 #include "helpers.hpp"
 #include "snnpilot/snn/errors.hpp"
+#include "snnpilot/snn/filter.hpp"
 #include "snnpilot/snn/merge.hpp"
+#include "snnpilot/snn/pid_integral.hpp"
 
 namespace snnpilot::snn {
 namespace {
@@ -23,9 +25,14 @@ class MergeComposition : public ::testing::TestWithParam<int> {};
 // network, and requires flips to stay rare. Every other step must agree to float rounding.
 TEST_P(MergeComposition, MergedTorquesEqualTheEstimatorControllerCompositionOver10000RandomSteps) {
   // GIVEN an estimator and a controller spiking like trained networks, and their merge
+  // (seeds 5 and 6: with the hand-set integrator pairs, the estimator's direct input among them)
   const int seed = GetParam();
-  const NetworkParams& ep = tuned_params(NetworkKind::estimator, 100 + seed);
-  const NetworkParams& cp = tuned_params(NetworkKind::controller, 200 + seed);
+  NetworkParams ep = tuned_params(NetworkKind::estimator, 100 + seed);
+  NetworkParams cp = tuned_params(NetworkKind::controller, 200 + seed);
+  if (seed >= 5) {
+    add_attitude_filter(ep, {.pairs_per_axis = 4});
+    add_pid_integral(cp, {.pairs = 1});
+  }
   auto est = CompiledNetwork::compile(ep);
   auto ctrl = CompiledNetwork::compile(cp);
   auto merged = CompiledNetwork::compile(merge(ep, cp));
@@ -96,7 +103,7 @@ TEST_P(MergeComposition, MergedTorquesEqualTheEstimatorControllerCompositionOver
   RecordProperty("max_relative_torque_difference", std::to_string(max_rel));
 }
 
-INSTANTIATE_TEST_SUITE_P(Seeds, MergeComposition, ::testing::Values(1, 2, 3, 4));
+INSTANTIATE_TEST_SUITE_P(Seeds, MergeComposition, ::testing::Values(1, 2, 3, 4, 5, 6));
 
 TEST(Merge, WeightsFollowThePaperEquation) {
   // GIVEN an estimator and a controller

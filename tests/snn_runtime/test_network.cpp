@@ -194,7 +194,7 @@ TEST(Spec, ColumnsUseCrazyflieLogNamesAndReferenceScalings) {
   const NetworkSpec& m = network_spec(NetworkKind::merged);
   EXPECT_EQ(m.inputs.size(), 9u);
   EXPECT_EQ(m.layers.size(), 3u);
-  EXPECT_TRUE(m.layers[2].direct_input);
+  EXPECT_EQ(m.layers[2].direct_inputs, 9);
 }
 
 TEST(Init, SameSeedSameParametersDifferentSeedDifferent) {

@@ -227,12 +227,13 @@ TEST(MultiProcess, HotReloadOf100BlobsDuringALockstepFlight) {
   // THEN no step was missed: the bridge counted no miss, and every step has exactly one torque, in order
   const std::string log = flight.err();
   EXPECT_THAT(log, HasSubstr("simulated " + std::to_string(kSteps) + " steps, 0 misses"));
-  // (the SNN's stale-input neutral commands, sent when the imu pauses for imu_deadline_ms — a starved
-  // machine — repeat the last seq; the bridge ignores them; they are counted and left out of the order)
+  // (the SNN's stale-input neutral commands sent when the imu pauses for imu_deadline_ms — a starved
+  // machine — repeat the last seq; the bridge ignores them; they are counted and left out of the order.
+  // One for an imu reading out of range — the random network may tumble — answers that step's seq.)
   std::vector<msg::TorqueCommand> got;
   std::size_t stale = 0;
   for (const auto& t : torques.got()) {
-    if (t.flags() & kTorqueStaleInput)
+    if ((t.flags() & kTorqueStaleInput) && !got.empty() && t.seq() <= got.back().seq())
       ++stale;
     else
       got.push_back(t);

@@ -248,7 +248,7 @@ TEST(Recipe, BadValuesNameFileLineAndRange) {
 TEST(Recipe, SynapseTimeConstantsSpreadLogUniformlyOverTheLifNeurons) {
   // GIVEN the estimator recipe with time constants from 4 ms to 2 s
   const std::string dir = std::string(SNNPILOT_SOURCE_DIR) + "/trainer/recipes/";
-  const TrainConfig c = load_recipe(dir + "estimator.xml", {"synapse_tau_ms=4, 2000", "integrators=5"});
+  const TrainConfig c = load_recipe(dir + "estimator.xml", {"synapse_tau_ms=4, 2000", "filter_pairs=1"});
   // WHEN a fresh network is made
   const snn::NetworkParams p = initial_params(c);
   // THEN in every layer the LIF neurons' current leaks σ = exp(−2 ms/τ) run from τ = 4 ms to 2 s
@@ -263,8 +263,9 @@ TEST(Recipe, SynapseTimeConstantsSpreadLogUniformlyOverTheLifNeurons) {
     const double r = taus[1] / taus[0];
     EXPECT_NEAR(taus[taus.size() / 2 + 1] / taus[taus.size() / 2], r, 1e-3 * r);
   }
-  // AND the integrator neurons keep their fixed dynamics (their raw leaks are not what runs)
-  EXPECT_EQ(p.layers.back().integrator_count(), 5);
+  // AND the integrator neurons (the filter's 2 × 2 pairs) keep their fixed dynamics (their raw leaks are not
+  // what runs)
+  EXPECT_EQ(p.layers.back().integrator_count(), 4);
 }
 
 }  // namespace

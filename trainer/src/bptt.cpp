@@ -141,6 +141,13 @@ struct BpttWorker<S>::Impl {
     if (y.rows() != a.n_outputs || y.cols() != cols) y.resize(a.n_outputs, cols);
   }
 
+  // The leading input columns a layer's direct input reads (LayerSpec::direct_inputs).
+  View<S> leading_inputs(const LayerTensors<S>& t) const {
+    View<S> v = view<S>(*inputs);
+    v.rows = static_cast<int>(t.w_in.cols());
+    return v;
+  }
+
   void forward_layer(int l) {
     LayerWork<S>& w = layers[static_cast<std::size_t>(l)];
     const LayerTensors<S>& t = params->layers[static_cast<std::size_t>(l)];
@@ -150,7 +157,7 @@ struct BpttWorker<S>::Impl {
     View<S> xv = view<S>(x);
     if (l == 0) xv.rows = static_cast<int>(t.w_ff.cols());
     product<S>(false, view<S>(t.w_ff), false, xv, S(0), view<S>(w.cur));
-    if (t.w_in.size()) product<S>(false, view<S>(t.w_in), false, view<S>(*inputs), S(1), view<S>(w.cur));
+    if (t.w_in.size()) product<S>(false, view<S>(t.w_in), false, leading_inputs(t), S(1), view<S>(w.cur));
     const int B = batch;
     const int n = w.n;
     const S h_over_s = static_cast<S>(options.surrogate.height / options.surrogate.slope);
@@ -263,7 +270,7 @@ struct BpttWorker<S>::Impl {
     View<S> xv = view<S>(x);
     if (l == 0) xv.rows = static_cast<int>(t.w_ff.cols());
     product<S>(false, view<S>(gI), true, xv, S(1), view<S>(g.w_ff));
-    if (t.w_in.size()) product<S>(false, view<S>(gI), true, view<S>(*inputs), S(1), view<S>(g.w_in));
+    if (t.w_in.size()) product<S>(false, view<S>(gI), true, leading_inputs(t), S(1), view<S>(g.w_in));
     if (rec && steps > 1) {
       const Eigen::Index m = static_cast<Eigen::Index>(steps - 1) * B;
       product<S>(false, view<S>(gI.rightCols(m)), true, view<S>(w.s.leftCols(m)), S(1), view<S>(g.w_rec));

@@ -34,6 +34,31 @@ const ParamTable& recipe_table() {
       param_int("integrators", -1, "neurons", -1, 1000,
                 "integrator neurons in the last layer (-1: the paper's 10 in the controller, none in the "
                 "estimator)"),
+      param_int("filter_pairs", 0, "pairs", 0, 32,
+                "estimator: integrator-neuron pairs per axis in est.l2 that hold the complementary filter "
+                "and are never trained (snn_runtime/filter.hpp; 0: none)"),
+      param_double("filter_range_deg", snn::AttitudeFilterOptions{}.range_deg, "deg", 1.0, 180.0,
+                   "full scale (one spike per step) of the narrowest filter pair"),
+      param_double("filter_two_kp", snn::AttitudeFilterOptions{}.two_kp, "1/s", 0.01, 100.0,
+                   "the filter's accelerometer gain twoKp (the expert's mahony.two_kp)"),
+      param_int("pid_integral_pairs", 0, "pairs", 0, 16,
+                "controller: integrator-neuron pairs per PID integral in ctrl.l1 that hold the expert's "
+                "attitude and rate integrals (snn_runtime/pid_integral.hpp; 0: none, the paper's trained "
+                "integrators); needs integral_path=separate"),
+      param_double("pid_attitude_range", snn::PidIntegralOptions{}.attitude_range, "deg*s", 0.01, 1000.0,
+                   "full scale of an attitude-integral pair"),
+      param_double("pid_rate_range", snn::PidIntegralOptions{}.rate_range, "deg", 0.01, 1000.0,
+                   "full scale of a rate-integral pair"),
+      param_double("pid_attitude_kp", snn::PidIntegralOptions{}.attitude_kp, "1/s", 0.0, 1000.0,
+                   "the expert's roll/pitch attitude P gain (attitude.roll_kp)"),
+      param_double("pid_attitude_ki", snn::PidIntegralOptions{}.attitude_ki, "1/s^2", 0.0, 1000.0,
+                   "the expert's roll/pitch attitude I gain (attitude.roll_ki)"),
+      param_double("pid_rate_kp", snn::PidIntegralOptions{}.rate_kp, "1/(deg/s)", 0.0, 1e5,
+                   "the expert's roll/pitch rate P gain (rate.roll_kp)"),
+      param_double("pid_rate_ki", snn::PidIntegralOptions{}.rate_ki, "1/deg", 0.0, 1e5,
+                   "the expert's roll/pitch rate I gain (rate.roll_ki)"),
+      param_double("pid_yaw_rate_ki", snn::PidIntegralOptions{}.yaw_rate_ki, "1/deg", 0.0, 1e5,
+                   "the expert's yaw rate I gain (rate.yaw_ki)"),
       param_double("weight_gain", 1.0, "", 0.01, 100.0,
                    "multiplies the Kaiming-uniform bound of the initial weights"),
       param_double("init_activity", 0.0, "fraction", 0.0, 0.9,
@@ -274,6 +299,36 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
   c.seed = static_cast<std::uint64_t>(p.get_int("seed"));
   c.freeze = split_list(p.get_string("freeze"));
   c.integrators = static_cast<int>(p.get_int("integrators"));
+  c.filter.pairs_per_axis = static_cast<int>(p.get_int("filter_pairs"));
+  c.filter.range_deg = p.get_double("filter_range_deg");
+  c.filter.two_kp = p.get_double("filter_two_kp");
+  if (c.kind == snn::NetworkKind::estimator && c.integrators > 0)
+    throw Error(SourceLocation{c.origin, 0},
+                "integrators=" + std::to_string(c.integrators) +
+                    ": the estimator's integrator neurons are the attitude filter's, set by hand and never "
+                    "trained; ask for them with filter_pairs=N instead");
+  c.pid_integral.pairs = static_cast<int>(p.get_int("pid_integral_pairs"));
+  c.pid_integral.attitude_range = p.get_double("pid_attitude_range");
+  c.pid_integral.rate_range = p.get_double("pid_rate_range");
+  c.pid_integral.attitude_kp = p.get_double("pid_attitude_kp");
+  c.pid_integral.attitude_ki = p.get_double("pid_attitude_ki");
+  c.pid_integral.rate_kp = p.get_double("pid_rate_kp");
+  c.pid_integral.rate_ki = p.get_double("pid_rate_ki");
+  c.pid_integral.yaw_rate_ki = p.get_double("pid_yaw_rate_ki");
+  if (c.pid_integral.pairs > 0) {
+    if (c.kind != snn::NetworkKind::controller)
+      throw Error(SourceLocation{c.origin, 0},
+                  "pid_integral_pairs is for controller recipes (a merged network takes the integral from "
+                  "its controller); set pid_integral_pairs=0");
+    if (!c.separate_integral_path || c.integrator_epochs > 0)
+      throw Error(SourceLocation{c.origin, 0},
+                  "pid_integral_pairs sets the integrators to the PID's integrals, so they are not trained: "
+                  "use integral_path=separate and integrator_epochs=0");
+  }
+  if (c.filter.pairs_per_axis > 0 && c.kind != snn::NetworkKind::estimator)
+    throw Error(SourceLocation{c.origin, 0},
+                "filter_pairs is for estimator recipes (a merged network takes the filter from its "
+                "estimator); set filter_pairs=0");
   c.weight_gain = p.get_double("weight_gain");
   c.init_activity = p.get_double("init_activity");
   if (const auto taus = split_list(p.get_string("synapse_tau_ms")); !taus.empty()) {

@@ -1,6 +1,7 @@
 #include "snnpilot/trainer/tensors.hpp"
 
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/snn/filter.hpp"
 
 namespace snnpilot::trainer {
 
@@ -124,6 +125,17 @@ NetTensors<float> default_masks(const snn::NetworkParams& p) {
         m.layers[l].leak_v[k] = 0.0f;
         m.layers[l].threshold[k] = 0.0f;
       }
+    }
+    // The attitude filter's neurons are set by hand: their rows and readout columns stay as they are.
+    // (Letting the rest of the network feed them, to learn the filter's yaw-rate coupling, biased every
+    // held tilt by 1-3°: docs/method.md §9.)
+    const bool last = l + 1 == p.layers.size();
+    for (const int k : snn::fixed_integrators(p, l)) {
+      auto& t = m.layers[l];
+      t.w_ff.row(k).setZero();
+      if (t.w_in.size()) t.w_in.row(k).setZero();
+      if (t.w_rec.size()) t.w_rec.row(k).setZero();
+      if (last) m.readout.col(k).setZero();
     }
   }
   return m;

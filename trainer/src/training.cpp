@@ -111,7 +111,8 @@ snn::NetworkParams initial_params(const TrainConfig& cfg) {
       const auto& ls = spec.layers[l];
       auto& L = p.layers[l];
       L.w_ff = kaiming(n, prev, cfg.weight_gain, r2);
-      if (ls.direct_input) L.w_in = kaiming(n, p.n_inputs(), cfg.weight_gain, r2);
+      if (ls.direct_inputs > 0 && !ls.direct_input_optional)
+        L.w_in = kaiming(n, ls.direct_inputs, cfg.weight_gain, r2);
       if (ls.recurrent) L.w_rec = kaiming(n, n, cfg.weight_gain, r2);
       L.leak_i.resize(n);
       L.leak_v.resize(n);
@@ -125,6 +126,15 @@ snn::NetworkParams initial_params(const TrainConfig& cfg) {
     }
     p.readout.w = kaiming(p.n_outputs(), prev, cfg.weight_gain, r2);
   }
+  for (int k = 0; k < p.n_inputs(); ++k)
+    p.input_scale[k] = cfg.columns.input_scales[static_cast<std::size_t>(k)];
+  for (int k = 0; k < p.n_outputs(); ++k)
+    p.output_scale[k] = cfg.columns.output_scales[static_cast<std::size_t>(k)];
+  p.name = cfg.model_name;
+  // After the scales (the pairs' weights are for the inputs and outputs as the network scales them), and
+  // before the time constants (which go to the neurons that are not integrators).
+  if (cfg.filter.pairs_per_axis > 0) snn::add_attitude_filter(p, cfg.filter);
+  if (cfg.pid_integral.pairs > 0) snn::add_pid_integral(p, cfg.pid_integral);
   if (cfg.synapse_tau_ms.size() == 2) {
     // σ = exp(−dt/τ) for τ log-spaced from lo to hi over the layer's LIF neurons; raw = logit(σ).
     constexpr double kDtMs = 2.0;
@@ -140,11 +150,6 @@ snn::NetworkParams initial_params(const TrainConfig& cfg) {
       }
     }
   }
-  for (int k = 0; k < p.n_inputs(); ++k)
-    p.input_scale[k] = cfg.columns.input_scales[static_cast<std::size_t>(k)];
-  for (int k = 0; k < p.n_outputs(); ++k)
-    p.output_scale[k] = cfg.columns.output_scales[static_cast<std::size_t>(k)];
-  p.name = cfg.model_name;
   p.check();
   return p;
 }
@@ -218,7 +223,13 @@ Training::Training(TrainConfig cfg, FlightSet train, FlightSet validation, snn::
         if (!L.is_integrator(k)) continue;
         if (m.w_ff.size()) m.w_ff.row(k).setZero();
         if (m.w_in.size()) m.w_in.row(k).setZero();
-        if (m.w_rec.size()) m.w_rec.row(k).setZero();
+        // Neither their rows nor what the others read from them: a sequence starts the integrators at
+        // zero, not at the integral the flight had, so what the others would learn from their spikes in
+        // training is not what those spikes carry in flight. The integral path only adds at the readout.
+        if (m.w_rec.size()) {
+          m.w_rec.row(k).setZero();
+          m.w_rec.col(k).setZero();
+        }
       }
     }
     for (int k = 0; k < last.size(); ++k)
@@ -309,6 +320,7 @@ void Training::prepare_integrators() {
     auto& t = params_.layers[l];
     std::vector<int> hot;  // integrators that would saturate
     const auto& cur = worker.currents(static_cast<int>(l));
+    if (!snn::fixed_integrators(base_, l).empty()) continue;  // the attitude filter is set by hand
     for (int k = 0; k < L.size(); ++k) {
       if (!L.is_integrator(k)) continue;
       const double rms =

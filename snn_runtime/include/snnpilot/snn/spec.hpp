@@ -19,12 +19,19 @@ std::optional<NetworkKind> parse_network_kind(std::string_view text);
 
 /// One hidden layer as the network defines it (sizes are defaults: pruning changes them).
 struct LayerSpec {
-  std::string name;         ///< tensor prefix, e.g. "est.l2"
-  int default_size;         ///< neurons as trained in the paper
-  bool recurrent;           ///< has w_rec
-  bool direct_input;        ///< has w_in (analog network input straight into this layer)
+  std::string name;  ///< tensor prefix, e.g. "est.l2"
+  int default_size;  ///< neurons as trained in the paper
+  bool recurrent;    ///< has w_rec
+  /// w_in reads the first `direct_inputs` input columns (analog network input straight into this
+  /// layer); 0: no w_in.
+  int direct_inputs;
+  /// w_in may be absent (a network without it reads no direct input there): the estimator's est.l2,
+  /// whose direct input only the attitude filter neurons use (snn/filter.hpp).
+  bool direct_input_optional;
   int default_integrators;  ///< integrator neurons at init (the last ones of the layer)
-  float leak_init_std;      ///< raw leaks ~ N(2, std) at init (docs/method.md §1)
+  /// Its integrator neurons are set by hand, never trained: the attitude filter (snn/filter.hpp).
+  bool fixed_integrators;
+  float leak_init_std;  ///< raw leaks ~ N(2, std) at init (docs/method.md §1)
 };
 
 /// One input or output column.

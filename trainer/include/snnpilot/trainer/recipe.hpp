@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "snnpilot/common/params.hpp"
+#include "snnpilot/snn/filter.hpp"
+#include "snnpilot/snn/pid_integral.hpp"
 #include "snnpilot/snn/spec.hpp"
 #include "snnpilot/trainer/bptt.hpp"
 #include "snnpilot/trainer/data.hpp"
@@ -54,6 +56,10 @@ struct TrainConfig {
   // Initialisation of a fresh network.
   std::vector<int> layer_sizes;  ///< empty: the paper's sizes
   int integrators = -1;          ///< -1: the network's default (10 in the controller layer)
+  /// pairs_per_axis > 0: est.l2 holds the attitude filter (snn::add_attitude_filter), never trained.
+  snn::AttitudeFilterOptions filter{.pairs_per_axis = 0};
+  /// pairs > 0: ctrl.l1's integrators hold the PID's integrals (snn::add_pid_integral), never trained.
+  snn::PidIntegralOptions pid_integral{.pairs = 0};
   double weight_gain = 1.0;
   double init_activity = 0.0;  ///< > 0: scale the initial weights to this spiking activity
   /// Non-empty {lo, hi}: initial synaptic-current time constants [ms], log-uniform over each layer's LIF
