@@ -79,9 +79,9 @@ DemoConfig DemoConfig::miniature() {
   c.seq_len = 150;
   c.batch = 4;
   c.threads = 1;
-  c.estimator_sets = {"layer_sizes=12,12", "batches_per_epoch=2", "validate_every=1",
-                      "seq_len=150",       "skip_steps=20",       "batch=4",
-                      "train_stride=50",   "validation_stride=75"};
+  c.estimator_sets = {"layer_sizes=12,12", "filter_pairs=2",  "batches_per_epoch=2",
+                      "validate_every=1",  "seq_len=150",     "skip_steps=20",
+                      "batch=4",           "train_stride=50", "validation_stride=75"};
   c.controller_sets = {"layer_sizes=10", "integrators=2", "batches_per_epoch=2", "validate_every=1",
                        "skip_steps=20"};
   c.prune_sizes = {12, 8, 6};

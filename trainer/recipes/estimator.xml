@@ -15,11 +15,22 @@
   <param name="input_scales" value="0.2, 0.2, 0.2, 1.0, 1.0, 0.3"/>
   <param name="outputs" value="stateEstimate.pitch, stateEstimate.roll"/>
   <param name="output_scales" value="0.05, 0.05"/>
+  <!-- The complementary filter itself, as 16 integrator-neuron pairs per axis in est.l2 set from its gain
+       (docs/method.md §9), and the readout frozen: the network is the filter. Measured on the validation
+       seeds (`snnpilot steptest --controller split --estimator E --model C --runs 10 --seed 50001`, C the
+       default demo's final controller): a learned estimator (this recipe without the three lines below,
+       220 epochs) 2.96 deg, 3 fallback engagements, plateau up to 2.86 deg in the holds; the filter pairs
+       alone 3.01, 0 engagements, plateau 0.68 (the controller's own: 0.66 on the expert's filter); the
+       pairs with the other neurons' readout trained (100 epochs, freeze empty) 3.11, 0, 1.15. What the other
+       neurons could add, the filter's yaw-rate coupling in turning flight, costs held-tilt accuracy. -->
+  <param name="filter_pairs" value="16"/>
+  <param name="filter_range_deg" value="30"/>
+  <param name="freeze" value="readout.w"/>
   <param name="integral_removal" value="none"/>
   <param name="target_shift" value="2"/>            <!-- public config: 2 steps -->
-  <!-- The complementary filter's roll/pitch is, in flight, a leaky integral of the gyro (τ ≈ 1.25 s:
-       twoKp = 0.8; a quadrotor's accelerometer sees thrust, not gravity direction). A sequence that starts
-       mid-flight from a zero state cannot know the attitude it starts at, so the first 2000 steps (4 s ≈ 3τ)
+  <!-- The complementary filter's roll/pitch is, in flight, a leaky integral of the gyro (τ = 2.5 s:
+       k = twoKp/2 = 0.4 /s; a quadrotor's accelerometer sees thrust, not gravity direction). A sequence that starts
+       mid-flight from a zero state cannot know the attitude it starts at, so the first 2000 steps (4 s ≈ 1.6τ)
        are run but not scored, and the synaptic currents start with time constants up to 3 s. Measured (60
        epochs, validation roll RMSE): on 10 simulated minutes 4.8° with the default leaks (≈16 ms) and
        seq 1000 / skip 100, 3.8° with these leaks, 3.1° with seq 3000 / skip 1000; on 30 minutes with

@@ -66,7 +66,9 @@ struct DemoConfig {
                                                      "manual.min_dwell_s=1.0"};
 
   // Training (recipes in trainer/recipes; these override their keys)
-  int estimator_epochs = 220;
+  /// The estimator recipe's network is the filter's pairs with a frozen readout (estimator.xml), so one
+  /// epoch writes it; a recipe that trains its other neurons needs ≈220 (`--estimator-epochs`).
+  int estimator_epochs = 1;
   int controller_epochs = 200;  ///< first round
   int retrain_epochs = 200;     ///< on the union after the second collection (the un-augmented
                                 ///< variants get controller_epochs + retrain_epochs in one go)
