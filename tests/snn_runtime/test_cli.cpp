@@ -42,6 +42,29 @@ class Cli : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
+TEST_F(Cli, InitBuildsTheHandSetPairsAndRefusesThemWhereTheyDoNotFit) {
+  // GIVEN an estimator with the filter's pairs and a controller with the PID's, made by `weights init`
+  RunResult r = run("weights init --kind estimator --filter-pairs 4 --out " + path("e.snnw"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = run("weights init --kind controller --pid-integral-pairs 2 --out " + path("c.snnw"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  // THEN info shows 16 integrators and the direct input in est.l2, 20 in ctrl.l1, and both merge
+  r = run("weights info " + path("e.snnw"));
+  EXPECT_NE(r.out.find("150 rec (16 integrators) +direct input"), std::string::npos) << r.out;
+  r = run("weights info " + path("c.snnw"));
+  EXPECT_NE(r.out.find("130 rec (20 integrators)"), std::string::npos) << r.out;
+  r = run("merge " + path("e.snnw") + " " + path("c.snnw") + " --out " + path("m.snnw"));
+  EXPECT_EQ(r.code, 0) << r.out;
+  // AND pairs on the wrong network, or more than fit, are refused naming why, writing nothing
+  r = run("weights init --kind controller --filter-pairs 2 --out " + path("x.snnw"));
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("built into an estimator"), std::string::npos) << r.out;
+  r = run("weights init --kind estimator --filter-pairs 40 --out " + path("x.snnw"));
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("40"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(path("x.snnw")));
+}
+
 TEST_F(Cli, InitInfoVerifyMergePrune) {
   // GIVEN an estimator and a controller made by `weights init`
   RunResult r = run("weights init --kind estimator --seed 3 --out " + path("e.snnw"));

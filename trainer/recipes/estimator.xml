@@ -23,6 +23,10 @@
        alone 3.01, 0 engagements, plateau 0.68 (the controller's own: 0.66 on the expert's filter); the
        pairs with the other neurons' readout trained (100 epochs, freeze empty) 3.11, 0, 1.15. What the other
        neurons could add, the filter's yaw-rate coupling in turning flight, costs held-tilt accuracy. -->
+  <!-- The pairs are the whole estimator: est.l2 holds just them (4 × 16), est.l1 the one neuron a layer
+       needs (its spikes reach nothing). The paper's 150-150 with the same pairs flies the same and spikes
+       and adds for nothing (their readout stays zero). -->
+  <param name="layer_sizes" value="1, 64"/>
   <param name="filter_pairs" value="16"/>
   <param name="filter_range_deg" value="30"/>
   <param name="freeze" value="readout.w"/>
