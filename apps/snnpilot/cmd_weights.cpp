@@ -245,7 +245,9 @@ void add_prune(CLI::App& root) {
   auto n_seq = std::make_shared<int>(kPruneSequences);
   auto steps = std::make_shared<int>(kPruneSteps);
   prune_cmd->add_option("MODEL", *model, ".snnw to prune")->required();
-  prune_cmd->add_option("--sizes", *sizes, "layer sizes, e.g. 150,100,80 (default: the paper's for merged)");
+  prune_cmd->add_option(
+      "--sizes", *sizes,
+      "layer sizes, e.g. 150,100,80 (default: the paper's for merged, at most each layer's size)");
   prune_cmd->add_option("--out", *out, "pruned .snnw")->required();
   prune_cmd->add_option("--json", *json, "write the report (sizes, kept neurons, MSE, retained) as JSON");
   prune_cmd->add_option("--seed", *seed, "seed of the synthetic test sequences");
@@ -272,7 +274,7 @@ void add_prune(CLI::App& root) {
           "use --select contribution");
     snnpilot::cli::refuse_overwrite("--out", *out, {{"the model", *model}});
     const NetworkParams p = load_or_explain(*model);
-    const std::vector<int> target = sizes->empty() ? default_prune_sizes(p.kind) : parse_sizes(*sizes);
+    const std::vector<int> target = sizes->empty() ? default_prune_sizes(p) : parse_sizes(*sizes);
     if (*n_seq < 1 || *steps < 1) throw std::runtime_error("--sequences and --steps must be at least 1");
     Rng rng(*seed);
     std::vector<Matrix> seqs;

@@ -269,7 +269,7 @@ std::vector<snn::Matrix> test_sequences(const snn::NetworkParams& p, const std::
 snn::PruneResult prune_file(const std::string& in, const std::string& out, std::vector<int> sizes,
                             const std::vector<snn::Matrix>& sequences, const snn::PruneOptions& options) {
   const snn::NetworkParams p = load_blob_or_explain(in);
-  if (sizes.empty()) sizes = snn::default_prune_sizes(p.kind);
+  if (sizes.empty()) sizes = snn::default_prune_sizes(p);
   const snn::PruneResult r = snn::prune(p, sizes, sequences, options);
   snn::save_blob_file(out, r.pruned);
   return r;

@@ -248,6 +248,12 @@ std::vector<int> default_prune_sizes(NetworkKind kind) {
   return s;
 }
 
+std::vector<int> default_prune_sizes(const NetworkParams& p) {
+  std::vector<int> s = default_prune_sizes(p.kind);
+  for (std::size_t l = 0; l < s.size() && l < p.layers.size(); ++l) s[l] = std::min(s[l], p.layers[l].size());
+  return s;
+}
+
 std::vector<std::vector<double>> neuron_contributions(const NetworkParams& params,
                                                       const std::vector<Matrix>& sequences) {
   const std::size_t n_layers = params.layers.size();

@@ -232,5 +232,19 @@ TEST(Prune, BadSizesAreRejectedWithTheLayerSizes) {
   EXPECT_THROW(prune(p, {150, 0, 80}, seqs), SnnError);
 }
 
+TEST(Prune, DefaultSizesNeverAskALayerToGrow) {
+  // GIVEN a merged network whose est.l2 is already smaller than the paper's deployed 100 (as one made
+  // from an estimator of the filter's pairs alone is)
+  const NetworkParams& m = tuned_params(NetworkKind::merged);
+  std::vector<std::vector<int>> keep(3);
+  for (int k = 0; k < 150; ++k) keep[0].push_back(k);
+  for (int k = 0; k < 50; ++k) keep[1].push_back(k);
+  for (int k = 0; k < 130; ++k) keep[2].push_back(k);
+  const NetworkParams small = keep_neurons(m, keep);
+  // THEN its default sizes keep that layer as it is and prune the others to the paper's
+  EXPECT_EQ(default_prune_sizes(small), (std::vector<int>{150, 50, 80}));
+  EXPECT_EQ(default_prune_sizes(m), (std::vector<int>{150, 100, 80}));
+}
+
 }  // namespace
 }  // namespace snnpilot::snn

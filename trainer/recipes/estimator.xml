@@ -56,7 +56,9 @@
   <param name="clip_norm" value="1"/>
   <param name="batch" value="8"/>
   <param name="batches_per_epoch" value="10"/>
-  <param name="epochs" value="400"/>                <!-- the paper's 400 -->
+  <!-- 1: with the pairs and the readout fixed nothing that reaches the output learns (the paper's 400 train a
+       learned estimator: filter_pairs=0, freeze empty, layer_sizes 150,150). -->
+  <param name="epochs" value="1"/>
   <param name="validate_every" value="2"/>
   <param name="checkpoint_every" value="10"/>
   <param name="threads" value="2"/>

@@ -54,7 +54,8 @@ snn::NetworkParams merge_files(const std::string& est, const std::string& ctrl, 
 std::vector<snn::Matrix> test_sequences(const snn::NetworkParams& p, const std::string& folder,
                                         int max_steps = 0);
 
-/// Prunes `in` to `sizes` (empty: default_prune_sizes) on `sequences` (snn/prune.hpp), writes `out`.
+/// Prunes `in` to `sizes` (empty: default_prune_sizes, each at most the layer's size) on `sequences`
+/// (snn/prune.hpp), writes `out`.
 snn::PruneResult prune_file(const std::string& in, const std::string& out, std::vector<int> sizes,
                             const std::vector<snn::Matrix>& sequences, const snn::PruneOptions& options = {});
 

@@ -94,5 +94,8 @@ std::vector<Eigen::MatrixXd> spike_gram(const NetworkParams& params, const std::
 
 /// The paper's deployed sizes for a kind (merged: 150-100-80); the trained sizes for the others.
 std::vector<int> default_prune_sizes(NetworkKind kind);
+/// The kind's defaults for `p`, each at most the layer's size (a layer already smaller, such as an
+/// estimator of the filter's pairs alone, stays as it is).
+std::vector<int> default_prune_sizes(const NetworkParams& p);
 
 }  // namespace snnpilot::snn
