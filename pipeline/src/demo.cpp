@@ -55,7 +55,6 @@ DemoConfig DemoConfig::full() {
   c.record_minutes = 20;
   c.flight_minutes = 2.5;
   c.dagger_minutes = 10;
-  c.estimator_epochs = 400;
   c.controller_epochs = 300;
   c.retrain_epochs = 100;
   c.seq_len = 2000;

@@ -248,7 +248,8 @@ TEST(Recipe, BadValuesNameFileLineAndRange) {
 TEST(Recipe, SynapseTimeConstantsSpreadLogUniformlyOverTheLifNeurons) {
   // GIVEN the estimator recipe with time constants from 4 ms to 2 s
   const std::string dir = std::string(SNNPILOT_SOURCE_DIR) + "/trainer/recipes/";
-  const TrainConfig c = load_recipe(dir + "estimator.xml", {"synapse_tau_ms=4, 2000", "filter_pairs=1"});
+  const TrainConfig c =
+      load_recipe(dir + "estimator.xml", {"synapse_tau_ms=4, 2000", "filter_pairs=1", "layer_sizes=150,150"});
   // WHEN a fresh network is made
   const snn::NetworkParams p = initial_params(c);
   // THEN in every layer the LIF neurons' current leaks σ = exp(−2 ms/τ) run from τ = 4 ms to 2 s
