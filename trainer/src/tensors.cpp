@@ -126,9 +126,8 @@ NetTensors<float> default_masks(const snn::NetworkParams& p) {
         m.layers[l].threshold[k] = 0.0f;
       }
     }
-    // The attitude filter's neurons are set by hand: their rows and readout columns stay as they are.
-    // (Letting the rest of the network feed them, to learn the filter's yaw-rate coupling, biased every
-    // held tilt by 1-3°: docs/method.md §9.)
+    // The attitude filter's neurons are set by hand: their rows and readout columns stay as they are
+    // (docs/method.md §9).
     const bool last = l + 1 == p.layers.size();
     for (const int k : snn::fixed_integrators(p, l)) {
       auto& t = m.layers[l];
