@@ -1,11 +1,11 @@
 #include "snnpilot/snn/init.hpp"
 
-#include "snnpilot/snn/filter.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string_view>
+
+#include "snnpilot/snn/filter.hpp"
 
 namespace snnpilot::snn {
 
