@@ -245,6 +245,33 @@ TEST(Recipe, BadValuesNameFileLineAndRange) {
   }
 }
 
+TEST(Recipe, HandSetPairsAreRefusedWhereTheyCannotBeWithTheFix) {
+  // GIVEN the repository's recipes with pairs asked for on the wrong network, or untrained pairs on a path
+  // that would train them
+  const std::string dir = std::string(SNNPILOT_SOURCE_DIR) + "/trainer/recipes/";
+  auto refused = [&](const std::string& recipe, const std::vector<std::string>& sets) {
+    try {
+      load_recipe(dir + recipe, sets);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  // THEN each is refused, naming the key and what to do
+  EXPECT_NE(refused("controller.xml", {"filter_pairs=2"}).find("filter_pairs is for estimator recipes"),
+            std::string::npos);
+  EXPECT_NE(refused("estimator.xml", {"pid_integral_pairs=1"}).find("pid_integral_pairs is for controller"),
+            std::string::npos);
+  EXPECT_NE(refused("controller.xml", {"pid_integral_pairs=1"}).find("use integral_path=separate"),
+            std::string::npos);
+  EXPECT_NE(refused("estimator.xml", {"integrators=4", "filter_pairs=0"}).find("filter_pairs=N instead"),
+            std::string::npos);
+  // AND the controller with the pairs on the separate path loads
+  EXPECT_EQ(refused("controller.xml",
+                    {"pid_integral_pairs=1", "integral_path=separate", "integral_removal=initial"}),
+            "accepted");
+}
+
 TEST(Recipe, SynapseTimeConstantsSpreadLogUniformlyOverTheLifNeurons) {
   // GIVEN the estimator recipe with time constants from 4 ms to 2 s
   const std::string dir = std::string(SNNPILOT_SOURCE_DIR) + "/trainer/recipes/";

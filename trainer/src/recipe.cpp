@@ -303,7 +303,7 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
   c.filter.range_deg = p.get_double("filter_range_deg");
   c.filter.two_kp = p.get_double("filter_two_kp");
   if (c.kind == snn::NetworkKind::estimator && c.integrators > 0)
-    throw Error(SourceLocation{c.origin, 0},
+    throw Error(where("integrators"),
                 "integrators=" + std::to_string(c.integrators) +
                     ": the estimator's integrator neurons are the attitude filter's, set by hand and never "
                     "trained; ask for them with filter_pairs=N instead");
@@ -317,16 +317,16 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
   c.pid_integral.yaw_rate_ki = p.get_double("pid_yaw_rate_ki");
   if (c.pid_integral.pairs > 0) {
     if (c.kind != snn::NetworkKind::controller)
-      throw Error(SourceLocation{c.origin, 0},
+      throw Error(where("pid_integral_pairs"),
                   "pid_integral_pairs is for controller recipes (a merged network takes the integral from "
                   "its controller); set pid_integral_pairs=0");
     if (!c.separate_integral_path || c.integrator_epochs > 0)
-      throw Error(SourceLocation{c.origin, 0},
+      throw Error(where("pid_integral_pairs"),
                   "pid_integral_pairs sets the integrators to the PID's integrals, so they are not trained: "
                   "use integral_path=separate and integrator_epochs=0");
   }
   if (c.filter.pairs_per_axis > 0 && c.kind != snn::NetworkKind::estimator)
-    throw Error(SourceLocation{c.origin, 0},
+    throw Error(where("filter_pairs"),
                 "filter_pairs is for estimator recipes (a merged network takes the filter from its "
                 "estimator); set filter_pairs=0");
   c.weight_gain = p.get_double("weight_gain");
