@@ -384,10 +384,8 @@ class Demo {
       snn::PruneOptions po;
       po.selection = c_.prune_selection;
       // A layer already smaller than its prune size (the estimator recipe's filter layers) stays as it is.
-      std::vector<int> sizes = c_.prune_sizes;
-      for (std::size_t l = 0; l < sizes.size() && l < p.layers.size(); ++l)
-        sizes[l] = std::min(sizes[l], p.layers[l].size());
-      const auto r = prune_file(p_.merged(v.key, r1), p_.pruned(v.key, r1), sizes, seqs, po);
+      const auto r = prune_file(p_.merged(v.key, r1), p_.pruned(v.key, r1),
+                                snn::at_most_layer_sizes(c_.prune_sizes, p), seqs, po);
       std::printf(
           "prune %-10s %s -> %s, dense additions/step %lld -> %lld, output retained %.2f %% on %zu "
           "Test flights (the paper's plain removal %.2f %%; %s), activity %.1f %% -> %.1f %%\n",

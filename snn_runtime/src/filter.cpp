@@ -8,7 +8,7 @@
 namespace snnpilot::snn {
 namespace {
 
-constexpr double kDtS = 0.002;  // one step (500 Hz)
+constexpr double kDtS = kStepSeconds;
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 constexpr int kMaxPairs = 32;
 

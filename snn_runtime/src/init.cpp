@@ -99,7 +99,7 @@ int integrator_count(const NetworkSpec& spec, std::size_t layer, int size, int w
 
 Matrix synthetic_inputs(NetworkKind kind, int steps, Rng& rng) {
   const NetworkSpec& sp = network_spec(kind);
-  constexpr double kDt = 0.002;  // 500 Hz
+  constexpr double kDt = kStepSeconds;
   Matrix x(static_cast<Eigen::Index>(sp.inputs.size()), steps);
   for (std::size_t c = 0; c < sp.inputs.size(); ++c) {
     const Amplitude a = amplitude_of(sp.inputs[c].name);

@@ -7,7 +7,7 @@
 namespace snnpilot::snn {
 namespace {
 
-constexpr double kDtS = 0.002;  // one step (500 Hz)
+constexpr double kDtS = kStepSeconds;
 constexpr int kMaxPairs = 16;
 constexpr int kIntegrals = 5;
 

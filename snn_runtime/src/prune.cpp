@@ -248,10 +248,14 @@ std::vector<int> default_prune_sizes(NetworkKind kind) {
   return s;
 }
 
+std::vector<int> at_most_layer_sizes(std::vector<int> sizes, const NetworkParams& p) {
+  for (std::size_t l = 0; l < sizes.size() && l < p.layers.size(); ++l)
+    sizes[l] = std::min(sizes[l], p.layers[l].size());
+  return sizes;
+}
+
 std::vector<int> default_prune_sizes(const NetworkParams& p) {
-  std::vector<int> s = default_prune_sizes(p.kind);
-  for (std::size_t l = 0; l < s.size() && l < p.layers.size(); ++l) s[l] = std::min(s[l], p.layers[l].size());
-  return s;
+  return at_most_layer_sizes(default_prune_sizes(p.kind), p);
 }
 
 std::vector<std::vector<double>> neuron_contributions(const NetworkParams& params,

@@ -94,8 +94,10 @@ std::vector<Eigen::MatrixXd> spike_gram(const NetworkParams& params, const std::
 
 /// The paper's deployed sizes for a kind (merged: 150-100-80); the trained sizes for the others.
 std::vector<int> default_prune_sizes(NetworkKind kind);
-/// The kind's defaults for `p`, each at most the layer's size (a layer already smaller, such as an
-/// estimator of the filter's pairs alone, stays as it is).
+/// `sizes`, each at most the size of that layer of `p` (a layer already smaller, such as an estimator of
+/// the filter's pairs alone, stays as it is).
+std::vector<int> at_most_layer_sizes(std::vector<int> sizes, const NetworkParams& p);
+/// The kind's defaults for `p`: at_most_layer_sizes(default_prune_sizes(p.kind), p).
 std::vector<int> default_prune_sizes(const NetworkParams& p);
 
 }  // namespace snnpilot::snn

@@ -11,6 +11,9 @@
 
 namespace snnpilot::snn {
 
+/// One network step: the 500 Hz control loop's 2 ms.
+inline constexpr double kStepSeconds = 0.002;
+
 enum class NetworkKind : std::uint16_t { estimator = 1, controller = 2, merged = 3 };
 
 std::string_view to_string(NetworkKind kind);
