@@ -24,6 +24,7 @@ struct DemoOptions {
   double record_minutes = 0, dagger_minutes = 0, slow_minutes = -1, step_pilot_minutes = -1,
          dagger_step_pilot_minutes = -1;
   int estimator_epochs = 0, controller_epochs = 0, retrain_epochs = 0, seq_len = 0;
+  int candidates = 0, selection_runs = 0;
   std::string prune_select;
   std::string shadow_integral = "held";
   std::string randomize, dagger_targets;
@@ -48,6 +49,8 @@ void run(const DemoOptions& o) {
   if (o.controller_epochs) c.controller_epochs = o.controller_epochs;
   if (o.retrain_epochs) c.retrain_epochs = o.retrain_epochs;
   if (o.seq_len) c.seq_len = o.seq_len;
+  if (o.candidates) c.candidates = o.candidates;
+  if (o.selection_runs) c.selection_runs = o.selection_runs;
   c.hold_shadow_integral = o.shadow_integral == "held";
   if (!o.randomize.empty()) c.randomize = o.randomize == "none" ? std::string() : o.randomize;
   if (!o.dagger_targets.empty()) c.dagger_running_targets = o.dagger_targets == "running";
@@ -114,6 +117,13 @@ SNNPILOT_CLI_COMMANDS(90, "demo", [](CLI::App& root) {
   d->add_option("--controller-epochs", o->controller_epochs, "controller epochs, first round");
   d->add_option("--retrain-epochs", o->retrain_epochs, "controller epochs after the second collection");
   d->add_option("--seq-len", o->seq_len, "training sequence length (steps)");
+  d->add_option("--candidates", o->candidates,
+                "round-2 trainings of the final controller (different seeds); the best on validation seeds "
+                "ships (1: no selection)")
+      ->check(CLI::Range(1, 16));
+  d->add_option("--selection-runs", o->selection_runs,
+                "validation step-test runs per condition for each candidate")
+      ->check(CLI::Range(1, 100));
   d->add_option("--prune-select", o->prune_select,
                 "which neurons pruning keeps: refit (default; backward elimination on the refit's residual) "
                 "or contribution (the paper's ranking)")

@@ -87,6 +87,9 @@ DemoConfig DemoConfig::miniature() {
   c.prune_steps = 500;
   c.runs = 2;
   c.robustness_conditions = {"nominal", "offset"};
+  c.candidates = 2;
+  c.selection_runs = 1;
+  c.selection_conditions = {"nominal"};
   c.randomize = std::string(SNNPILOT_SOURCE_DIR) + "/config/randomize.xml";
   c.dagger_running_targets = true;
   c.integrator_task_epochs = 3;
@@ -364,11 +367,14 @@ class Demo {
       if (second_round && !v.augmented) continue;
       const bool r1 = v.augmented && !second_round;
       require(p_.ctrl(v.key, r1), second_round ? "dagger" : "train");
-      const auto m = merge_files(p_.estimator(), p_.ctrl(v.key, r1), p_.merged(v.key, r1));
-      std::printf("merge %-10s %s + %s -> %s (%s)\n", v.key.c_str(), p_.estimator().c_str(),
-                  p_.ctrl(v.key, r1).c_str(), p_.merged(v.key, r1).c_str(),
-                  sizes_str(m.layer_sizes()).c_str());
+      merge_one(v.key, p_.ctrl(v.key, r1), p_.merged(v.key, r1));
     }
+  }
+
+  void merge_one(const std::string& key, const std::string& ctrl, const std::string& merged) {
+    const auto m = merge_files(p_.estimator(), ctrl, merged);
+    std::printf("merge %-10s %s + %s -> %s (%s)\n", key.c_str(), p_.estimator().c_str(), ctrl.c_str(),
+                merged.c_str(), sizes_str(m.layer_sizes()).c_str());
   }
 
   // 3b. Prune each merged network on the recorded Test flights (snn/prune.hpp;
@@ -378,22 +384,25 @@ class Demo {
       if (second_round && !v.augmented) continue;
       const bool r1 = v.augmented && !second_round;
       require(p_.merged(v.key, r1), second_round ? "dagger" : "merge");
-      const auto p = load_blob_or_explain(p_.merged(v.key, r1));
-      const auto seqs = test_sequences(
-          p, (fs::path(v.augmented ? p_.data_aug() : p_.data_clean()) / "Test").string(), c_.prune_steps);
-      snn::PruneOptions po;
-      po.selection = c_.prune_selection;
-      // A layer already smaller than its prune size (the estimator recipe's filter layers) stays as it is.
-      const auto r = prune_file(p_.merged(v.key, r1), p_.pruned(v.key, r1),
-                                snn::at_most_layer_sizes(c_.prune_sizes, p), seqs, po);
-      std::printf(
-          "prune %-10s %s -> %s, dense additions/step %lld -> %lld, output retained %.2f %% on %zu "
-          "Test flights (the paper's plain removal %.2f %%; %s), activity %.1f %% -> %.1f %%\n",
-          v.key.c_str(), sizes_str(p.layer_sizes()).c_str(), sizes_str(r.pruned.layer_sizes()).c_str(),
-          static_cast<long long>(r.dense_ops_before), static_cast<long long>(r.dense_ops_after),
-          100.0 * r.retained, seqs.size(), 100.0 * r.retained_without_refit, snn::describe_method(r).c_str(),
-          100.0 * r.activity_before, 100.0 * r.activity_after);
+      prune_one(v, p_.merged(v.key, r1), p_.pruned(v.key, r1));
     }
+  }
+
+  void prune_one(const Variant& v, const std::string& merged, const std::string& pruned) {
+    const auto p = load_blob_or_explain(merged);
+    const auto seqs = test_sequences(
+        p, (fs::path(v.augmented ? p_.data_aug() : p_.data_clean()) / "Test").string(), c_.prune_steps);
+    snn::PruneOptions po;
+    po.selection = c_.prune_selection;
+    // A layer already smaller than its prune size (the estimator recipe's filter layers) stays as it is.
+    const auto r = prune_file(merged, pruned, snn::at_most_layer_sizes(c_.prune_sizes, p), seqs, po);
+    std::printf(
+        "prune %-10s %s -> %s, dense additions/step %lld -> %lld, output retained %.2f %% on %zu "
+        "Test flights (the paper's plain removal %.2f %%; %s), activity %.1f %% -> %.1f %%\n",
+        v.key.c_str(), sizes_str(p.layer_sizes()).c_str(), sizes_str(r.pruned.layer_sizes()).c_str(),
+        static_cast<long long>(r.dense_ops_before), static_cast<long long>(r.dense_ops_after),
+        100.0 * r.retained, seqs.size(), 100.0 * r.retained_without_refit, snn::describe_method(r).c_str(),
+        100.0 * r.activity_before, 100.0 * r.activity_after);
   }
 
   // 4. The second data collection: the (pruned, merged) time-shifted & augmented SNN flies, the expert
@@ -445,21 +454,99 @@ class Demo {
             o.out.c_str());
       }
     }
+    fs::remove(p_.report / "selection.md");
     for (const auto& v : variants()) {
       if (!v.augmented) continue;
-      TrainJob j = controller_job(v, c_.retrain_epochs);
-      j.data = controller_data(true, true);
-      j.init = p_.ctrl(v.key, true);
-      j.sets.push_back("lr=1e-3");              // fine-tuning: a quarter of the first round's starting rate
-      j.sets.push_back("integrator_epochs=0");  // the first round trained the integrators
-      require(j.init, "train");
-      j.out = p_.ctrl(v.key);
-      j.title = "controller, " + v.label + ", round 2 (union with the second collection)";
-      j.prefix = "[ctrl " + v.key + " r2] ";
-      train_network(j);
+      if (v.key == "final" && c_.candidates > 1) {
+        select_final(v);
+        continue;
+      }
+      train_round2(v, p_.ctrl(v.key), "", "");
     }
     merge(true);
     prune(true);
+  }
+
+  void train_round2(const Variant& v, const std::string& out, const std::string& seed_set,
+                    const std::string& tag) {
+    TrainJob j = controller_job(v, c_.retrain_epochs);
+    j.data = controller_data(true, true);
+    j.init = p_.ctrl(v.key, true);
+    j.sets.push_back("lr=1e-3");              // fine-tuning: a quarter of the first round's starting rate
+    j.sets.push_back("integrator_epochs=0");  // the first round trained the integrators
+    if (!seed_set.empty()) j.sets.push_back(seed_set);
+    require(j.init, "train");
+    j.out = out;
+    j.title = "controller, " + v.label + ", round 2 (union with the second collection)" + tag;
+    j.prefix = "[ctrl " + v.key + " r2" + tag + "] ";
+    train_network(j);
+  }
+
+  // The final variant's round 2 as DemoConfig::candidates trainings that differ in their seed; each is
+  // merged, pruned and flown through the robustness conditions on validation seeds (seed + 50000, clear of
+  // every recording's and of the test seeds), and the best by pipeline::ValidationScore becomes
+  // controller_final.snnw. The test seeds judge the chosen one only. report/selection.md has the figures.
+  void select_final(const Variant& v) {
+    RobustnessOptions ro = robustness_options(c_.selection_conditions);
+    ro.runs = c_.selection_runs;
+    ro.base_seed = c_.seed + 50000;
+    ro.progress = false;
+    std::vector<std::vector<RobustnessRow>> all_rows;
+    std::vector<ValidationScore> scores;
+    int best = 0;
+    for (int k = 0; k < c_.candidates; ++k) {
+      const std::string key = v.key + "_c" + std::to_string(k);
+      const std::string tag = " c" + std::to_string(k);
+      // Candidate 0 trains with the recipe's seed as given; candidate k with seed + 1000·k.
+      train_round2(v, p_.ctrl(key), k == 0 ? "" : "seed=" + std::to_string(c_.seed + 1000 * k), tag);
+      merge_one(key, p_.ctrl(key), p_.merged(key));
+      prune_one(v, p_.merged(key), p_.pruned(key));
+      auto c = make_controller({"snn", p_.pruned(key), ""});
+      all_rows.push_back(run_robustness(*c, "candidate " + std::to_string(k), ro));
+      scores.push_back(validation_score(all_rows.back(), "candidate " + std::to_string(k)));
+      const ValidationScore& s = scores.back();
+      std::printf(
+          "[select] candidate %d: %d crashes, %llu engagements beyond the PID's, mean %.3fx the PID "
+          "over %zu conditions x %d validation runs\n",
+          k, s.crashes, static_cast<unsigned long long>(s.excess_engagements), s.mean_ratio,
+          ro.conditions.size(), ro.runs);
+      std::fflush(stdout);
+      if (s < scores[best]) best = k;
+    }
+    std::printf("[select] candidate %d becomes %s\n", best, p_.ctrl(v.key).c_str());
+    const std::string chosen = v.key + "_c" + std::to_string(best);
+    for (const char* ext : {".snnw", ".loss.csv", ".loss.svg"}) {
+      const auto stem = [&](const std::string& k) { return (p_.work / ("controller_" + k + ext)).string(); };
+      if (fs::exists(stem(chosen)))
+        fs::copy_file(stem(chosen), stem(v.key), fs::copy_options::overwrite_existing);
+    }
+    write_selection(all_rows, scores, best, ro);
+  }
+
+  void write_selection(const std::vector<std::vector<RobustnessRow>>& rows,
+                       const std::vector<ValidationScore>& scores, int best, const RobustnessOptions& ro) {
+    std::ostringstream o;
+    o << "The final controller's round 2, trained " << scores.size()
+      << " times with different seeds; each merged, pruned and flown on validation seeds " << ro.base_seed
+      << "..." << ro.base_seed + ro.runs - 1
+      << " under each condition. The chosen one has the fewest crashes, then the fewest fallback "
+         "engagements beyond the PID's, then the lowest mean RMSE ratio to the PID.\n\n"
+         "| candidate | crashes | engagements beyond the PID's | mean / PID |";
+    for (const auto& c : ro.conditions) o << " " << c.name << " |";
+    o << "\n|---|---|---|---|";
+    for (std::size_t i = 0; i < ro.conditions.size(); ++i) o << "---|";
+    o << "\n";
+    for (std::size_t k = 0; k < scores.size(); ++k) {
+      o << "| " << k << (int(k) == best ? " (chosen)" : "") << " | " << scores[k].crashes << " | "
+        << scores[k].excess_engagements << " | " << fmt("%.3f", scores[k].mean_ratio) << " |";
+      for (const auto& r : rows[k])
+        if (r.controller != "PID")
+          o << " " << fmt("%.3f", r.ratio_to_pid) << " / " << r.engagements << " / "
+            << fmt("%.2f", r.plateau_max_abs_deg) << " |";
+      o << "\n";
+    }
+    o << "\n(per condition: ratio to the PID / fallback engagements / largest plateau [deg])\n";
+    write_text((p_.report / "selection.md").string(), o.str());
   }
 
   struct Eval {
@@ -512,13 +599,21 @@ class Demo {
     const fs::path md = p_.report / "robustness.md";
     fs::remove(md);
     if (c_.robustness_conditions.empty()) return;
-    RobustnessOptions ro;
+    RobustnessOptions ro = robustness_options(c_.robustness_conditions);
     ro.runs = c_.runs;
     ro.base_seed = so.sim.seed;
-    ro.hold_shadow_integral = so.hold_shadow_integral;
+    const auto rows = run_robustness(snn, "final SNN", ro);
+    write_text(md.string(), robustness_markdown(rows, ro.conditions));
+    robustness_json(rows).write((p_.report / "robustness.json").string());
+  }
+
+  // The named conditions (default_conditions()), any --sim-config applied under each one's own overrides.
+  RobustnessOptions robustness_options(const std::vector<std::string>& names) const {
+    RobustnessOptions ro;
+    ro.hold_shadow_integral = c_.hold_shadow_integral;
     ro.conditions.clear();
     const auto all = default_conditions();
-    for (const auto& name : c_.robustness_conditions) {
+    for (const auto& name : names) {
       const auto it =
           std::find_if(all.begin(), all.end(), [&](const Condition& c) { return c.name == name; });
       if (it == all.end()) throw Error("demo: no robustness condition `" + name + "`");
@@ -526,9 +621,7 @@ class Demo {
       c.sim_configs.insert(c.sim_configs.begin(), sim_.configs.begin(), sim_.configs.end());
       ro.conditions.push_back(std::move(c));
     }
-    const auto rows = run_robustness(snn, "final SNN", ro);
-    write_text(md.string(), robustness_markdown(rows, ro.conditions));
-    robustness_json(rows).write((p_.report / "robustness.json").string());
+    return ro;
   }
 
   // The final network on the Teensy 4.0: flash, RAM, and its step's instructions counted in qemu.
@@ -1027,6 +1120,9 @@ class Demo {
         << html_escape(read_text((p_.report / "robustness.md").string()))
         << "</pre><p>Also as <a href=\"robustness.md\">Markdown</a>, <a "
            "href=\"robustness.json\">JSON</a>.</p>\n";
+    if (fs::exists(p_.report / "selection.md"))
+      h << "<h2>Model selection: the final controller's candidates on validation seeds</h2><pre>"
+        << html_escape(read_text((p_.report / "selection.md").string())) << "</pre>\n";
     if (fs::exists(p_.report / "teensy.md"))
       h << "<h2>The final network on the Teensy 4.0</h2><pre>"
         << html_escape(read_text((p_.report / "teensy.md").string())) << "</pre>\n";

@@ -1,5 +1,6 @@
 #include "snnpilot/pipeline/robustness.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -96,6 +97,31 @@ std::vector<RobustnessRow> run_robustness(Controller& network, const std::string
     rows.push_back(std::move(p));
   }
   return rows;
+}
+
+bool ValidationScore::operator<(const ValidationScore& o) const {
+  if (crashes != o.crashes) return crashes < o.crashes;
+  if (excess_engagements != o.excess_engagements) return excess_engagements < o.excess_engagements;
+  return mean_ratio < o.mean_ratio;
+}
+
+ValidationScore validation_score(const std::vector<RobustnessRow>& rows, const std::string& network_label) {
+  ValidationScore s;
+  int n = 0;
+  for (const auto& r : rows) {
+    if (r.controller != network_label) continue;
+    const auto pid = std::find_if(rows.begin(), rows.end(), [&](const RobustnessRow& p) {
+      return p.controller == "PID" && p.condition == r.condition;
+    });
+    if (pid == rows.end()) throw Error("validation score: condition `" + r.condition + "` has no PID row");
+    s.crashes += r.crashes;
+    if (r.engagements > pid->engagements) s.excess_engagements += r.engagements - pid->engagements;
+    s.mean_ratio += std::isfinite(r.ratio_to_pid) ? r.ratio_to_pid : 1e9;
+    ++n;
+  }
+  if (n == 0) throw Error("validation score: no rows of `" + network_label + "`");
+  s.mean_ratio /= n;
+  return s;
 }
 
 std::string robustness_markdown(const std::vector<RobustnessRow>& rows, const std::vector<Condition>& conds) {

@@ -81,6 +81,20 @@ TEST(Demo, MiniatureRunsEveryStageAndWritesTheReport) {
   EXPECT_NE(read(out / "report" / "teensy.md").find("instructions per step, event-driven"), std::string::npos)
       << read(out / "report" / "teensy.md");
   EXPECT_TRUE(fs::exists(out / "report" / "integrator_task.svg"));
+  // AND the final controller was chosen among its candidates on validation seeds: each candidate's network
+  // is there, the chosen one's controller is the final one, and the report says which
+  const std::string sel = read(out / "report" / "selection.md");
+  EXPECT_NE(sel.find("(chosen)"), std::string::npos) << sel;
+  bool same_as_chosen = false;
+  for (int k = 0; k < c.candidates; ++k) {
+    const fs::path ck = out / "demo_work" / ("controller_final_c" + std::to_string(k) + ".snnw");
+    ASSERT_TRUE(fs::exists(ck)) << ck;
+    EXPECT_TRUE(fs::exists(out / "demo_work" / ("pruned_final_c" + std::to_string(k) + ".snnw")));
+    if (sel.find("| " + std::to_string(k) + " (chosen)") != std::string::npos)
+      same_as_chosen = read(ck) == read(out / "demo_work" / "controller_final.snnw");
+  }
+  EXPECT_TRUE(same_as_chosen) << sel;
+  EXPECT_NE(index.find("Model selection"), std::string::npos);
   // AND the recordings drew each flight's airframe (the miniature randomises them)
   EXPECT_TRUE(fs::exists(out / "demo_work" / "data_augmented" / "airframes.csv"));
   EXPECT_TRUE(fs::exists(out / "demo_work" / "data_dagger" / "airframes.csv"));

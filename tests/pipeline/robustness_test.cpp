@@ -55,6 +55,47 @@ TEST(Robustness, TheExpertAgainstItselfIsOneTimesThePidOnEveryCondition) {
   EXPECT_THAT(robustness_json(rows).str(), HasSubstr("\"ratio_to_pid\""));
 }
 
+RobustnessRow row(const std::string& condition, const std::string& controller, double ratio, int crashes,
+                  std::uint64_t engagements) {
+  RobustnessRow r;
+  r.condition = condition;
+  r.controller = controller;
+  r.ratio_to_pid = ratio;
+  r.crashes = crashes;
+  r.engagements = engagements;
+  return r;
+}
+
+TEST(Robustness, TheValidationScoreRanksCrashesThenEngagementsBeyondThePidsThenTheRatio) {
+  // GIVEN two conditions where the PID engages once on the second
+  const std::vector<RobustnessRow> rows = {row("nominal", "a", 1.10, 0, 0), row("nominal", "PID", 1.0, 0, 0),
+                                           row("light", "a", 1.30, 0, 3),   row("light", "PID", 1.0, 0, 1),
+                                           row("nominal", "b", 1.20, 0, 0), row("light", "b", 1.20, 0, 1),
+                                           row("nominal", "c", 1.00, 1, 0), row("light", "c", 1.00, 0, 0)};
+  // WHEN each network is scored
+  const ValidationScore a = validation_score(rows, "a"), b = validation_score(rows, "b"),
+                        c = validation_score(rows, "c");
+  // THEN engagements count only beyond the PID's, and the ratio is the mean over conditions
+  EXPECT_EQ(a.excess_engagements, 2u);
+  EXPECT_EQ(b.excess_engagements, 0u);
+  EXPECT_DOUBLE_EQ(a.mean_ratio, 1.20);
+  EXPECT_EQ(c.crashes, 1);
+  // AND a crash outweighs engagements, engagements outweigh the ratio
+  EXPECT_TRUE(b < a);
+  EXPECT_TRUE(a < c);
+  EXPECT_FALSE(a < b);
+  // AND with equal counts the lower ratio wins
+  const std::vector<RobustnessRow> tie = {row("nominal", "x", 1.05, 0, 0), row("nominal", "PID", 1, 0, 0),
+                                          row("nominal", "y", 1.04, 0, 0)};
+  EXPECT_TRUE(validation_score(tie, "y") < validation_score(tie, "x"));
+}
+
+TEST(Robustness, AValidationScoreNeedsTheNetworksRowsAndThePids) {
+  const std::vector<RobustnessRow> rows = {row("nominal", "a", 1.1, 0, 0)};
+  EXPECT_THROW(validation_score(rows, "a"), Error);  // no PID row for nominal
+  EXPECT_THROW(validation_score(rows, "b"), Error);  // no rows of b
+}
+
 TEST(Robustness, AConditionIsNameEqualsFiles) {
   const Condition c = parse_condition("windy=a.xml,b.xml");
   EXPECT_EQ(c.name, "windy");

@@ -83,6 +83,13 @@ struct DemoConfig {
   /// ranking's 150-100 estimator layer let the roll estimate fail while the position test pitched ≈20°.
   snn::PruneSelection prune_selection = snn::PruneSelection::refit;
 
+  /// Model selection: the final controller's round 2 is trained this many times with different seeds,
+  /// and the one that flies best on validation seeds (seed + 50000) under selection_conditions, with
+  /// selection_runs runs each, ships (report/selection.md; 1: no selection).
+  int candidates = 3;
+  int selection_runs = 5;
+  std::vector<std::string> selection_conditions{"nominal", "heavy", "light", "gyro_bias", "offset"};
+
   // Evaluation
   int runs = 10;
   /// The robustness table (pipeline/robustness.hpp): the final SNN and the PID on every condition, `runs`

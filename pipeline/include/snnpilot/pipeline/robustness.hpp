@@ -49,6 +49,20 @@ struct RobustnessOptions {
 std::vector<RobustnessRow> run_robustness(Controller& network, const std::string& network_label,
                                           const RobustnessOptions& o);
 
+/// One network's figures over a robustness run, for ranking candidates (the demo's selection). Counts are
+/// summed over conditions; an engagement counts only beyond the PID's own on the same condition and seeds.
+struct ValidationScore {
+  int crashes = 0;
+  std::uint64_t excess_engagements = 0;
+  double mean_ratio = 0;  ///< mean over conditions of the RMSE ratio to the PID
+  /// The better of two: fewer crashes, then fewer excess engagements, then the lower mean ratio.
+  bool operator<(const ValidationScore& o) const;
+};
+
+/// The score of `network_label`'s rows among `rows` (run_robustness's). Throws Error when it has none or a
+/// condition has no PID row.
+ValidationScore validation_score(const std::vector<RobustnessRow>& rows, const std::string& network_label);
+
 /// The table as Markdown (one row per condition and controller) with a legend of the conditions.
 std::string robustness_markdown(const std::vector<RobustnessRow>& rows, const std::vector<Condition>& conds);
 /// The rows as JSON: {condition: {controller: {rmse_deg, ratio_to_pid, …}}}.
