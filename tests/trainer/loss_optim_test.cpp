@@ -97,6 +97,7 @@ TEST(Loss, GradientMatchesFiniteDifferences) {
   o.pearson_weight = 0.7;
   o.lowpass_weight = 0.9;
   o.lowpass_tau_ms = 6.0;
+  o.difference_weight = 0.4;
   o.skip_steps = 3;
   Mat<double> g;
   // WHEN the analytic gradient is taken, with this batch as the first of a batch of 5 sequences
@@ -112,6 +113,27 @@ TEST(Loss, GradientMatchesFiniteDifferences) {
     y.data()[k] = y0;
     EXPECT_NEAR(g.data()[k], (lp - lm) / (2 * h), 1e-7) << "element " << k;
   }
+}
+
+TEST(Loss, TheDifferenceTermWeighsHowTheOutputChangesAndNotAnOffset) {
+  // GIVEN 1 output, 100 steps of a target that steps by 1 every step (a ramp: a steady D part)
+  const int T = 100;
+  Mat<double> tgt(1, T), offset(1, T), flat(1, T);
+  for (int t = 0; t < T; ++t) tgt(0, t) = t, offset(0, t) = t + 3.0, flat(0, t) = 50.0;
+  LossOptions o;
+  o.mse_weight = 0.0;
+  o.pearson_weight = 0.0;
+  o.difference_weight = 2.0;
+  o.skip_steps = 10;
+  // WHEN an output off by a constant and a flat output are scored
+  // THEN the constant offset costs nothing: it changes as the target does
+  EXPECT_NEAR(sequence_loss<double>(offset, tgt, T, 1, 1, o, nullptr).difference, 0.0, 1e-12);
+  // AND the flat output misses a change of 1 at each of the 89 steps after the first scored one, over the
+  // 90 scored steps
+  const LossValue f = sequence_loss<double>(flat, tgt, T, 1, 1, o, nullptr);
+  EXPECT_NEAR(f.difference, 89.0 / 90.0, 1e-12);
+  // AND its weight enters the total
+  EXPECT_NEAR(f.total(o), 2.0 * 89.0 / 90.0, 1e-12);
 }
 
 TEST(Loss, TheLowPassTermWeighsABiasAndNotTheNoise) {
@@ -133,8 +155,7 @@ TEST(Loss, TheLowPassTermWeighsABiasAndNotTheNoise) {
   EXPECT_NEAR(sequence_loss<double>(bias, tgt, T, 1, 1, o, nullptr).lowpass, want, 1e-12);
   // AND the alternating error is mostly filtered out: (1 − a)/(1 + a) of its amplitude remains
   const double left = (1 - a) / (1 + a) * 0.5;
-  EXPECT_NEAR(sequence_loss<double>(noise, tgt, T, 1, 1, o, nullptr).lowpass, left * left,
-              0.1 * left * left);
+  EXPECT_NEAR(sequence_loss<double>(noise, tgt, T, 1, 1, o, nullptr).lowpass, left * left, 0.1 * left * left);
   EXPECT_LT(sequence_loss<double>(noise, tgt, T, 1, 1, o, nullptr).lowpass, 0.02 * want);
   // AND its weight enters the total
   EXPECT_NEAR(sequence_loss<double>(bias, tgt, T, 1, 1, o, nullptr).total(o), want, 1e-12);

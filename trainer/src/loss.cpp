@@ -90,6 +90,25 @@ LossValue sequence_loss(const Mat<S>& y, const Mat<S>& target, int steps, int ba
       }
     }
   }
+  if (o.difference_weight != 0.0) {
+    // e_t = (y_t − y_{t−1}) − (ŷ_t − ŷ_{t−1}) for t > skip; L = Σ e² / n_el (the MSE's denominator).
+    // Backward: dL/dy_t += 2·e_t/n_el, dL/dy_{t−1} −= 2·e_t/n_el.
+    for (int b = 0; b < batch; ++b) {
+      const int skip = skip_of(b);
+      for (int k = 0; k < n_out; ++k) {
+        for (int t = skip + 1; t < steps; ++t) {
+          const Eigen::Index c = static_cast<Eigen::Index>(t) * batch + b, p = c - batch;
+          const double e =
+              (double(y(k, c)) - double(y(k, p))) - (double(target(k, c)) - double(target(k, p)));
+          r.difference += e * e / n_el;
+          if (!grad) continue;
+          const double g = o.difference_weight * 2.0 * e / n_el;
+          (*grad)(k, c) += static_cast<S>(g);
+          (*grad)(k, p) -= static_cast<S>(g);
+        }
+      }
+    }
+  }
   if (o.pearson_weight == 0.0) return r;
   for (int b = 0; b < batch; ++b) {
     const int skip = skip_of(b), scored = steps - skip;

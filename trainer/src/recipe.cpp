@@ -114,6 +114,10 @@ const ParamTable& recipe_table() {
           "weight of the low-pass error: the mean square of the error through a first-order low-pass "
           "of lowpass_ms (its slow part: a bias held over a hold; 0: off)"),
       param_double("lowpass_ms", 200.0, "ms", 2.0, 1e5, "time constant of loss_lowpass's low-pass"),
+      param_double(
+          "loss_difference", 0.0, "", 0.0, 1e6,
+          "weight of the step-difference error: the mean square of (y_t − y_{t−1}) − (ŷ_t − ŷ_{t−1}), "
+          "how the output changes from step to step, e.g. a PID's D part (0: off)"),
       param_int("integrator_epochs", 0, "epochs", 0, 100000,
                 "epochs before `epochs` that train only the integrator neurons' input weights and readout, "
                 "on the integral columns' change since each sequence's start (needs integral_removal="
@@ -252,7 +256,10 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
   c.loss.pearson_weight = p.get_double("loss_pearson");
   c.loss.lowpass_weight = p.get_double("loss_lowpass");
   c.loss.lowpass_tau_ms = p.get_double("lowpass_ms");
-  if (c.loss.mse_weight + c.loss.smooth_l1_weight + c.loss.pearson_weight + c.loss.lowpass_weight <= 0)
+  c.loss.difference_weight = p.get_double("loss_difference");
+  if (c.loss.mse_weight + c.loss.smooth_l1_weight + c.loss.pearson_weight + c.loss.lowpass_weight +
+          c.loss.difference_weight <=
+      0)
     throw Error(where("loss_mse"), "every loss weight is 0: nothing to train");
   c.loss.activity_weight = p.get_double("loss_activity");
   c.loss.activity_target = p.get_double("activity_target");

@@ -10,7 +10,10 @@
 //              first-order low-pass from zero at the first scored step (z ← a·z + (1 − a)·d,
 //              a = exp(−2 ms / τ)): the slow part of the error (a bias held over a hold), which the per-step
 //              terms weigh no more than the spike noise a closed loop filters out anyway
-//   total      w_mse·MSE + w_l1·smooth-L1 + w_p·(1 − ρ̄) + w_a·activity + w_lp·low-pass
+//   difference mean over steps > skip, sequences and outputs of (Δy − Δŷ)², Δy_t = y_t − y_{t−1}: the
+//              error in how the output changes from step to step, which the D part of a PID target is
+//              (a network that copies P and not D has this term's full weight of the D part left)
+//   total      w_mse·MSE + w_l1·smooth-L1 + w_p·(1 − ρ̄) + w_a·activity + w_lp·low-pass + w_Δ·difference
 //              (the paper: MSE + ½(1 − ρ))
 #pragma once
 
@@ -26,11 +29,12 @@ struct LossOptions {
   double pearson_weight = 0.5;
   double smooth_l1_beta = 1.0;
   double pearson_eps = 1e-8;
-  int skip_steps = 0;             ///< the first steps of every sequence are not scored (the state settles)
-  double activity_weight = 0.0;   ///< w_a: weight of the activity penalty (0: off)
-  double activity_target = 0.15;  ///< r*: spiking fraction per step a layer may reach without penalty
-  double lowpass_weight = 0.0;    ///< w_lp: weight of the low-pass error term (0: off)
-  double lowpass_tau_ms = 200.0;  ///< τ of its low-pass
+  int skip_steps = 0;              ///< the first steps of every sequence are not scored (the state settles)
+  double activity_weight = 0.0;    ///< w_a: weight of the activity penalty (0: off)
+  double activity_target = 0.15;   ///< r*: spiking fraction per step a layer may reach without penalty
+  double lowpass_weight = 0.0;     ///< w_lp: weight of the low-pass error term (0: off)
+  double lowpass_tau_ms = 200.0;   ///< τ of its low-pass
+  double difference_weight = 0.0;  ///< w_Δ: weight of the step-difference error term (0: off)
 };
 
 /// The parts of a loss. Parts of chunks of one batch add up (each is already divided by the batch's
@@ -38,15 +42,16 @@ struct LossOptions {
 struct LossValue {
   double mse = 0.0;
   double smooth_l1 = 0.0;
-  double rho = 0.0;       ///< mean Pearson correlation (a chunk's share of it)
-  double activity = 0.0;  ///< the activity penalty before its weight (a chunk's share); 0 when off
-  double lowpass = 0.0;   ///< the low-pass error term before its weight; 0 when off
+  double rho = 0.0;         ///< mean Pearson correlation (a chunk's share of it)
+  double activity = 0.0;    ///< the activity penalty before its weight (a chunk's share); 0 when off
+  double lowpass = 0.0;     ///< the low-pass error term before its weight; 0 when off
+  double difference = 0.0;  ///< the step-difference error term before its weight; 0 when off
   /// Spiking fraction per neuron and step over every layer (all neurons; a chunk's share): always from
   /// evaluate(), from loss_and_gradient() only with the penalty on (0 otherwise).
   double spike_rate = 0.0;
   double total(const LossOptions& o) const {
     return o.mse_weight * mse + o.smooth_l1_weight * smooth_l1 + o.pearson_weight * (1.0 - rho) +
-           o.activity_weight * activity + o.lowpass_weight * lowpass;
+           o.activity_weight * activity + o.lowpass_weight * lowpass + o.difference_weight * difference;
   }
   LossValue& operator+=(const LossValue& b) {
     mse += b.mse;
@@ -54,6 +59,7 @@ struct LossValue {
     rho += b.rho;
     activity += b.activity;
     lowpass += b.lowpass;
+    difference += b.difference;
     spike_rate += b.spike_rate;
     return *this;
   }
