@@ -484,10 +484,11 @@ class Demo {
 
   // The final variant's round 2 as DemoConfig::candidates trainings that differ in their seed; each is
   // merged, pruned and flown through the robustness conditions on validation seeds (seed + 50000, clear of
-  // every recording's and of the test seeds), and the best by pipeline::ValidationScore becomes
+  // every recording's and of the test seeds) under validation_conditions() (other airframes than the
+  // test's), and the best by pipeline::ValidationScore becomes
   // controller_final.snnw. The test seeds judge the chosen one only. report/selection.md has the figures.
   void select_final(const Variant& v) {
-    RobustnessOptions ro = robustness_options(c_.selection_conditions);
+    RobustnessOptions ro = robustness_options(c_.selection_conditions, validation_conditions());
     ro.runs = c_.selection_runs;
     ro.base_seed = c_.seed + 50000;
     ro.progress = false;
@@ -599,7 +600,7 @@ class Demo {
     const fs::path md = p_.report / "robustness.md";
     fs::remove(md);
     if (c_.robustness_conditions.empty()) return;
-    RobustnessOptions ro = robustness_options(c_.robustness_conditions);
+    RobustnessOptions ro = robustness_options(c_.robustness_conditions, default_conditions());
     ro.runs = c_.runs;
     ro.base_seed = so.sim.seed;
     const auto rows = run_robustness(snn, "final SNN", ro);
@@ -607,16 +608,20 @@ class Demo {
     robustness_json(rows).write((p_.report / "robustness.json").string());
   }
 
-  // The named conditions (default_conditions()), any --sim-config applied under each one's own overrides.
-  RobustnessOptions robustness_options(const std::vector<std::string>& names) const {
+  // The named conditions of `all`, any --sim-config applied under each one's own overrides.
+  RobustnessOptions robustness_options(const std::vector<std::string>& names,
+                                       const std::vector<Condition>& all) const {
     RobustnessOptions ro;
     ro.hold_shadow_integral = c_.hold_shadow_integral;
     ro.conditions.clear();
-    const auto all = default_conditions();
     for (const auto& name : names) {
       const auto it =
           std::find_if(all.begin(), all.end(), [&](const Condition& c) { return c.name == name; });
-      if (it == all.end()) throw Error("demo: no robustness condition `" + name + "`");
+      if (it == all.end()) {
+        std::string known;
+        for (const auto& c : all) known += (known.empty() ? "" : ", ") + c.name;
+        throw Error("demo: no condition `" + name + "`; the known ones: " + known);
+      }
       Condition c = *it;
       c.sim_configs.insert(c.sim_configs.begin(), sim_.configs.begin(), sim_.configs.end());
       ro.conditions.push_back(std::move(c));

@@ -52,6 +52,22 @@ std::vector<Condition> default_conditions() {
   };
 }
 
+std::vector<Condition> validation_conditions() {
+  return {
+      {"nominal", {}, "the step test's airframe (config/crazyflie_teensy.xml)"},
+      {"heavier",
+       {airframe("validation/heavier")},
+       "+20 % mass and inertia, 50 ms motor lag, 2 steps of torque delay"},
+      {"lighter", {airframe("validation/lighter")}, "-14 % mass and inertia, 22 ms motor lag"},
+      {"gyro_bias_2",
+       {airframe("validation/gyro_bias")},
+       "a constant gyro bias per flight, SD 2 deg/s per axis"},
+      {"torque",
+       {airframe("validation/torque")},
+       "a constant body torque from the start: -5e-4 N*m roll, 6e-4 N*m pitch"},
+  };
+}
+
 Condition parse_condition(const std::string& spec) {
   const auto eq = spec.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())

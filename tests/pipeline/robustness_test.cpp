@@ -25,6 +25,21 @@ TEST(Robustness, TheDefaultConditionsAreTheRepositorysAirframes) {
   }
 }
 
+TEST(Robustness, TheValidationConditionsAreOtherAirframesThanTheTests) {
+  const auto v = validation_conditions();
+  const auto t = default_conditions();
+  ASSERT_EQ(v.size(), 5u);
+  EXPECT_EQ(v[0].name, "nominal");
+  for (std::size_t k = 1; k < v.size(); ++k) {
+    ASSERT_EQ(v[k].sim_configs.size(), 1u);
+    EXPECT_TRUE(std::filesystem::exists(v[k].sim_configs[0])) << v[k].sim_configs[0];
+    for (const auto& c : t) {
+      EXPECT_NE(v[k].name, c.name);
+      for (const auto& f : c.sim_configs) EXPECT_NE(v[k].sim_configs[0], f);
+    }
+  }
+}
+
 TEST(Robustness, TheExpertAgainstItselfIsOneTimesThePidOnEveryCondition) {
   // GIVEN the expert as the "network", the nominal airframe and the constant-torque one, 2 runs each
   expert::ExpertController e;

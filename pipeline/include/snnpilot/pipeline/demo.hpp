@@ -84,11 +84,12 @@ struct DemoConfig {
   snn::PruneSelection prune_selection = snn::PruneSelection::refit;
 
   /// Model selection: the final controller's round 2 is trained this many times with different seeds,
-  /// and the one that flies best on validation seeds (seed + 50000) under selection_conditions, with
-  /// selection_runs runs each, ships (report/selection.md; 1: no selection).
+  /// and the one that flies best on validation seeds (seed + 50000) under selection_conditions (names of
+  /// pipeline::validation_conditions(): airframes the tests do not fly), with selection_runs runs each,
+  /// ships (report/selection.md; 1: no selection).
   int candidates = 3;
   int selection_runs = 5;
-  std::vector<std::string> selection_conditions{"nominal", "heavy", "light", "gyro_bias", "offset"};
+  std::vector<std::string> selection_conditions{"nominal", "heavier", "lighter", "gyro_bias_2", "torque"};
 
   // Evaluation
   int runs = 10;

@@ -23,6 +23,10 @@ struct Condition {
 
 /// nominal, then config/airframes/{heavy,light,gyro_bias,offset}.xml of the source tree.
 std::vector<Condition> default_conditions();
+/// The model selection's conditions: nominal, then config/airframes/validation/{heavier,lighter,gyro_bias,
+/// torque}.xml: other airframes and disturbances than the test's, so that choosing on them does not tune to
+/// those.
+std::vector<Condition> validation_conditions();
 /// "NAME=FILE" (repeatable FILE: "NAME=A.xml,B.xml"); throws Error naming the expected form.
 Condition parse_condition(const std::string& spec);
 
