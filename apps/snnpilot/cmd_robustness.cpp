@@ -38,14 +38,23 @@ void run(const RobustnessCli& c) {
     for (const auto& s : c.conditions) o.conditions.push_back(pipeline::parse_condition(s));
   }
   const auto rows = pipeline::run_robustness(*network, c.model, o);
-  const std::string md = pipeline::robustness_markdown(rows, o.conditions);
+  pipeline::TorqueStepOptions to;
+  to.sim.seed = c.seed;
+  to.hold_shadow_integral = o.hold_shadow_integral;
+  const auto steps = pipeline::run_torque_steps(*network, c.model, to, c.runs);
+  const std::string md =
+      pipeline::robustness_markdown(rows, o.conditions) + "\n" + pipeline::torque_step_markdown(steps, to);
   std::printf("\n%s", md.c_str());
   if (!c.markdown.empty()) {
     std::ofstream f(c.markdown, std::ios::trunc);
     f << md;
     if (!f) throw Error(SourceLocation{c.markdown, 0}, "cannot write the table");
   }
-  if (!c.json.empty()) pipeline::robustness_json(rows).write(c.json);
+  if (!c.json.empty()) {
+    auto j = pipeline::robustness_json(rows);
+    j.set("torque_step", pipeline::torque_step_json(steps));
+    j.write(c.json);
+  }
 }
 
 }  // namespace

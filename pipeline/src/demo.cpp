@@ -604,8 +604,18 @@ class Demo {
     ro.runs = c_.runs;
     ro.base_seed = so.sim.seed;
     const auto rows = run_robustness(snn, "final SNN", ro);
-    write_text(md.string(), robustness_markdown(rows, ro.conditions));
-    robustness_json(rows).write((p_.report / "robustness.json").string());
+    TorqueStepOptions to;
+    to.sim = so.sim;
+    to.hold_shadow_integral = so.hold_shadow_integral;
+    const auto steps = run_torque_steps(snn, "final SNN", to, c_.runs);
+    for (const auto& s : steps)
+      std::printf("torque step %-10s error 3 s after: mean %.2f deg, worst %.2f deg, crashes %d/%d\n",
+                  s.controller.c_str(), s.mean_deg, s.worst_deg, s.crashes, s.runs);
+    write_text(md.string(),
+               robustness_markdown(rows, ro.conditions) + "\n" + torque_step_markdown(steps, to));
+    auto j = robustness_json(rows);
+    j.set("torque_step", torque_step_json(steps));
+    j.write((p_.report / "robustness.json").string());
   }
 
   // The named conditions of `all`, any --sim-config applied under each one's own overrides.

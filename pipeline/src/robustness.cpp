@@ -6,8 +6,11 @@
 #include <map>
 #include <sstream>
 
+#include "snnpilot/commander/commander.hpp"
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/expert/expert.hpp"
+#include "snnpilot/flight/sim_loop.hpp"
+#include "snnpilot/sim/params.hpp"
 
 namespace snnpilot::pipeline {
 namespace {
@@ -113,6 +116,98 @@ std::vector<RobustnessRow> run_robustness(Controller& network, const std::string
     rows.push_back(std::move(p));
   }
   return rows;
+}
+
+double TorqueStepResult::max_abs_deg() const {
+  return crashed ? NAN : std::max(std::fabs(roll_err_deg), std::fabs(pitch_err_deg));
+}
+
+TorqueStepResult run_torque_step(Controller& c, const TorqueStepOptions& o) {
+  sim::SimParams sp = load_sim(o.sim);
+  sp.torque_offset_roll_nm = o.roll_nm;
+  sp.torque_offset_pitch_nm = o.pitch_nm;
+  sp.torque_offset_onset_s = o.onset_s;
+  const sim::Simulator sim(sp);
+  const auto cp = commander::default_commander_params();
+  const commander::Commander cmd(cp, commander::make_profile("hover", cp), sim.hover_command());
+  flight::SimLoopOptions lo;
+  lo.shadow_expert = true;
+  lo.hold_shadow_attitude_integral = o.hold_shadow_integral;
+  flight::SimLoop loop(sim, cmd, c, o.sim.seed, lo);
+  const double t0 = o.onset_s + o.after_s, t1 = t0 + o.window_s;
+  TorqueStepResult r;
+  double roll = 0, pitch = 0;
+  int n = 0;
+  while (true) {
+    const auto& s = loop.step();
+    if (loop.sim_state().on_ground || std::fabs(s.pose.roll_deg) > 60 || std::fabs(s.pose.pitch_deg) > 60) {
+      r.crashed = true;
+      return r;
+    }
+    if (s.t_s >= t1) break;
+    if (s.t_s >= t0) {
+      roll += s.target.stateEstimate_roll - s.setpoint.roll_deg;
+      pitch += s.target.stateEstimate_pitch - s.setpoint.pitch_deg;
+      ++n;
+    }
+  }
+  r.roll_err_deg = roll / std::max(n, 1);
+  r.pitch_err_deg = pitch / std::max(n, 1);
+  return r;
+}
+
+std::vector<TorqueStepSummary> run_torque_steps(Controller& network, const std::string& network_label,
+                                                const TorqueStepOptions& o, int runs) {
+  expert::ExpertController pid;
+  std::vector<TorqueStepSummary> out;
+  for (auto [c, label] : {std::pair<Controller*, std::string>{&network, network_label}, {&pid, "PID"}}) {
+    TorqueStepSummary s;
+    s.controller = label;
+    s.runs = runs;
+    double sum = 0, worst = 0;
+    for (int k = 0; k < runs; ++k) {
+      TorqueStepOptions ok = o;
+      ok.sim.seed = o.sim.seed + static_cast<std::uint64_t>(k);
+      ok.sim.seed_given = true;
+      const TorqueStepResult r = run_torque_step(*c, ok);
+      if (r.crashed) {
+        ++s.crashes;
+        continue;
+      }
+      sum += r.max_abs_deg();
+      worst = std::max(worst, r.max_abs_deg());
+    }
+    if (s.crashes < runs) {
+      s.mean_deg = sum / (runs - s.crashes);
+      s.worst_deg = worst;
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::string torque_step_markdown(const std::vector<TorqueStepSummary>& s, const TorqueStepOptions& o) {
+  std::ostringstream m;
+  m << "| torque step | controller | crashes | error 3 s after, mean [deg] | worst [deg] "
+       "|\n|---|---|---|---|---|\n";
+  for (const auto& r : s)
+    m << "| hover | " << r.controller << " | " << r.crashes << "/" << r.runs << " | " << fixed(r.mean_deg, 2)
+      << " | " << fixed(r.worst_deg, 2) << " |\n";
+  m << "\nHovering level, a constant body torque of " << o.roll_nm << " N*m roll and " << o.pitch_nm
+    << " N*m pitch steps in at " << fixed(o.onset_s, 1) << " s; the error is the larger of |estimated roll - "
+    << "setpoint| and |pitch - setpoint|, averaged over " << fixed(o.after_s, 1) << "-"
+    << fixed(o.after_s + o.window_s, 1) << " s after the step, per run.\n";
+  return m.str();
+}
+
+flight::JsonObject torque_step_json(const std::vector<TorqueStepSummary>& s) {
+  flight::JsonObject out;
+  for (const auto& r : s) {
+    flight::JsonObject j;
+    j.set("runs", r.runs).set("crashes", r.crashes).set("mean_deg", r.mean_deg).set("worst_deg", r.worst_deg);
+    out.set(r.controller, j);
+  }
+  return out;
 }
 
 bool ValidationScore::operator<(const ValidationScore& o) const {

@@ -74,8 +74,8 @@ TEST(Demo, MiniatureRunsEveryStageAndWritesTheReport) {
   // AND the robustness table (the final SNN and the PID on each configured condition), the Teensy report
   // and the integration task's curves are there and shown
   const std::string robust = read(out / "report" / "robustness.md");
-  for (const char* row :
-       {"| nominal | final SNN |", "| nominal | PID |", "| offset | final SNN |", "| offset | PID |"})
+  for (const char* row : {"| nominal | final SNN |", "| nominal | PID |", "| offset | final SNN |",
+                          "| offset | PID |", "| hover | final SNN |", "| hover | PID |"})
     EXPECT_NE(robust.find(row), std::string::npos) << row << "\n" << robust;
   EXPECT_TRUE(fs::exists(out / "report" / "robustness.json"));
   EXPECT_NE(read(out / "report" / "teensy.md").find("instructions per step, event-driven"), std::string::npos)

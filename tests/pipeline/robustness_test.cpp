@@ -111,6 +111,36 @@ TEST(Robustness, AValidationScoreNeedsTheNetworksRowsAndThePids) {
   EXPECT_THROW(validation_score(rows, "b"), Error);  // no rows of b
 }
 
+TEST(Robustness, TheTorqueStepMeasuresTheErrorThreeSecondsAfterTheTorqueStepsIn) {
+  // GIVEN the expert and the torque step (config/airframes/offset.xml's torque from 2 s), 2 seeds
+  expert::ExpertController e;
+  TorqueStepOptions o;
+  o.sim.seed = 11;
+  // WHEN it flies, and again with the torque only after the window
+  const auto s = run_torque_steps(e, "expert", o, 2);
+  TorqueStepOptions late = o;
+  late.onset_s = 10.0;
+  late.after_s = -7.5;  // the same window of flight time, [5.0, 5.5] s, before this onset
+  const TorqueStepResult calm = run_torque_step(e, late);
+  const TorqueStepResult hit = [&] {
+    TorqueStepOptions early = o;
+    early.after_s = 0.1;  // 0.1 s after the onset: the integrals have not caught up yet
+    return run_torque_step(e, early);
+  }();
+  // THEN both rows are the expert's, on the same seeds: equal; and its integrals bring the error under 0.5°
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s[0].controller, "expert");
+  EXPECT_EQ(s[1].controller, "PID");
+  EXPECT_EQ(s[0].mean_deg, s[1].mean_deg);
+  EXPECT_EQ(s[0].crashes, 0);
+  EXPECT_LT(s[0].worst_deg, 0.5);
+  EXPECT_LE(s[0].mean_deg, s[0].worst_deg);
+  // AND the measurement sees the torque: right after the step the error is larger than without it
+  EXPECT_FALSE(calm.crashed || hit.crashed);
+  EXPECT_GT(hit.max_abs_deg(), calm.max_abs_deg());
+  EXPECT_THAT(torque_step_markdown(s, o), HasSubstr("| hover | expert | 0/2 |"));
+}
+
 TEST(Robustness, AConditionIsNameEqualsFiles) {
   const Condition c = parse_condition("windy=a.xml,b.xml");
   EXPECT_EQ(c.name, "windy");

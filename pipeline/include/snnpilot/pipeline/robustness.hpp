@@ -5,6 +5,7 @@
 // the demo's report call the same code.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -52,6 +53,38 @@ struct RobustnessOptions {
 /// Flies `network` and the PID under every condition. `network_label` names the network's rows.
 std::vector<RobustnessRow> run_robustness(Controller& network, const std::string& network_label,
                                           const RobustnessOptions& o);
+
+/// A constant body torque that steps in while the drone hovers level: the error it leaves 3 s later.
+struct TorqueStepOptions {
+  double roll_nm = 7e-4, pitch_nm = -4e-4;  ///< the torque (as config/airframes/offset.xml)
+  double onset_s = 2.0;                     ///< flight time it starts at
+  double after_s = 3.0, window_s = 0.5;     ///< the error is averaged over [onset + after, + window]
+  SimSetup sim;                             ///< base airframe and seed (the torque is set on top)
+  bool hold_shadow_integral = true;
+};
+
+struct TorqueStepResult {
+  bool crashed = false;        ///< tilted past 60° or touched the ground
+  double roll_err_deg = NAN;   ///< mean of estimated roll − setpoint over the window (signed)
+  double pitch_err_deg = NAN;  ///< the same for pitch
+  double max_abs_deg() const;  ///< the larger of the two magnitudes (NaN after a crash)
+};
+
+/// Flies `c` through the hover profile with the torque stepping in (pipeline/README.md, "Robustness").
+TorqueStepResult run_torque_step(Controller& c, const TorqueStepOptions& o);
+
+/// The torque step over `runs` seeds (o.sim.seed + k) for a network and for the PID.
+struct TorqueStepSummary {
+  std::string controller;
+  int runs = 0, crashes = 0;
+  double mean_deg = NAN;   ///< mean over the runs that flew of max_abs_deg()
+  double worst_deg = NAN;  ///< the largest of them
+};
+std::vector<TorqueStepSummary> run_torque_steps(Controller& network, const std::string& network_label,
+                                                const TorqueStepOptions& o, int runs);
+/// Two lines of Markdown: a table of the summaries and what was flown.
+std::string torque_step_markdown(const std::vector<TorqueStepSummary>& s, const TorqueStepOptions& o);
+flight::JsonObject torque_step_json(const std::vector<TorqueStepSummary>& s);
 
 /// One network's figures over a robustness run, for ranking candidates (the demo's selection). Counts are
 /// summed over conditions; an engagement counts only beyond the PID's own on the same condition and seeds.
