@@ -185,8 +185,13 @@ TEST(Recipe, RepositoryRecipesLoadWithReferenceValues) {
   EXPECT_EQ(e.columns.target_shift, 2);
   EXPECT_EQ(e.loss.smooth_l1_weight, 1.0);
   EXPECT_EQ(c.kind, snn::NetworkKind::controller);
-  EXPECT_EQ(c.columns.integral, IntegralRemoval::full);
+  EXPECT_EQ(c.columns.integral, IntegralRemoval::initial);
+  EXPECT_TRUE(c.separate_integral_path);
+  EXPECT_EQ(c.pid_integral.pairs, 2);  // the PID's attitude integrals as hand-set pairs
+  EXPECT_EQ(c.pid_integral.rate_ki, 0.0);
+  EXPECT_EQ(c.columns.subtract[0], "pid_rate.roll_outI+250*pid_attitude.roll_outI");
   EXPECT_EQ(c.columns.subtract[2], "pid_rate.yaw_outI");
+  EXPECT_EQ(cs.pid_integral.pairs, 2);
   EXPECT_EQ(c.columns.target_shift, 0);
   EXPECT_EQ(cs.columns.target_shift, 6);  // the paper's time-shifted variant
   EXPECT_EQ(c.loss.pearson_weight, 0.5);
@@ -262,14 +267,17 @@ TEST(Recipe, HandSetPairsAreRefusedWhereTheyCannotBeWithTheFix) {
             std::string::npos);
   EXPECT_NE(refused("estimator.xml", {"pid_integral_pairs=1"}).find("pid_integral_pairs is for controller"),
             std::string::npos);
-  EXPECT_NE(refused("controller.xml", {"pid_integral_pairs=1"}).find("use integral_path=separate"),
+  EXPECT_NE(refused("controller.xml", {"integral_path=joint"}).find("use integral_path=separate"),
+            std::string::npos);
+  EXPECT_NE(refused("controller.xml", {"integrator_epochs=5"}).find("use integral_path=separate"),
             std::string::npos);
   EXPECT_NE(refused("estimator.xml", {"integrators=4", "filter_pairs=0"}).find("filter_pairs=N instead"),
             std::string::npos);
-  // AND the controller with the pairs on the separate path loads
-  EXPECT_EQ(refused("controller.xml",
-                    {"pid_integral_pairs=1", "integral_path=separate", "integral_removal=initial"}),
-            "accepted");
+  // AND the controller with one pair per integral loads, and so does the paper's joint path without pairs
+  EXPECT_EQ(refused("controller.xml", {"pid_integral_pairs=1"}), "accepted");
+  EXPECT_EQ(
+      refused("controller.xml", {"pid_integral_pairs=0", "integral_path=joint", "integral_removal=full"}),
+      "accepted");
 }
 
 TEST(Recipe, SynapseTimeConstantsSpreadLogUniformlyOverTheLifNeurons) {

@@ -1,8 +1,12 @@
 <?xml version="1.0"?>
 <!-- The attitude controller of the paper (docs/method.md §2): setpoints, gyro and attitude → 130 recurrent
-     LIF (10 integrator neurons with leaks and threshold fixed to 1) → roll/pitch/yaw torque, trained on the
-     rate-PID output minus its integral at the same step: the paper's baseline. controller_shifted.xml is
-     the time-shifted variant (targets 6 steps ahead). Keys: trainer/README.md; override any with
+     LIF → roll/pitch/yaw torque. Its integral action is the PID's attitude integrals, held by 20 integrator
+     neurons in pairs set by hand from the expert's gains and never trained (pid_integral_pairs;
+     docs/method.md §9). The other neurons learn the rate-PID output minus the share of it the PID's
+     integrals give (integral_columns), the pairs' readout is added when the network flies
+     (integral_path=separate). The rate loop's integral has no pairs (pid_rate_ki=0): with them the learned
+     P and D parts went into a growing oscillation (pipeline/README.md). controller_shifted.xml is the
+     time-shifted variant (targets 6 steps ahead). Keys: trainer/README.md; override any with
      `snnpilot train --set key=value`. -->
 <recipe name="controller">
   <param name="network" value="controller"/>
@@ -11,10 +15,17 @@
   <param name="input_scales" value="0.03, 0.03, 0.03, 0.03, 0.03, 0.03, 0.05, 0.05"/>
   <param name="outputs" value="pid_rate.roll_output, pid_rate.pitch_output, pid_rate.yaw_output"/>
   <param name="output_scales" value="5e-5, 5e-5, 5e-5"/>
-  <param name="integral_columns" value="pid_rate.roll_outI, pid_rate.pitch_outI, pid_rate.yaw_outI"/>
-  <param name="integral_removal" value="full"/>
+  <!-- the PID integrals' share of the torque: the rate integral, and the attitude integral through the
+       rate loop's P gain (250) -->
+  <param name="integral_columns" value="pid_rate.roll_outI+250*pid_attitude.roll_outI,
+                                        pid_rate.pitch_outI+250*pid_attitude.pitch_outI, pid_rate.yaw_outI"/>
+  <param name="integral_removal" value="initial"/>
+  <param name="integral_path" value="separate"/>
+  <param name="pid_integral_pairs" value="2"/>      <!-- 2 pairs per integral: the last 20 neurons -->
+  <param name="pid_rate_ki" value="0"/>             <!-- no rate-integral pairs: see above -->
+  <param name="pid_yaw_rate_ki" value="0"/>
   <param name="target_shift" value="0"/>            <!-- baseline; the time-shifted variant uses 6 -->
-  <param name="integrators" value="10"/>            <!-- paper: 10 integrator neurons -->
+  <param name="integrators" value="10"/>            <!-- the paper's 10; the pairs take their place -->
   <param name="seq_len" value="1000"/>
   <param name="train_stride" value="250"/>
   <param name="validation_stride" value="1000"/>

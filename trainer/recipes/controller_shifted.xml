@@ -1,8 +1,7 @@
 <?xml version="1.0"?>
-<!-- The attitude controller of the paper (docs/method.md §2): setpoints, gyro and attitude → 130 recurrent
-     LIF (10 integrator neurons with leaks and threshold fixed to 1) → roll/pitch/yaw torque, trained on the
-     rate-PID output minus its integral, 6 steps ahead: the paper's time-shifted variant. Keys:
-     trainer/README.md; override any with `snnpilot train --set key=value`. -->
+<!-- The time-shifted variant of controller.xml (targets 6 steps ahead: the paper's), with the same
+     hand-set pairs for the PID's attitude integrals (controller.xml says why). Keys: trainer/README.md;
+     override any with `snnpilot train --set key=value`. -->
 <recipe name="controller_shifted">
   <param name="network" value="controller"/>
   <param name="inputs" value="controller.roll, controller.pitch, controller.yawRate, gyro.x, gyro.y, gyro.z,
@@ -10,10 +9,17 @@
   <param name="input_scales" value="0.03, 0.03, 0.03, 0.03, 0.03, 0.03, 0.05, 0.05"/>
   <param name="outputs" value="pid_rate.roll_output, pid_rate.pitch_output, pid_rate.yaw_output"/>
   <param name="output_scales" value="5e-5, 5e-5, 5e-5"/>
-  <param name="integral_columns" value="pid_rate.roll_outI, pid_rate.pitch_outI, pid_rate.yaw_outI"/>
-  <param name="integral_removal" value="full"/>
+  <!-- the PID integrals' share of the torque: the rate integral, and the attitude integral through the
+       rate loop's P gain (250) -->
+  <param name="integral_columns" value="pid_rate.roll_outI+250*pid_attitude.roll_outI,
+                                        pid_rate.pitch_outI+250*pid_attitude.pitch_outI, pid_rate.yaw_outI"/>
+  <param name="integral_removal" value="initial"/>
+  <param name="integral_path" value="separate"/>
+  <param name="pid_integral_pairs" value="2"/>      <!-- 2 pairs per integral: the last 20 neurons -->
+  <param name="pid_rate_ki" value="0"/>             <!-- no rate-integral pairs: see above -->
+  <param name="pid_yaw_rate_ki" value="0"/>
   <param name="target_shift" value="6"/>            <!-- paper: ≈6 steps -->
-  <param name="integrators" value="10"/>            <!-- paper: 10 integrator neurons -->
+  <param name="integrators" value="10"/>            <!-- the paper's 10; the pairs take their place -->
   <param name="seq_len" value="1000"/>
   <param name="train_stride" value="250"/>
   <param name="validation_stride" value="1000"/>
