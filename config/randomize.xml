@@ -5,14 +5,16 @@
      replace the configured values; OUT/airframes.csv lists them per flight file. Names and bounds are
      checked against bridge_crazyflie/sim/src/params.cpp. -->
 <randomize>
-  <!-- 31-42 g (35 g nominal); the inertia below also scales with mass (inertia_ref_mass_kg 29 g) -->
-  <param name="airframe.mass_kg" lo="0.031" hi="0.042"/>
+  <!-- 26-46 g (35 g nominal: -25 % to +30 %, a bare frame to one with a heavy deck and battery); the inertia
+       below also scales with mass (inertia_ref_mass_kg 29 g). It contains the robustness test's heavy and
+       light airframes (config/airframes/), so those are no longer airframes the network never saw. -->
+  <param name="airframe.mass_kg" lo="0.026" hi="0.046"/>
   <!-- reference inertias +-20 % (Foerster 2015: 16.57e-6, 16.66e-6, 29.26e-6) -->
   <param name="airframe.inertia_ref_xx" lo="1.33e-05" hi="1.99e-05"/>
   <param name="airframe.inertia_ref_yy" lo="1.33e-05" hi="2.00e-05"/>
   <param name="airframe.inertia_ref_zz" lo="2.34e-05" hi="3.51e-05"/>
-  <!-- motor lag 25-70 ms (docs/method.md §4: 30-70 ms) -->
-  <param name="motor.tau_s" lo="0.025" hi="0.07" dist="loguniform"/>
+  <!-- motor lag 18-70 ms (docs/method.md §4: 30-70 ms; faster motors or new propellers below that) -->
+  <param name="motor.tau_s" lo="0.018" hi="0.07" dist="loguniform"/>
   <!-- the deck's reply: one or two control steps -->
   <param name="link.torque_delay_steps" lo="1" hi="2"/>
   <!-- vibration at full thrust, half to twice the nominal 8 deg/s and 0.5 g -->
