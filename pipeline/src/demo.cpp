@@ -64,6 +64,10 @@ DemoConfig DemoConfig::full() {
   return c;
 }
 
+std::string default_randomization_file() {
+  return std::string(SNNPILOT_SOURCE_DIR) + "/config/randomize.xml";
+}
+
 DemoConfig DemoConfig::miniature() {
   DemoConfig c;
   c.record_minutes = 0.2;
@@ -92,7 +96,6 @@ DemoConfig DemoConfig::miniature() {
   c.candidates = 2;
   c.selection_runs = 1;
   c.selection_conditions = {"nominal"};
-  c.randomize = std::string(SNNPILOT_SOURCE_DIR) + "/config/randomize.xml";
   c.dagger_running_targets = true;
   c.integrator_task_epochs = 3;
   return c;

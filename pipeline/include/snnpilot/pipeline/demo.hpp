@@ -18,6 +18,9 @@ const std::vector<std::pair<Stage, std::string>>& stage_names();
 /// Throws Error listing the stage names for an unknown one.
 Stage parse_stage(const std::string& name);
 
+/// config/randomize.xml of the source tree: the demo's airframe randomisation.
+std::string default_randomization_file();
+
 struct DemoConfig {
   std::string out = ".";   ///< demo_work/ and report/ are created in here
   std::string work_dir;    ///< default <out>/demo_work
@@ -44,7 +47,7 @@ struct DemoConfig {
   /// Per-flight airframe randomisation of every recording and of the second collection (a
   /// config/randomize.xml-style file; sim/randomize.hpp); empty: the nominal airframe. The step tests
   /// always fly the nominal one.
-  std::string randomize;
+  std::string randomize = default_randomization_file();
   /// The second collection's targets with the shadow's integrals held: from a second shadow whose
   /// attitude integrals run (flight::SimLoopOptions::running_shadow_targets), so they carry the
   /// integral's response to what the SNN flew; false: the held shadow's own.
