@@ -103,7 +103,7 @@ SNNPILOT_CLI_COMMANDS(90, "demo", [](CLI::App& root) {
   d->add_option("--dagger-step-pilot-minutes", o->dagger_step_pilot_minutes,
                 "simulated minutes of the step pilot in the second collection, the SNN flying (0: none)");
   d->add_option("--randomize", o->randomize,
-                "per-flight airframe randomisation of the recordings and the second collection (e.g. "
+                "per-flight airframe randomisation of the recordings and the second collection (default: "
                 "config/randomize.xml; `none`: the nominal airframe); the step tests fly the nominal one");
   d->add_option("--dagger-targets", o->dagger_targets,
                 "the second collection's targets with held shadow integrals: held (the judging shadow's) or "
