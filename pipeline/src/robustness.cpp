@@ -140,7 +140,8 @@ TorqueStepResult run_torque_step(Controller& c, const TorqueStepOptions& o) {
   int n = 0;
   while (true) {
     const auto& s = loop.step();
-    if (loop.sim_state().on_ground || std::fabs(s.pose.roll_deg) > 60 || std::fabs(s.pose.pitch_deg) > 60) {
+    if (loop.sim_state().on_ground || std::fabs(s.pose.roll_deg) > o.crash_tilt_deg ||
+        std::fabs(s.pose.pitch_deg) > o.crash_tilt_deg) {
       r.crashed = true;
       return r;
     }

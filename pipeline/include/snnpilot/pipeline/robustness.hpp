@@ -61,10 +61,11 @@ struct TorqueStepOptions {
   double after_s = 3.0, window_s = 0.5;     ///< the error is averaged over [onset + after, + window]
   SimSetup sim;                             ///< base airframe and seed (the torque is set on top)
   bool hold_shadow_integral = true;
+  double crash_tilt_deg = StepTestOptions{}.crash_tilt_deg;  ///< the step test's crash rule
 };
 
 struct TorqueStepResult {
-  bool crashed = false;        ///< tilted past 60° or touched the ground
+  bool crashed = false;        ///< tilted past crash_tilt_deg or touched the ground
   double roll_err_deg = NAN;   ///< mean of estimated roll − setpoint over the window (signed)
   double pitch_err_deg = NAN;  ///< the same for pitch
   double max_abs_deg() const;  ///< the larger of the two magnitudes (NaN after a crash)
