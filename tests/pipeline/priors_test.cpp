@@ -156,6 +156,37 @@ TEST(PidIntegral, ItsPairsAloneGiveTheExpertsIntegralTorqueUnderAConstantOffset)
   }
 }
 
+TEST(PidIntegral, AZeroGainBuildsNoPairsForItsIntegral) {
+  // GIVEN the expert's gains, and the recipes' gains without the rate and yaw-rate integrals
+  const auto rows = expert_flight("step", 4.0, 7e-4, -4e-4);
+  snn::Rng rng(2);
+  const snn::NetworkParams base = snn::init_params(snn::NetworkKind::controller, rng);
+  snn::NetworkParams all = base, attitude = base;
+  snn::add_pid_integral(all, {.pairs = 2});
+  snn::add_pid_integral(attitude, {.pairs = 2, .rate_ki = 0, .yaw_rate_ki = 0});
+  // THEN the second holds the two attitude integrals alone: 8 integrator neurons, not 20
+  EXPECT_EQ(all.layers.back().integrator_count(), 20);
+  EXPECT_EQ(attitude.layers.back().integrator_count(), 8);
+  // AND its pairs give exactly the attitude integrals' torque of the full set (the other readouts zeroed)
+  const int n = all.layers.back().size();
+  for (int k = 0; k < n; ++k) {
+    if (!attitude.layers.back().is_integrator(k)) attitude.readout.w.col(k).setZero();
+    if (!all.layers.back().is_integrator(k) || k >= n - 20 + 8) all.readout.w.col(k).setZero();
+  }
+  const snn::Matrix ya = run(attitude, rows), yb = run(all, rows);
+  EXPECT_GT(ya.cwiseAbs().maxCoeff(), 0.0f) << "the attitude pairs must fire";
+  EXPECT_LE((ya - yb).cwiseAbs().maxCoeff(), 1e-5f * ya.cwiseAbs().maxCoeff());
+  // AND gains that give no integral a share are refused, naming them
+  snn::NetworkParams none = base;
+  try {
+    snn::add_pid_integral(none, {.pairs = 1, .attitude_ki = 0, .rate_ki = 0, .yaw_rate_ki = 0});
+    ADD_FAILURE() << "no integral has a share";
+  } catch (const snn::SnnError& err) {
+    EXPECT_NE(std::string(err.what()).find("rate_ki and yaw_rate_ki are all 0"), std::string::npos)
+        << err.what();
+  }
+}
+
 TEST(PidIntegral, TheRecipesDefaultGainsAreTheExperts) {
   const snn::PidIntegralOptions o;
   const ParamSet e = resolve_params(expert::expert_param_table(), {}, "expert");

@@ -17,18 +17,22 @@
 namespace snnpilot::snn {
 
 struct PidIntegralOptions {
-  int pairs = 1;                ///< pairs per integral (5 integrals: 10 × this neurons); [1, 16]
+  int pairs = 1;                ///< pairs per built integral (all five: 10 × this neurons); [1, 16]
   double attitude_range = 4.0;  ///< full scale of an attitude-integral pair [deg·s]; (0, 1e3]
   double rate_range = 12.0;     ///< full scale of a rate-integral pair [deg]; (0, 1e3]
   /// The expert's gains (components/expert, its parameters' defaults), roll and pitch alike.
   double attitude_kp = 6.0, attitude_ki = 3.0, rate_kp = 250.0, rate_ki = 500.0, yaw_rate_ki = 16.7;
 };
 
-/// Makes the last 10·pairs neurons of a controller's ctrl.l1 the PID integral's integrator pairs (no
-/// other neuron stays an integrator): their w_ff and w_rec rows as above for the network's own input
-/// scales, their readout columns set, and what other neurons read from them (w_rec columns) zero.
-/// Throws SnnError naming the value and its range (options out of range, a network that is not a
-/// controller, a layer too small).
+/// Makes the last neurons of a controller's ctrl.l1 the PID integral's integrator pairs, `pairs` per
+/// integral that has a share of the torque (no other neuron stays an integrator): the roll and pitch
+/// attitude integrals when rate_kp·attitude_ki > 0 (or a rate integral reads them), the roll and pitch
+/// rate integrals when rate_ki > 0, the yaw-rate integral when yaw_rate_ki > 0; with the expert's gains
+/// all five, 10·pairs neurons; with rate_ki = yaw_rate_ki = 0 the attitude integrals only, 4·pairs. Their
+/// w_ff and w_rec rows as above for the network's own input scales, their readout columns set, and what
+/// other neurons read from them (w_rec columns) zero. Throws SnnError naming the value and its range
+/// (options out of range, gains that give no integral a share, a network that is not a controller, a
+/// layer too small).
 void add_pid_integral(NetworkParams& p, const PidIntegralOptions& options = {});
 
 }  // namespace snnpilot::snn
