@@ -38,7 +38,7 @@ void run(const RobustnessCli& c) {
     for (const auto& s : c.conditions) o.conditions.push_back(pipeline::parse_condition(s));
   }
   const auto rows = pipeline::run_robustness(*network, c.model, o);
-  pipeline::TorqueStepOptions to;
+  pipeline::TorqueStepOptions to = pipeline::torque_step_options();
   to.sim.seed = c.seed;
   to.hold_shadow_integral = o.hold_shadow_integral;
   const auto steps = pipeline::run_torque_steps(*network, c.model, to, c.runs);

@@ -609,7 +609,7 @@ class Demo {
     ro.runs = c_.runs;
     ro.base_seed = so.sim.seed;
     const auto rows = run_robustness(snn, "final SNN", ro);
-    TorqueStepOptions to;
+    TorqueStepOptions to = torque_step_options();
     to.sim = so.sim;
     to.hold_shadow_integral = so.hold_shadow_integral;
     const auto steps = run_torque_steps(snn, "final SNN", to, c_.runs);

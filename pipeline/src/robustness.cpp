@@ -122,6 +122,16 @@ double TorqueStepResult::max_abs_deg() const {
   return crashed ? NAN : std::max(std::fabs(roll_err_deg), std::fabs(pitch_err_deg));
 }
 
+TorqueStepOptions torque_step_options() {
+  SimSetup s;
+  s.configs = {airframe("offset")};
+  const sim::SimParams sp = load_sim(s);
+  TorqueStepOptions o;
+  o.roll_nm = sp.torque_offset_roll_nm;
+  o.pitch_nm = sp.torque_offset_pitch_nm;
+  return o;
+}
+
 TorqueStepResult run_torque_step(Controller& c, const TorqueStepOptions& o) {
   sim::SimParams sp = load_sim(o.sim);
   sp.torque_offset_roll_nm = o.roll_nm;
@@ -136,7 +146,7 @@ TorqueStepResult run_torque_step(Controller& c, const TorqueStepOptions& o) {
   flight::SimLoop loop(sim, cmd, c, o.sim.seed, lo);
   const double t0 = o.onset_s + o.after_s, t1 = t0 + o.window_s;
   TorqueStepResult r;
-  double roll = 0, pitch = 0;
+  double roll = 0, pitch = 0, roll_abs = 0;
   int n = 0;
   while (true) {
     const auto& s = loop.step();
@@ -148,12 +158,14 @@ TorqueStepResult run_torque_step(Controller& c, const TorqueStepOptions& o) {
     if (s.t_s >= t1) break;
     if (s.t_s >= t0) {
       roll += s.target.stateEstimate_roll - s.setpoint.roll_deg;
+      roll_abs += std::fabs(s.target.stateEstimate_roll - s.setpoint.roll_deg);
       pitch += s.target.stateEstimate_pitch - s.setpoint.pitch_deg;
       ++n;
     }
   }
   r.roll_err_deg = roll / std::max(n, 1);
   r.pitch_err_deg = pitch / std::max(n, 1);
+  r.roll_mean_abs_deg = roll_abs / std::max(n, 1);
   return r;
 }
 

@@ -7,10 +7,8 @@
 #include <cmath>
 #include <filesystem>
 
-#include "snnpilot/commander/commander.hpp"
-#include "snnpilot/flight/sim_loop.hpp"
 #include "snnpilot/pipeline/flights.hpp"
-#include "snnpilot/sim/params.hpp"
+#include "snnpilot/pipeline/robustness.hpp"
 #include "snnpilot/snn/blob.hpp"
 #include "snnpilot/snn/init.hpp"
 
@@ -76,37 +74,21 @@ snn::NetworkParams hand_built(bool integrators) {
   return p;
 }
 
-// The network (on the filter's estimate) hovers with a constant body torque from 2 s on. Over 3.0–3.5 s
-// after the onset, the mean roll error (estimated roll − setpoint: the steady error) and the mean |error|
-// (the steady error and the ripple of the quantised output); NaN when it fell.
+// The network (on the filter's estimate) hovers with a constant body torque from 2 s on (run_torque_step).
+// Over 3.0–3.5 s after the onset, the mean roll error (estimated roll − setpoint: the steady error) and the
+// mean |error| (the steady error and the ripple of the quantised output); NaN when it fell.
 std::pair<double, double> hover_error_after_torque(const snn::NetworkParams& net, double roll_nm,
                                                    double pitch_nm) {
   const fs::path blob = fs::temp_directory_path() / ("snnpilot_bias_" + std::to_string(::getpid()) + ".snnw");
   snn::save_blob_file(blob.string(), net);
   auto c = make_controller({"split", blob.string(), "expert"});
   fs::remove(blob);
-  sim::SimParams sp = sim::default_sim_params();
-  sp.torque_offset_roll_nm = roll_nm;
-  sp.torque_offset_pitch_nm = pitch_nm;
-  sp.torque_offset_onset_s = 2.0;
-  const sim::Simulator sim(sp);
-  const auto cp = commander::default_commander_params();
-  const commander::Commander cmd(cp, commander::make_profile("hover", cp), sim.hover_command());
-  flight::SimLoopOptions o;
-  o.shadow_expert = true;
-  flight::SimLoop loop(sim, cmd, *c, 7, o);
-  double sum = 0, sgn = 0;
-  int count = 0;
-  for (int k = 0; k < 3000; ++k) {  // 6 s
-    const auto& r = loop.step();
-    if (loop.sim_state().on_ground || std::fabs(r.pose.roll_deg) > 60) return {NAN, NAN};
-    if (r.t_s >= 5.0 && r.t_s < 5.5) {
-      sum += std::fabs(r.target.stateEstimate_roll - r.setpoint.roll_deg);
-      sgn += r.target.stateEstimate_roll - r.setpoint.roll_deg;
-      ++count;
-    }
-  }
-  return {sgn / count, sum / count};
+  TorqueStepOptions o;
+  o.roll_nm = roll_nm;
+  o.pitch_nm = pitch_nm;
+  o.sim.seed = 7;
+  const TorqueStepResult r = run_torque_step(*c, o);
+  return {r.roll_err_deg, r.roll_mean_abs_deg};
 }
 
 TEST(BiasRejection, HandBuiltIntegratorNeuronsRejectAConstantTorqueThatTheirAbsenceLeaves) {

@@ -114,8 +114,10 @@ TEST(Robustness, AValidationScoreNeedsTheNetworksRowsAndThePids) {
 TEST(Robustness, TheTorqueStepMeasuresTheErrorThreeSecondsAfterTheTorqueStepsIn) {
   // GIVEN the expert and the torque step (config/airframes/offset.xml's torque from 2 s), 2 seeds
   expert::ExpertController e;
-  TorqueStepOptions o;
+  TorqueStepOptions o = torque_step_options();
   o.sim.seed = 11;
+  ASSERT_EQ(o.roll_nm, 7e-4);  // offset.xml's values
+  ASSERT_EQ(o.pitch_nm, -4e-4);
   // WHEN it flies, and again with the torque only after the window
   const auto s = run_torque_steps(e, "expert", o, 2);
   TorqueStepOptions late = o;

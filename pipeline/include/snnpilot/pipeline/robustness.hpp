@@ -56,20 +56,26 @@ std::vector<RobustnessRow> run_robustness(Controller& network, const std::string
 
 /// A constant body torque that steps in while the drone hovers level: the error it leaves 3 s later.
 struct TorqueStepOptions {
-  double roll_nm = 7e-4, pitch_nm = -4e-4;  ///< the torque (as config/airframes/offset.xml)
-  double onset_s = 2.0;                     ///< flight time it starts at
-  double after_s = 3.0, window_s = 0.5;     ///< the error is averaged over [onset + after, + window]
-  SimSetup sim;                             ///< base airframe and seed (the torque is set on top)
+  double roll_nm = 0, pitch_nm = 0;      ///< the torque [N*m] (torque_step_options(): offset.xml's)
+  double onset_s = 2.0;                  ///< flight time it starts at
+  double after_s = 3.0, window_s = 0.5;  ///< the error is averaged over [onset + after, + window]
+  SimSetup sim;                          ///< base airframe and seed (the torque is set on top)
   bool hold_shadow_integral = true;
   double crash_tilt_deg = StepTestOptions{}.crash_tilt_deg;  ///< the step test's crash rule
 };
 
 struct TorqueStepResult {
-  bool crashed = false;        ///< tilted past crash_tilt_deg or touched the ground
-  double roll_err_deg = NAN;   ///< mean of estimated roll − setpoint over the window (signed)
-  double pitch_err_deg = NAN;  ///< the same for pitch
+  bool crashed = false;            ///< tilted past crash_tilt_deg or touched the ground
+  double roll_err_deg = NAN;       ///< mean of estimated roll − setpoint over the window (signed)
+  double pitch_err_deg = NAN;      ///< the same for pitch
+  double roll_mean_abs_deg = NAN;  ///< mean of |estimated roll − setpoint| over the window: the steady error
+                                   ///< and the ripple around it
   double max_abs_deg() const;  ///< the larger of the two magnitudes (NaN after a crash)
 };
+
+/// The robustness table's torque step: the torque of config/airframes/offset.xml (read from it), the
+/// other fields at their defaults.
+TorqueStepOptions torque_step_options();
 
 /// Flies `c` through the hover profile with the torque stepping in (pipeline/README.md, "Robustness").
 TorqueStepResult run_torque_step(Controller& c, const TorqueStepOptions& o);
