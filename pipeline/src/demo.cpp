@@ -85,7 +85,7 @@ DemoConfig DemoConfig::miniature() {
   c.estimator_sets = {"layer_sizes=12,12", "filter_pairs=2",  "batches_per_epoch=2",
                       "validate_every=1",  "seq_len=150",     "skip_steps=20",
                       "batch=4",           "train_stride=50", "validation_stride=75"};
-  // One pair per attitude integral (4 neurons; the recipe's pid_integral_pairs=2 would take 8), and 8
+  // One pair per PID integral (10 neurons; the recipe's pid_integral_pairs=2 would take 20), and 2
   // learned neurons left after pruning.
   c.controller_sets = {"layer_sizes=16", "pid_integral_pairs=1", "batches_per_epoch=2", "validate_every=1",
                        "skip_steps=20"};

@@ -187,8 +187,9 @@ TEST(Recipe, RepositoryRecipesLoadWithReferenceValues) {
   EXPECT_EQ(c.kind, snn::NetworkKind::controller);
   EXPECT_EQ(c.columns.integral, IntegralRemoval::initial);
   EXPECT_TRUE(c.separate_integral_path);
-  EXPECT_EQ(c.pid_integral.pairs, 2);  // the PID's attitude integrals as hand-set pairs
-  EXPECT_EQ(c.pid_integral.rate_ki, 0.0);
+  EXPECT_EQ(c.pid_integral.pairs, 2);  // the PID's integrals as hand-set pairs, with the expert's gains
+  EXPECT_EQ(c.pid_integral.rate_ki, snn::PidIntegralOptions{}.rate_ki);
+  EXPECT_EQ(c.pid_integral.yaw_rate_ki, snn::PidIntegralOptions{}.yaw_rate_ki);
   EXPECT_EQ(c.columns.subtract[0], "pid_rate.roll_outI+250*pid_attitude.roll_outI");
   EXPECT_EQ(c.columns.subtract[2], "pid_rate.yaw_outI");
   EXPECT_EQ(cs.pid_integral.pairs, 2);

@@ -1,12 +1,12 @@
 <?xml version="1.0"?>
 <!-- The attitude controller of the paper (docs/method.md §2): setpoints, gyro and attitude → 130 recurrent
-     LIF → roll/pitch/yaw torque. Its integral action is the PID's attitude integrals, held by 20 integrator
-     neurons in pairs set by hand from the expert's gains and never trained (pid_integral_pairs;
-     docs/method.md §9). The other neurons learn the rate-PID output minus the share of it the PID's
-     integrals give (integral_columns), the pairs' readout is added when the network flies
-     (integral_path=separate). The rate loop's integral has no pairs (pid_rate_ki=0): with them the learned
-     P and D parts went into a growing oscillation (pipeline/README.md). controller_shifted.xml is the
-     time-shifted variant (targets 6 steps ahead). Keys: trainer/README.md; override any with
+     LIF → roll/pitch/yaw torque. Its integral action is the PID's five integrals (roll and pitch attitude
+     and rate, yaw rate), held by 20 integrator neurons in pairs set by hand from the expert's gains and
+     never trained (pid_integral_pairs; docs/method.md §9). The other neurons learn the rate-PID output
+     minus the share of it the PID's integrals give (integral_columns), the pairs' readout is added when the
+     network flies (integral_path=separate). pipeline/README.md compares the pairs with the attitude
+     integrals alone (pid_rate_ki=0 pid_yaw_rate_ki=0). controller_shifted.xml is the time-shifted variant
+     (targets 6 steps ahead). Keys: trainer/README.md; override any with
      `snnpilot train --set key=value`. -->
 <recipe name="controller">
   <param name="network" value="controller"/>
@@ -21,9 +21,9 @@
                                         pid_rate.pitch_outI+250*pid_attitude.pitch_outI, pid_rate.yaw_outI"/>
   <param name="integral_removal" value="initial"/>
   <param name="integral_path" value="separate"/>
-  <param name="pid_integral_pairs" value="2"/>      <!-- 2 pairs per integral: the last 20 neurons -->
-  <param name="pid_rate_ki" value="0"/>             <!-- no rate-integral pairs: see above -->
-  <param name="pid_yaw_rate_ki" value="0"/>
+  <!-- 2 pairs per integral, the expert's gains (pid_attitude_ki, pid_rate_ki, pid_yaw_rate_ki): the last 20
+       neurons -->
+  <param name="pid_integral_pairs" value="2"/>
   <param name="target_shift" value="0"/>            <!-- baseline; the time-shifted variant uses 6 -->
   <param name="integrators" value="10"/>            <!-- the paper's 10; the pairs take their place -->
   <param name="seq_len" value="1000"/>

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- The time-shifted variant of controller.xml (targets 6 steps ahead: the paper's), with the same
-     hand-set pairs for the PID's attitude integrals (controller.xml says why). Keys: trainer/README.md;
+     hand-set pairs for the PID's integrals (controller.xml says why). Keys: trainer/README.md;
      override any with `snnpilot train --set key=value`. -->
 <recipe name="controller_shifted">
   <param name="network" value="controller"/>
@@ -15,9 +15,9 @@
                                         pid_rate.pitch_outI+250*pid_attitude.pitch_outI, pid_rate.yaw_outI"/>
   <param name="integral_removal" value="initial"/>
   <param name="integral_path" value="separate"/>
-  <param name="pid_integral_pairs" value="2"/>      <!-- 2 pairs per integral: the last 20 neurons -->
-  <param name="pid_rate_ki" value="0"/>             <!-- no rate-integral pairs: see above -->
-  <param name="pid_yaw_rate_ki" value="0"/>
+  <!-- 2 pairs per integral, the expert's gains (pid_attitude_ki, pid_rate_ki, pid_yaw_rate_ki): the last 20
+       neurons -->
+  <param name="pid_integral_pairs" value="2"/>
   <param name="target_shift" value="6"/>            <!-- paper: ≈6 steps -->
   <param name="integrators" value="10"/>            <!-- the paper's 10; the pairs take their place -->
   <param name="seq_len" value="1000"/>
