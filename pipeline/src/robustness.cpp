@@ -123,8 +123,10 @@ double TorqueStepResult::max_abs_deg() const {
 }
 
 TorqueStepOptions torque_step_options() {
+  // The torque of the table's `offset` condition, so that the two fly one torque.
   SimSetup s;
-  s.configs = {airframe("offset")};
+  for (const auto& c : default_conditions())
+    if (c.name == "offset") s.configs = c.sim_configs;
   const sim::SimParams sp = load_sim(s);
   TorqueStepOptions o;
   o.roll_nm = sp.torque_offset_roll_nm;
@@ -157,8 +159,9 @@ TorqueStepResult run_torque_step(Controller& c, const TorqueStepOptions& o) {
     }
     if (s.t_s >= t1) break;
     if (s.t_s >= t0) {
-      roll += s.target.stateEstimate_roll - s.setpoint.roll_deg;
-      roll_abs += std::fabs(s.target.stateEstimate_roll - s.setpoint.roll_deg);
+      const double e = s.target.stateEstimate_roll - s.setpoint.roll_deg;
+      roll += e;
+      roll_abs += std::fabs(e);
       pitch += s.target.stateEstimate_pitch - s.setpoint.pitch_deg;
       ++n;
     }

@@ -168,10 +168,13 @@ TEST(PidIntegral, AZeroGainBuildsNoPairsForItsIntegral) {
   EXPECT_EQ(all.layers.back().integrator_count(), 20);
   EXPECT_EQ(attitude.layers.back().integrator_count(), 8);
   // AND its pairs give exactly the attitude integrals' torque of the full set (the other readouts zeroed)
+  // (the full set's pairs start at n − 20 with the attitude integrals' 8)
   const int n = all.layers.back().size();
+  const int attitude_end =
+      n - all.layers.back().integrator_count() + attitude.layers.back().integrator_count();
   for (int k = 0; k < n; ++k) {
     if (!attitude.layers.back().is_integrator(k)) attitude.readout.w.col(k).setZero();
-    if (!all.layers.back().is_integrator(k) || k >= n - 20 + 8) all.readout.w.col(k).setZero();
+    if (!all.layers.back().is_integrator(k) || k >= attitude_end) all.readout.w.col(k).setZero();
   }
   const snn::Matrix ya = run(attitude, rows), yb = run(all, rows);
   EXPECT_GT(ya.cwiseAbs().maxCoeff(), 0.0f) << "the attitude pairs must fire";

@@ -7,7 +7,9 @@
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/expert/expert.hpp"
+#include "snnpilot/pipeline/flights.hpp"
 #include "snnpilot/pipeline/robustness.hpp"
+#include "snnpilot/sim/params.hpp"
 
 namespace snnpilot::pipeline {
 namespace {
@@ -116,8 +118,15 @@ TEST(Robustness, TheTorqueStepMeasuresTheErrorThreeSecondsAfterTheTorqueStepsIn)
   expert::ExpertController e;
   TorqueStepOptions o = torque_step_options();
   o.sim.seed = 11;
-  ASSERT_EQ(o.roll_nm, 7e-4);  // offset.xml's values
-  ASSERT_EQ(o.pitch_nm, -4e-4);
+  // (the torque the table's offset condition flies from the start)
+  SimSetup offset;
+  for (const auto& c : default_conditions())
+    if (c.name == "offset") offset.configs = c.sim_configs;
+  ASSERT_FALSE(offset.configs.empty());
+  const auto sp = load_sim(offset);
+  ASSERT_NE(sp.torque_offset_roll_nm, 0.0);
+  EXPECT_EQ(o.roll_nm, sp.torque_offset_roll_nm);
+  EXPECT_EQ(o.pitch_nm, sp.torque_offset_pitch_nm);
   // WHEN it flies, and again with the torque only after the window
   const auto s = run_torque_steps(e, "expert", o, 2);
   TorqueStepOptions late = o;

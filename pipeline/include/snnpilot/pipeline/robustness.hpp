@@ -73,8 +73,8 @@ struct TorqueStepResult {
   double max_abs_deg() const;  ///< the larger of the two magnitudes (NaN after a crash)
 };
 
-/// The robustness table's torque step: the torque of config/airframes/offset.xml (read from it), the
-/// other fields at their defaults.
+/// The robustness table's torque step: the torque of its `offset` condition (config/airframes/offset.xml,
+/// read from the file), the other fields at their defaults.
 TorqueStepOptions torque_step_options();
 
 /// Flies `c` through the hover profile with the torque stepping in (pipeline/README.md, "Robustness").
