@@ -140,9 +140,12 @@ TEST(Lockstep, DdsLoopIsBitIdenticalToInProcessSimLoop) {
   auto& torques = *static_cast<TorqueLog*>(c.find("torques"));
   c.find("bridge")->deactivate();
   // THEN every pose and every torque is the in-process one, bit for bit
+  // (poses are best-effort, keep-last 1 by contract: a collector that lags on a loaded machine may lose a
+  // few, so the comparison needs most of them, not all; the reliable torques below are compared in full)
+  constexpr int kMinPoses = kSteps * 95 / 100;
   std::map<std::uint64_t, Pose> by_seq;
   for (const auto& m : poses.got()) by_seq[m.seq()] = from_msg(m);
-  ASSERT_GE(by_seq.size(), static_cast<std::size_t>(kSteps - 1));
+  ASSERT_GE(by_seq.size(), static_cast<std::size_t>(kMinPoses));
   int compared = 0;
   for (const auto& [seq, p] : by_seq) {
     if (seq >= reference.poses.size()) continue;
@@ -155,7 +158,7 @@ TEST(Lockstep, DdsLoopIsBitIdenticalToInProcessSimLoop) {
         << " vs " << r.roll_deg;
     ++compared;
   }
-  EXPECT_GE(compared, kSteps - 1);
+  EXPECT_GE(compared, kMinPoses);
   int torques_compared = 0;
   for (const auto& m : torques.got()) {
     const auto t = from_msg(m);
