@@ -98,6 +98,7 @@ TEST(Loss, GradientMatchesFiniteDifferences) {
   o.lowpass_weight = 0.9;
   o.lowpass_tau_ms = 6.0;
   o.difference_weight = 0.4;
+  o.mse_target_weight = 1.5;
   o.skip_steps = 3;
   Mat<double> g;
   // WHEN the analytic gradient is taken, with this batch as the first of a batch of 5 sequences
@@ -113,6 +114,24 @@ TEST(Loss, GradientMatchesFiniteDifferences) {
     y.data()[k] = y0;
     EXPECT_NEAR(g.data()[k], (lp - lm) / (2 * h), 1e-7) << "element " << k;
   }
+}
+
+TEST(Loss, TheTargetWeightCountsLargeTargetsMore) {
+  // GIVEN 1 output, 4 steps of targets 0, 1, −2, 0.5 and an output off by 0.5 at every step
+  Mat<double> tgt(1, 4);
+  tgt << 0.0, 1.0, -2.0, 0.5;
+  const Mat<double> y = (tgt.array() + 0.5).matrix();
+  LossOptions o;
+  o.pearson_weight = 0.0;
+  // WHEN the MSE is plain THEN it is 0.25
+  EXPECT_NEAR(sequence_loss<double>(y, tgt, 4, 1, 1, o, nullptr).mse, 0.25, 1e-12);
+  // WHEN each element weighs 1 + 2·|target| THEN weights 1, 3, 5, 2: MSE = 0.25·11/4
+  o.mse_target_weight = 2.0;
+  Mat<double> g;
+  EXPECT_NEAR(sequence_loss<double>(y, tgt, 4, 1, 1, o, &g).mse, 0.25 * 11.0 / 4.0, 1e-12);
+  // AND the gradient at the −2 target is five times the one at the 0 target
+  EXPECT_NEAR(g(0, 2), 5.0 * g(0, 0), 1e-12);
+  EXPECT_NEAR(g(0, 0), 2.0 * 0.5 / 4.0, 1e-12);
 }
 
 TEST(Loss, TheDifferenceTermWeighsHowTheOutputChangesAndNotAnOffset) {

@@ -47,8 +47,9 @@ LossValue sequence_loss(const Mat<S>& y, const Mat<S>& target, int steps, int ba
         const double d = double(y(k, c)) - double(target(k, c));
         double g = 0.0;
         if (o.mse_weight != 0.0) {
-          r.mse += d * d / n_el;
-          g += o.mse_weight * 2.0 * d / n_el;
+          const double w = 1.0 + o.mse_target_weight * std::fabs(double(target(k, c)));
+          r.mse += w * d * d / n_el;
+          g += o.mse_weight * 2.0 * w * d / n_el;
         }
         if (o.smooth_l1_weight != 0.0) {
           const double a = std::fabs(d);

@@ -100,6 +100,10 @@ const ParamTable& recipe_table() {
                 "take-off"),
       // Loss.
       param_double("loss_mse", 1.0, "", 0.0, 1e6, "weight of the MSE"),
+      param_double("mse_target_weight", 0.0, "1/scaled target", 0.0, 100.0,
+                   "each MSE element weighs 1 + this·|target| (the scaled target): the rare large "
+                   "targets of big manoeuvres count more than the many small ones of a hover (0: plain "
+                   "MSE)"),
       param_double("loss_smooth_l1", 0.0, "", 0.0, 1e6, "weight of the smooth-L1 loss"),
       param_double("smooth_l1_beta", 1.0, "", 1e-6, 1e6,
                    "smooth-L1 switches from quadratic to linear at |error| = beta"),
@@ -251,6 +255,7 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
                                                       ") leaves nothing of a sequence of seq_len " +
                                                       std::to_string(c.seq_len) + " steps to score");
   c.loss.mse_weight = p.get_double("loss_mse");
+  c.loss.mse_target_weight = p.get_double("mse_target_weight");
   c.loss.smooth_l1_weight = p.get_double("loss_smooth_l1");
   c.loss.smooth_l1_beta = p.get_double("smooth_l1_beta");
   c.loss.pearson_weight = p.get_double("loss_pearson");

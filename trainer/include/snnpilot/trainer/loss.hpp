@@ -1,5 +1,7 @@
 // Losses over batches of sequences (layout of bptt.hpp: column t·B + b), with their gradients.
-//   MSE        mean over steps ≥ skip, sequences and outputs of (y − ŷ)²
+//   MSE        mean over steps ≥ skip, sequences and outputs of w·(y − ŷ)², w = 1 + w_big·|ŷ| (w_big = 0:
+//              the plain MSE; above 0 the rare large targets of big manoeuvres weigh more than the many
+//              small ones of a hover)
 //   smooth-L1  the same mean of ½d²/β for |d| < β, |d| − ½β otherwise (PyTorch's SmoothL1Loss)
 //   Pearson    1 − mean over sequences and outputs of ρ, the correlation along time (steps ≥ skip) of
 //              the mean-centred y and ŷ: ρ = Σ a·c / (‖a‖·‖c‖ + ε)
@@ -25,6 +27,7 @@ namespace snnpilot::trainer {
 
 struct LossOptions {
   double mse_weight = 1.0;
+  double mse_target_weight = 0.0;  ///< w_big: each MSE element weighs 1 + w_big·|target| (0: plain MSE)
   double smooth_l1_weight = 0.0;
   double pearson_weight = 0.5;
   double smooth_l1_beta = 1.0;
