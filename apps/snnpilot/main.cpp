@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <exception>
 #include <iostream>
+#include <numeric>
+#include <string>
 #include <vector>
 
 #include "cli.hpp"
@@ -13,6 +15,39 @@ std::vector<CommandGroup>& groups() {
   return all;
 }
 int g_exit_code = 0;
+
+// Levenshtein distance, for naming the command a mistyped one was probably meant to be.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  std::iota(row.begin(), row.end(), std::size_t{0});
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// A first argument that is neither an option nor a command: CLI11 would only say "A subcommand is
+// required". Returns the message naming it, the commands and the nearest one; empty when it is known.
+std::string unknown_command(const CLI::App& app, const std::string& word) {
+  if (word.empty() || word[0] == '-') return {};
+  std::string names, nearest;
+  std::size_t best = word.size();
+  for (const CLI::App* sub : app.get_subcommands({})) {
+    const std::string& n = sub->get_name();
+    if (n == word) return {};
+    names += (names.empty() ? "" : ", ") + n;
+    const std::size_t d = edit_distance(word, n);
+    if (d < best && d <= 2) best = d, nearest = n;
+  }
+  return "unknown command `" + word + "`" + (nearest.empty() ? "" : " (did you mean `" + nearest + "`?)") +
+         "; the commands are " + names + " (snnpilot --help)";
+}
 }  // namespace
 
 int register_commands(int order, std::string name, CommandAdder add) {
@@ -39,6 +74,13 @@ int main(int argc, char** argv) {
   auto all = groups();
   std::stable_sort(all.begin(), all.end(), [](auto& a, auto& b) { return a.order < b.order; });
   for (auto& g : all) g.add(app);
+  if (argc > 1) {
+    const std::string msg = unknown_command(app, argv[1]);
+    if (!msg.empty()) {
+      std::cerr << "snnpilot: error: " << msg << "\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -196,4 +196,18 @@ TEST_F(Cli, AnOutputNeverReplacesWhatTheCommandReads) {
   EXPECT_EQ(run("merge " + path("est.snnw") + " " + path("ctrl.snnw") + " --out " + path("m.snnw")).code, 0);
 }
 
+TEST_F(Cli, AMistypedCommandIsNamedWithTheNearestOne) {
+  // WHEN the command is mistyped THEN it exits 2 naming the word, the nearest command and the list
+  RunResult r = run("flyy --seconds 1");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("unknown command `flyy` (did you mean `fly`?)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("steptest"), std::string::npos) << r.out;
+  // AND a word near no command gets the list without a guess
+  r = run("xyzzy");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("unknown command `xyzzy`; the commands are"), std::string::npos) << r.out;
+  // AND a known command still runs
+  EXPECT_EQ(run("weights --help").code, 0);
+}
+
 }  // namespace
