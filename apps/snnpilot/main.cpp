@@ -32,21 +32,33 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
-// A first argument that is neither an option nor a command: CLI11 would only say "A subcommand is
-// required". Returns the message naming it, the commands and the nearest one; empty when it is known.
-std::string unknown_command(const CLI::App& app, const std::string& word) {
-  if (word.empty() || word[0] == '-') return {};
-  std::string names, nearest;
-  std::size_t best = word.size();
-  for (const CLI::App* sub : app.get_subcommands({})) {
-    const std::string& n = sub->get_name();
-    if (n == word) return {};
-    names += (names.empty() ? "" : ", ") + n;
-    const std::size_t d = edit_distance(word, n);
-    if (d < best && d <= 2) best = d, nearest = n;
+// A command word that names no command of its group (`snnpilot flyy`, `snnpilot weights verfy`): CLI11
+// would only say "A subcommand is required". Returns the message naming it, the group's commands and the
+// nearest one; empty when every command word is known.
+std::string unknown_command(const CLI::App& app, int argc, char** argv) {
+  const CLI::App* group = &app;
+  std::string path = "snnpilot";
+  for (int i = 1; i < argc && !group->get_subcommands({}).empty(); ++i) {
+    const std::string word = argv[i];
+    if (word.empty() || word[0] == '-') return {};
+    std::string names, nearest;
+    std::size_t best = word.size();
+    const CLI::App* next = nullptr;
+    for (const CLI::App* sub : group->get_subcommands({})) {
+      const std::string& n = sub->get_name();
+      if (n == word) next = sub;
+      names += (names.empty() ? "" : ", ") + n;
+      const std::size_t d = edit_distance(word, n);
+      if (d < best && d <= 2) best = d, nearest = n;
+    }
+    if (!next)
+      return "unknown command `" + word + "`" +
+             (nearest.empty() ? "" : " (did you mean `" + nearest + "`?)") + "; the commands of " + path +
+             " are " + names + " (" + path + " --help)";
+    group = next;
+    path += " " + word;
   }
-  return "unknown command `" + word + "`" + (nearest.empty() ? "" : " (did you mean `" + nearest + "`?)") +
-         "; the commands are " + names + " (snnpilot --help)";
+  return {};
 }
 }  // namespace
 
@@ -74,12 +86,9 @@ int main(int argc, char** argv) {
   auto all = groups();
   std::stable_sort(all.begin(), all.end(), [](auto& a, auto& b) { return a.order < b.order; });
   for (auto& g : all) g.add(app);
-  if (argc > 1) {
-    const std::string msg = unknown_command(app, argv[1]);
-    if (!msg.empty()) {
-      std::cerr << "snnpilot: error: " << msg << "\n";
-      return 2;
-    }
+  if (const std::string msg = unknown_command(app, argc, argv); !msg.empty()) {
+    std::cerr << "snnpilot: error: " << msg << "\n";
+    return 2;
   }
   try {
     app.parse(argc, argv);

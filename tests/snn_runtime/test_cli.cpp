@@ -205,7 +205,13 @@ TEST_F(Cli, AMistypedCommandIsNamedWithTheNearestOne) {
   // AND a word near no command gets the list without a guess
   r = run("xyzzy");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.out.find("unknown command `xyzzy`; the commands are"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("unknown command `xyzzy`; the commands of snnpilot are"), std::string::npos) << r.out;
+  // AND a mistyped command of a group is named with the group's
+  r = run("weights verfy x.snnw");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("unknown command `verfy` (did you mean `verify`?); the commands of snnpilot weights"),
+            std::string::npos)
+      << r.out;
   // AND a known command still runs
   EXPECT_EQ(run("weights --help").code, 0);
 }
