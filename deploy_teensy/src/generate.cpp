@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include "protocol_header.hpp"
@@ -66,6 +67,20 @@ std::string frame_field(const std::string& column) {
   for (auto& [c, f] : map)
     if (column == c) return f;
   return {};
+}
+
+// The options go into C identifiers, file names and the README as written: only names that cannot break
+// out of them are accepted.
+void check_options(const GenerateOptions& o) {
+  static const std::regex sketch("[A-Za-z][A-Za-z0-9_]{0,62}");
+  if (!std::regex_match(o.sketch, sketch))
+    throw Error("--sketch `" + o.sketch.substr(0, 80) +
+                "` is not a sketch name: a letter, then up to 62 letters, digits or underscores (it names "
+                "a folder inside --out and its .ino)");
+  static const std::regex serial("Serial[1-7]");
+  if (!std::regex_match(o.serial, serial))
+    throw Error("--serial `" + o.serial.substr(0, 80) +
+                "` is not a Teensy 4.0 hardware UART: Serial1 to Serial7 (the deck connector is Serial1)");
 }
 
 void check_deployable(const NetworkParams& p) {
@@ -963,6 +978,7 @@ const std::vector<std::string>& cortex_m7_flags() {
 }
 
 std::vector<GeneratedFile> generate_project(const NetworkParams& p, const GenerateOptions& opt) {
+  check_options(opt);
   check_deployable(p);
   const std::string s = opt.sketch + "/";
   return {

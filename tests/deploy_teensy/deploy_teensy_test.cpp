@@ -267,6 +267,41 @@ TEST(DeployTeensy, RefusesANetworkTheDeckCannotFeed) {
   }
 }
 
+TEST(DeployTeensy, RefusesSketchAndSerialNamesThatWouldBreakOutOfTheCode) {
+  snn::Rng rng(1);
+  const auto merged = snn::init_params(snn::NetworkKind::merged, rng);
+  // GIVEN names that would write outside --out or paste code into the .ino
+  const std::pair<std::string, std::string> bad[] = {{"../../x", "Serial1"},
+                                                     {"a/b", "Serial1"},
+                                                     {"", "Serial1"},
+                                                     {"1deck", "Serial1"},
+                                                     {"deck", "Serial1); system(\"x\"); ("},
+                                                     {"deck", "Serial8"},
+                                                     {"deck", "Serial"}};
+  for (const auto& [sketch, serial] : bad) {
+    deploy::GenerateOptions o;
+    o.sketch = sketch;
+    o.serial = serial;
+    // WHEN the project is generated THEN it is refused naming the option and what it may be
+    try {
+      deploy::generate_project(merged, o);
+      ADD_FAILURE() << "accepted --sketch `" << sketch << "` --serial `" << serial << "`";
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      const bool named =
+          what.find(sketch == "deck" ? "--serial" : "--sketch") != std::string::npos &&
+          what.find(sketch == "deck" ? "Serial1 to Serial7" : "a letter, then") != std::string::npos;
+      EXPECT_TRUE(named) << what;
+    }
+  }
+  // AND ordinary names are accepted
+  deploy::GenerateOptions ok;
+  ok.sketch = "my_deck2";
+  ok.serial = "Serial3";
+  const auto files = deploy::generate_project(merged, ok);
+  EXPECT_EQ(files.at(2).path, "my_deck2/my_deck2.ino");
+}
+
 TEST(DeployTeensy, CrossBuildsForCortexM7WithinTheTeensyBudget) {
   // GIVEN the full merged network's project
   const auto p = realistic_merged(4);
