@@ -1,12 +1,12 @@
 #include "snnpilot/common/xml.hpp"
 
-#include <filesystem>
+#include "snnpilot/common/file.hpp"
 
 namespace snnpilot::xml {
 
 Document load(const std::string& path, const std::string& expected_root) {
   Document d{path, std::make_unique<tinyxml2::XMLDocument>()};
-  if (!std::filesystem::exists(path)) throw Error({path, 0}, "no such file");
+  files::check_input_file(path, files::kMaxXmlBytes, "an XML file");
   const tinyxml2::XMLError rc = d.doc->LoadFile(path.c_str());
   if (rc != tinyxml2::XML_SUCCESS) {
     // ErrorStr() is "Error=NAME ErrorID=N (0x..) Line number=L: detail"; keep the name and the detail.

@@ -665,12 +665,20 @@ std::vector<std::uint8_t> read_file_bytes(const std::string& path) {
     return SnnError("`" + path + "` is " + std::to_string(n) + " bytes, more than the " + cap +
                     ": not read (is it a blob?)");
   };
+  // Only a regular file is read (snnpilot::files::check_input_file's rule; this runtime has no dependency
+  // on common/): a directory loses nothing but the reader's time, a device or pipe may never end.
   std::error_code ec;
-  std::uintmax_t known = 0;  // a regular file's size: refused unread when too large, else reserved
-  if (std::filesystem::is_regular_file(path, ec)) {
-    const auto n = std::filesystem::file_size(path, ec);
-    if (!ec && n > kMaxBlobBytes) throw too_large(n);
-    if (!ec) known = n;
+  const auto st = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(st)) throw SnnError("`" + path + "`: no such file (expected a blob)");
+  if (std::filesystem::is_directory(st)) throw SnnError("`" + path + "` is a directory, not a blob");
+  if (!std::filesystem::is_regular_file(st))
+    throw SnnError("`" + path +
+                   "` is not a regular file (a device, pipe or socket, which may never end): a blob is read "
+                   "from a file");
+  std::uintmax_t known = 0;  // the file's size: refused unread when too large, else reserved
+  if (const auto n = std::filesystem::file_size(path, ec); !ec) {
+    if (n > kMaxBlobBytes) throw too_large(n);
+    known = n;
   }
   std::ifstream f(path, std::ios::binary);
   if (!f) throw SnnError("cannot open `" + path + "` for reading: " + std::strerror(errno));

@@ -1,1 +1,1 @@
-snnpilot_add_gtest(NAME common_tests SOURCES params_test.cpp LIBS snnpilot::common)
+snnpilot_add_gtest(NAME common_tests SOURCES file_test.cpp params_test.cpp LIBS snnpilot::common)

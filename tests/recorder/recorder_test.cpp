@@ -93,7 +93,7 @@ TEST(Recorder, WrongFieldCountAndMissingColumnsAreClear) {
   EXPECT_THAT([&] { read_flight_csv(no_gyro); },
               ::testing::ThrowsMessage<Error>(HasSubstr("missing required column `gyro.x`")));
   EXPECT_THAT([&] { read_flight_csv(tmp("does_not_exist.csv")); },
-              ::testing::ThrowsMessage<Error>(HasSubstr("cannot open")));
+              ::testing::ThrowsMessage<Error>(HasSubstr("no such file")));
 }
 
 TEST(Recorder, ReadsRealLogsWithExtraAndLegacyColumns) {

@@ -355,20 +355,23 @@ TEST(Blob, FilesAreWrittenAndErrorsNameTheFile) {
 }
 
 TEST(Blob, NothingLargerThanABlobMayBeIsRead) {
-  // GIVEN a sparse file one byte over the cap, and a device that never ends
+  // GIVEN a sparse file one byte over the cap, a device that never ends and a directory
   const auto dir = std::filesystem::temp_directory_path() / ("snnw_big_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string big = (dir / "big.snnw").string();
   write_file_bytes(big, write_blob(small_params()));
   std::filesystem::resize_file(big, blob_format::kMaxBlobBytes + 1);
-  // WHEN they are read THEN each is refused with the cap named, the sparse file by its size unread
-  for (const std::string& path : {big, std::string("/dev/zero")}) {
+  // WHEN they are read THEN the sparse file is refused by its size unread, with the cap named, the device
+  // as no regular file, and a directory as a directory; each message names the path
+  const std::pair<std::string, std::string> refused[] = {
+      {big, "64 MiB"}, {"/dev/zero", "not a regular file"}, {dir.string(), "is a directory, not a blob"}};
+  for (const auto& [path, why] : refused) {
     try {
       read_file_bytes(path);
       ADD_FAILURE() << path << " was read";
     } catch (const SnnError& e) {
       EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("64 MiB"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
     }
   }
   // AND a blob over the cap that arrives in memory (a message) is rejected as too large, unparsed

@@ -11,6 +11,7 @@
 #include <regex>
 
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/file.hpp"
 #include "snnpilot/recorder/csv.hpp"
 #include "snnpilot/recorder/dataset.hpp"
 #include "snnpilot/snn/blob.hpp"
@@ -23,6 +24,7 @@ namespace {
 
 // Cuts a torn last line (a crash mid-write) and returns the number of complete data rows.
 std::uint64_t repair_and_count(const std::string& path, float& last_timestamp, bool& any) {
+  files::check_input_file(path, files::kMaxCsvBytes, "a dataset CSV file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(SourceLocation{path, 0}, "cannot read this dataset file");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

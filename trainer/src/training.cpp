@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/file.hpp"
 #include "snnpilot/snn/blob.hpp"
 #include "snnpilot/snn/init.hpp"
 
@@ -525,6 +526,7 @@ void Training::save_checkpoint(const std::string& path) const {
 }
 
 void Training::load_checkpoint(const std::string& path) {
+  files::check_input_file(path, files::kMaxCheckpointBytes, "a trainer checkpoint");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw Error(SourceLocation{path, 0}, "cannot open the checkpoint");
   const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());

@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/file.hpp"
 
 namespace snnpilot::recorder {
 
@@ -37,6 +38,7 @@ int NumericCsv::column(const std::string& name) const {
 }
 
 NumericCsv read_numeric_csv(const std::string& path) {
+  files::check_input_file(path, files::kMaxCsvBytes, "a CSV file");
   std::ifstream in(path);
   if (!in) throw Error(SourceLocation{path, 0}, "cannot open the CSV file");
   NumericCsv csv;

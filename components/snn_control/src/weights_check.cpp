@@ -3,11 +3,13 @@
 #include <sodium.h>
 #include <sys/stat.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/file.hpp"
 
 namespace snnpilot::snn_control {
 
@@ -22,6 +24,10 @@ void ensure_sodium() {
 
 template <std::size_t N>
 std::array<std::uint8_t, N> read_key_line(const std::string& path, const char* tag) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    throw Error("cannot open key file `" + path + "`; make one with `snnpilot keygen --out NAME`");
+  files::check_input_file(path, files::kMaxKeyBytes, "a key file");
   std::ifstream f(path);
   if (!f) throw Error("cannot open key file `" + path + "`; make one with `snnpilot keygen --out NAME`");
   std::string t, hex;

@@ -1,0 +1,20 @@
+// Bounded input files: every reader checks what it is about to read before it reads a byte of it.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace snnpilot::files {
+
+/// Largest files the readers take, per format (what the format can hold, with room to spare).
+inline constexpr std::uintmax_t kMaxCsvBytes = std::uintmax_t{2} << 30;           ///< 2 GiB: hours at 500 Hz
+inline constexpr std::uintmax_t kMaxXmlBytes = std::uintmax_t{16} << 20;          ///< 16 MiB: configuration
+inline constexpr std::uintmax_t kMaxKeyBytes = 4096;                              ///< a key file is one line
+inline constexpr std::uintmax_t kMaxCheckpointBytes = std::uintmax_t{512} << 20;  ///< parameters + moments
+
+/// Throws snnpilot::Error naming `path` when it does not exist, is a directory, is not a regular file
+/// (a device, pipe or socket: these can go on for ever) or is larger than `max_bytes`; `what` says what
+/// was expected ("a CSV log", "an XML file"). Returns the file's size.
+std::uintmax_t check_input_file(const std::string& path, std::uintmax_t max_bytes, const std::string& what);
+
+}  // namespace snnpilot::files
