@@ -455,7 +455,9 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
     add_flight_options(c, o->f, "paper");
     c->add_option("--minutes", o->minutes, "simulated minutes in total")
         ->check(cli::finite_range(0.01, 10000.0));
-    c->add_option("--flight-minutes", o->flight_minutes, "length of one flight (one file)")
+    c->add_option("--flight-minutes", o->flight_minutes,
+                  "length of one flight (one file); shorter when --minutes holds fewer than 3, so that "
+                  "Train, Validation and Test get one each")
         ->check(cli::finite_range(0.01, 1000.0));
     c->add_option("--out", o->out, "dataset folder (Train/, Validation/, Test/ inside)");
     c->add_option(
@@ -477,7 +479,9 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
     o->f.controller = "snn";
     c->add_option("--minutes", o->minutes, "simulated minutes in total")
         ->check(cli::finite_range(0.01, 10000.0));
-    c->add_option("--flight-minutes", o->flight_minutes, "length of one flight (one file)")
+    c->add_option("--flight-minutes", o->flight_minutes,
+                  "length of one flight (one file); shorter when --minutes holds fewer than 3, so that "
+                  "Train, Validation and Test get one each")
         ->check(cli::finite_range(0.01, 1000.0));
     c->add_option("--out", o->out, "dataset folder (Train/, Validation/, Test/ inside)");
     c->add_flag("--fallback,!--no-fallback", o->fallback,

@@ -154,7 +154,8 @@ RecordResult record_dataset(Controller& flying, const RecordOptions& o) {
   RecordResult res;
   const auto cp = commander_params_with(o.commander_sets);
   const bool is_expert = dynamic_cast<expert::ExpertController*>(&flying) != nullptr;
-  const int flights = std::max(1, static_cast<int>(std::ceil(o.minutes / o.flight_minutes - 1e-9)));
+  const int flights =
+      std::max(kMinRecordFlights, static_cast<int>(std::ceil(o.minutes / o.flight_minutes - 1e-9)));
   const double total_s = o.minutes * 60.0;
   res.flights = flights;
   res.flight_s = total_s / flights;

@@ -61,6 +61,28 @@ TEST(Randomize, LoadSimDrawsEachRunFromItsSeedAndLeavesTheSensorStreamAlone) {
   fs::remove_all(dir);
 }
 
+TEST(Record, AShortRecordingIsStillSplitIntoTrainValidationAndTest) {
+  // GIVEN a recording shorter than one flight of the asked length (0.006 of 2.5 min)
+  const fs::path dir = fresh_dir("record_short");
+  expert::ExpertController e;
+  pipeline::RecordOptions o;
+  o.minutes = 0.006;
+  o.flight_minutes = 2.5;
+  o.out = (dir / "data").string();
+  o.progress = false;
+  const pipeline::RecordResult r = pipeline::record_dataset(e, o);
+  // THEN it is 3 flights of a third of the minutes each, one in each split, so train can use it
+  EXPECT_EQ(r.flights, pipeline::kMinRecordFlights);
+  EXPECT_NEAR(r.flight_s, 0.006 * 60 / 3, 1e-9);
+  EXPECT_EQ(r.train, 1);
+  EXPECT_EQ(r.validation, 1);
+  EXPECT_EQ(r.test, 1);
+  for (const char* split : {"Train", "Validation", "Test"})
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir / "data" / split), fs::directory_iterator{}), 1)
+        << split;
+  fs::remove_all(dir);
+}
+
 TEST(Randomize, RecordingWritesEachFlightsAirframe) {
   // GIVEN a recording of 3 short flights on a randomised airframe
   const fs::path dir = fresh_dir("randomize_record");

@@ -90,7 +90,11 @@ struct RecordResult {
   std::string airframes_csv;  ///< out/airframes.csv when the airframe was randomised, else empty
 };
 
-/// `flying` flies the manual-flight profile for `minutes`, in flights of `flight_minutes` with seeds
+/// Fewest flights a recording is split into, so that Train, Validation and Test each get one.
+inline constexpr int kMinRecordFlights = 3;
+
+/// `flying` flies the manual-flight profile for `minutes`, in flights of `flight_minutes` (shorter when
+/// fewer than kMinRecordFlights would fit: the minutes are then shared by that many) with seeds
 /// base, base + 1, …; each flight is one CSV of the expert's rows (the flying expert's, or the shadow's
 /// when `flying` is not the expert: its would-be torques are the targets) in out/{Train,Validation,Test}.
 /// With `o.sim.randomize`, out/airframes.csv gets one row per flight: its file (relative to out), its
