@@ -45,6 +45,7 @@ TEST(Recorder, CsvRoundTripIsExact) {
       rows[i].*c.field = v;
       v = -v * 1.37f + 1e-7f;
     }
+    rows[i].timestamp = 2.0f * float(i);  // 500 Hz: the reader checks the time
   }
   // WHEN written and read back
   const std::string path = tmp("roundtrip.csv");
@@ -101,10 +102,11 @@ TEST(Recorder, ReadsRealLogsWithExtraAndLegacyColumns) {
   const std::string path = tmp("legacy.csv");
   write_file(path,
              "timestamp,gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.z,controller.cmd_roll,controller.cmd_pitch,"
-             "controller.cmd_yaw,pm.vbat\n10,1,2,3,0.1,0.2,0.9,100,-200,300,3.9\r\n");
+             "controller.cmd_yaw,pm.vbat\n10,1,2,3,0.1,0.2,0.9,100,-200,300,3.9\r\n"
+             "12,1,2,3,0.1,0.2,0.9,100,-200,300,3.9\r\n");
   ReadReport rep;
   const auto rows = read_flight_csv(path, &rep);
-  ASSERT_EQ(rows.size(), 1u);
+  ASSERT_EQ(rows.size(), 2u);
   // THEN cmd_roll/pitch become the rate PID outputs; cmd_yaw was negated by the firmware, so it is undone
   EXPECT_EQ(rows[0].pid_rate_roll_output, 100.0f);
   EXPECT_EQ(rows[0].pid_rate_pitch_output, -200.0f);
@@ -127,4 +129,64 @@ TEST(Recorder, FlightsSplitIntoTrainValidationTest) {
   EXPECT_EQ(split_for_flight(7, 8), Split::Test);
   EXPECT_STREQ(split_folder(Split::Validation), "Validation");
   EXPECT_EQ(split_for_flight(0, 1), Split::Train);
+}
+
+TEST(Recorder, TimestampsThatAreNotOneFlightAt500HzAreRefusedNamingTheLine) {
+  // GIVEN logs whose time is broken in each way a careless export breaks it, the line it shows on and
+  // the words the error must say
+  const std::string head = "timestamp,gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.z\n";
+  const auto log = [&](std::initializer_list<double> ts) {
+    std::string s = head;
+    for (double t : ts) s += std::to_string(t) + ",0,0,0,0,0,1\n";
+    return s;
+  };
+  struct Case {
+    const char* name;
+    std::string text;
+    const char* want;
+  };
+  const Case cases[] = {
+      {"out_of_order", log({0, 2, 6, 4, 8}), ":5: timestamp 4.000000 ms does not follow line 4's 6.000000"},
+      {"constant", log({0, 0, 0, 0}), ":3: timestamp 0.000000 ms does not follow line 2's"},
+      {"gap", log({0, 2, 4, 6, 100006, 100008, 100010}), ":6: a gap of 100000.000000 ms after line 5"},
+      {"negative", log({-4, -2, 0, 2}), ":2: timestamp -4.000000 ms is negative"},
+      {"duplicate_row", log({0, 2, 4, 4.1, 6, 8}), ":5: a step of 0.100000 ms after line 4"},
+      {"wrong_rate", log({0, 10, 20, 30}), "the log's step is 10.000000 ms, not the 2.000000 ms"},
+      {"one_row", log({0}), "1 row(s): a flight log needs at least 2"},
+      {"no_timestamp", "gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.z\n0,0,0,0,0,1\n",
+       "missing required column `timestamp`"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = tmp(std::string("time_") + c.name + ".csv");
+    write_file(path, c.text);
+    // WHEN it is read as a flight log THEN it is refused naming the file and the problem
+    EXPECT_THAT([&] { read_flight_csv(path); }, ::testing::ThrowsMessage<Error>(HasSubstr(path))) << c.name;
+    EXPECT_THAT([&] { read_flight_csv(path); }, ::testing::ThrowsMessage<Error>(HasSubstr(c.want))) << c.name;
+  }
+  // AND jitter and one lost sample (a 4 ms step) pass
+  const std::string ok = tmp("time_jitter.csv");
+  write_file(ok, log({0, 2.3, 3.9, 6, 10, 12}));
+  EXPECT_EQ(read_flight_csv(ok).size(), 6u);
+}
+
+TEST(Recorder, AByteOrderMarkIsDroppedAndALongBadFieldIsShownCut) {
+  // GIVEN a spreadsheet export with a UTF-8 byte-order mark before the first column's name
+  const std::string bom = tmp("bom.csv");
+  write_file(bom,
+             "\xEF\xBB\xBFtimestamp,gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.z\n0,1,0,0,0,0,1\n2,1,0,0,0,0,1\n");
+  // THEN the column is `timestamp` and the log reads
+  EXPECT_EQ(read_numeric_csv(bom).header.at(0), "timestamp");
+  EXPECT_EQ(read_flight_csv(bom).size(), 2u);
+  // GIVEN a field of 1 MB of text
+  const std::string big = tmp("big_field.csv");
+  write_file(big, "timestamp,gyro.x\n0," + std::string(1 << 20, 'x') + "\n");
+  // THEN the error shows its first 40 characters and its length, not the megabyte
+  try {
+    read_numeric_csv(big);
+    ADD_FAILURE() << "the field was read";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_LT(what.size(), 400u);
+    EXPECT_THAT(what, HasSubstr(std::string(40, 'x') + "…\" (1048576 characters) is not a finite number"));
+  }
 }

@@ -28,16 +28,17 @@ struct TempDir {
   ~TempDir() { fs::remove_all(path); }
 };
 
-// A controller-style log: columns a, b, out, outI; row r: a = r, b = 2r, out = 10r, outI = r.
+// A controller-style log at 500 Hz: columns timestamp, a, b, out, outI; row r: timestamp = 2r ms, a = r,
+// b = 2r, out = 10r, outI = r.
 void write_csv(const fs::path& p, int rows, bool nan_row = false) {
   fs::create_directories(p.parent_path());
   std::ofstream f(p);
-  f << "a,b,out,outI\n";
+  f << "timestamp,a,b,out,outI\n";
   for (int r = 0; r < rows; ++r) {
     if (nan_row && r == 3)
-      f << "1,nan,3,4\n";
+      f << 2 * r << ",1,nan,3,4\n";
     else
-      f << r << "," << 2 * r << "," << 10 * r << "," << r << "\n";
+      f << 2 * r << "," << r << "," << 2 * r << "," << 10 * r << "," << r << "\n";
   }
 }
 

@@ -127,6 +127,7 @@ FlightSet FlightSet::load(const std::string& folder, const ColumnRecipe& recipe)
   set.set_origin(folder);
   for (const auto& path : files) {
     const recorder::NumericCsv csv = recorder::read_numeric_csv(path);
+    recorder::check_timestamps(csv);
     set.add(make_flight(path, csv.header, csv.rows, csv.line_of_row, recipe));
   }
   return set;

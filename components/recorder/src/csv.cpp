@@ -1,5 +1,6 @@
 #include "snnpilot/recorder/csv.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -15,6 +16,12 @@ std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
   return s;
+}
+
+// A field as an error message shows it: at most 40 characters, and how long it was when it is longer.
+std::string shown(std::string_view f) {
+  if (f.size() <= 40) return "\"" + std::string(f) + "\"";
+  return "\"" + std::string(f.substr(0, 40)) + "…\" (" + std::to_string(f.size()) + " characters)";
 }
 
 std::vector<std::string_view> split(std::string_view line) {
@@ -47,6 +54,8 @@ NumericCsv read_numeric_csv(const std::string& path) {
   int line_no = 0;
   while (std::getline(in, line)) {
     ++line_no;
+    // A UTF-8 byte-order mark (spreadsheet exports) is not part of the first column's name.
+    if (line_no == 1 && line.starts_with("\xEF\xBB\xBF")) line.erase(0, 3);
     if (trim(line).empty()) continue;
     for (auto f : split(line)) csv.header.emplace_back(f);
     break;
@@ -77,8 +86,7 @@ NumericCsv read_numeric_csv(const std::string& path) {
       const auto [p, ec] = std::from_chars(b, e, v);
       if (f.empty() || ec != std::errc() || p != e || !std::isfinite(v)) {
         throw Error(SourceLocation{path, line_no}, "column " + std::to_string(i + 1) + " (`" + csv.header[i] +
-                                                       "`): \"" + std::string(f) +
-                                                       "\" is not a finite number");
+                                                       "`): " + shown(f) + " is not a finite number");
       }
       row[i] = v;
     }
@@ -86,6 +94,47 @@ NumericCsv read_numeric_csv(const std::string& path) {
     csv.line_of_row.push_back(line_no);
   }
   return csv;
+}
+
+void check_timestamps(const NumericCsv& csv, const TimestampRule& rule) {
+  const int c = csv.column("timestamp");
+  if (c < 0)
+    throw Error(SourceLocation{csv.path, 1}, "no `timestamp` column (ms): a flight log is a time series");
+  if (csv.rows.size() < 2)
+    throw Error(SourceLocation{csv.path, csv.line_of_row.empty() ? 1 : csv.line_of_row[0]},
+                std::to_string(csv.rows.size()) + " row(s): a flight log needs at least 2");
+  const auto line = [&](std::size_t r) { return SourceLocation{csv.path, csv.line_of_row[r]}; };
+  const auto t = [&](std::size_t r) { return csv.rows[r][static_cast<std::size_t>(c)]; };
+  if (t(0) < 0) throw Error(line(0), "timestamp " + std::to_string(t(0)) + " ms is negative");
+  std::vector<double> dt(csv.rows.size() - 1);
+  for (std::size_t r = 1; r < csv.rows.size(); ++r) {
+    dt[r - 1] = t(r) - t(r - 1);
+    if (dt[r - 1] <= 0)
+      throw Error(line(r), "timestamp " + std::to_string(t(r)) + " ms does not follow line " +
+                               std::to_string(csv.line_of_row[r - 1]) + "'s " + std::to_string(t(r - 1)) +
+                               " ms: timestamps must increase strictly");
+  }
+  std::vector<double> sorted = dt;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+  const double step = sorted[sorted.size() / 2];
+  for (std::size_t r = 1; r < csv.rows.size(); ++r) {
+    const double d = dt[r - 1];
+    if (d > rule.max_step_ratio * step)
+      throw Error(line(r), "a gap of " + std::to_string(d) + " ms after line " +
+                               std::to_string(csv.line_of_row[r - 1]) + " (the log's step is " +
+                               std::to_string(step) + " ms; at most " + std::to_string(rule.max_step_ratio) +
+                               "x is one flight): split the file there into two flights");
+    if (d < rule.min_step_ratio * step)
+      throw Error(line(r), "a step of " + std::to_string(d) + " ms after line " +
+                               std::to_string(csv.line_of_row[r - 1]) + ", under " +
+                               std::to_string(rule.min_step_ratio) + "x the log's step of " +
+                               std::to_string(step) + " ms: a duplicated or misordered row?");
+  }
+  if (rule.expected_step_ms > 0 && std::fabs(step - rule.expected_step_ms) > 0.25 * rule.expected_step_ms)
+    throw Error(SourceLocation{csv.path, 1}, "the log's step is " + std::to_string(step) + " ms, not the " +
+                                                 std::to_string(rule.expected_step_ms) + " ms of " +
+                                                 std::to_string(1000.0 / rule.expected_step_ms) +
+                                                 " Hz it is read at: resample it, or log at that rate");
 }
 
 }  // namespace snnpilot::recorder

@@ -117,6 +117,7 @@ std::vector<TrainingSample> read_flight_csv(const std::string& path, ReadReport*
                                                "` (a flight log needs timestamp, gyro.x/y/z and acc.x/y/z)");
     }
   }
+  check_timestamps(csv);
   std::vector<std::pair<int, float TrainingSample::*>> use;  // file column -> field
   std::vector<bool> used(csv.header.size(), false);
   for (const auto& c : cols) {

@@ -21,6 +21,20 @@ struct NumericCsv {
 /// Reads `path`: a header of names, then rows of numbers separated by commas (blank lines skipped,
 /// CRLF accepted). A missing file, an empty header, a row with the wrong number of fields or a field
 /// that is not a finite number throws snnpilot::Error "path:line: column N (`name`): ...".
+/// A leading UTF-8 byte-order mark is dropped; a bad field is shown cut to 40 characters.
 NumericCsv read_numeric_csv(const std::string& path);
+
+/// What a flight log's `timestamp` column (ms) must be: strictly increasing, from 0 or later, every step
+/// within [min_step_ratio, max_step_ratio] of the median step (a wider step is a gap between two
+/// flights, a narrower one a duplicated row), and the median within 25 % of expected_step_ms (0: any).
+struct TimestampRule {
+  double min_step_ratio = 0.5;
+  double max_step_ratio = 2.5;  ///< one lost sample (2×) and jitter pass, a gap does not
+  double expected_step_ms = 2.0;
+};
+
+/// Throws snnpilot::Error "path:line: ..." naming the first row that breaks `rule`, a missing timestamp
+/// column, or fewer than 2 rows.
+void check_timestamps(const NumericCsv& csv, const TimestampRule& rule = {});
 
 }  // namespace snnpilot::recorder
