@@ -250,6 +250,15 @@ TEST(Recipe, BadValuesNameFileLineAndRange) {
       EXPECT_THAT(e.what(), HasSubstr("`lo, hi`")) << bad;
     }
   }
+  // GIVEN layers too large for a blob to hold THEN they are refused by size before anything is allocated
+  try {
+    load_recipe(p.string(), {"layer_sizes=100000,100000"});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("more than the 64 MiB a blob can hold"));
+  }
+  // AND large ones that fit are accepted
+  EXPECT_EQ(load_recipe(p.string(), {"layer_sizes=1000,1000"}).layer_sizes, (std::vector<int>{1000, 1000}));
 }
 
 TEST(Recipe, HandSetPairsAreRefusedWhereTheyCannotBeWithTheFix) {

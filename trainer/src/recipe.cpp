@@ -5,6 +5,7 @@
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/xml.hpp"
+#include "snnpilot/snn/blob.hpp"
 
 namespace snnpilot::trainer {
 std::vector<std::string> split_list(const std::string& s) {
@@ -367,6 +368,25 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
     throw Error(where("layer_sizes"), "`layer_sizes` lists " + std::to_string(c.layer_sizes.size()) +
                                           " layers but a " + std::string(snn::to_string(c.kind)) +
                                           " network has " + std::to_string(spec.layers.size()));
+  if (!c.layer_sizes.empty()) {
+    // A network that cannot be saved cannot be used: its float32 parameters (weights and the per-neuron
+    // vectors) must fit a blob, and are refused here before anything is allocated.
+    std::uint64_t floats = 0;
+    std::uint64_t prev = spec.first_layer_inputs > 0 ? std::uint64_t(spec.first_layer_inputs)
+                                                     : std::uint64_t(spec.inputs.size());
+    for (std::size_t l = 0; l < spec.layers.size(); ++l) {
+      const auto n = static_cast<std::uint64_t>(c.layer_sizes[l]);
+      floats += n * (prev + (spec.layers[l].recurrent ? n : 0) +
+                     static_cast<std::uint64_t>(spec.layers[l].direct_inputs) + 5);
+      prev = n;
+    }
+    floats += prev * spec.outputs.size();
+    if (4 * floats > snn::blob_format::kMaxBlobBytes)
+      throw Error(where("layer_sizes"),
+                  "`layer_sizes` " + p.get_string("layer_sizes") + " makes a network of " +
+                      std::to_string(floats) + " parameters (" + std::to_string((4 * floats) >> 20) +
+                      " MiB), more than the 64 MiB a blob can hold: choose smaller layers");
+  }
   return c;
 }
 
