@@ -190,3 +190,21 @@ TEST(Recorder, AByteOrderMarkIsDroppedAndALongBadFieldIsShownCut) {
     EXPECT_THAT(what, HasSubstr(std::string(40, 'x') + "…\" (1048576 characters) is not a finite number"));
   }
 }
+
+TEST(Recorder, ARowCutShortByAKillIsLeftOutAndTheRestIsRead) {
+  // GIVEN a log whose writer was killed in the middle of its fourth row (no newline after it)
+  const std::string path = tmp("torn.csv");
+  write_file(path,
+             "timestamp,gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.z\n0,1,0,0,0,0,1\n2,1,0,0,0,0,1\n4,1,0,0,0,0,"
+             "1\n6,1,0,");
+  // WHEN it is read THEN the three whole rows are read and the torn line is named
+  const NumericCsv csv = read_numeric_csv(path);
+  EXPECT_EQ(csv.rows.size(), 3u);
+  EXPECT_EQ(csv.torn_last_line, 5);
+  EXPECT_EQ(read_flight_csv(path).size(), 3u);
+  // AND the same short row with a newline after it (written whole, so not torn) is still an error
+  write_file(path,
+             "timestamp,gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.z\n0,1,0,0,0,0,1\n2,1,0,0,0,0,1\n6,1,0,\n");
+  EXPECT_THAT([&] { read_numeric_csv(path); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("torn.csv:4: expected 7 fields")));
+}

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <string_view>
 
@@ -70,14 +71,24 @@ NumericCsv read_numeric_csv(const std::string& path) {
   while (std::getline(in, line)) {
     ++line_no;
     if (trim(line).empty()) continue;
+    // A last line with no newline after it is a row cut short by a kill mid-write: when it does not
+    // parse, it is dropped with a warning instead of spoiling the whole file.
+    const bool unterminated = in.eof();
+    const auto refuse = [&](const std::string& why) {
+      if (!unterminated) throw Error(SourceLocation{path, line_no}, why);
+      csv.torn_last_line = line_no;
+      std::fprintf(stderr, "%s:%d: warning: the last line is cut short (%s); it is left out\n", path.c_str(),
+                   line_no, why.c_str());
+    };
     const auto fields = split(line);
     if (fields.size() != csv.header.size()) {
-      throw Error(SourceLocation{path, line_no}, "expected " + std::to_string(csv.header.size()) +
-                                                     " fields (as in the header), found " +
-                                                     std::to_string(fields.size()));
+      refuse("expected " + std::to_string(csv.header.size()) + " fields (as in the header), found " +
+             std::to_string(fields.size()));
+      break;
     }
     std::vector<double> row(fields.size());
-    for (std::size_t i = 0; i < fields.size(); ++i) {
+    bool ok = true;
+    for (std::size_t i = 0; i < fields.size() && ok; ++i) {
       const auto f = fields[i];
       double v = 0;
       const char* b = f.data();
@@ -85,11 +96,13 @@ NumericCsv read_numeric_csv(const std::string& path) {
       if (!f.empty() && *b == '+') ++b;
       const auto [p, ec] = std::from_chars(b, e, v);
       if (f.empty() || ec != std::errc() || p != e || !std::isfinite(v)) {
-        throw Error(SourceLocation{path, line_no}, "column " + std::to_string(i + 1) + " (`" + csv.header[i] +
-                                                       "`): " + shown(f) + " is not a finite number");
+        refuse("column " + std::to_string(i + 1) + " (`" + csv.header[i] + "`): " + shown(f) +
+               " is not a finite number");
+        ok = false;
       }
       row[i] = v;
     }
+    if (!ok) break;
     csv.rows.push_back(std::move(row));
     csv.line_of_row.push_back(line_no);
   }

@@ -13,6 +13,7 @@ struct NumericCsv {
   std::vector<std::string> header;
   std::vector<std::vector<double>> rows;  // every row has header.size() values
   std::vector<int> line_of_row;           // 1-based line number of each row in the file
+  int torn_last_line = 0;  // a last line cut short (no newline after it, not a row) left out; 0: none
 
   /// Index of a column, or -1.
   int column(const std::string& name) const;
@@ -21,7 +22,9 @@ struct NumericCsv {
 /// Reads `path`: a header of names, then rows of numbers separated by commas (blank lines skipped,
 /// CRLF accepted). A missing file, an empty header, a row with the wrong number of fields or a field
 /// that is not a finite number throws snnpilot::Error "path:line: column N (`name`): ...".
-/// A leading UTF-8 byte-order mark is dropped; a bad field is shown cut to 40 characters.
+/// A leading UTF-8 byte-order mark is dropped; a bad field is shown cut to 40 characters. A last line
+/// with no newline after it that is not a complete row (a recording killed mid-write) is left out with a
+/// warning on stderr (torn_last_line), not refused.
 NumericCsv read_numeric_csv(const std::string& path);
 
 /// What a flight log's `timestamp` column (ms) must be: strictly increasing, from 0 or later, every step
