@@ -16,10 +16,14 @@ SNNPILOT_CLI_COMMANDS(70, "security", [](CLI::App& root) {
                           "ground may publish weights and "
                           "setpoints) and the Fast DDS profiles dds_secure_ground.xml / dds_secure_air.xml");
   init->add_option("--out", o->out_dir, "output folder (keep ca_key.pem off the drone)")->required();
-  init->add_option("--org", o->organisation, "organisation in the certificate subjects");
+  init->add_option("--org", o->organisation,
+                   "organisation in the certificate subjects (letters, digits, spaces, . _ -; 1-64)");
+  init->add_flag("--force", o->force,
+                 "replace a set-up already in --out (a new CA: what the old one signed no longer verifies)");
   init->add_option("--days", o->valid_days, "certificate validity in days")->check(CLI::Range(1, 36500));
-  init->add_option("--peers", o->peers,
-                   "two-host link: the addresses of both hosts (UDP unicast, initial peers)")
+  init->add_option(
+          "--peers", o->peers,
+          "two-host link: the addresses of both hosts (IPv4 or host names; UDP unicast, initial peers)")
       ->delimiter(',');
   init->callback([o] {
     const auto f = framework::security_init(*o);

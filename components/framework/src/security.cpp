@@ -6,6 +6,7 @@
 #include <array>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 
 #include "snnpilot/common/error.hpp"
 
@@ -221,11 +222,39 @@ std::string profile(const fs::path& dir, const std::string& who, const std::vect
 
 }  // namespace
 
-SecurityFiles security_init(const SecurityInitOptions& o) {
+void check_security_options(const SecurityInitOptions& o) {
   if (o.out_dir.empty()) throw Error("security init: no output folder given");
+  static const std::regex org("[A-Za-z0-9][A-Za-z0-9 ._-]{0,63}");
+  if (!std::regex_match(o.organisation, org))
+    throw Error("security init: --org `" + o.organisation.substr(0, 80) +
+                "` is not an organisation name: 1-64 letters, digits, spaces, `.`, `_` or `-`, starting with "
+                "a letter or digit (it is written into certificate subjects and signed XML)");
+  static const std::regex ipv4(
+      R"((25[0-5]|2[0-4][0-9]|1?[0-9]?[0-9])(\.(25[0-5]|2[0-4][0-9]|1?[0-9]?[0-9])){3})");
+  static const std::regex host(
+      "[A-Za-z0-9]([A-Za-z0-9-]{0,61}[A-Za-z0-9])?(\\.[A-Za-z0-9]([A-Za-z0-9-]{0,61}[A-Za-z0-9])?)*");
+  for (const auto& p : o.peers) {
+    const bool numeric = !p.empty() && p.find_first_not_of("0123456789.") == std::string::npos;
+    if (p.size() > 253 || !(numeric ? std::regex_match(p, ipv4) : std::regex_match(p, host)))
+      throw Error("security init: --peers `" + p.substr(0, 80) +
+                  "` is not an IPv4 address (a.b.c.d, each 0-255) or a host name");
+  }
+  static const std::regex suffix("[A-Za-z0-9_]{0,32}");
+  if (!std::regex_match(o.profile_suffix, suffix))
+    throw Error("security init: profile suffix `" + o.profile_suffix.substr(0, 80) +
+                "` must be up to 32 letters, digits or `_`");
+}
+
+SecurityFiles security_init(const SecurityInitOptions& o) {
+  check_security_options(o);
   const fs::path dir = fs::absolute(o.out_dir);
-  fs::create_directories(dir);
   const auto ca_key = (dir / "ca_key.pem").string(), ca_cert = (dir / "ca_cert.pem").string();
+  if (!o.force && fs::exists(ca_key))
+    throw Error(
+        "security init: " + ca_key +
+        " exists: a new CA would leave every identity and file it signed unverifiable; choose another "
+        "--out, or give --force to replace the set-up");
+  fs::create_directories(dir);
   openssl({"ecparam", "-name", "prime256v1", "-genkey", "-noout", "-out", ca_key}, "make the CA key");
   openssl({"req", "-x509", "-new", "-key", ca_key, "-out", ca_cert, "-days", std::to_string(o.valid_days),
            "-sha256", "-subj", "/C=NL/O=" + o.organisation + "/CN=" + o.organisation + " CA"},

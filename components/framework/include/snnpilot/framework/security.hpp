@@ -13,11 +13,14 @@
 namespace snnpilot::framework {
 
 struct SecurityInitOptions {
-  std::string out_dir;  // created; existing files of the same names are replaced
+  std::string out_dir;  // created; a set-up already there is replaced only with `force`
+  bool force = false;   // replace an existing CA and identities (what they signed no longer verifies)
+  /// Letters, digits, spaces and . _ - (1-64): it goes into certificate subjects and signed XML.
   std::string organisation = "snnpilot";
   int valid_days = 3650;
   /// Empty: the profiles use the builtin transports (one host, shared memory + UDP). Otherwise the
-  /// two-host UDP unicast set-up with these addresses as initial peers and the interface whitelist.
+  /// two-host UDP unicast set-up with these addresses as initial peers and the interface whitelist
+  /// (IPv4 dotted quads or host names).
   std::vector<std::string> peers;
   /// Appended to the profile names (snnpilot_secure_ground<suffix>): two set-ups loaded in one process
   /// need distinct names.
@@ -34,7 +37,12 @@ struct SecurityFiles {
 std::vector<std::string> air_publish_topics();
 std::vector<std::string> ground_publish_topics();
 
-/// Creates everything; throws Error naming the openssl step that failed and its message.
+/// Throws Error naming the option and the form it must have when a value would not go into a
+/// certificate subject, an XML file or a profile name as written.
+void check_security_options(const SecurityInitOptions& options);
+
+/// Checks the options, then creates everything; throws Error naming the openssl step that failed and its
+/// message, or the existing CA key when `force` is not given.
 SecurityFiles security_init(const SecurityInitOptions& options);
 
 /// Runs a program with arguments (no shell); returns its exit code, stderr+stdout in `output`.
