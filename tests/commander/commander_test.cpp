@@ -114,6 +114,21 @@ TEST(Commander, BadProfileFilesNameFileLineAndColumn) {
   std::ofstream(bad) << "t,roll,pitch,yaw_rate\n0,0,x,0\n";
   EXPECT_THAT([&] { make_profile(bad, cp); },
               ::testing::ThrowsMessage<Error>(HasSubstr("profile_bad.csv:2: column 3 (`pitch`)")));
+  // AND values a Crazyflie does not fly are refused with their range, on their line
+  const std::pair<const char*, const char*> out_of_range[] = {
+      {"0,0,0,0\n1,720,0,0\n", ":3: column 2 (`roll`): 720.000000 deg is outside [-45, 45]"},
+      {"0,0,-46,0\n", ":2: column 3 (`pitch`): -46.000000 deg is outside [-45, 45]"},
+      {"0,0,0,0\n1,0,0,9000\n", ":3: column 4 (`yaw_rate`): 9000.000000 deg/s is outside [-500, 500]"},
+      {"-1,0,0,0\n", ":2: column 1 (`t`): -1.000000 s is outside [0, 86400]"}};
+  for (const auto& [rows, want] : out_of_range) {
+    const std::string f = tmp("profile_range.csv");
+    std::ofstream(f) << "t,roll,pitch,yaw_rate\n" << rows;
+    EXPECT_THAT([&] { make_profile(f, cp); }, ::testing::ThrowsMessage<Error>(HasSubstr(want))) << rows;
+  }
+  // AND the bounds themselves are flown
+  const std::string edge = tmp("profile_edge.csv");
+  std::ofstream(edge) << "t,roll,pitch,yaw_rate\n0,45,-45,500\n";
+  EXPECT_EQ(make_profile(edge, cp).file.roll_deg.at(0), 45.0f);
 }
 
 TEST(Commander, ManualProfileLooksLikeAPilotAndIsSeeded) {

@@ -143,6 +143,24 @@ FileProfile load_profile_csv(const std::string& path) {
       throw Error(SourceLocation{path, csv.line_of_row[r]},
                   "column " + std::to_string(col[0] + 1) + " (`t`): time must increase from row to row");
     }
+    if (row[col[0]] < 0 || row[col[0]] > kMaxProfileSeconds) {
+      throw Error(SourceLocation{path, csv.line_of_row[r]},
+                  "column " + std::to_string(col[0] + 1) + " (`t`): " + std::to_string(row[col[0]]) +
+                      " s is outside [0, " + std::to_string(int(kMaxProfileSeconds)) + "]");
+    }
+    for (int i : {1, 2}) {
+      if (std::fabs(row[col[i]]) > kMaxProfileAngleDeg)
+        throw Error(
+            SourceLocation{path, csv.line_of_row[r]},
+            "column " + std::to_string(col[i] + 1) + " (`" + names[i] + "`): " + std::to_string(row[col[i]]) +
+                " deg is outside [-" + std::to_string(int(kMaxProfileAngleDeg)) + ", " +
+                std::to_string(int(kMaxProfileAngleDeg)) + "] (the attitude setpoints a Crazyflie flies)");
+    }
+    if (std::fabs(row[col[3]]) > kMaxProfileYawRateDps)
+      throw Error(SourceLocation{path, csv.line_of_row[r]},
+                  "column " + std::to_string(col[3] + 1) + " (`yaw_rate`): " + std::to_string(row[col[3]]) +
+                      " deg/s is outside [-" + std::to_string(int(kMaxProfileYawRateDps)) + ", " +
+                      std::to_string(int(kMaxProfileYawRateDps)) + "]");
     if (f.has_thrust && (row[col[4]] < 0 || row[col[4]] > 65535)) {
       throw Error(SourceLocation{path, csv.line_of_row[r]},
                   "column " + std::to_string(col[4] + 1) + " (`thrust`): must be within [0, 65535]");
@@ -315,7 +333,8 @@ AttitudeSetpoint Commander::step(CommanderState& s, std::uint64_t seq, const Pos
 
 const ParamTable& disturbance_param_table() {
   static const ParamTable t = {
-      param_string("disturbance.mode", "off", "off, paper (docs/method.md §6) or firmware (the fork's variant)",
+      param_string("disturbance.mode", "off",
+                   "off, paper (docs/method.md §6) or firmware (the fork's variant)",
                    {"off", "paper", "firmware"}),
       param_double("disturbance.probability", 0.0, "1/step", 0, 1,
                    "chance per step to start one (0 = mode default)"),

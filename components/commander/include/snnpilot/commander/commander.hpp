@@ -54,8 +54,13 @@ struct FileProfile {
   bool has_thrust = false;
 };
 
-/// Reads `t,roll,pitch,yaw_rate[,thrust]` (s, deg, deg, deg/s, 0..65535); t must increase. Errors name
-/// the file, line and column.
+/// Bounds of a profile file's values: what a Crazyflie's attitude commander flies.
+inline constexpr double kMaxProfileAngleDeg = 45.0;     ///< |roll|, |pitch| setpoint
+inline constexpr double kMaxProfileYawRateDps = 500.0;  ///< |yaw rate| setpoint
+inline constexpr double kMaxProfileSeconds = 86400.0;   ///< t
+
+/// Reads `t,roll,pitch,yaw_rate[,thrust]` (s, deg, deg, deg/s, 0..65535); t must increase from 0 or
+/// later and every value lie within the bounds above. Errors name the file, line, column and range.
 FileProfile load_profile_csv(const std::string& path);
 
 struct Profile {
