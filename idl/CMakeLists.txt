@@ -2,6 +2,7 @@
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 set(SNNPILOT_IDL_TYPES Imu AttitudeSetpoint AttitudeEstimate TorqueCommand Pose TrainingSample WeightBlob
+    WeightVerdict
     ComponentStatus)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(gen_out_dir ${gen_dir}/snnpilot/msg)

@@ -14,6 +14,8 @@
 #include "snnpilot/framework/participant.hpp"
 #include "snnpilot/msg/WeightBlob.h"
 #include "snnpilot/msg/WeightBlobPubSubTypes.h"
+#include "snnpilot/msg/WeightVerdict.h"
+#include "snnpilot/msg/WeightVerdictPubSubTypes.h"
 #include "snnpilot/snn/blob.hpp"
 #include "snnpilot/snn_control/weights_check.hpp"
 
@@ -103,12 +105,24 @@ void run_push(const PushOptions& o) {
     throw Error("cannot create a writer on " + name +
                 " (with DDS Security: may this participant publish it?)");
 
-  // Wait for subscribers so the one-shot write is not only for late joiners.
+  // The receivers' answers (msg::WeightVerdict), read from before the write so none is missed.
+  const std::string verdict_name = framework::dds_topic_name(o.vehicle, o.topic + "_verdict");
+  auto* verdict_topic = participant.topic<msg::WeightVerdictPubSubType>(verdict_name);
+  auto* reader = participant.subscriber()->create_datareader(
+      verdict_topic, participant.reader_qos(framework::QosProfile::Command));
+  if (!reader) throw Error("cannot create a reader on " + verdict_name);
+
+  // Wait for subscribers so the one-shot write is not only for late joiners, and for their verdict
+  // writers (a receiver creates both; a reader of `weights` that gives no verdict is waited for until
+  // --wait-s).
   eprosima::fastdds::dds::PublicationMatchedStatus st;
+  eprosima::fastdds::dds::SubscriptionMatchedStatus vst;
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.wait_s);
   for (;;) {
     writer->get_publication_matched_status(st);
-    if (st.current_count > 0 || std::chrono::steady_clock::now() > end) break;
+    reader->get_subscription_matched_status(vst);
+    const bool past = std::chrono::steady_clock::now() > end;
+    if ((st.current_count > 0 && vst.current_count >= st.current_count) || past) break;
     std::this_thread::sleep_for(10ms);
   }
   if (!writer->write(&m)) throw Error("writing the blob on " + name + " failed");
@@ -124,10 +138,46 @@ void run_push(const PushOptions& o) {
               matched == 0 ? " (none within --wait-s)"
               : acked      ? ", all acknowledged"
                            : ", NOT all acknowledged");
+  // Each receiver's verdict on this blob (its stamp says which push a verdict answers).
+  // A receiver of another kind (an estimator beside the controller a blob is for) answers wrong_kind:
+  // not for it, neither taken nor refused.
+  int accepted = 0, rejected = 0, other_kind = 0;
+  if (matched > 0) {
+    const auto verdict_end = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.wait_s);
+    msg::WeightVerdict v;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (accepted + rejected + other_kind < matched && std::chrono::steady_clock::now() < verdict_end) {
+      if (reader->take_next_sample(&v, &info) != ReturnCode_t::RETCODE_OK) {
+        std::this_thread::sleep_for(5ms);
+        continue;
+      }
+      if (!info.valid_data || v.blob_stamp_ns() != m.stamp_ns()) continue;
+      if (v.accepted()) {
+        ++accepted;
+        std::printf("  %s: swapped in, flying v%llu\n", v.receiver().c_str(),
+                    static_cast<unsigned long long>(v.flying_version()));
+      } else if (std::string(v.issue()) == "wrong_kind") {
+        ++other_kind;
+        std::printf("  %s: not for it (%s)\n", v.receiver().c_str(), v.reason().c_str());
+      } else {
+        ++rejected;
+        std::printf("  %s: REJECTED (%s), still flying v%llu: %s\n", v.receiver().c_str(), v.issue().c_str(),
+                    static_cast<unsigned long long>(v.flying_version()), v.reason().c_str());
+      }
+    }
+    const int answered = accepted + rejected + other_kind;
+    if (answered < matched)
+      std::printf("  %d of %d subscriber(s) gave no verdict within --wait-s %.1f s\n", matched - answered,
+                  matched, o.wait_s);
+    else if (accepted == 0 && rejected == 0)
+      std::printf("  no subscriber flies a %s network: nothing took it\n", m.kind().c_str());
+  }
   std::fflush(stdout);
   if (o.linger_s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(o.linger_s));
+  participant.subscriber()->delete_datareader(reader);
   participant.publisher()->delete_datawriter(writer);
-  if (matched == 0 || !acked) cli::set_exit_code(2);
+  if (matched == 0 || !acked || rejected > 0 || accepted == 0 || accepted + other_kind < matched)
+    cli::set_exit_code(2);
 }
 
 SNNPILOT_CLI_COMMANDS(41, "weights trust", [](CLI::App& root) {
@@ -153,7 +203,8 @@ SNNPILOT_CLI_COMMANDS(41, "weights trust", [](CLI::App& root) {
     auto* c = weights->add_subcommand(
         "push",
         "Publish a blob on rt/<vehicle>/weights (reliable, TRANSIENT_LOCAL): every *_snn component checks it "
-        "and hot-swaps it; exit 2 when no subscriber acknowledged it");
+        "and hot-swaps it; prints each receiver's verdict; exit 2 when no subscriber acknowledged it, one "
+        "rejected it or one gave no verdict within --wait-s");
     c->add_option("file", o->file, ".snnw blob")->required();
     c->add_option("--vehicle", o->vehicle, "vehicle namespace of the topic (default cf1)");
     c->add_option("--topic", o->topic, "local topic name (default weights)");

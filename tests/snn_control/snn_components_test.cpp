@@ -539,7 +539,36 @@ TEST(SnnComponents, WeightsPushFromARealProcessIsSwappedIn) {
   ASSERT_TRUE(code.has_value());
   EXPECT_EQ(*code, 0) << push.out() << push.err();
   EXPECT_THAT(push.out(), HasSubstr("1 subscriber(s), all acknowledged"));
+  EXPECT_THAT(push.out(), HasSubstr("snn: swapped in, flying v2"));
   ASSERT_TRUE(eventually([&] { return snn->weights_version() == 2u; }));
+}
+
+TEST(SnnComponents, APushTheReceiverRefusesExitsNonZeroWithItsReason) {
+  // GIVEN merged_snn flying v2, and blobs it must not take: an older version and a controller network
+  const std::string dir = test::temp_dir("push_refused");
+  const auto model = test::write_to(dir, "m.snnw", test::blob(NetworkKind::merged, 1, 2));
+  const auto v1 = test::write_to(dir, "v1.snnw", test::blob(NetworkKind::merged, 2, 1));
+  const auto ctrl = test::write_to(dir, "c.snnw", test::blob(NetworkKind::controller, 3, 3));
+  Rig rig({snn_spec("merged_snn", "snn", model)});
+  rig.start();
+  auto* snn = snn_of(rig.container.find("snn"));
+  const std::string bin = std::string(SNNPILOT_BINARY_DIR) + "/bin/snnpilot";
+  const std::pair<std::string, std::string> cases[] = {
+      {v1, "snn: REJECTED (stale version), still flying v2"},
+      {ctrl, "no subscriber flies a controller network: nothing took it"}};
+  for (const auto& [file, want] : cases) {
+    // WHEN `snnpilot weights push` sends it
+    test::Process push({bin, "weights", "push", file, "--vehicle", rig.spec.vehicle, "--wait-s", "10"},
+                       dir + "/push");
+    const auto code = push.wait_for(20s);
+    // THEN it was delivered, but the command says the receiver did not take it, and exits 2
+    ASSERT_TRUE(code.has_value()) << file;
+    EXPECT_EQ(*code, 2) << push.out() << push.err();
+    EXPECT_THAT(push.out(), HasSubstr("all acknowledged")) << file;
+    EXPECT_THAT(push.out(), HasSubstr(want)) << push.out();
+  }
+  // AND the component still flies v2
+  EXPECT_EQ(snn->weights_version(), 2u);
 }
 
 TEST(SnnCli, FlyAndSteptestRunEndToEndWithSnnControllersAndReportActivity) {

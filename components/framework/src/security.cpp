@@ -17,10 +17,12 @@ namespace fs = std::filesystem;
 // pipelines/air.xml keeps its internal topics on the air identity: the SNN's and the expert's torques and
 // the expert's attitude (torque_snn, torque_expert, attitude_expert), and the ground link's `setpoint`; the
 // ground's commands arrive as setpoint_ground, which only the ground may publish. The air publishes the
-// blob it flies (weights_flying); only the ground publishes new ones (weights).
+// blob it flies (weights_flying) and its verdict on each one pushed (weights_verdict); only the ground
+// publishes new ones (weights).
 std::vector<std::string> air_publish_topics() {
-  return {"rt/*/imu",      "rt/*/pose",   "rt/*/attitude", "rt/*/attitude_*", "rt/*/torque",
-          "rt/*/torque_*", "rt/*/sample", "rt/*/status",   "rt/*/setpoint",   "rt/*/weights_flying"};
+  return {"rt/*/imu",      "rt/*/pose",           "rt/*/attitude",       "rt/*/attitude_*",
+          "rt/*/torque",   "rt/*/torque_*",       "rt/*/sample",         "rt/*/status",
+          "rt/*/setpoint", "rt/*/weights_flying", "rt/*/weights_verdict"};
 }
 std::vector<std::string> ground_publish_topics() {
   return {"rt/*/setpoint", "rt/*/setpoint_ground", "rt/*/weights", "rt/*/status"};

@@ -113,6 +113,13 @@ void SnnComponent::on_configure() {
     // e.g. DDS Security permissions without `weights_flying`: fly on, an online trainer cannot start.
     report_error(std::string("the flown blob is not published on `weights_flying`: ") + e.what());
   }
+  try {
+    verdict_pub_ = create_publisher<msg::WeightVerdict>("weights_verdict", QosProfile::Command);
+    verdict_ok_ = true;
+  } catch (const std::exception& e) {
+    report_error(std::string("no verdicts on `weights_verdict` (a push cannot learn what became of it): ") +
+                 e.what());
+  }
   create_timer(kStatusFlushPeriod, [this] { flush_status(); });
   create_timer(kSubscribePeriod, [this] { subscribe_weights_once(); });
 
@@ -153,6 +160,22 @@ void SnnComponent::publish_flying(std::vector<std::uint8_t> bytes, std::uint64_t
   b.version(version);
   b.data(std::move(bytes));
   flying_pub_.publish(b);
+}
+
+void SnnComponent::publish_verdict(const Job& job, bool accepted, std::uint64_t flying_version,
+                                   const std::string& issue, const std::string& reason) {
+  if (!verdict_ok_) return;
+  msg::WeightVerdict v;
+  v.seq(++verdict_seq_);
+  v.stamp_ns(now_ns());
+  v.receiver(name());
+  v.blob_stamp_ns(job.stamp_ns);
+  v.version(job.version);
+  v.accepted(accepted);
+  v.flying_version(flying_version);
+  v.issue(issue);
+  v.reason(reason.size() > 255 ? reason.substr(0, 252) + "..." : reason);
+  verdict_pub_.publish(v);
 }
 
 void SnnComponent::on_shutdown() {
@@ -351,11 +374,17 @@ void SnnComponent::on_weights(const msg::WeightBlob& m) {
   j.bytes = m.data();
   j.kind = m.kind();
   j.version = m.version();
+  j.stamp_ns = m.stamp_ns();
+  std::optional<Job> superseded;
   {
     std::lock_guard<std::mutex> lock(job_mutex_);
+    superseded = std::move(job_);
     job_ = std::move(j);  // an older blob not yet looked at is superseded
   }
   job_cv_.notify_one();
+  if (superseded)
+    publish_verdict(*superseded, false, stage_->version(), "superseded",
+                    "a newer blob arrived before this one was looked at; the newer one is checked instead");
 }
 
 void SnnComponent::validation_loop() {
@@ -373,7 +402,7 @@ void SnnComponent::validation_loop() {
     WeightsVerdict v = check_weights(job.bytes, kind_, &running->params(), key_ ? &*key_ : nullptr);
     if (v.ok && !job.kind.empty() && job.kind != snn::to_string(kind_)) {
       v.ok = false;
-      v.issue = "wrong_kind";
+      v.issue = "kind_mismatch";
       v.reason = "message says kind `" + job.kind + "` but the blob holds the " +
                  std::string(snn::to_string(kind_)) + " network; fix the publisher";
     }
@@ -398,8 +427,10 @@ void SnnComponent::validation_loop() {
     const std::uint64_t running_version = stage_->version();
     std::vector<std::uint8_t> flown;
     if (v.ok) flown = std::move(job.bytes);
+    job.bytes.clear();  // the verdict needs the message's version and stamp, not the bytes
     post([this, ok = v.ok, issue = v.issue, reason = v.reason, version = v.version, name = v.model_name, ms,
-          running_version, flown = std::move(flown)]() mutable {
+          running_version, flown = std::move(flown), job = std::move(job)]() mutable {
+      publish_verdict(job, ok, running_version, ok ? "" : issue, ok ? "" : reason);
       char t[32];
       std::snprintf(t, sizeof t, "%.2f", ms);
       if (ok) {

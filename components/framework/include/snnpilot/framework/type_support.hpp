@@ -9,6 +9,7 @@
 #include "snnpilot/msg/TorqueCommandPubSubTypes.h"
 #include "snnpilot/msg/TrainingSamplePubSubTypes.h"
 #include "snnpilot/msg/WeightBlobPubSubTypes.h"
+#include "snnpilot/msg/WeightVerdictPubSubTypes.h"
 
 namespace snnpilot::framework {
 
@@ -27,6 +28,7 @@ SNNPILOT_TOPIC_TYPE(TorqueCommand)
 SNNPILOT_TOPIC_TYPE(Pose)
 SNNPILOT_TOPIC_TYPE(TrainingSample)
 SNNPILOT_TOPIC_TYPE(WeightBlob)
+SNNPILOT_TOPIC_TYPE(WeightVerdict)
 SNNPILOT_TOPIC_TYPE(ComponentStatus)
 #undef SNNPILOT_TOPIC_TYPE
 

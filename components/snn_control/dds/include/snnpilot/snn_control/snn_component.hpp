@@ -16,8 +16,10 @@
 //   weights    the executor only copies the bytes to the validation thread (latest wins); that thread runs
 //              check_weights() against the running set and, when it passes, SnnStage::swap() — the slot
 //              publishes the new set for every step that starts afterwards, so the swap falls between two
-//              steps and a step never waits for a validation. A verdict is reported on the executor; an
-//              accepted blob is published on `weights_flying` (the online trainer fine-tunes it).
+//              steps and a step never waits for a validation. A verdict is reported on the executor and
+//              published on `weights_verdict` (msg::WeightVerdict: accepted or the check that failed and
+//              why; a blob superseded before it was looked at is answered `superseded`); an accepted blob
+//              is published on `weights_flying` (the online trainer fine-tunes it).
 //   stale      an imu sample with NaN/Inf or beyond the MPU-9250's ranges, or a missed imu deadline after
 //              the stream had started, puts the component in "stale input" (status stale_input = 1, error
 //              logged once; the deadline is a timer watchdog, not DDS deadline QoS). Torque components then
@@ -46,6 +48,7 @@
 #include "snnpilot/msg/Imu.h"
 #include "snnpilot/msg/TorqueCommand.h"
 #include "snnpilot/msg/WeightBlob.h"
+#include "snnpilot/msg/WeightVerdict.h"
 #include "snnpilot/snn_control/snn_controllers.hpp"
 #include "snnpilot/snn_control/weights_check.hpp"
 
@@ -84,6 +87,7 @@ class SnnComponent : public framework::Component {
     std::vector<std::uint8_t> bytes;
     std::string kind;  // as the message says
     std::uint64_t version = 0;
+    std::int64_t stamp_ns = 0;  // the message's: which push a verdict answers
   };
 
   Pending* slot_for(std::uint64_t seq);  // null: the input is late (counted)
@@ -94,6 +98,8 @@ class SnnComponent : public framework::Component {
   void on_weights(const msg::WeightBlob& m);
   void subscribe_weights_once();
   void publish_flying(std::vector<std::uint8_t> bytes, std::uint64_t version, const std::string& name);
+  void publish_verdict(const Job& job, bool accepted, std::uint64_t flying_version, const std::string& issue,
+                       const std::string& reason);
   void check_deadline();
   void enter_stale(const std::string& why);
   void publish_neutral(std::uint64_t seq, std::int64_t stamp_ns, float thrust);
@@ -111,10 +117,11 @@ class SnnComponent : public framework::Component {
 
   framework::Publisher<msg::TorqueCommand> torque_pub_;
   framework::Publisher<msg::AttitudeEstimate> attitude_pub_;
-  framework::Publisher<msg::WeightBlob> flying_pub_;  // `weights_flying`: the blob flown now
-  std::vector<std::uint8_t> model_bytes_;             // the model file's, published once active
-  std::uint64_t flying_seq_ = 0;
-  bool flying_ok_ = false;
+  framework::Publisher<msg::WeightBlob> flying_pub_;      // `weights_flying`: the blob flown now
+  std::vector<std::uint8_t> model_bytes_;                 // the model file's, published once active
+  framework::Publisher<msg::WeightVerdict> verdict_pub_;  // `weights_verdict`: each blob's answer
+  std::uint64_t flying_seq_ = 0, verdict_seq_ = 0;
+  bool flying_ok_ = false, verdict_ok_ = false;
   bool weights_subscribed_ = false;
 
   std::array<Pending, kRing> ring_{};
