@@ -21,8 +21,10 @@ std::string_view trim(std::string_view s) {
 
 // A field as an error message shows it: at most 40 characters, and how long it was when it is longer.
 std::string shown(std::string_view f) {
-  if (f.size() <= 40) return "\"" + std::string(f) + "\"";
-  return "\"" + std::string(f.substr(0, 40)) + "…\" (" + std::to_string(f.size()) + " characters)";
+  std::string out(1, '"');
+  out.append(f.substr(0, 40));
+  if (f.size() <= 40) return out += '"';
+  return out.append("…\" (").append(std::to_string(f.size())).append(" characters)");
 }
 
 std::vector<std::string_view> split(std::string_view line) {
