@@ -29,3 +29,52 @@ function(snnpilot_add_component)
   target_link_libraries(${C_NAME} PUBLIC snnpilot::framework ${C_LIBS})
   set_property(GLOBAL APPEND PROPERTY SNNPILOT_COMPONENT_LIBS ${C_NAME})
 endfunction()
+
+# snnpilot_add_fuzz(NAME n SOURCES a.cpp lib1.cpp ... [INCLUDES dirs] [LINK -lx] [SEED_COMMAND cmd...]
+#                   [ARGS libfuzzer args...])
+# A libFuzzer target built with clang (-fsanitize=fuzzer,address,undefined) straight from the sources it
+# needs, beside the gcc build; a short run is the ctest `NAME` (label fuzz). SEED_COMMAND, run with the
+# corpus folder appended (empty at first), writes the seed inputs. Not built where clang's fuzzer runtime
+# is missing (one status line says so).
+function(snnpilot_add_fuzz)
+  cmake_parse_arguments(F "" "NAME" "SOURCES;INCLUDES;LINK;SEED_COMMAND;ARGS" ${ARGN})
+  find_program(CLANGXX clang++)
+  if(CLANGXX AND NOT DEFINED SNNPILOT_LIBFUZZER_OK)
+    set(probe ${CMAKE_BINARY_DIR}/fuzz_probe.cpp)
+    file(WRITE ${probe} "#include <cstdint>\n#include <cstddef>\nextern \"C\" int LLVMFuzzerTestOneInput(const uint8_t*, size_t) { return 0; }\n")
+    execute_process(COMMAND ${CLANGXX} -fsanitize=fuzzer ${probe} -o ${CMAKE_BINARY_DIR}/fuzz_probe
+                    RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
+    if(rc EQUAL 0)
+      set(SNNPILOT_LIBFUZZER_OK ON CACHE INTERNAL "clang++ links -fsanitize=fuzzer")
+    else()
+      set(SNNPILOT_LIBFUZZER_OK OFF CACHE INTERNAL "clang++ links -fsanitize=fuzzer")
+    endif()
+  endif()
+  if(NOT SNNPILOT_LIBFUZZER_OK)
+    message(STATUS "clang++ with libFuzzer not found: the fuzz target ${F_NAME} is not built")
+    return()
+  endif()
+  set(bin ${CMAKE_CURRENT_BINARY_DIR}/${F_NAME})
+  set(incs)
+  foreach(d IN LISTS F_INCLUDES)
+    list(APPEND incs -I${d})
+  endforeach()
+  add_custom_command(
+    OUTPUT ${bin}
+    COMMAND ${CLANGXX} -std=c++20 -g -O1 -fsanitize=fuzzer,address,undefined ${incs} ${F_SOURCES} -o ${bin}
+            ${F_LINK} -lpthread
+    DEPENDS ${F_SOURCES}
+    COMMENT "libFuzzer target ${F_NAME} (clang)"
+    VERBATIM)
+  add_custom_target(${F_NAME}_build ALL DEPENDS ${bin})
+  set(corpus ${CMAKE_CURRENT_BINARY_DIR}/${F_NAME}_corpus)
+  set(script "rm -rf '${corpus}' && mkdir -p '${corpus}'")
+  if(F_SEED_COMMAND)
+    list(JOIN F_SEED_COMMAND " " seed)
+    string(APPEND script " && ${seed} '${corpus}'")
+  endif()
+  list(JOIN F_ARGS " " args)
+  string(APPEND script " && '${bin}' '${corpus}' ${args}")
+  add_test(NAME ${F_NAME} COMMAND bash -c "${script}")
+  set_tests_properties(${F_NAME} PROPERTIES TIMEOUT 300 LABELS fuzz)
+endfunction()

@@ -194,7 +194,8 @@ void ParamSet::set(const std::string& name, ParamValue v, SourceLocation where) 
 }
 
 ParamSet resolve_params(const ParamTable& table, const RawParams& raw, const std::string& context) {
-  for (const auto& [name, value] : raw) {
+  for (const auto& [key, value] : raw) {
+    const std::string& name = key;  // clang before 16 cannot capture a structured binding (fuzz targets)
     auto it = std::find_if(table.begin(), table.end(), [&](const ParamSpec& s) { return s.name == name; });
     if (it == table.end()) {
       std::string known;

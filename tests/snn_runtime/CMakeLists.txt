@@ -10,3 +10,11 @@ target_compile_definitions(snn_runtime_tests PRIVATE SNNPILOT_CLI="$<TARGET_FILE
                                                      SNNPILOT_SOURCE_DIR="${SNNPILOT_SOURCE_DIR}")
 gtest_discover_tests(snn_runtime_tests TEST_PREFIX "snn_runtime." DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 120 LABELS snn_runtime)
+
+file(GLOB snn_runtime_sources ${CMAKE_SOURCE_DIR}/snn_runtime/src/*.cpp)
+get_target_property(eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+snnpilot_add_fuzz(NAME snn_runtime.blob_fuzz
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/blob_fuzz.cpp ${snn_runtime_sources}
+  INCLUDES ${CMAKE_SOURCE_DIR}/snn_runtime/include ${CMAKE_SOURCE_DIR}/snn_runtime/src ${eigen_includes}
+  SEED_COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blob_fuzz_seed.sh $<TARGET_FILE:snnpilot>
+  ARGS -runs=20000 -seed=1)

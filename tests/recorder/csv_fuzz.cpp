@@ -1,0 +1,30 @@
+// libFuzzer: any bytes as a CSV file through the generic reader, the time check and the flight-log reader.
+// Bad input may only end in snnpilot::Error; ASan/UBSan catch any read past a buffer, a crash or a leak.
+#include <unistd.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+
+#include "snnpilot/common/error.hpp"
+#include "snnpilot/recorder/csv.hpp"
+#include "snnpilot/recorder/dataset.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  static const std::string path = "/tmp/snnpilot_csv_fuzz_" + std::to_string(::getpid()) + ".csv";
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) return 0;
+  std::fwrite(data, 1, size, f);
+  std::fclose(f);
+  try {
+    const auto csv = snnpilot::recorder::read_numeric_csv(path);
+    snnpilot::recorder::check_timestamps(csv);
+  } catch (const snnpilot::Error&) {
+  }
+  try {
+    snnpilot::recorder::read_flight_csv(path);
+  } catch (const snnpilot::Error&) {
+  }
+  return 0;
+}
