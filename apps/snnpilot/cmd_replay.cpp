@@ -6,6 +6,7 @@
 
 #include "cli.hpp"
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/file.hpp"
 #include "snnpilot/recorder/dataset.hpp"
 #include "snnpilot/replay/replay.hpp"
 #include "snnpilot/snn/blob.hpp"
@@ -25,8 +26,7 @@ struct ReplayOptions {
 void write_outputs_csv(const std::string& path, const std::vector<TrainingSample>& rows,
                        const std::vector<std::string>& names, const snn::Matrix& out,
                        const snn::Matrix& target) {
-  std::ofstream f(path);
-  if (!f) throw Error("replay: cannot write `" + path + "` (check that its folder exists and is writable)");
+  std::ostringstream f;
   f << "timestamp";
   for (auto& n : names) f << "," << n << ",target:" << n;
   f << "\n";
@@ -36,7 +36,7 @@ void write_outputs_csv(const std::string& path, const std::vector<TrainingSample
       f << "," << out(k, static_cast<Eigen::Index>(i)) << "," << target(k, static_cast<Eigen::Index>(i));
     f << "\n";
   }
-  if (!f) throw Error("replay: writing `" + path + "` failed (disk full?)");
+  files::write_file_atomically(path, f.str());
 }
 
 void run_replay(const ReplayOptions& o) {

@@ -13,6 +13,7 @@
 
 #include "cli.hpp"
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/file.hpp"
 #include "snnpilot/pipeline/robustness.hpp"
 
 namespace {
@@ -45,11 +46,7 @@ void run(const RobustnessCli& c) {
   const std::string md =
       pipeline::robustness_markdown(rows, o.conditions) + "\n" + pipeline::torque_step_markdown(steps, to);
   std::printf("\n%s", md.c_str());
-  if (!c.markdown.empty()) {
-    std::ofstream f(c.markdown, std::ios::trunc);
-    f << md;
-    if (!f) throw Error(SourceLocation{c.markdown, 0}, "cannot write the table");
-  }
+  if (!c.markdown.empty()) files::write_file_atomically(c.markdown, md);
   if (!c.json.empty()) {
     auto j = pipeline::robustness_json(rows);
     j.set("torque_step", pipeline::torque_step_json(steps));

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "snnpilot/common/file.hpp"
 #include "snnpilot/pipeline/learn.hpp"
 #include "snnpilot/snn/blob.hpp"
 #include "snnpilot/snn/filter.hpp"
@@ -304,8 +305,7 @@ void add_prune(CLI::App& root) {
         describe_method(r).c_str(), 100.0 * r.activity_before, 100.0 * r.activity_after);
     std::fflush(stdout);
     if (!json->empty()) {
-      std::ofstream f(*json);
-      if (!f) throw std::runtime_error("cannot write `" + *json + "`");
+      std::ostringstream f;
       f << "{\n  \"model\": \"" << *model << "\",\n  \"kind\": \"" << to_string(p.kind) << "\",\n";
       f << "  \"sizes_before\": [";
       for (std::size_t k = 0; k < p.layers.size(); ++k) f << (k ? ", " : "") << p.layers[k].size();
@@ -328,6 +328,7 @@ void add_prune(CLI::App& root) {
         f << "]";
       }
       f << "]\n}\n";
+      snnpilot::files::write_file_atomically(*json, f.str());
     }
   });
 }

@@ -8,6 +8,7 @@
 
 #include "protocol_header.hpp"
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/file.hpp"
 #include "snnpilot/deploy/teensy.hpp"
 #include "snnpilot/snn/init.hpp"
 
@@ -1007,9 +1008,7 @@ std::vector<std::string> write_project(const NetworkParams& p, const std::string
     const std::filesystem::path path = std::filesystem::path(dir) / f.path;
     std::error_code ec;
     std::filesystem::create_directories(path.parent_path(), ec);
-    std::ofstream out(path, std::ios::binary);
-    out << f.text;
-    if (!out) throw Error("cannot write " + path.string() + ": check that the folder is writable");
+    files::write_file_atomically(path.string(), f.text);
     written.push_back(path.string());
   }
   return written;

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/file.hpp"
 #include "snnpilot/deploy/teensy.hpp"
 #include "snnpilot/expert/expert.hpp"
 #include "snnpilot/expert/fallback.hpp"
@@ -1204,9 +1205,7 @@ class Demo {
   }
 
   static void write_text(const std::string& path, const std::string& text) {
-    std::ofstream f(path);
-    if (!f) throw Error("cannot write `" + path + "`");
-    f << text;
+    files::write_file_atomically(path, text);
   }
   static std::string read_text(const std::string& path) {
     std::ifstream f(path);

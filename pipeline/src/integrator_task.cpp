@@ -10,8 +10,10 @@
 #include <fstream>
 #include <limits>
 #include <random>
+#include <sstream>
 
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/file.hpp"
 #include "snnpilot/flight/svg_plot.hpp"
 #include "snnpilot/snn/init.hpp"
 #include "snnpilot/trainer/engine.hpp"
@@ -128,8 +130,7 @@ std::string format_table(const IntegratorTaskResult& r) {
 }
 
 void write_csv(const std::string& path, const IntegratorTaskResult& r) {
-  std::ofstream f(path);
-  if (!f) throw Error("cannot write `" + path + "` (check that its folder is writable)");
+  std::ostringstream f;
   f << "epoch,variant,seed,val_mse\n";
   char b[64];
   for (int e = 0; e <= r.options.epochs; ++e)
@@ -138,7 +139,7 @@ void write_csv(const std::string& path, const IntegratorTaskResult& r) {
       std::snprintf(b, sizeof b, "%.9g", v);
       f << e << "," << run.variant << "," << run.seed << "," << b << "\n";
     }
-  if (!f) throw Error("writing `" + path + "` failed");
+  files::write_file_atomically(path, f.str());
 }
 
 void write_svg(const std::string& path, const IntegratorTaskResult& r) {

@@ -75,5 +75,33 @@ TEST_F(InputFile, TheXmlReaderRefusesADeviceAndAnOversizedFile) {
   }
 }
 
+TEST_F(InputFile, AtomicWritesReplaceWholeKeepSecretsPrivateAndLeaveTheOldFileOnFailure) {
+  // GIVEN an existing file
+  const std::string p = path("out.txt");
+  std::ofstream(p) << "old";
+  // WHEN it is written atomically THEN it holds the new text and no temporary is left beside it
+  files::write_file_atomically(p, "new text");
+  std::ifstream in(p);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "new text");
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(dir_))
+    n += e.path().filename().string().rfind("out.txt", 0) == 0;
+  EXPECT_EQ(n, 1);
+  // AND a secret is created readable by its owner only
+  const std::string key = path("k.key");
+  files::write_file_atomically(key, "secret", 0600);
+  EXPECT_EQ(fs::status(key).permissions() & fs::perms::all, fs::perms::owner_read | fs::perms::owner_write);
+  // AND a path that cannot be written (its folder is a file) throws naming it
+  std::ofstream(path("plain")) << "x";
+  try {
+    files::write_file_atomically(path("plain") + "/sub.txt", "y");
+    ADD_FAILURE() << "written";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path("plain") + "/sub.txt: cannot write it"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace snnpilot

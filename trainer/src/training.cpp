@@ -596,8 +596,7 @@ void Training::load_checkpoint(const std::string& path) {
 
 void write_history_csv(const std::string& path, const std::vector<EpochRecord>& history,
                        const std::vector<std::string>& names) {
-  std::ofstream f(path, std::ios::trunc);
-  if (!f) throw Error(SourceLocation{path, 0}, "cannot write the loss curve");
+  std::ostringstream f;
   f << "epoch,train_loss,val_loss,lr,grad_norm,sample_steps_per_s,elapsed_s,improved";
   for (const auto& n : names) f << ",val_rmse_" << n;
   for (const auto& n : names) f << ",val_rho_" << n;
@@ -617,6 +616,7 @@ void write_history_csv(const std::string& path, const std::vector<EpochRecord>& 
       f << "," << (r.validated && k < r.validation.rho.size() ? num(r.validation.rho[k]) : "");
     f << "\n";
   }
+  files::write_file_atomically(path, f.str());
 }
 
 }  // namespace snnpilot::trainer

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/file.hpp"
 
 namespace snnpilot::flight {
 
@@ -93,9 +94,7 @@ void JsonObject::write(const std::string& path) const {
   const std::filesystem::path p(path);
   std::error_code ec;
   if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path(), ec);
-  std::ofstream out(path);
-  if (!out) throw Error(SourceLocation{path, 0}, "cannot write the JSON file");
-  out << str() << "\n";
+  files::write_file_atomically(path, str() + "\n");
 }
 
 }  // namespace snnpilot::flight

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/file.hpp"
 
 namespace snnpilot::flight {
 
@@ -186,10 +187,7 @@ void write_svg_line_plot(const std::string& path, const std::vector<Series>& ser
   const std::filesystem::path p(path);
   std::error_code ec;
   if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path(), ec);
-  std::ofstream out(path);
-  if (!out) throw Error(SourceLocation{path, 0}, "cannot write the SVG file");
-  out << svg_line_plot(series, options);
-  if (!out) throw Error(SourceLocation{path, 0}, "writing the SVG file failed");
+  files::write_file_atomically(path, svg_line_plot(series, options));
 }
 
 }  // namespace snnpilot::flight

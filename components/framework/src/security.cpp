@@ -9,6 +9,7 @@
 #include <regex>
 
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/file.hpp"
 
 namespace snnpilot::framework {
 
@@ -70,9 +71,7 @@ std::string openssl(const std::vector<std::string>& args, const std::string& ste
 }
 
 void write(const fs::path& p, const std::string& text) {
-  std::ofstream f(p);
-  f << text;
-  if (!f) throw Error("security init: cannot write " + p.string());
+  files::write_file_atomically(p.string(), text);
 }
 
 std::string trim(std::string s) {

@@ -75,17 +75,9 @@ SecretKey generate_key() {
 
 void save_key_pair(const std::string& base, const SecretKey& key) {
   const std::string sk_path = base + ".key", pk_path = base + ".pub";
-  {
-    std::ofstream f(sk_path, std::ios::trunc);
-    if (!f) throw Error("cannot write `" + sk_path + "`");
-    f << kSecretTag << " " << to_hex(key.bytes) << "\n";
-    if (!f) throw Error("cannot write `" + sk_path + "`");
-  }
-  if (::chmod(sk_path.c_str(), 0600) != 0) throw Error("cannot make `" + sk_path + "` private (chmod 600)");
-  std::ofstream f(pk_path, std::ios::trunc);
-  if (!f) throw Error("cannot write `" + pk_path + "`");
-  f << kPublicTag << " " << to_hex(key.public_key.bytes) << "\n";
-  if (!f) throw Error("cannot write `" + pk_path + "`");
+  // The secret is never readable by others, not even while it is written.
+  files::write_file_atomically(sk_path, std::string(kSecretTag) + " " + to_hex(key.bytes) + "\n", 0600);
+  files::write_file_atomically(pk_path, std::string(kPublicTag) + " " + to_hex(key.public_key.bytes) + "\n");
 }
 
 PublicKey load_public_key(const std::string& path) {

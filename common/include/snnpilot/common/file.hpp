@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 namespace snnpilot::files {
 
@@ -16,5 +17,11 @@ inline constexpr std::uintmax_t kMaxCheckpointBytes = std::uintmax_t{512} << 20;
 /// (a device, pipe or socket: these can go on for ever) or is larger than `max_bytes`; `what` says what
 /// was expected ("a CSV log", "an XML file"). Returns the file's size.
 std::uintmax_t check_input_file(const std::string& path, std::uintmax_t max_bytes, const std::string& what);
+
+/// Writes `bytes` to `path` through a temporary sibling and a rename: a reader sees the old file or the
+/// whole new one, never half of it, and a failed write (disk full) leaves the old file as it was. The file
+/// is created with `mode` (0600 for a secret: it is never readable by others, not even for a moment).
+/// The folder must exist. Throws snnpilot::Error naming the path and the system's reason.
+void write_file_atomically(const std::string& path, std::string_view bytes, unsigned mode = 0644);
 
 }  // namespace snnpilot::files
