@@ -3,6 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include <cmath>
 #include <limits>
 
@@ -318,4 +321,11 @@ TEST(Weights, KeyFilesRoundTripAndABadOneNamesTheProblem) {
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), HasSubstr("give the .pub file"));
   }
+  // AND the secret is its owner's only, and a key file saved with a byte-order mark still reads
+  EXPECT_EQ(std::filesystem::status(dir + "/k.key").permissions() & std::filesystem::perms::all,
+            std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  std::ifstream in(dir + "/k.pub");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ofstream(dir + "/bom.pub") << "\xEF\xBB\xBF" << text;
+  EXPECT_EQ(load_public_key(dir + "/bom.pub").bytes, k.public_key.bytes);
 }

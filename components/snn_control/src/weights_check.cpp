@@ -32,6 +32,7 @@ std::array<std::uint8_t, N> read_key_line(const std::string& path, const char* t
   if (!f) throw Error("cannot open key file `" + path + "`; make one with `snnpilot keygen --out NAME`");
   std::string t, hex;
   f >> t >> hex;
+  if (t.starts_with("\xEF\xBB\xBF")) t.erase(0, 3);  // a UTF-8 byte-order mark, as the CSV reader drops it
   if (t != tag)
     throw Error("key file `" + path + "` does not start with `" + tag + "` (found `" + t.substr(0, 40) +
                 "`); " + (std::string(tag) == kPublicTag ? "give the .pub file" : "give the .key file"));
