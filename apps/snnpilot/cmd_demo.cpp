@@ -85,7 +85,9 @@ SNNPILOT_CLI_COMMANDS(90, "demo", [](CLI::App& root) {
   d->add_option("--from", o->from,
                 "resume at this stage: record, train, merge, prune, dagger, steptest, report");
   d->add_option("--out", o->out, "folder for demo_work/ and report/ (default: the current one)");
-  d->add_option("--seed", o->seed, "seed of every flight and of training");
+  // Its flights use seed + offsets up to about 1e5 (test seeds + 30000, validation + 50000, ...).
+  d->add_option("--seed", o->seed, "seed of every flight and of training")
+      ->check(cli::whole_upto(1'000'000'000'000));
   d->add_option("--runs", o->runs, "step-test runs per controller (default 10)")->check(CLI::Range(1, 1000));
   d->add_option("--sim-config", o->sim_configs, "XML overriding simulator parameters; repeatable");
   d->add_option("--record-minutes", o->record_minutes, "simulated minutes per dataset (augmented, clean)");

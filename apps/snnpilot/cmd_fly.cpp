@@ -56,6 +56,7 @@ void add_flight_options(CLI::App* cmd, FlightOptions& o, const std::string& defa
                   "estimator network weights (.snnw) for --controller split, or `expert` (the complementary "
                   "filter feeds the controller network)");
   cmd->add_option("--seed", o.seed, "seed of sensor noise, biases, pilot and disturbances")
+      ->check(cli::whole_upto(cli::kMaxVersionOrSeed))
       ->each([&o](const std::string&) { o.seed_given = true; });
   cmd->add_option(
       "--sim-config", o.sim_configs,

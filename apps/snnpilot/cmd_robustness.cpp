@@ -72,6 +72,7 @@ SNNPILOT_CLI_COMMANDS(56, "robustness", [](CLI::App& root) {
       ->capture_default_str();
   s->add_option("--seed", c->seed,
                 "run k of every condition flies seed SEED + k (the demo's test seeds: 30001)")
+      ->check(cli::whole_upto(cli::kMaxVersionOrSeed))
       ->capture_default_str();
   s->add_option("--condition", c->conditions,
                 "NAME=FILE.xml[,FILE2.xml] sim-config overrides; repeatable; replaces the default list "

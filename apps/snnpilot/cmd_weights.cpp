@@ -251,7 +251,8 @@ void add_prune(CLI::App& root) {
       "layer sizes, e.g. 150,100,80 (default: the paper's for merged, at most each layer's size)");
   prune_cmd->add_option("--out", *out, "pruned .snnw")->required();
   prune_cmd->add_option("--json", *json, "write the report (sizes, kept neurons, MSE, retained) as JSON");
-  prune_cmd->add_option("--seed", *seed, "seed of the synthetic test sequences");
+  prune_cmd->add_option("--seed", *seed, "seed of the synthetic test sequences")
+      ->check(snnpilot::cli::whole_upto(snnpilot::cli::kMaxVersionOrSeed));
   prune_cmd->add_option("--sequences", *n_seq, "number of synthetic test sequences");
   prune_cmd->add_option("--steps", *steps, "steps per test sequence");
   auto no_refit = std::make_shared<bool>(false);

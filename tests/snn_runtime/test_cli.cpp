@@ -150,7 +150,14 @@ TEST_F(Cli, NumbersThatWouldWrapOrNeverEndAreRefusedWithTheirRange) {
            {"fly --seconds nan", "`nan` is not a number in [0.002, 1e+06]"},
            {"fly --seconds inf", "`inf` is not a number"},
            {"fly --seconds -5", "`-5` is not a number"},
-           {"record --minutes nan --out " + path("d"), "`nan` is not a number in [0.01, 10000]"}}) {
+           {"record --minutes nan --out " + path("d"), "`nan` is not a number in [0.01, 10000]"},
+           {"fly --controller expert --seed -1",
+            "--seed: `-1` is not a whole number in [0, 9007199254740992]"},
+           {"record --seed -1 --out " + path("d"), "--seed: `-1` is not a whole number"},
+           {"demo --miniature --seed -1 --out " + path("d"),
+            "--seed: `-1` is not a whole number in [0, 1000000000000]"},
+           {"prune " + path("none.snnw") + " --seed -2 --out " + path("v.snnw"),
+            "--seed: `-2` is not a whole number"}}) {
     // WHEN the command runs THEN it stops before doing anything, naming the value and the allowed range
     const RunResult r = run(args);
     EXPECT_NE(r.code, 0) << args;
