@@ -151,7 +151,8 @@ class TrainerComponentTest : public ::testing::Test {
 
 // A value on the component's status, or -1 when it has none of that name.
 double status_value(const Component& c, const std::string& name) {
-  for (const auto& v : c.status().values())
+  const auto status = c.status();  // a copy: a range-for over a temporary's member would dangle
+  for (const auto& v : status.values())
     if (v.name() == name) return v.value();
   return -1.0;
 }
