@@ -162,15 +162,16 @@ void SnnComponent::publish_flying(std::vector<std::uint8_t> bytes, std::uint64_t
   flying_pub_.publish(b);
 }
 
-void SnnComponent::publish_verdict(const Job& job, bool accepted, std::uint64_t flying_version,
-                                   const std::string& issue, const std::string& reason) {
+void SnnComponent::publish_verdict(std::int64_t blob_stamp_ns, std::uint64_t version, bool accepted,
+                                   std::uint64_t flying_version, const std::string& issue,
+                                   const std::string& reason) {
   if (!verdict_ok_) return;
   msg::WeightVerdict v;
   v.seq(++verdict_seq_);
   v.stamp_ns(now_ns());
   v.receiver(name());
-  v.blob_stamp_ns(job.stamp_ns);
-  v.version(job.version);
+  v.blob_stamp_ns(blob_stamp_ns);
+  v.version(version);
   v.accepted(accepted);
   v.flying_version(flying_version);
   v.issue(issue);
@@ -383,7 +384,7 @@ void SnnComponent::on_weights(const msg::WeightBlob& m) {
   }
   job_cv_.notify_one();
   if (superseded)
-    publish_verdict(*superseded, false, stage_->version(), "superseded",
+    publish_verdict(superseded->stamp_ns, superseded->version, false, stage_->version(), "superseded",
                     "a newer blob arrived before this one was looked at; the newer one is checked instead");
 }
 
@@ -427,10 +428,11 @@ void SnnComponent::validation_loop() {
     const std::uint64_t running_version = stage_->version();
     std::vector<std::uint8_t> flown;
     if (v.ok) flown = std::move(job.bytes);
-    job.bytes.clear();  // the verdict needs the message's version and stamp, not the bytes
+    // The verdict carries the message's stamp and version, not its bytes (a rejected blob may be 64 MB).
     post([this, ok = v.ok, issue = v.issue, reason = v.reason, version = v.version, name = v.model_name, ms,
-          running_version, flown = std::move(flown), job = std::move(job)]() mutable {
-      publish_verdict(job, ok, running_version, ok ? "" : issue, ok ? "" : reason);
+          running_version, flown = std::move(flown), blob_stamp = job.stamp_ns,
+          blob_version = job.version]() mutable {
+      publish_verdict(blob_stamp, blob_version, ok, running_version, ok ? "" : issue, ok ? "" : reason);
       char t[32];
       std::snprintf(t, sizeof t, "%.2f", ms);
       if (ok) {

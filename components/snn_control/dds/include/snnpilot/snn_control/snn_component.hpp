@@ -98,8 +98,9 @@ class SnnComponent : public framework::Component {
   void on_weights(const msg::WeightBlob& m);
   void subscribe_weights_once();
   void publish_flying(std::vector<std::uint8_t> bytes, std::uint64_t version, const std::string& name);
-  void publish_verdict(const Job& job, bool accepted, std::uint64_t flying_version, const std::string& issue,
-                       const std::string& reason);
+  /// The answer to the blob of `blob_stamp_ns` / `version` (the message's) on `weights_verdict`.
+  void publish_verdict(std::int64_t blob_stamp_ns, std::uint64_t version, bool accepted,
+                       std::uint64_t flying_version, const std::string& issue, const std::string& reason);
   void check_deadline();
   void enter_stale(const std::string& why);
   void publish_neutral(std::uint64_t seq, std::int64_t stamp_ns, float thrust);
