@@ -120,6 +120,11 @@ TEST(Commander, BadProfileFilesNameFileLineAndColumn) {
       {"0,0,-46,0\n", ":2: column 3 (`pitch`): -46.000000 deg is outside [-45, 45]"},
       {"0,0,0,0\n1,0,0,9000\n", ":3: column 4 (`yaw_rate`): 9000.000000 deg/s is outside [-500, 500]"},
       {"-1,0,0,0\n", ":2: column 1 (`t`): -1.000000 s is outside [0, 86400]"}};
+  const std::string thrust = tmp("profile_thrust.csv");
+  std::ofstream(thrust) << "t,roll,pitch,yaw_rate,thrust\n0,0,0,0,70000\n";
+  EXPECT_THAT([&] { make_profile(thrust, cp); },
+              ::testing::ThrowsMessage<Error>(
+                  HasSubstr(":2: column 5 (`thrust`): 70000.000000 is outside [0, 65535]")));
   for (const auto& [rows, want] : out_of_range) {
     const std::string f = tmp("profile_range.csv");
     std::ofstream(f) << "t,roll,pitch,yaw_rate\n" << rows;

@@ -136,6 +136,17 @@ FileProfile load_profile_csv(const std::string& path) {
                       "` (header t,roll,pitch,yaw_rate[,thrust] in s, deg, deg, deg/s)");
   }
   f.has_thrust = col[4] >= 0;
+  struct Bound {
+    double lo, hi;
+    const char* unit;  // with its leading space; empty for a plain number
+    const char* why;
+  };
+  const Bound bounds[5] = {
+      {0, kMaxProfileSeconds, " s", ""},
+      {-kMaxProfileAngleDeg, kMaxProfileAngleDeg, " deg", " (the attitude setpoints a Crazyflie flies)"},
+      {-kMaxProfileAngleDeg, kMaxProfileAngleDeg, " deg", " (the attitude setpoints a Crazyflie flies)"},
+      {-kMaxProfileYawRateDps, kMaxProfileYawRateDps, " deg/s", ""},
+      {0, 65535, "", " (the Crazyflie's thrust command)"}};
   if (csv.rows.empty()) throw Error(SourceLocation{path, 1}, "profile has a header but no rows");
   for (std::size_t r = 0; r < csv.rows.size(); ++r) {
     const auto& row = csv.rows[r];
@@ -143,27 +154,15 @@ FileProfile load_profile_csv(const std::string& path) {
       throw Error(SourceLocation{path, csv.line_of_row[r]},
                   "column " + std::to_string(col[0] + 1) + " (`t`): time must increase from row to row");
     }
-    if (row[col[0]] < 0 || row[col[0]] > kMaxProfileSeconds) {
-      throw Error(SourceLocation{path, csv.line_of_row[r]},
-                  "column " + std::to_string(col[0] + 1) + " (`t`): " + std::to_string(row[col[0]]) +
-                      " s is outside [0, " + std::to_string(int(kMaxProfileSeconds)) + "]");
-    }
-    for (int i : {1, 2}) {
-      if (std::fabs(row[col[i]]) > kMaxProfileAngleDeg)
-        throw Error(
-            SourceLocation{path, csv.line_of_row[r]},
-            "column " + std::to_string(col[i] + 1) + " (`" + names[i] + "`): " + std::to_string(row[col[i]]) +
-                " deg is outside [-" + std::to_string(int(kMaxProfileAngleDeg)) + ", " +
-                std::to_string(int(kMaxProfileAngleDeg)) + "] (the attitude setpoints a Crazyflie flies)");
-    }
-    if (std::fabs(row[col[3]]) > kMaxProfileYawRateDps)
-      throw Error(SourceLocation{path, csv.line_of_row[r]},
-                  "column " + std::to_string(col[3] + 1) + " (`yaw_rate`): " + std::to_string(row[col[3]]) +
-                      " deg/s is outside [-" + std::to_string(int(kMaxProfileYawRateDps)) + ", " +
-                      std::to_string(int(kMaxProfileYawRateDps)) + "]");
-    if (f.has_thrust && (row[col[4]] < 0 || row[col[4]] > 65535)) {
-      throw Error(SourceLocation{path, csv.line_of_row[r]},
-                  "column " + std::to_string(col[4] + 1) + " (`thrust`): must be within [0, 65535]");
+    for (int i = 0; i < 5; ++i) {
+      const Bound& bd = bounds[i];
+      if (col[i] < 0) continue;  // no thrust column
+      const double x = row[col[i]];
+      if (x < bd.lo || x > bd.hi)
+        throw Error(SourceLocation{path, csv.line_of_row[r]},
+                    "column " + std::to_string(col[i] + 1) + " (`" + names[i] + "`): " + std::to_string(x) +
+                        bd.unit + " is outside [" + std::to_string(int(bd.lo)) + ", " +
+                        std::to_string(int(bd.hi)) + "]" + bd.why);
     }
     f.t_s.push_back(row[col[0]]);
     f.roll_deg.push_back(float(row[col[1]]));
