@@ -55,7 +55,7 @@ function(snnpilot_add_fuzz)
     return()
   endif()
   set(bin ${CMAKE_CURRENT_BINARY_DIR}/${F_NAME})
-  set(incs)
+  set(incs -I${CMAKE_SOURCE_DIR}/tests/common)  # fuzz_input.hpp, as snnpilot_add_gtest's tests see it
   foreach(d IN LISTS F_INCLUDES)
     list(APPEND incs -I${d})
   endforeach()
@@ -63,7 +63,7 @@ function(snnpilot_add_fuzz)
     OUTPUT ${bin}
     COMMAND ${CLANGXX} -std=c++20 -g -O1 -fsanitize=fuzzer,address,undefined ${incs} ${F_SOURCES} -o ${bin}
             ${F_LINK} -lpthread
-    DEPENDS ${F_SOURCES}
+    DEPENDS ${F_SOURCES} ${CMAKE_SOURCE_DIR}/tests/common/fuzz_input.hpp
     COMMENT "libFuzzer target ${F_NAME} (clang)"
     VERBATIM)
   add_custom_target(${F_NAME}_build ALL DEPENDS ${bin})

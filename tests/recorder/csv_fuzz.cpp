@@ -1,22 +1,15 @@
 // libFuzzer: any bytes as a CSV file through the generic reader, the time check and the flight-log reader.
 // Bad input may only end in snnpilot::Error; ASan/UBSan catch any read past a buffer, a crash or a leak.
-#include <unistd.h>
-
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
-#include <string>
 
+#include "fuzz_input.hpp"
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/recorder/csv.hpp"
 #include "snnpilot/recorder/dataset.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const std::string path = "/tmp/snnpilot_csv_fuzz_" + std::to_string(::getpid()) + ".csv";
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) return 0;
-  std::fwrite(data, 1, size, f);
-  std::fclose(f);
+  const std::string& path = snnpilot::test::fuzz_input_file(data, size, ".csv");
   try {
     const auto csv = snnpilot::recorder::read_numeric_csv(path);
     snnpilot::recorder::check_timestamps(csv);
