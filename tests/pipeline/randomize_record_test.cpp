@@ -61,16 +61,23 @@ TEST(Randomize, LoadSimDrawsEachRunFromItsSeedAndLeavesTheSensorStreamAlone) {
   fs::remove_all(dir);
 }
 
+namespace {
+// Options of a quiet recording of `minutes` in flights of `flight_minutes` into dir/data.
+pipeline::RecordOptions quiet_recording(const fs::path& dir, double minutes, double flight_minutes) {
+  pipeline::RecordOptions o;
+  o.minutes = minutes;
+  o.flight_minutes = flight_minutes;
+  o.out = (dir / "data").string();
+  o.progress = false;
+  return o;
+}
+}  // namespace
+
 TEST(Record, AShortRecordingIsStillSplitIntoTrainValidationAndTest) {
   // GIVEN a recording shorter than one flight of the asked length (0.006 of 2.5 min)
   const fs::path dir = fresh_dir("record_short");
   expert::ExpertController e;
-  pipeline::RecordOptions o;
-  o.minutes = 0.006;
-  o.flight_minutes = 2.5;
-  o.out = (dir / "data").string();
-  o.progress = false;
-  const pipeline::RecordResult r = pipeline::record_dataset(e, o);
+  const pipeline::RecordResult r = pipeline::record_dataset(e, quiet_recording(dir, 0.006, 2.5));
   // THEN it is 3 flights of a third of the minutes each, one in each split, so train can use it
   EXPECT_EQ(r.flights, pipeline::kMinRecordFlights);
   EXPECT_NEAR(r.flight_s, 0.006 * 60 / 3, 1e-9);
@@ -87,11 +94,7 @@ TEST(Randomize, RecordingWritesEachFlightsAirframe) {
   // GIVEN a recording of 3 short flights on a randomised airframe
   const fs::path dir = fresh_dir("randomize_record");
   expert::ExpertController e;
-  pipeline::RecordOptions o;
-  o.minutes = 0.03;
-  o.flight_minutes = 0.01;
-  o.out = (dir / "data").string();
-  o.progress = false;
+  pipeline::RecordOptions o = quiet_recording(dir, 0.03, 0.01);
   o.sim.seed = 100;
   o.sim.seed_given = true;
   o.sim.randomize = ranges(dir);
