@@ -258,3 +258,29 @@ TEST(Recorder, WritesOneCompleteCsvPerFlight) {
   EXPECT_FLOAT_EQ(rows[10].timestamp, 20.0f);
   EXPECT_NEAR(rows[100].acc_z, 1.0f, 0.2f);
 }
+
+TEST(Lockstep, TheRunEndsWithAnErrorWhenItsControllerGoes) {
+  // GIVEN a lockstep bridge (a long flight) in one pipeline and its controller in another, same vehicle
+  const std::string vehicle = test::unique_vehicle("peer");
+  PipelineSpec air;
+  air.vehicle = vehicle;
+  air.components.push_back(component_from_args(
+      "bridge_sim", "bridge", {"seed=3", "seconds=100", "deadline_ms=20", "mode=lockstep"}, {}));
+  PipelineSpec ground;
+  ground.vehicle = vehicle;
+  ground.components.push_back(component_from_args("commander", "commander", {"seed=3", "profile=hover"}, {}));
+  ground.components.push_back(component_from_args("expert", "expert", {}, {}));
+  Container controller(std::move(ground));
+  controller.start();
+  Container bridge(std::move(air));
+  bridge.start();
+  ASSERT_TRUE(test::eventually([&] { return status_value(bridge.find("bridge"), "step") > 200; }, 20s));
+  // WHEN the controller's pipeline ends
+  controller.stop();
+  // THEN the bridge ends too, with exit code 4 and the reason, long before its 100 s of flight
+  EXPECT_EQ(bridge.wait(20s, false), 4);
+  const auto s = bridge.find("bridge")->status();
+  EXPECT_THAT(s.last_error(), ::testing::HasSubstr("imu subscribers the run started with went away"));
+  EXPECT_LT(status_value(bridge.find("bridge"), "step"), 50000);
+  bridge.stop();
+}

@@ -8,6 +8,7 @@
 
 #include "snnpilot/framework/container.hpp"
 #include "snnpilot/framework/registry.hpp"
+#include "snnpilot/framework/status_monitor.hpp"
 #include "test_util.hpp"
 
 using namespace snnpilot;
@@ -82,6 +83,36 @@ TEST(Container, BuildsAndRunsAPipelineFromXml) {
   EXPECT_EQ(listener->state(), msg::ACTIVE);
   c.stop();
   EXPECT_TRUE(c.components().empty());
+}
+
+TEST(Container, TwoTalkersOnOneTopicAreReportedAndTheirRepeatsNotCounted) {
+  // GIVEN two talkers on the listener's topic (two pipelines with one vehicle name), both from seq 0
+  const std::string vehicle = test::unique_vehicle("twotalk");
+  const auto path = write_file("hello_two.xml", R"(<?xml version="1.0"?>
+<pipeline name="hello" vehicle=")" + vehicle + R"(">
+  <component type="hello_listener" name="listener">
+    <param name="expect" value="0"/>
+    <param name="quiet" value="true"/>
+  </component>
+  <component type="hello_talker" name="a"><param name="rate_hz" value="200"/><param name="count" value="40"/></component>
+  <component type="hello_talker" name="b"><param name="rate_hz" value="200"/><param name="count" value="40"/></component>
+</pipeline>)");
+  Container c(load_pipeline(path));
+  c.start();
+  auto* listener = c.find("listener");
+  ASSERT_NE(listener, nullptr);
+  // WHEN both have published their 40 messages
+  ASSERT_TRUE(test::eventually([&] { return listener->received_count() >= 80; }, std::chrono::seconds(20)))
+      << listener->received_count();
+  // THEN the listener names the second writer, and counts each sequence number once (40 at most: the
+  // other talker's copies are repeats)
+  const auto s = listener->status();
+  EXPECT_THAT(s.last_error(), HasSubstr("has 2 writers"));
+  EXPECT_EQ(status_value(s, "extra_writers"), 1);
+  EXPECT_LE(status_value(s, "received"), 40);
+  EXPECT_GE(status_value(s, "repeated"), 40);
+  EXPECT_EQ(status_value(s, "received") + status_value(s, "repeated"), 80);
+  c.stop();
 }
 
 TEST(Container, ShippedHelloPipelineLoads) {

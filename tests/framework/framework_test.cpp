@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "snnpilot/framework/component.hpp"
+#include "snnpilot/framework/status_monitor.hpp"
 #include "snnpilot/msg/AttitudeSetpoint.h"
 #include "snnpilot/msg/WeightBlob.h"
 #include "test_components.hpp"
@@ -333,4 +334,32 @@ TEST_F(FrameworkTest, RemapChangesTheDdsTopic) {
   EXPECT_EQ(tx.pub.matched(), 0);
   rx.shutdown();
   tx.shutdown();
+}
+
+TEST_F(FrameworkTest, ASecondWriterOfAStreamTopicIsReportedAndClearedWhenItGoes) {
+  // GIVEN a reader of a command topic, one writer, and a weights reader with two writers (state topics
+  // may have several: a trainer and a ground push)
+  Collector<msg::AttitudeSetpoint> rx(QosProfile::Command);
+  Sender<msg::AttitudeSetpoint> tx1(QosProfile::Command), tx2(QosProfile::Command);
+  Collector<msg::WeightBlob> wrx(QosProfile::Weights, "weights");
+  Sender<msg::WeightBlob> w1(QosProfile::Weights, "weights"), w2(QosProfile::Weights, "weights");
+  for (Component* c : std::initializer_list<Component*>{&rx, &tx1, &wrx, &w1, &w2})
+    ASSERT_TRUE(c->configure(ctx(c == &rx ? "rx" : c == &wrx ? "wrx" : "tx")).ok);
+  ASSERT_TRUE(tx1.pub.wait_for_matched(1, 5s));
+  ASSERT_TRUE(w2.pub.wait_for_matched(1, 5s));
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(rx.error_count(), 0u);
+  // WHEN a second writer of the command topic appears
+  ASSERT_TRUE(tx2.configure(ctx("tx2")).ok);
+  // THEN the reader reports it: an error naming the topic and the count, and extra_writers 1 on status
+  ASSERT_TRUE(eventually([&] { return status_value(rx.status(), "extra_writers") == 1; }));
+  EXPECT_EQ(rx.error_count(), 1u);
+  EXPECT_THAT(rx.status().last_error(), ::testing::HasSubstr("`rt/" + vehicle_ + "/topic` has 2 writers"));
+  // AND when it goes, extra_writers is back to 0
+  tx2.shutdown();
+  ASSERT_TRUE(eventually([&] { return status_value(rx.status(), "extra_writers") == 0; }));
+  EXPECT_EQ(rx.error_count(), 1u);
+  // AND the weights reader with its two writers reported nothing
+  EXPECT_EQ(wrx.error_count(), 0u);
+  for (Component* c : std::initializer_list<Component*>{&rx, &tx1, &wrx, &w1, &w2}) c->shutdown();
 }

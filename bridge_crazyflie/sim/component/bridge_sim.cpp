@@ -2,8 +2,10 @@
 //
 // Publishes `imu` and `pose` for control step t and integrates to t+1 with the `torque` of step t:
 //  - mode=lockstep: only when that torque has arrived, or, after `deadline_ms`, with the last torque held
-//    (a miss, counted). Deterministic: the same seed gives the same trajectory as the in-process SimLoop,
-//    bit for bit, because both call the same Simulator functions in the same order.
+//    (a miss, counted); when a miss finds fewer imu subscribers than the run started with (the
+//    controller went away), the run ends with an error. Deterministic: the same seed gives the same
+//    trajectory as the in-process SimLoop, bit for bit, because both call the same Simulator functions in the
+//    same order.
 //  - mode=realtime: every 2 ms of wall clock, with step t's torque if it arrived by then; else (a miss) with
 //    the newest torque that did arrive, as a vehicle flies the last command it received: a torque of an
 //    earlier step that came late replaces an older held one, so a loop running one step behind flies a
@@ -105,6 +107,7 @@ class BridgeSim : public Component {
     if (!started_) {
       if (!ready()) return;
       started_ = true;
+      peers_at_start_ = imu_pub_.matched();
       wall_start_ = Clock::now();
       publish_step();
       return;
@@ -118,8 +121,26 @@ class BridgeSim : public Component {
       advance(last_torque_);
     } else if (waiting_ && Clock::now() - wait_start_ > deadline_) {
       ++misses_;
+      if (peer_gone()) return;
       advance(last_torque_);
     }
+  }
+
+  // Lockstep, on a miss: when fewer imu subscribers are matched than the run started with the controller
+  // went away (it ended or was killed), and every later step would be a miss of `deadline_ms`. The run
+  // ends with an error (exit code 4) instead of flying the rest on a held torque.
+  bool peer_gone() {
+    const int now = imu_pub_.matched();
+    if (peers_at_start_ == 0 || now >= peers_at_start_) return false;
+    done_ = true;
+    update_status();
+    report_error("lockstep: " + std::to_string(peers_at_start_ - now) +
+                 " of the imu subscribers the run started with went away at step " +
+                 std::to_string(steps_done_) + " (no torque for " +
+                 std::to_string(params().get_double("deadline_ms")) +
+                 " ms); a lockstep run waits on its controller, so it ends here");
+    request_shutdown(4);
+    return true;
   }
 
   void on_torque(const msg::TorqueCommand& m) {
@@ -208,6 +229,7 @@ class BridgeSim : public Component {
   std::uint64_t late_flown_ = 0;  // realtime: late torques that replaced a held one
   std::uint64_t hold_run_ = 0, longest_hold_ = 0;  // realtime: ticks in a row on one held torque
   bool started_ = false, waiting_ = false, done_ = false;
+  int peers_at_start_ = 0;  // imu subscribers matched when the run started
   Clock::time_point activated_at_, wall_start_, wait_start_;
 };
 

@@ -185,8 +185,9 @@ DataWriter* Component::make_writer(const std::string& dds_name, QosProfile qos, 
 }
 
 void Component::add_reader(std::unique_ptr<ReaderEntry> entry, Topic* topic, QosProfile qos) {
-  DataReader* r = participant().subscriber()->create_datareader(topic, participant().reader_qos(qos),
-                                                                entry.get(), StatusMask::data_available());
+  DataReader* r = participant().subscriber()->create_datareader(
+      topic, participant().reader_qos(qos), entry.get(),
+      StatusMask::data_available() << StatusMask::subscription_matched());
   if (!r)
     throw Error("cannot create a reader on " + entry->topic + " with QoS profile " + to_string(qos) +
                 " (with DDS Security on: the permissions may not let this participant subscribe to it)");
@@ -197,6 +198,26 @@ void Component::add_reader(std::unique_ptr<ReaderEntry> entry, Topic* topic, Qos
                         [this] { run_exclusive([this] { check_watchdogs(); }); });
   }
   readers_.push_back(std::move(entry));
+}
+
+void Component::ReaderEntry::on_subscription_matched(DataReader*, const SubscriptionMatchedStatus& s) {
+  const int now = s.current_count;
+  const int before = writers.exchange(now);
+  if (!one_writer || now == before || (now <= 1 && before <= 1)) return;
+  owner->extra_writers_.fetch_add(std::max(0, now - 1) - std::max(0, before - 1));
+  // A DDS thread: the report (status, log) runs on the component's own.
+  owner->post([o = owner, t = topic, before, now] { o->on_writers_changed(t, before, now); });
+}
+
+void Component::on_writers_changed(const std::string& topic, int before, int now) {
+  set_status_value("extra_writers", extra_writers_.load());
+  if (now > 1 && now > before)
+    report_error("`" + topic + "` has " + std::to_string(now) +
+                 " writers; a stream topic has one per vehicle, so samples of two sources are mixed (a "
+                 "second pipeline or process with the same vehicle name on this domain?). Give each "
+                 "vehicle its own name or DDS domain");
+  else if (now <= 1)
+    info("`" + topic + "` is back to " + std::to_string(now) + " writer" + (now == 1 ? "" : "s"));
 }
 
 void Component::check_watchdogs() {

@@ -1,5 +1,6 @@
 // hello_talker / hello_listener: the smallest pipeline (pipelines/hello.xml). The talker publishes Imu
-// messages on `chatter`; the listener prints what it received and ends the run after `expect` messages.
+// messages on `chatter`; the listener prints what it received (a sequence number not above the last one is
+// counted as repeated, not received) and ends the run after `expect` messages.
 #include <cmath>
 #include <cstdio>
 
@@ -82,6 +83,14 @@ class HelloListener : public Component {
 
  private:
   void on_message(const msg::Imu& m) {
+    // One talker's sequence numbers only grow: a number seen already is another talker's (reported by
+    // the framework as a second writer) or a repeat, and is not a new message.
+    if (got_ > 0 && m.seq() <= last_seq_) {
+      ++repeated_;
+      set_status_value("repeated", static_cast<double>(repeated_));
+      return;
+    }
+    last_seq_ = m.seq();
     ++got_;
     set_status_value("received", static_cast<double>(got_));
     if (!params().get_bool("quiet")) {
@@ -99,7 +108,7 @@ class HelloListener : public Component {
     }
   }
 
-  std::uint64_t got_ = 0;
+  std::uint64_t got_ = 0, last_seq_ = 0, repeated_ = 0;
   bool done_ = false;
 };
 

@@ -117,6 +117,11 @@ struct SubscribeOptions {
   /// the writer's) internal locks, and it delays every other sample that thread delivers.
   /// Only for stream profiles (sensor, command); state topics (weights, status) are always queued.
   bool inline_dispatch = false;
+  /// A stream topic (sensor, command) has one writer per vehicle: a second one mixes two vehicles' or two
+  /// pipelines' samples (the same vehicle name twice on one domain). The reader reports it — an error on
+  /// status (`last_error`, the `extra_writers` value) and in the log — whenever its matched writers
+  /// exceed one, and logs when they are back to one. true: several writers are expected here.
+  bool many_writers = false;
 };
 
 class Component {
@@ -201,6 +206,8 @@ class Component {
                                                   eprosima::fastdds::dds::Topic* topic);
   void add_reader(std::unique_ptr<ReaderEntry> entry, eprosima::fastdds::dds::Topic* topic, QosProfile qos);
   void check_watchdogs();
+  /// On the executor: a one-writer reader's matched writers changed from `before` to `now`.
+  void on_writers_changed(const std::string& topic, int before, int now);
   /// Runs `f` holding the callback lock (waits for it: executor thread and lifecycle calls only).
   void run_exclusive(const std::function<void()>& f);
   /// Runs `f` now when the callback lock is free and nothing this component queued inline is waiting;
@@ -230,6 +237,8 @@ class Component {
   /// Inline-stream samples queued to the executor and not yet run (keeps their order with later ones).
   std::atomic<int> inline_queued_{0};
   std::atomic<std::uint64_t> inline_runs_{0}, inline_fallbacks_{0};
+  /// Writers beyond the first, summed over the one-writer readers (SubscribeOptions::many_writers).
+  std::atomic<int> extra_writers_{0};
 
   mutable std::mutex status_mutex_;
   std::string last_error_;
@@ -255,8 +264,13 @@ struct Component::ReaderEntry : public eprosima::fastdds::dds::DataReaderListene
   std::function<void()> on_deadline_missed;
   std::atomic<std::int64_t> last_sample_ns{0};
   std::int64_t last_report_ns = 0;  // executor thread only
+  // matched writers (SubscribeOptions::many_writers)
+  bool one_writer = false;
+  std::atomic<int> writers{0};
 
   void on_data_available(eprosima::fastdds::dds::DataReader* r) override { drain(r); }
+  void on_subscription_matched(eprosima::fastdds::dds::DataReader* r,
+                               const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override;
 };
 
 template <class T>
@@ -333,6 +347,7 @@ void Component::create_subscription(const std::string& topic, std::function<void
   entry->deadline = options.deadline;
   entry->keep_until_active = options.qos == QosProfile::Weights || options.qos == QosProfile::Status ||
                              options.qos == QosProfile::Record;
+  entry->one_writer = !entry->keep_until_active && !options.many_writers;
   ReaderEntry* e = entry.get();
   if (options.inline_dispatch && !entry->keep_until_active) {
     entry->drain = [this, e, cb = std::move(callback)](eprosima::fastdds::dds::DataReader* r) {
