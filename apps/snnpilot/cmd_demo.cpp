@@ -26,6 +26,7 @@ struct DemoOptions {
   int estimator_epochs = 0, controller_epochs = 0, retrain_epochs = 0, seq_len = 0;
   int candidates = 0, selection_runs = 0;
   std::string prune_select;
+  std::vector<int> prune_sizes;
   std::string shadow_integral = "held";
   std::string randomize, dagger_targets;
   std::vector<std::string> estimator_sets, controller_sets;
@@ -57,6 +58,7 @@ void run(const DemoOptions& o) {
   for (const auto& s : o.estimator_sets) c.estimator_sets.push_back(s);
   for (const auto& s : o.controller_sets) c.controller_sets.push_back(s);
   if (!o.prune_select.empty()) c.prune_selection = snn::parse_prune_selection(o.prune_select);
+  if (!o.prune_sizes.empty()) c.prune_sizes = o.prune_sizes;
   std::printf(
       "snnpilot demo (%s): data %.1f + %.1f simulated min, second collection %.1f min; estimator %d "
       "epochs, controllers %d + %d epochs, sequences of %d steps, batch %d; %d step-test runs; from "
@@ -130,6 +132,12 @@ SNNPILOT_CLI_COMMANDS(90, "demo", [](CLI::App& root) {
                 "which neurons pruning keeps: refit (default; backward elimination on the refit's residual) "
                 "or contribution (the paper's ranking)")
       ->check(CLI::IsMember({"contribution", "refit"}));
+  d->add_option("--prune-sizes", o->prune_sizes,
+                "the merged network's layers after pruning, at most (est.l1, est.l2, ctrl.l1; smaller ones "
+                "stay), e.g. --prune-sizes 150,100,80")
+      ->delimiter(',')
+      ->expected(3)
+      ->check(CLI::Range(1, 100000));
   d->callback([o] {
     if (o->full && o->miniature) throw std::runtime_error("--full and --miniature exclude each other");
     run(*o);
