@@ -3,6 +3,7 @@
 // side.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <tinyxml2.h>
 
 #include <filesystem>
 
@@ -84,6 +85,24 @@ TEST_F(SecurityTest, InitWritesSignedDocumentsAndProfiles) {
                         out),
             0)
       << out;
+  // The documents are well-formed XML, and each grant names its identity's certificate subject
+  for (const auto* f : {"governance.xml", "permissions.xml", "dds_secure_ground.xml", "dds_secure_air.xml"}) {
+    tinyxml2::XMLDocument doc;
+    EXPECT_EQ(doc.LoadFile((*site_ / f).string().c_str()), tinyxml2::XML_SUCCESS) << f;
+  }
+  tinyxml2::XMLDocument perm;
+  ASSERT_EQ(perm.LoadFile((*site_ / "permissions.xml").string().c_str()), tinyxml2::XML_SUCCESS);
+  int grants = 0;
+  for (const auto* g = perm.RootElement()->FirstChildElement("permissions")->FirstChildElement("grant"); g;
+       g = g->NextSiblingElement("grant"), ++grants) {
+    const std::string who = g->Attribute("name");
+    ASSERT_EQ(run_program({"openssl", "x509", "-in", (*site_ / (who + "_cert.pem")).string(), "-noout",
+                           "-subject", "-nameopt", "RFC2253"},
+                          out),
+              0);
+    EXPECT_NE(out.find(g->FirstChildElement("subject_name")->GetText()), std::string::npos) << who << out;
+  }
+  EXPECT_EQ(grants, 2);
 }
 
 TEST_F(SecurityTest, GroundPublishesWeightsToAirOverAnEncryptedLink) {

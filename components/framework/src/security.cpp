@@ -8,6 +8,8 @@
 #include <fstream>
 #include <regex>
 
+#include <tinyxml2.h>
+
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/file.hpp"
 
@@ -79,12 +81,26 @@ std::string trim(std::string s) {
   return s;
 }
 
+// An openssl -subj value built field by field: `/`, `=`, `+` and `\` in a value are escaped, so no value
+// can start another field (the values are checked by check_security_options as well).
+std::string subject(const std::vector<std::pair<std::string, std::string>>& fields) {
+  std::string s;
+  for (const auto& [key, value] : fields) {
+    s += "/" + key + "=";
+    for (const char c : value) {
+      if (c == '/' || c == '=' || c == '+' || c == '\\') s += '\\';
+      s += c;
+    }
+  }
+  return s;
+}
+
 std::string make_identity(const fs::path& dir, const std::string& who, const std::string& org, int days) {
   const auto key = (dir / (who + "_key.pem")).string();
   const auto csr = (dir / (who + ".csr")).string();
   const auto cert = (dir / (who + "_cert.pem")).string();
   openssl({"ecparam", "-name", "prime256v1", "-genkey", "-noout", "-out", key}, "make the " + who + " key");
-  openssl({"req", "-new", "-key", key, "-out", csr, "-subj", "/C=NL/O=" + org + "/CN=" + who},
+  openssl({"req", "-new", "-key", key, "-out", csr, "-subj", subject({{"C", "NL"}, {"O", org}, {"CN", who}})},
           "make the " + who + " certificate request");
   openssl({"x509", "-req", "-in", csr, "-CA", (dir / "ca_cert.pem").string(), "-CAkey",
            (dir / "ca_key.pem").string(), "-CAcreateserial", "-out", cert, "-days", std::to_string(days),
@@ -98,127 +114,166 @@ std::string make_identity(const fs::path& dir, const std::string& who, const std
   return subject;
 }
 
-std::string topics_xml(const std::vector<std::string>& topics) {
-  std::string s;
-  for (const auto& t : topics) s += "            <topic>" + t + "</topic>\n";
-  return s;
+// The XML documents are built as trees and printed by tinyxml2, which escapes every text and attribute.
+using tinyxml2::XMLDocument;
+using tinyxml2::XMLElement;
+using tinyxml2::XMLNode;
+
+XMLElement* add(XMLNode* parent, const char* name, const std::string& text = {}) {
+  XMLElement* e = parent->GetDocument()->NewElement(name);
+  if (!text.empty()) e->SetText(text.c_str());
+  parent->InsertEndChild(e);
+  return e;
 }
 
-std::string grant(const std::string& name, const std::string& subject,
-                  const std::vector<std::string>& publish) {
-  return "    <grant name=\"" + name + "\">\n      <subject_name>" + subject +
-         "</subject_name>\n"
-         "      <validity>\n        <not_before>2020-01-01T00:00:00</not_before>\n"
-         "        <not_after>2099-01-01T00:00:00</not_after>\n      </validity>\n"
-         "      <allow_rule>\n        <domains><id_range><min>0</min><max>232</max></id_range></domains>\n"
-         "        <publish>\n          <topics>\n" +
-         topics_xml(publish) +
-         "          </topics>\n        </publish>\n"
-         "        <subscribe>\n          <topics>\n            <topic>*</topic>\n          </topics>\n"
-         "        </subscribe>\n      </allow_rule>\n      <default>DENY</default>\n    </grant>\n";
+// <?xml ...?>, a comment, and the root <dds>.
+XMLElement* start_document(XMLDocument& doc, const std::string& comment) {
+  doc.InsertEndChild(doc.NewDeclaration("xml version=\"1.0\" encoding=\"UTF-8\""));
+  doc.InsertEndChild(doc.NewComment((" " + comment + " ").c_str()));
+  XMLElement* dds = doc.NewElement("dds");
+  doc.InsertEndChild(dds);
+  return dds;
 }
 
-const char* kGovernance = R"(<?xml version="1.0" encoding="UTF-8"?>
-<!-- snnpilot: every participant authenticates; every topic is access-controlled and encrypted. -->
-<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
-     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
-  <domain_access_rules>
-    <domain_rule>
-      <domains><id_range><min>0</min><max>232</max></id_range></domains>
-      <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
-      <enable_join_access_control>true</enable_join_access_control>
-      <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
-      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
-      <rtps_protection_kind>ENCRYPT</rtps_protection_kind>
-      <topic_access_rules>
-        <topic_rule>
-          <topic_expression>*</topic_expression>
-          <enable_discovery_protection>true</enable_discovery_protection>
-          <enable_liveliness_protection>true</enable_liveliness_protection>
-          <enable_read_access_control>true</enable_read_access_control>
-          <enable_write_access_control>true</enable_write_access_control>
-          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
-          <data_protection_kind>ENCRYPT</data_protection_kind>
-        </topic_rule>
-      </topic_access_rules>
-    </domain_rule>
-  </domain_access_rules>
-</dds>
-)";
+std::string print(const XMLDocument& doc) {
+  tinyxml2::XMLPrinter printer;
+  doc.Print(&printer);
+  return printer.CStr();
+}
 
-std::string property(const std::string& name, const std::string& value) {
-  return "          <property><name>" + name + "</name><value>" + value + "</value></property>\n";
+void schema(XMLElement* dds, const char* xsd) {
+  dds->SetAttribute("xmlns:xsi", "http://www.w3.org/2001/XMLSchema-instance");
+  dds->SetAttribute("xsi:noNamespaceSchemaLocation",
+                    (std::string("http://www.omg.org/spec/DDS-SECURITY/20170901/") + xsd).c_str());
+}
+
+void all_domains(XMLElement* parent) {
+  XMLElement* range = add(add(parent, "domains"), "id_range");
+  add(range, "min", "0");
+  add(range, "max", "232");
+}
+
+std::string governance_xml() {
+  XMLDocument doc;
+  XMLElement* dds = start_document(
+      doc, "snnpilot: every participant authenticates; every topic is access-controlled and encrypted.");
+  schema(dds, "omg_shared_ca_governance.xsd");
+  XMLElement* rule = add(add(dds, "domain_access_rules"), "domain_rule");
+  all_domains(rule);
+  add(rule, "allow_unauthenticated_participants", "false");
+  add(rule, "enable_join_access_control", "true");
+  for (const char* k : {"discovery_protection_kind", "liveliness_protection_kind", "rtps_protection_kind"})
+    add(rule, k, "ENCRYPT");
+  XMLElement* topic = add(add(rule, "topic_access_rules"), "topic_rule");
+  add(topic, "topic_expression", "*");
+  for (const char* k : {"enable_discovery_protection", "enable_liveliness_protection",
+                        "enable_read_access_control", "enable_write_access_control"})
+    add(topic, k, "true");
+  add(topic, "metadata_protection_kind", "ENCRYPT");
+  add(topic, "data_protection_kind", "ENCRYPT");
+  return print(doc);
+}
+
+void grant(XMLElement* permissions, const std::string& name, const std::string& subject,
+           const std::vector<std::string>& publish) {
+  XMLElement* g = add(permissions, "grant");
+  g->SetAttribute("name", name.c_str());
+  add(g, "subject_name", subject);
+  XMLElement* validity = add(g, "validity");
+  add(validity, "not_before", "2020-01-01T00:00:00");
+  add(validity, "not_after", "2099-01-01T00:00:00");
+  XMLElement* allow = add(g, "allow_rule");
+  all_domains(allow);
+  XMLElement* pub = add(add(allow, "publish"), "topics");
+  for (const auto& t : publish) add(pub, "topic", t);
+  add(add(add(allow, "subscribe"), "topics"), "topic", "*");
+  add(g, "default", "DENY");
+}
+
+std::string permissions_xml(const std::string& ground_subject, const std::string& air_subject) {
+  XMLDocument doc;
+  XMLElement* dds = start_document(
+      doc, "snnpilot: only ground publishes weights and setpoints; air publishes what it measures and does.");
+  schema(dds, "omg_shared_ca_permissions.xsd");
+  XMLElement* permissions = add(dds, "permissions");
+  grant(permissions, "ground", ground_subject, ground_publish_topics());
+  grant(permissions, "air", air_subject, air_publish_topics());
+  return print(doc);
+}
+
+void property(XMLElement* properties, const std::string& name, const std::string& value) {
+  XMLElement* p = add(properties, "property");
+  add(p, "name", name);
+  add(p, "value", value);
 }
 
 std::string profile(const fs::path& dir, const std::string& who, const std::vector<std::string>& peers,
                     const std::string& suffix) {
   // Fast DDS takes file://PATH (an absolute path gives three slashes).
   const auto file = [&](const std::string& f) { return "file://" + (dir / f).string(); };
-  std::string transport, builtin, weights_writer, use_builtin = "true";
+  XMLDocument doc;
+  XMLElement* dds = start_document(
+      doc, "snnpilot " + who + " side with DDS Security on (made by `snnpilot security init`).");
+  dds->SetAttribute("xmlns", "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles");
+  XMLElement* profiles = add(dds, "profiles");
   if (!peers.empty()) {
-    transport =
-        "    <transport_descriptors>\n      <transport_descriptor>\n"
-        "        <transport_id>snnpilot_link</transport_id>\n        <type>UDPv4</type>\n"
-        "        <sendBufferSize>4194304</sendBufferSize>\n"
-        "        <receiveBufferSize>4194304</receiveBufferSize>\n        <interfaceWhiteList>\n";
-    for (const auto& p : peers) transport += "          <address>" + p + "</address>\n";
-    transport +=
-        "        </interfaceWhiteList>\n      </transport_descriptor>\n    </transport_descriptors>\n";
+    XMLElement* t = add(add(profiles, "transport_descriptors"), "transport_descriptor");
+    add(t, "transport_id", "snnpilot_link");
+    add(t, "type", "UDPv4");
+    add(t, "sendBufferSize", "4194304");
+    add(t, "receiveBufferSize", "4194304");
+    XMLElement* white = add(t, "interfaceWhiteList");
+    for (const auto& p : peers) add(white, "address", p);
+  }
+  XMLElement* participant = add(profiles, "participant");
+  participant->SetAttribute("profile_name", ("snnpilot_secure_" + who + suffix).c_str());
+  XMLElement* rtps = add(participant, "rtps");
+  add(rtps, "name", "snnpilot_" + who);
+  if (!peers.empty()) {
     // The rest of the link's set-up is config/dds_two_hosts.xml's (its comments say why): a 20 s lease
     // that rides out a short cut, 4 MB socket buffers, and the weights writer throttled.
-    builtin =
-        "        <builtin>\n"
-        "          <discovery_config>\n"
-        "            <leaseDuration><sec>20</sec></leaseDuration>\n"
-        "            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>\n"
-        "          </discovery_config>\n          "
-        "<metatrafficUnicastLocatorList><locator/></metatrafficUnicastLocatorList>\n"
-        "          <initialPeersList>\n";
-    for (const auto& p : peers)
-      builtin += "            <locator><udpv4><address>" + p + "</address></udpv4></locator>\n";
-    builtin +=
-        "          </initialPeersList>\n        </builtin>\n"
-        "        <sendSocketBufferSize>4194304</sendSocketBufferSize>\n"
-        "        <listenSocketBufferSize>4194304</listenSocketBufferSize>\n"
-        "        <userTransports><transport_id>snnpilot_link</transport_id></userTransports>\n";
-    use_builtin = "false";
-    weights_writer =
-        "    <!-- the `weights` QoS profile for this link (every policy restated: an XML profile\n"
-        "         replaces the code's): reliable, TRANSIENT_LOCAL, keep last 1, asynchronous through a\n"
-        "         128 KB / 5 ms throughput controller so a blob never starves the 500 Hz topics -->\n"
-        "    <data_writer profile_name=\"snnpilot.weights\">\n"
-        "      <qos>\n"
-        "        <reliability><kind>RELIABLE</kind></reliability>\n"
-        "        <durability><kind>TRANSIENT_LOCAL</kind></durability>\n"
-        "        <publishMode><kind>ASYNCHRONOUS</kind></publishMode>\n"
-        "      </qos>\n"
-        "      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>\n"
-        "      <throughputController>\n"
-        "        <bytesPerPeriod>131072</bytesPerPeriod>\n"
-        "        <periodMillisecs>5</periodMillisecs>\n"
-        "      </throughputController>\n"
-        "    </data_writer>\n";
+    XMLElement* builtin = add(rtps, "builtin");
+    XMLElement* discovery = add(builtin, "discovery_config");
+    add(add(discovery, "leaseDuration"), "sec", "20");
+    add(add(discovery, "leaseAnnouncement"), "sec", "1");
+    add(add(builtin, "metatrafficUnicastLocatorList"), "locator");
+    XMLElement* initial = add(builtin, "initialPeersList");
+    for (const auto& p : peers) add(add(add(initial, "locator"), "udpv4"), "address", p);
+    add(rtps, "sendSocketBufferSize", "4194304");
+    add(rtps, "listenSocketBufferSize", "4194304");
+    add(add(rtps, "userTransports"), "transport_id", "snnpilot_link");
   }
-  return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-         "<!-- snnpilot " +
-         who +
-         " side with DDS Security on (made by `snnpilot security init`). -->\n"
-         "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">\n  <profiles>\n" +
-         transport + "    <participant profile_name=\"snnpilot_secure_" + who + suffix +
-         "\">\n      <rtps>\n" + "        <name>snnpilot_" + who + "</name>\n" + builtin +
-         "        <useBuiltinTransports>" + use_builtin +
-         "</useBuiltinTransports>\n        <propertiesPolicy>\n          <properties>\n" +
-         property("dds.sec.auth.plugin", "builtin.PKI-DH") +
-         property("dds.sec.auth.builtin.PKI-DH.identity_ca", file("ca_cert.pem")) +
-         property("dds.sec.auth.builtin.PKI-DH.identity_certificate", file(who + "_cert.pem")) +
-         property("dds.sec.auth.builtin.PKI-DH.private_key", file(who + "_key.pem")) +
-         property("dds.sec.access.plugin", "builtin.Access-Permissions") +
-         property("dds.sec.access.builtin.Access-Permissions.permissions_ca", file("ca_cert.pem")) +
-         property("dds.sec.access.builtin.Access-Permissions.governance", file("governance.p7s")) +
-         property("dds.sec.access.builtin.Access-Permissions.permissions", file("permissions.p7s")) +
-         property("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC") +
-         "          </properties>\n        </propertiesPolicy>\n      </rtps>\n    </participant>\n" +
-         weights_writer + "  </profiles>\n</dds>\n";
+  add(rtps, "useBuiltinTransports", peers.empty() ? "true" : "false");
+  XMLElement* props = add(add(rtps, "propertiesPolicy"), "properties");
+  property(props, "dds.sec.auth.plugin", "builtin.PKI-DH");
+  property(props, "dds.sec.auth.builtin.PKI-DH.identity_ca", file("ca_cert.pem"));
+  property(props, "dds.sec.auth.builtin.PKI-DH.identity_certificate", file(who + "_cert.pem"));
+  property(props, "dds.sec.auth.builtin.PKI-DH.private_key", file(who + "_key.pem"));
+  property(props, "dds.sec.access.plugin", "builtin.Access-Permissions");
+  property(props, "dds.sec.access.builtin.Access-Permissions.permissions_ca", file("ca_cert.pem"));
+  property(props, "dds.sec.access.builtin.Access-Permissions.governance", file("governance.p7s"));
+  property(props, "dds.sec.access.builtin.Access-Permissions.permissions", file("permissions.p7s"));
+  property(props, "dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  if (!peers.empty()) {
+    profiles->InsertEndChild(doc.NewComment(
+        " the `weights` QoS profile for this link (every policy restated: an XML profile replaces the "
+        "code's): reliable, TRANSIENT_LOCAL, keep last 1, asynchronous through a 128 KB / 5 ms "
+        "throughput "
+        "controller so a blob never starves the 500 Hz topics "));
+    XMLElement* w = add(profiles, "data_writer");
+    w->SetAttribute("profile_name", "snnpilot.weights");
+    XMLElement* qos = add(w, "qos");
+    add(add(qos, "reliability"), "kind", "RELIABLE");
+    add(add(qos, "durability"), "kind", "TRANSIENT_LOCAL");
+    add(add(qos, "publishMode"), "kind", "ASYNCHRONOUS");
+    XMLElement* history = add(add(w, "topic"), "historyQos");
+    add(history, "kind", "KEEP_LAST");
+    add(history, "depth", "1");
+    XMLElement* tc = add(w, "throughputController");
+    add(tc, "bytesPerPeriod", "131072");
+    add(tc, "periodMillisecs", "5");
+  }
+  return print(doc);
 }
 
 }  // namespace
@@ -258,23 +313,15 @@ SecurityFiles security_init(const SecurityInitOptions& o) {
   fs::create_directories(dir);
   openssl({"ecparam", "-name", "prime256v1", "-genkey", "-noout", "-out", ca_key}, "make the CA key");
   openssl({"req", "-x509", "-new", "-key", ca_key, "-out", ca_cert, "-days", std::to_string(o.valid_days),
-           "-sha256", "-subj", "/C=NL/O=" + o.organisation + "/CN=" + o.organisation + " CA"},
+           "-sha256", "-subj", subject({{"C", "NL"}, {"O", o.organisation}, {"CN", o.organisation + " CA"}})},
           "make the CA certificate");
   SecurityFiles f;
   f.ca_cert = ca_cert;
   f.ground_subject = make_identity(dir, "ground", o.organisation, o.valid_days);
   f.air_subject = make_identity(dir, "air", o.organisation, o.valid_days);
 
-  write(dir / "governance.xml", kGovernance);
-  write(dir / "permissions.xml",
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-        "<!-- snnpilot: only ground publishes weights and setpoints; air publishes what it measures and "
-        "does. -->\n"
-        "<dds xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
-        "xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-SECURITY/20170901/"
-        "omg_shared_ca_permissions.xsd\">\n  <permissions>\n" +
-            grant("ground", f.ground_subject, ground_publish_topics()) +
-            grant("air", f.air_subject, air_publish_topics()) + "  </permissions>\n</dds>\n");
+  write(dir / "governance.xml", governance_xml());
+  write(dir / "permissions.xml", permissions_xml(f.ground_subject, f.air_subject));
   for (const std::string doc : {"governance", "permissions"}) {
     openssl({"smime", "-sign", "-text", "-in", (dir / (doc + ".xml")).string(), "-out",
              (dir / (doc + ".p7s")).string(), "-signer", ca_cert, "-inkey", ca_key},
