@@ -169,6 +169,26 @@ TEST(Recorder, TimestampsThatAreNotOneFlightAt500HzAreRefusedNamingTheLine) {
   EXPECT_EQ(read_flight_csv(ok).size(), 6u);
 }
 
+TEST(Recorder, ALogIsCutAtItsGapsAndAStepBackIsAnError) {
+  const std::string head = "timestamp,gyro.x\n";
+  const std::string path = tmp("gaps.csv");
+  write_file(path, head + "0,1\n2,1\n4,1\n50,1\n52,1\n54.5,1\n56,1\n900,1\n");
+  // GIVEN gaps of 46 and 844 ms (over 2.5 x 2 ms) and a 2.5 ms step (within) THEN three pieces, each
+  // with its rows' line numbers
+  const auto pieces = split_at_gaps(read_numeric_csv(path));
+  ASSERT_EQ(pieces.size(), 3u);
+  EXPECT_EQ(pieces[0].rows.size(), 3u);
+  EXPECT_EQ(pieces[1].rows.size(), 4u);
+  EXPECT_EQ(pieces[1].line_of_row.front(), 5);
+  EXPECT_EQ(pieces[2].rows.size(), 1u);
+  EXPECT_EQ(pieces[2].path, path);
+  EXPECT_NO_THROW(check_timestamps(pieces[1]));
+  // GIVEN a step back THEN an error naming its line, not a boundary
+  write_file(path, head + "0,1\n2,1\n1,1\n");
+  EXPECT_THAT([&] { split_at_gaps(read_numeric_csv(path)); },
+              ::testing::ThrowsMessage<Error>(HasSubstr(path + ":4: timestamp 1.000000 ms does not follow")));
+}
+
 TEST(Recorder, AByteOrderMarkIsDroppedAndALongBadFieldIsShownCut) {
   // GIVEN a spreadsheet export with a UTF-8 byte-order mark before the first column's name
   const std::string bom = tmp("bom.csv");

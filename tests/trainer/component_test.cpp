@@ -406,3 +406,33 @@ TEST(OnlineDataset, RestoresCountsAndSkipsWhatIsAlreadyStored) {
   EXPECT_TRUE(fs::exists(dir / "Train" / "f00001_c0002.csv"));
   fs::remove_all(dir);
 }
+
+TEST(OnlineDataset, AGapInAFileStartsANewFlightAndABadPieceIsLeftOut) {
+  // GIVEN flight 1 with 30 samples at 500 Hz, 100 ms lost on the link, 20 more, 1 ms lost, then a lone
+  // sample after another gap (all in one file: chunks of 1000)
+  const fs::path dir = fs::temp_directory_path() / ("snnpilot_online_gap_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  trainer::OnlineDataset d(dir.string(), 1000, 2);
+  auto add = [&](float t) {
+    TrainingSample s;
+    s.flight_id = 1;
+    s.timestamp = t;
+    ASSERT_TRUE(d.append(s));
+  };
+  for (int k = 0; k < 30; ++k) add(2.0f * k);
+  for (int k = 0; k < 20; ++k) add(200.0f + 2.0f * k);
+  add(1000.0f);
+  // WHEN it is loaded for training
+  trainer::ColumnRecipe r;
+  r.inputs = {"gyro.x"};
+  r.input_scales = {1};
+  r.outputs = {"pid_rate.roll_output"};
+  r.output_scales = {1};
+  const auto [train, validation] = d.load(r);
+  // THEN the two stretches are two flights, and the lone sample (no series) is not one
+  ASSERT_EQ(train.flights().size(), 2u);
+  EXPECT_EQ(train.flights()[0].length(), 30);
+  EXPECT_EQ(train.flights()[1].length(), 20);
+  EXPECT_TRUE(validation.flights().empty());
+  fs::remove_all(dir);
+}

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -161,8 +162,17 @@ std::pair<FlightSet, FlightSet> OnlineDataset::load(const ColumnRecipe& recipe) 
       if (e.path().extension() == ".csv") files.push_back(e.path().string());
     std::sort(files.begin(), files.end());
     for (const auto& f : files) {
-      const recorder::NumericCsv csv = recorder::read_numeric_csv(f);
-      set.add(FlightSet::make_flight(f, csv.header, csv.rows, csv.line_of_row, recipe));
+      // Samples lost on the link leave gaps: each stretch between two is a flight of its own, and one
+      // whose timestamps are not a 500 Hz series is left out with the reason (the others still train).
+      for (const recorder::NumericCsv& piece : recorder::split_at_gaps(recorder::read_numeric_csv(f))) {
+        try {
+          recorder::check_timestamps(piece);
+        } catch (const Error& e) {
+          std::fprintf(stderr, "online dataset: rows left out of training: %s\n", e.what());
+          continue;
+        }
+        set.add(FlightSet::make_flight(f, piece.header, piece.rows, piece.line_of_row, recipe));
+      }
     }
   }
   return out;

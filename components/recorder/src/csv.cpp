@@ -152,4 +152,31 @@ void check_timestamps(const NumericCsv& csv, const TimestampRule& rule) {
                                                  " Hz it is read at: resample it, or log at that rate");
 }
 
+std::vector<NumericCsv> split_at_gaps(const NumericCsv& csv, const TimestampRule& rule) {
+  const int c = csv.column("timestamp");
+  if (c < 0)
+    throw Error(SourceLocation{csv.path, 1}, "no `timestamp` column (ms): a flight log is a time series");
+  const double gap = rule.max_step_ratio * (rule.expected_step_ms > 0 ? rule.expected_step_ms : 2.0);
+  std::vector<NumericCsv> pieces;
+  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+    const double t = csv.rows[r][static_cast<std::size_t>(c)];
+    if (r > 0) {
+      const double prev = csv.rows[r - 1][static_cast<std::size_t>(c)];
+      if (!(t > prev))
+        throw Error(SourceLocation{csv.path, csv.line_of_row[r]},
+                    "timestamp " + std::to_string(t) + " ms does not follow line " +
+                        std::to_string(csv.line_of_row[r - 1]) + "'s " + std::to_string(prev) +
+                        " ms: timestamps must increase strictly");
+    }
+    if (r == 0 || t - csv.rows[r - 1][static_cast<std::size_t>(c)] > gap) {
+      pieces.emplace_back();
+      pieces.back().path = csv.path;
+      pieces.back().header = csv.header;
+    }
+    pieces.back().rows.push_back(csv.rows[r]);
+    pieces.back().line_of_row.push_back(csv.line_of_row[r]);
+  }
+  return pieces;
+}
+
 }  // namespace snnpilot::recorder

@@ -45,7 +45,9 @@ class OnlineDataset {
   /// Samples restored from disk when opened.
   std::uint64_t restored() const { return restored_; }
   const std::string& dir() const { return dir_; }
-  /// Reads Train/ and Validation/ as flight sets (flushes first). Either may be empty.
+  /// Reads Train/ and Validation/ as flight sets (flushes first). Either may be empty. A file is cut at
+  /// its gaps (recorder::split_at_gaps: samples lost on the link), and a piece whose timestamps fail
+  /// recorder::check_timestamps (fewer than 2 rows, not 500 Hz) is left out with its reason on stderr.
   std::pair<FlightSet, FlightSet> load(const ColumnRecipe& recipe) const;
 
  private:

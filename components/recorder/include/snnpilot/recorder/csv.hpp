@@ -40,4 +40,10 @@ struct TimestampRule {
 /// column, or fewer than 2 rows.
 void check_timestamps(const NumericCsv& csv, const TimestampRule& rule = {});
 
+/// Cuts a log at its gaps: wherever a timestamp is more than rule.max_step_ratio × expected_step_ms
+/// after the last (a flight boundary, or samples lost on a link), a new piece starts. Each piece keeps
+/// its rows' line numbers and `path`. Throws as check_timestamps without a `timestamp` column, or when a
+/// timestamp does not increase (an error, not a boundary); pieces are not checked otherwise.
+std::vector<NumericCsv> split_at_gaps(const NumericCsv& csv, const TimestampRule& rule = {});
+
 }  // namespace snnpilot::recorder
