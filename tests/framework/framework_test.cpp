@@ -213,6 +213,8 @@ TEST_F(FrameworkTest, SensorProfileIsBestEffortKeepLastOne) {
   EXPECT_EQ(w.durability().kind, eprosima::fastdds::dds::TRANSIENT_LOCAL_DURABILITY_QOS);
   EXPECT_EQ(w.history().kind, eprosima::fastdds::dds::KEEP_LAST_HISTORY_QOS);
   EXPECT_EQ(w.history().depth, 1);
+  EXPECT_EQ(w.publish_mode().kind, eprosima::fastdds::dds::ASYNCHRONOUS_PUBLISH_MODE);
+  EXPECT_STREQ(w.publish_mode().flow_controller_name, kWeightsFlowController);
   EXPECT_EQ(qos_from_string("weights"), QosProfile::Weights);
   EXPECT_THROW(qos_from_string("fast"), Error);
 }

@@ -212,9 +212,13 @@ TEST(MultiProcess, HotReloadOf100BlobsDuringALockstepFlight) {
   ASSERT_TRUE(pusher.pub.wait_for_matched(1, 10s));
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t pushed_at = torques.count();
+  // (one blob every two wire times of the weights flow controller: a faster push only replaces blobs
+  // still waiting in the writer's keep-last-1 history)
+  const auto every = std::chrono::microseconds(2 * 1000 * static_cast<std::int64_t>(blobs[0].data().size()) *
+                                               kWeightsFlowPeriodMs / kWeightsFlowBytes);
   for (const auto& b : blobs) {
     ASSERT_TRUE(pusher.send(b));
-    std::this_thread::sleep_for(5ms);
+    std::this_thread::sleep_for(every);
   }
   const double push_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::size_t pushed_until = torques.count();

@@ -78,15 +78,22 @@ Participant::Participant(const DdsConfig& config, DomainParticipantListener* lis
     if (config_.participant_profile.empty())
       config_.participant_profile = first_participant_profile(config_.profiles_file);
     load_profiles_once(config_.profiles_file);
-    participant_ = factory->create_participant_with_profile(config_.domain_id, config_.participant_profile,
-                                                            listener, mask);
+    DomainParticipantQos qos;
+    if (factory->get_participant_qos_from_profile(config_.participant_profile, qos) !=
+        ReturnCode_t::RETCODE_OK)
+      throw Error({config_.profiles_file, 0}, "no participant profile `" + config_.participant_profile +
+                                                  "` in this file (the <participant profile_name=...>)");
+    add_weights_flow_controller(qos);
+    participant_ = factory->create_participant(config_.domain_id, qos, listener, mask);
     if (!participant_)
       throw Error({config_.profiles_file, 0},
                   "cannot create a DDS participant with profile `" + config_.participant_profile +
                       "` on domain " + std::to_string(config_.domain_id) +
                       " (is the profile name right? with security on: are the certificates valid?)");
   } else {
-    participant_ = factory->create_participant(config_.domain_id, PARTICIPANT_QOS_DEFAULT, listener, mask);
+    DomainParticipantQos qos = PARTICIPANT_QOS_DEFAULT;
+    add_weights_flow_controller(qos);
+    participant_ = factory->create_participant(config_.domain_id, qos, listener, mask);
     if (!participant_)
       throw Error("cannot create a DDS participant on domain " + std::to_string(config_.domain_id));
   }

@@ -81,9 +81,10 @@ DataWriterQos default_writer_qos(QosProfile p) {
     q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 20'000'000);
   }
   if (p == QosProfile::Weights) {
-    // A blob is large and rare: let it go out from a background thread (the XML profile of a real link
-    // adds a flow controller) so it never holds up a 500 Hz writer.
+    // A blob is large and rare: it goes out from a background thread, in slices (the participant's
+    // weights flow controller), so it never holds up a 500 Hz writer.
     q.publish_mode().kind = ASYNCHRONOUS_PUBLISH_MODE;
+    q.publish_mode().flow_controller_name = kWeightsFlowController;
   }
   return q;
 }
@@ -92,6 +93,17 @@ DataReaderQos default_reader_qos(QosProfile p) {
   DataReaderQos q = DATAREADER_QOS_DEFAULT;
   fill(q, p);
   return q;
+}
+
+void add_weights_flow_controller(DomainParticipantQos& q) {
+  for (const auto& f : q.flow_controllers())
+    if (f && f->name && std::string(f->name) == kWeightsFlowController) return;
+  auto f = std::make_shared<eprosima::fastdds::rtps::FlowControllerDescriptor>();
+  f->name = kWeightsFlowController;  // a string literal: the descriptor keeps the pointer
+  f->scheduler = eprosima::fastdds::rtps::FlowControllerSchedulerPolicy::FIFO;
+  f->max_bytes_per_period = kWeightsFlowBytes;
+  f->period_ms = kWeightsFlowPeriodMs;
+  q.flow_controllers().push_back(std::move(f));
 }
 
 }  // namespace snnpilot::framework
