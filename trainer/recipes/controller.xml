@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- The attitude controller of the paper (docs/method.md §2): setpoints, gyro and attitude → 130 recurrent
+<!-- The attitude controller of the paper (docs/method.md §2): setpoints, gyro and attitude → 200 recurrent
      LIF → roll/pitch/yaw torque. Its integral action is the PID's five integrals (roll and pitch attitude
      and rate, yaw rate), held by 20 integrator neurons in pairs set by hand from the expert's gains and
      never trained (pid_integral_pairs; docs/method.md §9). The other neurons learn the rate-PID output
@@ -10,6 +10,10 @@
      `snnpilot train --set key=value`. -->
 <recipe name="controller">
   <param name="network" value="controller"/>
+  <!-- 200 neurons, not the paper's 130: at 130 the learned part saturates at about half the PID's torque
+       on a 20 deg step, and on slower airframes the rate error then stays over the 35 deg/s fallback
+       limit too long (pipeline/README.md, "Network size") -->
+  <param name="layer_sizes" value="200"/>
   <param name="inputs" value="controller.roll, controller.pitch, controller.yawRate, gyro.x, gyro.y, gyro.z,
                               stateEstimate.pitch, stateEstimate.roll"/>
   <param name="input_scales" value="0.03, 0.03, 0.03, 0.03, 0.03, 0.03, 0.05, 0.05"/>

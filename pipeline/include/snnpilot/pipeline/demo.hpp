@@ -79,7 +79,9 @@ struct DemoConfig {
   int batch = 16;
   int threads = 2;
   std::vector<std::string> estimator_sets, controller_sets;  ///< extra key=value overrides
-  std::vector<int> prune_sizes{150, 100, 80};  ///< merged layers after pruning, at most (smaller ones stay)
+  /// Merged layers after pruning, at most (smaller ones stay): the paper's 150-100 estimator, and 150 of
+  /// the controller recipes' 200 (the paper's 80 gave up the larger layer's margin; pipeline/README.md).
+  std::vector<int> prune_sizes{150, 100, 150};
   int prune_steps = 6000;  ///< at most this many steps of each Test flight for the contributions
   /// Which neurons stay (snn/prune.hpp): refit = backward elimination on the refit's residual;
   /// contribution = the paper's ranking. Measured on a demo's final merged network (pipeline/README.md): the
