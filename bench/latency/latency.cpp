@@ -451,11 +451,12 @@ Result run_ping(const Options& o, std::shared_ptr<Participant> participant) {
     pong.arrival_ns = &arrival_ns;
   }
   std::vector<std::int64_t> blob_write_ns(blobs.size(), 0);
-  std::size_t next_blob = 0;
+  std::atomic<std::size_t> next_blob{0};  // blobs written so far (by blob_thread)
+  std::atomic<bool> stop_blobs{false};
+  std::thread blob_thread;
   r.rtt_us.reserve(static_cast<std::size_t>(o.steps));
   auto next = Clock::now();
   const auto t0 = Clock::now();
-  Clock::time_point blob_due = Clock::time_point::max();
   for (long k = 0; k < total; ++k) {
     if (period.count() > 0) {
       // Behind: the step fell due while the pinger was still busy with an earlier one (its late torque,
@@ -466,8 +467,25 @@ Result run_ping(const Options& o, std::shared_ptr<Participant> participant) {
       due_ns[static_cast<std::size_t>(k)] = next.time_since_epoch().count();
       next += period;
     }
-    if (k == o.warmup && !blobs.empty())
-      blob_due = Clock::now() + std::chrono::microseconds(static_cast<std::int64_t>(o.blob_every_ms * 500));
+    if (k == o.warmup && !blobs.empty()) {
+      // The blobs come from a thread of their own, as `weights push` or the trainer sends them from
+      // another process: writing one serialises and copies it (tens of ms for 64 MiB), which the 500 Hz
+      // loop of a drone never does.
+      const auto first =
+          Clock::now() + std::chrono::microseconds(static_cast<std::int64_t>(o.blob_every_ms * 500));
+      blob_thread = std::thread([&, first] {
+        auto at = first;
+        for (std::size_t i = 0; i < blobs.size() && !stop_blobs.load(); ++i) {
+          while (Clock::now() < at && !stop_blobs.load())
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+          if (stop_blobs.load()) break;
+          blob_write_ns[i] = now_ns();
+          blob_w->write(&blobs[i]);
+          next_blob = i + 1;
+          at += std::chrono::microseconds(static_cast<std::int64_t>(o.blob_every_ms * 1000));
+        }
+      });
+    }
     msg::AttitudeSetpoint s;
     s.seq(static_cast<std::uint64_t>(k));
     s.thrust(36000);
@@ -480,19 +498,14 @@ Result run_ping(const Options& o, std::shared_ptr<Participant> participant) {
     sent_ns[static_cast<std::size_t>(k)] = sent.time_since_epoch().count();
     if (period.count() == 0) due_ns[static_cast<std::size_t>(k)] = sent_ns[static_cast<std::size_t>(k)];
     imu_w->write(&m);
-    // A blob goes out right after a step's imu (the writer is asynchronous: this returns at once).
-    if (next_blob < blobs.size() && sent >= blob_due) {
-      blob_write_ns[next_blob] = now_ns();
-      blob_w->write(&blobs[next_blob]);
-      ++next_blob;
-      blob_due += std::chrono::microseconds(static_cast<std::int64_t>(o.blob_every_ms * 1000));
-    }
     if (o.open_loop) continue;
     std::unique_lock<std::mutex> lock(pong.m);
     pong.cv.wait_for(lock, std::chrono::microseconds(static_cast<std::int64_t>(o.timeout_ms * 1000)),
                      [&] { return pong.last_seq == static_cast<std::uint64_t>(k); });
   }
   r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  stop_blobs = true;
+  if (blob_thread.joinable()) blob_thread.join();
   // Stragglers (open loop, the last blob's verdict).
   std::this_thread::sleep_for(std::chrono::milliseconds(o.open_loop || !blobs.empty() ? 1000 : 50));
   std::this_thread::sleep_for(std::chrono::milliseconds(1200));  // one more status period
