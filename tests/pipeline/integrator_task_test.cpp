@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "run_cli.hpp"
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/pipeline/integrator_task.hpp"
 #include "test_util.hpp"
@@ -23,6 +24,9 @@ using namespace snnpilot;
 using pipeline::IntegratorTaskOptions;
 
 namespace {
+
+using snnpilot::test::run_cli;
+using RunResult = snnpilot::test::CliResult;
 
 using pipeline::testing::fresh_dir;
 
@@ -45,23 +49,6 @@ bool same_bits(const trainer::Vec<float>& a, const trainer::Vec<float>& b) {
   for (Eigen::Index k = 0; k < a.size(); ++k)
     if (std::memcmp(&a[k], &b[k], sizeof(float)) != 0) return false;
   return true;
-}
-
-struct RunResult {
-  int code;
-  std::string out;
-};
-
-RunResult run_cli(const std::string& args) {
-  const std::string cmd = std::string(SNNPILOT_CLI) + " " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  RunResult r{-1, {}};
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) r.out.append(buf.data(), n);
-  const int status = ::pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
 }
 
 }  // namespace

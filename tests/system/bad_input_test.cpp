@@ -7,10 +7,8 @@
 // The case count per category is printed as a figure.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -21,28 +19,15 @@
 #include <regex>
 #include <sstream>
 
+#include "run_cli.hpp"
 #include "snnpilot/snn/blob.hpp"
 
 namespace {
 
+using snnpilot::test::run_cli;
+using RunResult = snnpilot::test::CliResult;
+
 namespace fs = std::filesystem;
-
-struct RunResult {
-  int code = -1;  ///< exit code; -1 for a signal or no process
-  std::string out;
-};
-
-RunResult run(const std::string& args) {
-  const std::string cmd = std::string(SNNPILOT_CLI) + " " + args + " 2>&1 </dev/null";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  RunResult r;
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) r.out.append(buf.data(), n);
-  const int status = ::pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
 
 std::string read_all(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
@@ -68,6 +53,26 @@ std::string expand(std::string s, const fs::path& d) {
   return s;
 }
 
+// A bad text file: its name in the case list, its contents, and what the message must say.
+struct BadText {
+  std::string name, text, says;
+};
+
+// One case per bad text: written to {d}/FILE, then `args` run on it. `extra` copies what else the command
+// needs into {d}.
+void add_text_cases(std::vector<Case>& cases, const std::string& category, const std::string& command,
+                    const std::string& file, const std::vector<BadText>& bad, const std::string& args,
+                    const std::vector<std::string>& not_written,
+                    const std::function<void(const fs::path&)>& extra = {}) {
+  for (const BadText& b : bad)
+    cases.push_back({category, command + "/" + b.name,
+                     [file, text = b.text, extra](const fs::path& d) {
+                       write(d / file, text);
+                       if (extra) extra(d);
+                     },
+                     args, b.says, not_written});
+}
+
 // Valid inputs every case may copy: a merged and a controller blob, a flight log, a profile.
 class BadInput : public ::testing::Test {
  protected:
@@ -76,10 +81,10 @@ class BadInput : public ::testing::Test {
     fs::remove_all(*base_);
     fs::create_directories(*base_);
     const fs::path b = *base_;
-    ASSERT_EQ(run("weights init --kind merged --out " + (b / "merged.snnw").string()).code, 0);
-    ASSERT_EQ(run("weights init --kind controller --out " + (b / "ctrl.snnw").string()).code, 0);
+    ASSERT_EQ(run_cli("weights init --kind merged --out " + (b / "merged.snnw").string()).code, 0);
+    ASSERT_EQ(run_cli("weights init --kind controller --out " + (b / "ctrl.snnw").string()).code, 0);
     ASSERT_EQ(
-        run("fly --controller expert --profile hover --seconds 0.4 --log " + (b / "flight.csv").string())
+        run_cli("fly --controller expert --profile hover --seconds 0.4 --log " + (b / "flight.csv").string())
             .code,
         0);
   }
@@ -223,10 +228,8 @@ std::vector<Case> csv_cases(const fs::path& base) {
     const auto a = r.find(',') + 1, b = r.find(',', a);
     return join(0, 3) + r.substr(0, a) + v + r.substr(b) + join(4, 60);
   };
-  struct Bad {
-    std::string name, text, says;
-  };
-  const std::vector<Bad> bad = {
+  // What each message must say after naming x.csv.
+  const std::vector<BadText> bad = {
       {"empty", "", "empty|no header|header"},
       {"header_only", header, "row\\(s\\)|no rows|at least"},
       {"word_in_a_field", with_field("abc"), ":5: column 2 \\(`gyro.x`\\)"},
@@ -244,24 +247,15 @@ std::vector<Case> csv_cases(const fs::path& base) {
        "missing required column `timestamp`"},
       {"binary", std::string("\x00\x01\x02\xff\xfe\n\x7f\x80", 8), "x\\.csv"},
   };
+  std::vector<BadText> located;
+  for (const BadText& b : bad) located.push_back({b.name, b.text, "x\\.csv[\\s\\S]*(" + b.says + ")"});
   std::vector<Case> cases;
-  for (const Bad& b : bad) {
-    Case k;
-    k.category = "csv";
-    k.name = "replay/" + b.name;
-    const std::string text = b.text;
-    k.setup = [text, base](const fs::path& d) {
-      write(d / "x.csv", text);
-      fs::copy_file(base / "ctrl.snnw", d / "ctrl.snnw");
-    };
-    k.args = "replay {d}/x.csv --model {d}/ctrl.snnw --out {d}/out.csv";
-    k.says = "x\\.csv[\\s\\S]*(" + b.says + ")";
-    k.not_written = {"out.csv"};
-    cases.push_back(std::move(k));
-  }
+  add_text_cases(cases, "csv", "replay", "x.csv", located,
+                 "replay {d}/x.csv --model {d}/ctrl.snnw --out {d}/out.csv", {"out.csv"},
+                 [base](const fs::path& d) { fs::copy_file(base / "ctrl.snnw", d / "ctrl.snnw"); });
   // Setpoint profiles flown by `fly --profile`
   const std::string ph = "t,roll,pitch,yaw_rate,thrust\n";
-  const std::vector<Bad> profiles = {
+  const std::vector<BadText> profiles = {
       {"profile_empty", "", "x\\.csv"},
       {"profile_word", ph + "0,0,0,0,0.5\n1,abc,0,0,0.5\n", "x\\.csv:3"},
       {"profile_missing_field", ph + "0,0,0,0,0.5\n1,0,0,0.5\n", "x\\.csv:3"},
@@ -270,26 +264,14 @@ std::vector<Case> csv_cases(const fs::path& base) {
       {"profile_thrust_70000", ph + "0,0,0,0,0.5\n1,0,0,0,70000\n", "x\\.csv:3[\\s\\S]*thrust"},
       {"profile_nan", ph + "0,0,0,0,0.5\n1,nan,0,0,0.5\n", "x\\.csv:3"},
   };
-  for (const Bad& b : profiles) {
-    Case k;
-    k.category = "csv";
-    k.name = "fly/" + b.name;
-    const std::string text = b.text;
-    k.setup = [text](const fs::path& d) { write(d / "x.csv", text); };
-    k.args = "fly --controller expert --profile {d}/x.csv --seconds 0.1 --log {d}/out.csv";
-    k.says = b.says;
-    k.not_written = {"out.csv"};
-    cases.push_back(std::move(k));
-  }
+  add_text_cases(cases, "csv", "fly", "x.csv", profiles,
+                 "fly --controller expert --profile {d}/x.csv --seconds 0.1 --log {d}/out.csv", {"out.csv"});
   return cases;
 }
 
 std::vector<Case> xml_cases() {
-  struct Bad {
-    std::string name, text, says;
-  };
   const std::string sim = "<?xml version=\"1.0\"?>\n<simulator name=\"x\">\n";
-  const std::vector<Bad> sims = {
+  const std::vector<BadText> sims = {
       {"malformed", sim + "  <param name=\"motor.tau_s\" value=\"0.03\">\n</simulator>\n", "x\\.xml:\\d"},
       {"unknown_param", sim + "  <param name=\"motor.tau\" value=\"0.03\"/>\n</simulator>\n",
        "x\\.xml:3[\\s\\S]*motor\\.tau"},
@@ -313,17 +295,11 @@ std::vector<Case> xml_cases() {
       {"missing_value", sim + "  <param name=\"motor.tau_s\"/>\n</simulator>\n", "x\\.xml:3[\\s\\S]*value"},
   };
   std::vector<Case> cases;
-  for (const Bad& b : sims) {
-    const std::string text = b.text;
-    cases.push_back({"xml",
-                     "sim_config/" + b.name,
-                     [text](const fs::path& d) { write(d / "x.xml", text); },
-                     "fly --controller expert --seconds 0.1 --sim-config {d}/x.xml --log {d}/out.csv",
-                     b.says,
-                     {"out.csv"}});
-  }
+  add_text_cases(cases, "xml", "sim_config", "x.xml", sims,
+                 "fly --controller expert --seconds 0.1 --sim-config {d}/x.xml --log {d}/out.csv",
+                 {"out.csv"});
   const std::string pipe = "<?xml version=\"1.0\"?>\n<pipeline name=\"p\">\n";
-  const std::vector<Bad> pipelines = {
+  const std::vector<BadText> pipelines = {
       {"malformed", pipe + "  <component type=\"hello_talker\">\n</pipeline>\n", "x\\.xml:\\d"},
       {"unknown_type", pipe + "  <component type=\"no_such_thing\"/>\n</pipeline>\n",
        "x\\.xml:3[\\s\\S]*no_such_thing"},
@@ -339,18 +315,10 @@ std::vector<Case> xml_cases() {
       {"no_type", pipe + "  <component name=\"a\"/>\n</pipeline>\n", "x\\.xml:3[\\s\\S]*type"},
       {"no_components", pipe + "</pipeline>\n", "x\\.xml"},
   };
-  for (const Bad& b : pipelines) {
-    const std::string text = b.text;
-    cases.push_back({"xml",
-                     "pipeline/" + b.name,
-                     [text](const fs::path& d) { write(d / "x.xml", text); },
-                     "run {d}/x.xml",
-                     b.says,
-                     {}});
-  }
+  add_text_cases(cases, "xml", "pipeline", "x.xml", pipelines, "run {d}/x.xml", {});
   const std::string recipe =
       "<?xml version=\"1.0\"?>\n<recipe name=\"r\">\n  <param name=\"network\" value=\"controller\"/>\n";
-  const std::vector<Bad> recipes = {
+  const std::vector<BadText> recipes = {
       {"malformed", recipe + "  <param name=\"epochs\" value=\"3\">\n</recipe>\n", "x\\.xml:\\d"},
       {"unknown_key", recipe + "  <param name=\"epoch\" value=\"3\"/>\n</recipe>\n",
        "x\\.xml:4[\\s\\S]*epoch"},
@@ -363,15 +331,8 @@ std::vector<Case> xml_cases() {
        "</recipe>\n",
        "x\\.xml:3[\\s\\S]*network"},
   };
-  for (const Bad& b : recipes) {
-    const std::string text = b.text;
-    cases.push_back({"xml",
-                     "recipe/" + b.name,
-                     [text](const fs::path& d) { write(d / "x.xml", text); },
-                     "train --recipe {d}/x.xml --data {d} --out {d}/out.snnw",
-                     b.says,
-                     {"out.snnw"}});
-  }
+  add_text_cases(cases, "xml", "recipe", "x.xml", recipes,
+                 "train --recipe {d}/x.xml --data {d} --out {d}/out.snnw", {"out.snnw"});
   return cases;
 }
 
@@ -544,7 +505,7 @@ TEST_F(BadInput, EveryCaseFailsCleanlyNamingTheInputAndWritesNothing) {
       if (e.is_regular_file()) before[e.path()] = read_all(e.path());
     // WHEN the command runs
     const std::string args = expand(k.args, d);
-    const RunResult r = run(args);
+    const RunResult r = run_cli(args);
     // THEN it fails with an exit code, says what and where
     const bool code_ok = r.code > 0 && r.code < 128;
     EXPECT_TRUE(code_ok) << "exit " << r.code << " for: snnpilot " << args << "\n" << r.out;
