@@ -10,9 +10,9 @@
      `snnpilot train --set key=value`. -->
 <recipe name="controller">
   <param name="network" value="controller"/>
-  <!-- 200 neurons, not the paper's 130: at 130 the learned part saturates at about half the PID's torque
-       on a 20 deg step, and on slower airframes the rate error then stays over the 35 deg/s fallback
-       limit too long (pipeline/README.md, "Network size") -->
+  <!-- 200 neurons, not the paper's 130: with 130, on a slower airframe the rate error stays over the
+       35 deg/s fallback limit longer than the PID's does; with 200, about as long (pipeline/README.md,
+       "Network size") -->
   <param name="layer_sizes" value="200"/>
   <param name="inputs" value="controller.roll, controller.pitch, controller.yawRate, gyro.x, gyro.y, gyro.z,
                               stateEstimate.pitch, stateEstimate.roll"/>
