@@ -408,8 +408,8 @@ TEST(OnlineDataset, RestoresCountsAndSkipsWhatIsAlreadyStored) {
 }
 
 TEST(OnlineDataset, AGapInAFileStartsANewFlightAndABadPieceIsLeftOut) {
-  // GIVEN flight 1 with 30 samples at 500 Hz, 100 ms lost on the link, 20 more, 1 ms lost, then a lone
-  // sample after another gap (all in one file: chunks of 1000)
+  // GIVEN flight 1 with 30 samples at 500 Hz, 142 ms lost on the link, 20 more, then a lone sample after
+  // another gap (all in one file: chunks of 1000)
   const fs::path dir = fs::temp_directory_path() / ("snnpilot_online_gap_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   trainer::OnlineDataset d(dir.string(), 1000, 2);

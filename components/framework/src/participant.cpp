@@ -74,29 +74,25 @@ Participant::Participant(const DdsConfig& config, DomainParticipantListener* lis
   auto* factory = DomainParticipantFactory::get_instance();
   if (config_.domain_id < 0 || config_.domain_id > 232)
     throw Error("DDS domain " + std::to_string(config_.domain_id) + " is out of range [0, 232]");
+  DomainParticipantQos qos = PARTICIPANT_QOS_DEFAULT;
   if (!config_.profiles_file.empty()) {
     if (config_.participant_profile.empty())
       config_.participant_profile = first_participant_profile(config_.profiles_file);
     load_profiles_once(config_.profiles_file);
-    DomainParticipantQos qos;
     if (factory->get_participant_qos_from_profile(config_.participant_profile, qos) !=
         ReturnCode_t::RETCODE_OK)
       throw Error({config_.profiles_file, 0}, "no participant profile `" + config_.participant_profile +
                                                   "` in this file (the <participant profile_name=...>)");
-    add_weights_flow_controller(qos);
-    participant_ = factory->create_participant(config_.domain_id, qos, listener, mask);
-    if (!participant_)
-      throw Error({config_.profiles_file, 0},
-                  "cannot create a DDS participant with profile `" + config_.participant_profile +
-                      "` on domain " + std::to_string(config_.domain_id) +
-                      " (is the profile name right? with security on: are the certificates valid?)");
-  } else {
-    DomainParticipantQos qos = PARTICIPANT_QOS_DEFAULT;
-    add_weights_flow_controller(qos);
-    participant_ = factory->create_participant(config_.domain_id, qos, listener, mask);
-    if (!participant_)
-      throw Error("cannot create a DDS participant on domain " + std::to_string(config_.domain_id));
   }
+  add_weights_flow_controller(qos);
+  participant_ = factory->create_participant(config_.domain_id, qos, listener, mask);
+  if (!participant_ && !config_.profiles_file.empty())
+    throw Error({config_.profiles_file, 0},
+                "cannot create a DDS participant with profile `" + config_.participant_profile +
+                    "` on domain " + std::to_string(config_.domain_id) +
+                    " (is the profile name right? with security on: are the certificates valid?)");
+  if (!participant_)
+    throw Error("cannot create a DDS participant on domain " + std::to_string(config_.domain_id));
   publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) {

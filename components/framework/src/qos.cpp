@@ -96,8 +96,6 @@ DataReaderQos default_reader_qos(QosProfile p) {
 }
 
 void add_weights_flow_controller(DomainParticipantQos& q) {
-  for (const auto& f : q.flow_controllers())
-    if (f && f->name && std::string(f->name) == kWeightsFlowController) return;
   auto f = std::make_shared<eprosima::fastdds::rtps::FlowControllerDescriptor>();
   f->name = kWeightsFlowController;  // a string literal: the descriptor keeps the pointer
   f->scheduler = eprosima::fastdds::rtps::FlowControllerSchedulerPolicy::FIFO;

@@ -39,6 +39,22 @@ std::vector<std::string_view> split(std::string_view line) {
   }
   return out;
 }
+
+int timestamp_column(const NumericCsv& csv) {
+  const int c = csv.column("timestamp");
+  if (c < 0)
+    throw Error(SourceLocation{csv.path, 1}, "no `timestamp` column (ms): a flight log is a time series");
+  return c;
+}
+
+// Row r's timestamp t does not follow row r-1's prev.
+Error not_increasing(const NumericCsv& csv, std::size_t r, double t, double prev) {
+  return Error(SourceLocation{csv.path, csv.line_of_row[r]},
+               "timestamp " + std::to_string(t) + " ms does not follow line " +
+                   std::to_string(csv.line_of_row[r - 1]) + "'s " + std::to_string(prev) +
+                   " ms: timestamps must increase strictly");
+}
+
 }  // namespace
 
 int NumericCsv::column(const std::string& name) const {
@@ -112,9 +128,7 @@ NumericCsv read_numeric_csv(const std::string& path) {
 }
 
 void check_timestamps(const NumericCsv& csv, const TimestampRule& rule) {
-  const int c = csv.column("timestamp");
-  if (c < 0)
-    throw Error(SourceLocation{csv.path, 1}, "no `timestamp` column (ms): a flight log is a time series");
+  const int c = timestamp_column(csv);
   if (csv.rows.size() < 2)
     throw Error(SourceLocation{csv.path, csv.line_of_row.empty() ? 1 : csv.line_of_row[0]},
                 std::to_string(csv.rows.size()) + " row(s): a flight log needs at least 2");
@@ -124,10 +138,7 @@ void check_timestamps(const NumericCsv& csv, const TimestampRule& rule) {
   std::vector<double> dt(csv.rows.size() - 1);
   for (std::size_t r = 1; r < csv.rows.size(); ++r) {
     dt[r - 1] = t(r) - t(r - 1);
-    if (dt[r - 1] <= 0)
-      throw Error(line(r), "timestamp " + std::to_string(t(r)) + " ms does not follow line " +
-                               std::to_string(csv.line_of_row[r - 1]) + "'s " + std::to_string(t(r - 1)) +
-                               " ms: timestamps must increase strictly");
+    if (dt[r - 1] <= 0) throw not_increasing(csv, r, t(r), t(r - 1));
   }
   std::vector<double> sorted = dt;
   std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
@@ -153,22 +164,14 @@ void check_timestamps(const NumericCsv& csv, const TimestampRule& rule) {
 }
 
 std::vector<NumericCsv> split_at_gaps(const NumericCsv& csv, const TimestampRule& rule) {
-  const int c = csv.column("timestamp");
-  if (c < 0)
-    throw Error(SourceLocation{csv.path, 1}, "no `timestamp` column (ms): a flight log is a time series");
+  const auto c = static_cast<std::size_t>(timestamp_column(csv));
   const double gap = rule.max_step_ratio * (rule.expected_step_ms > 0 ? rule.expected_step_ms : 2.0);
   std::vector<NumericCsv> pieces;
   for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-    const double t = csv.rows[r][static_cast<std::size_t>(c)];
-    if (r > 0) {
-      const double prev = csv.rows[r - 1][static_cast<std::size_t>(c)];
-      if (!(t > prev))
-        throw Error(SourceLocation{csv.path, csv.line_of_row[r]},
-                    "timestamp " + std::to_string(t) + " ms does not follow line " +
-                        std::to_string(csv.line_of_row[r - 1]) + "'s " + std::to_string(prev) +
-                        " ms: timestamps must increase strictly");
-    }
-    if (r == 0 || t - csv.rows[r - 1][static_cast<std::size_t>(c)] > gap) {
+    const double t = csv.rows[r][c];
+    const double prev = r > 0 ? csv.rows[r - 1][c] : 0.0;
+    if (r > 0 && !(t > prev)) throw not_increasing(csv, r, t, prev);
+    if (r == 0 || t - prev > gap) {
       pieces.emplace_back();
       pieces.back().path = csv.path;
       pieces.back().header = csv.header;

@@ -21,13 +21,13 @@ constexpr int kCommandDepth = 16;
 constexpr int kRecordDepth = 15000;  // 30 s at 500 Hz: the longest outage a reader catches up on
 
 /// The weights writer's flow controller, on every participant: a blob goes out in slices of at most
-/// kWeightsFlowBytes every kWeightsFlowPeriodMs (32 MiB/s: a 336 KiB merged network in ≈ 40 ms, the
+/// kWeightsFlowBytes every kWeightsFlowPeriodMs (32 MiB/s: a 336 KiB merged network in 3 periods, the
 /// 64 MiB largest blob in 2 s), so no blob holds the 500 Hz topics back. A profile file's own
 /// `snnpilot.weights` writer (config/dds_two_hosts.xml) replaces it with its own throughput controller.
 constexpr const char* kWeightsFlowController = "snnpilot_weights_flow";
 constexpr int kWeightsFlowBytes = 131072;
 constexpr int kWeightsFlowPeriodMs = 4;
-/// Adds the weights flow controller to a participant's QoS (once).
+/// Adds the weights flow controller to a participant's QoS.
 void add_weights_flow_controller(eprosima::fastdds::dds::DomainParticipantQos& q);
 
 const char* to_string(QosProfile p);
