@@ -144,6 +144,8 @@ std::string net_h(const NetworkParams& p) {
   }
   o << "#define SNN_NET_MAX_N " << maxn << "\n";
   o << "#define SNN_NET_NEURONS " << total << "\n";
+  o << "#define SNN_NET_PRIME_STEPS " << snn::kTakeoffPrimeSteps
+    << " /* take-off priming: steps on the first frame of a flight */\n";
   o << "#define SNN_NET_FLAG_NONFINITE_INPUT 1u  /* an input was NaN/Inf and read as 0 */\n";
   o << "#define SNN_NET_FLAG_NONFINITE_OUTPUT 2u /* an output was NaN/Inf and set to 0 */\n\n";
   o << "/* Inputs, in this order (Crazyflie log names and units):";
@@ -169,6 +171,10 @@ std::string net_h(const NetworkParams& p) {
        "} SnnNetState;\n\n";
   o << "/* Zero state (the start of a flight; the deck calls it whenever thrust is 0). */\n"
        "void snn_net_reset(SnnNetState* st);\n"
+       "/* Take-off priming (snn_runtime's CompiledNetwork::prime): `steps` steps on one input, outputs\n"
+       "   discarded, then the integrator neurons zeroed; the LIF neurons start the flight from their rest\n"
+       "   state on that input. */\n"
+       "void snn_net_prime(SnnNetState* st, const float* in, int steps);\n"
        "/* One 2 ms step, event-driven: only the outgoing weights of neurons that spiked are added. in: the\n"
        "   SNN_NET_N_INPUTS columns above in Crazyflie units; out: torques. Returns the flags. */\n"
        "uint32_t snn_net_step(SnnNetState* st, const float* in, float* out);\n"
@@ -414,7 +420,29 @@ std::string state_accessors(const NetworkParams& p) {
     o << "    case " << l << ":\n      return SNN_NET_L" << l << "_N;\n";
   o << "    default:\n      return 0;\n  }\n}\n\n";
   o << "void snn_net_reset(SnnNetState* st) {\n  unsigned char* b = (unsigned char*)st;\n  size_t k;\n"
-       "  for (k = 0; k < sizeof(*st); ++k) b[k] = 0; /* all-zero bits are 0.0f */\n}\n";
+       "  for (k = 0; k < sizeof(*st); ++k) b[k] = 0; /* all-zero bits are 0.0f */\n}\n\n";
+  o << "void snn_net_prime(SnnNetState* st, const float* in, int steps) {\n"
+       "  float out[SNN_NET_N_OUTPUTS];\n  int t, k, na;\n  (void)k;\n  (void)na;\n"
+       "  for (t = 0; t < steps; ++t) snn_net_step(st, in, out);\n";
+  for (std::size_t l = 0; l < p.layers.size(); ++l) {
+    const auto& L = p.layers[l];
+    if (L.integrator_count() == 0) continue;
+    const std::string s = "st->l" + std::to_string(l) + "_";
+    for (int k = 0; k < L.size();) {  // runs of integrator neurons
+      if (!L.is_integrator(k)) {
+        ++k;
+        continue;
+      }
+      int e = k;
+      while (e < L.size() && L.is_integrator(e)) ++e;
+      o << "  for (k = " << k << "; k < " << e << "; ++k) " << s << "i[k] = " << s << "v[k] = " << s
+        << "s[k] = 0.0f;\n";
+      k = e;
+    }
+    o << "  na = 0;\n  for (k = 0; k < SNN_NET_L" << l << "_N; ++k)\n    if (" << s << "s[k] != 0.0f) " << s
+      << "active[na++] = (uint16_t)k;\n  " << s << "n_active = (uint16_t)na;\n";
+  }
+  o << "}\n";
   return o.str();
 }
 
@@ -654,10 +682,12 @@ std::string deck_h(const NetworkParams& p) {
        "  uint32_t resets;    /* frames with thrust 0 (network state reset, zero reply) */\n"
        "  uint32_t saturated; /* replies where a value was clamped to the int16 range */\n"
        "  uint32_t flagged;   /* steps with a non-finite input or output */\n"
+       "  uint8_t primed;     /* 0 until the first frame of a flight has primed the network */\n"
        "} SnnDeck;\n\n";
   o << "void snn_deck_init(SnnDeck* d);\n"
        "/* One Crazyflie frame -> the reply. thrust 0 (or below): reset the network, reply zeros. Otherwise\n"
-       "   one network step; torque x/y = network output minus the integrator neurons' share, integral x/y "
+       "   one network step, the first of a flight after snn_net_prime() on the same frame; torque x/y = "
+       "network output minus the integrator neurons' share, integral x/y "
        "=\n"
        "   that share (torque + integral = the network's output), torque z = the yaw output; no integrator\n"
        "   neurons: integral = 0;\n"
@@ -704,6 +734,7 @@ void snn_deck_handle_frame(SnnDeck* d, const SnnDeckCfFrame* f, SnnDeckReplyFram
   r->torque_x = r->torque_y = r->torque_z = r->integral_x = r->integral_y = 0;
   if (!(f->thrust > 0.0f)) { /* motors off: start the next flight from a zero state, as the PIDs do */
     snn_net_reset(&d->net);
+    d->primed = 0;
     ++d->resets;
     return;
   }
@@ -711,7 +742,11 @@ void snn_deck_handle_frame(SnnDeck* d, const SnnDeckCfFrame* f, SnnDeckReplyFram
   int k = 0;
   for (const auto& c : p.spec().inputs)
     o << "  in[" << k++ << "] = f->" << frame_field(c.name) << "; /* " << c.name << " */\n";
-  o << R"(  if (snn_net_step(&d->net, in, out) != 0) ++d->flagged;
+  o << R"(  if (!d->primed) { /* take-off: start from the LIF rest state on this frame */
+    snn_net_prime(&d->net, in, SNN_NET_PRIME_STEPS);
+    d->primed = 1;
+  }
+  if (snn_net_step(&d->net, in, out) != 0) ++d->flagged;
   r->torque_x = snn_deck_to_i16(out[0] - d->net.integral[0], &d->saturated);
   r->torque_y = snn_deck_to_i16(out[1] - d->net.integral[1], &d->saturated);
   r->torque_z = snn_deck_to_i16(out[2], &d->saturated); /* no integral z in the frame: all of it */
@@ -940,6 +975,15 @@ std::string readme(const NetworkParams& p, const GenerateOptions& opt) {
        "frame (`0x9A`, thrust, roll/pitch setpoint, yaw-rate setpoint, gyro x/y/z, acc x/y/z, checksum;\n"
        "`deck_uart.h`), the deck answers at once with 12 bytes: int16 torque x/y/z and integral x/y.\n\n"
        "- thrust 0: the network state is reset and the reply is all zeros.\n"
+       "- the first frame with thrust after a reset (a take-off) first primes the network: "
+    << snn::kTakeoffPrimeSteps
+    << " steps on that\n"
+       "  frame, then the integrator neurons zeroed, so the flight starts from the rest state of the LIF "
+       "neurons and\n"
+       "  not from the zero state, from which a network answers 10-30 ms late. That frame's reply takes "
+       "about\n"
+    << snn::kTakeoffPrimeSteps
+    << " steps' time (the instruction count per step is in the report).\n"
        "- torque x/y = network output minus the integral term, torque z = the yaw output; integral x/y = the "
        "readout share of the\n"
        "  integrator neurons of the last layer for roll/pitch ("

@@ -255,6 +255,28 @@ NetworkState CompiledNetwork::make_state() const {
   return s;
 }
 
+void CompiledNetwork::clear_integrators(NetworkState& s) const noexcept {
+  for (std::size_t l = 0; l < layers_.size() && l < s.layers.size(); ++l) {
+    const LifLayerParams& lp = params_.layers[l];
+    LifLayerState& ls = s.layers[l];
+    bool any = false;
+    for (int k = 0; k < ls.size(); ++k)
+      if (lp.is_integrator(k)) {
+        ls.i[k] = ls.v[k] = ls.s[k] = 0.0f;
+        any = true;
+      }
+    if (any) ls.sync_active();
+  }
+}
+
+void CompiledNetwork::prime(NetworkState& s, std::span<const float> input, std::span<float> output,
+                            int steps) const noexcept {
+  const ActivityTotals kept = s.totals;
+  for (int k = 0; k < steps; ++k) step_event(s, input, output);
+  clear_integrators(s);
+  s.totals = kept;
+}
+
 bool CompiledNetwork::fits(const NetworkState& s) const noexcept {
   if (s.layers.size() != layers_.size() || s.acc.size() != layers_.size()) return false;
   for (std::size_t l = 0; l < layers_.size(); ++l) {

@@ -172,7 +172,8 @@ TEST(DeployTeensy, GeneratedStepEqualsRuntimeOn10000RecordedSteps) {
 }
 
 TEST(DeployTeensy, DeckAnswersEachFrameSplitsTheIntegralAndResetsAtZeroThrust) {
-  // GIVEN the generated deck logic and a flight whose thrust is 0 for 100 steps in the middle
+  // GIVEN the generated deck logic and a flight whose thrust is 0 for 100 steps in the middle (two
+  // take-offs, each primed)
   const auto p = realistic_merged(2);
   ASSERT_EQ(p.layers.back().integrator_count(), 10);
   auto flight = recorded_flight(1500);
@@ -185,6 +186,7 @@ TEST(DeployTeensy, DeckAnswersEachFrameSplitsTheIntegralAndResetsAtZeroThrust) {
   const auto& last = p.layers.back();
   // WHEN every step's frame goes in byte by byte (with a garbage byte before each)
   int replies = 0, wrong = 0, zero_replies = 0, integral_nonzero = 0;
+  bool primed = false;
   for (const auto& row : flight) {
     SnnDeckCfFrame f{row.controller_actuatorThrust,
                      row.controller_roll,
@@ -208,6 +210,8 @@ TEST(DeployTeensy, DeckAnswersEachFrameSplitsTheIntegralAndResetsAtZeroThrust) {
     SnnDeckReplyFrame want{};
     if (f.thrust > 0) {
       float out[3];
+      if (!primed) net->prime(st, network_input(row), out, snn::kTakeoffPrimeSteps);  // a take-off
+      primed = true;
       net->step_event(st, network_input(row), out);
       float integ[3] = {0, 0, 0};
       for (int k = 0; k < last.size(); ++k)
@@ -218,6 +222,7 @@ TEST(DeployTeensy, DeckAnswersEachFrameSplitsTheIntegralAndResetsAtZeroThrust) {
               to_i16(integ[1])};
     } else {
       st.reset();
+      primed = false;
       ++zero_replies;
     }
     integral_nonzero += r.integral_x != 0 || r.integral_y != 0;

@@ -116,6 +116,10 @@ TEST(SnnControllers, MergedNetworkFliesLikeTheSplitPairItWasMergedFrom) {
   const auto ep = test::tuned(NetworkKind::estimator, 11), cp = test::tuned(NetworkKind::controller, 12);
   SplitSnnController split(snn::CompiledNetwork::compile(ep), snn::CompiledNetwork::compile(cp));
   MergedSnnController merged(snn::CompiledNetwork::compile(snn::merge(ep, cp)));
+  // (without take-off priming: the merged network primes as one, the pair stage by stage)
+  split.estimator().stage().set_prime_steps(0);
+  split.controller().stage().set_prime_steps(0);
+  merged.stage().set_prime_steps(0);
   // WHEN both fly the same 3000 random steps
   snn::Rng rng(5);
   int agree = 0, spiking = 0;
@@ -162,6 +166,38 @@ TEST(SnnControllers, ThrustZeroResetsTheNetworkAndCommandsZeroTorque) {
     ASSERT_EQ(a.roll, b.roll) << t;
     ASSERT_EQ(a.yaw, b.yaw) << t;
   }
+}
+
+TEST(SnnControllers, TheFirstStepOfAFlightPrimesTheNetworkOnItsInput) {
+  // GIVEN a merged controller, and its network stepped by hand from the zero state
+  const auto n = net(NetworkKind::merged, 21);
+  MergedSnnController primed(n), cold(n);
+  cold.stage().set_prime_steps(0);
+  snn::Rng rng(3);
+  const Imu imu = imu_at(0, rng);
+  const AttitudeSetpoint sp = setpoint_at(0, rng);
+  std::vector<float> x(static_cast<std::size_t>(n->n_inputs())), y(static_cast<std::size_t>(n->n_outputs()));
+  primed.stage().binding().gather(imu, sp, nullptr, x);
+  snn::NetworkState st = n->make_state();
+  for (int k = 0; k < snn::kTakeoffPrimeSteps; ++k) n->step_event(st, x, y);
+  n->clear_integrators(st);
+  n->step_event(st, x, y);
+  TorqueCommand by_hand;
+  primed.stage().binding().scatter(y, &by_hand, nullptr);
+  // WHEN the controllers take their first step
+  const TorqueCommand a = primed.step(imu, sp), c = cold.step(imu, sp);
+  // THEN the primed one commands what the primed-by-hand network outputs, the unprimed one does not,
+  // and only the flight's step is counted
+  EXPECT_FLOAT_EQ(a.roll, by_hand.roll);
+  EXPECT_FLOAT_EQ(a.pitch, by_hand.pitch);
+  EXPECT_FLOAT_EQ(a.yaw, by_hand.yaw);
+  EXPECT_NE(c.roll, a.roll);
+  EXPECT_EQ(primed.stage().totals().steps, 1u);
+  EXPECT_TRUE(primed.stage().primed());
+  // AND thrust 0 makes the next flight prime again
+  primed.step(imu_at(1, rng), setpoint_at(1, rng, 0.0f));
+  EXPECT_FALSE(primed.stage().primed());
+  EXPECT_FLOAT_EQ(primed.step(imu, sp).roll, by_hand.roll);
 }
 
 TEST(SnnControllers, SplitThrustZeroResetsBothNetworks) {

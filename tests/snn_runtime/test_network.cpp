@@ -153,6 +153,49 @@ TEST(Network, ResetReturnsToTheInitialTrajectory) {
   }
 }
 
+TEST(Network, PrimeStepsItsInputThenClearsOnlyTheIntegrators) {
+  // GIVEN a merged network (10 integrator neurons in its controller layer), one constant input, and a
+  // copy of its state stepped by hand on that input
+  auto net = CompiledNetwork::compile(tuned_params(NetworkKind::merged));
+  Rng rng(5);
+  const Vector in = synthetic_inputs(NetworkKind::merged, 1, rng).col(0);
+  Vector y(net->n_outputs());
+  NetworkState primed = net->make_state(), by_hand = net->make_state();
+  constexpr int kSteps = 40;
+  for (int t = 0; t < kSteps; ++t) net->step_event(by_hand, in_span(in), out_span(y));
+  // WHEN the network is primed for as many steps
+  net->prime(primed, in_span(in), out_span(y), kSteps);
+  // THEN the LIF neurons hold the stepped state, the integrators are zero, and no step was counted
+  int integrators = 0, lif_nonzero = 0;
+  for (std::size_t l = 0; l < primed.layers.size(); ++l) {
+    const LifLayerState &p = primed.layers[l], &h = by_hand.layers[l];
+    int spikes = 0;
+    for (int k = 0; k < p.size(); ++k) {
+      spikes += p.s[k] != 0.0f;
+      if (net->params().layers[l].is_integrator(k)) {
+        ++integrators;
+        EXPECT_EQ(p.i[k], 0.0f);
+        EXPECT_EQ(p.v[k], 0.0f);
+        EXPECT_EQ(p.s[k], 0.0f);
+      } else {
+        ASSERT_EQ(p.v[k], h.v[k]) << l << " " << k;
+        ASSERT_EQ(p.i[k], h.i[k]) << l << " " << k;
+        lif_nonzero += p.v[k] != 0.0f;
+      }
+    }
+    EXPECT_EQ(p.n_active, spikes) << "active list in step with the spikes, layer " << l;
+  }
+  EXPECT_EQ(integrators, 10);
+  EXPECT_GT(lif_nonzero, 0);
+  EXPECT_EQ(primed.totals.steps, 0u);
+  // AND a hand-stepped integrator was not zero, so the clearing did something
+  bool integrated = false;
+  const auto& last = by_hand.layers.back();
+  for (int k = 0; k < last.size(); ++k)
+    integrated |= net->params().layers.back().is_integrator(k) && (last.v[k] != 0.0f || last.i[k] != 0.0f);
+  EXPECT_TRUE(integrated);
+}
+
 TEST(Network, OutputsAreInCrazyflieUnits) {
   // GIVEN a controller whose readout is all zero except one weight of 1 from neuron 0 to the roll output
   NetworkParams p = tuned_params(NetworkKind::controller);

@@ -109,13 +109,17 @@ snn::Matrix run_open_loop(const snn::CompiledNetwork& net, const std::vector<Tra
   snn::NetworkState st = net.make_state();
   std::vector<float> x(static_cast<std::size_t>(net.n_inputs())),
       y(static_cast<std::size_t>(net.n_outputs()));
+  bool primed = false;
   for (std::size_t t = 0; t < rows.size(); ++t) {
     if (!(rows[t].controller_actuatorThrust > 0.0f)) {  // the deck: motors off → reset, reply 0
       st.reset();
+      primed = false;
       continue;
     }
     for (std::size_t k = 0; k < x.size(); ++k)
       x[k] = in(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(t));
+    if (!primed) net.prime(st, x, y, snn::kTakeoffPrimeSteps);  // take-off, as snn_control's stages
+    primed = true;
     net.step_event(st, x, y);
     for (std::size_t k = 0; k < y.size(); ++k)
       out(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(t)) = y[k];

@@ -38,8 +38,12 @@ SnnStage::SnnStage(std::shared_ptr<const snn::CompiledNetwork> network, snn::Ste
 
 std::uint32_t SnnStage::step(const Imu& imu, const AttitudeSetpoint& sp,
                              const AttitudeEstimate* est) noexcept {
-  const auto t0 = std::chrono::steady_clock::now();
   binding_.gather(imu, sp, est, x_);
+  if (!primed_) {  // outside the step's timing
+    runner_.prime(x_, y_, prime_steps_);
+    primed_ = true;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
   const std::uint32_t flags = runner_.step(x_, y_);
   const std::int64_t ns =
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();

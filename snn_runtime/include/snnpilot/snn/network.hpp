@@ -136,6 +136,11 @@ struct CompiledLayer {
   AlignedFloats alpha_i, alpha_v, theta, hard, soft, floor;
 };
 
+/// Steps of take-off priming (CompiledNetwork::prime); snn_control's stages, replay and
+/// the generated deck prime with it: 0.5 s at 500 Hz, long enough for a trained
+/// network's LIF state to settle on a constant input.
+inline constexpr int kTakeoffPrimeSteps = 250;
+
 /// Immutable inference form of a NetworkParams. Build with compile(); share as shared_ptr<const>.
 class CompiledNetwork {
  public:
@@ -162,6 +167,14 @@ class CompiledNetwork {
   /// per-presynaptic-neuron weights, vectorised). Same results as step_dense.
   std::uint32_t step_event(NetworkState& state, std::span<const float> input,
                            std::span<float> output) const noexcept;
+  /// Zeroes the current, membrane and spike of every integrator neuron (the LIF neurons keep theirs).
+  void clear_integrators(NetworkState& state) const noexcept;
+  /// Take-off priming: `steps` event-driven steps on one input (outputs discarded), then the integrators
+  /// cleared, so that the LIF neurons start a flight from their rest state on that input, as on a drone
+  /// whose network ran on the ground before take-off, and the integrators from zero, as the PID's
+  /// integrals do. The activity totals do not count these steps. Never throws or allocates.
+  void prime(NetworkState& state, std::span<const float> input, std::span<float> output,
+             int steps) const noexcept;
 
  private:
   explicit CompiledNetwork(NetworkParams params);

@@ -22,6 +22,13 @@ class NetworkRunner {
                                     : net->step_dense(state_, input, output);
   }
 
+  /// Take-off priming (CompiledNetwork::prime) with the current parameter set.
+  void prime(std::span<const float> input, std::span<float> output, int steps) noexcept {
+    slot_.acquire()->prime(state_, input, output, steps);
+  }
+  /// The integrator neurons back to zero (CompiledNetwork::clear_integrators).
+  void clear_integrators() noexcept { slot_.acquire()->clear_integrators(state_); }
+
   /// Replaces the parameter set between two steps (any thread). Throws ShapeError, changing nothing,
   /// when the shapes differ from the running set (the state would not fit).
   void swap(std::shared_ptr<const CompiledNetwork> next) {

@@ -8,9 +8,13 @@
 //   SplitSnnController   SnnEstimator then SnnAttitudeController in the same step (a Controller)
 //
 // Thrust 0 (motors off) resets the network state, as the Teensy deck does, and commands zero torque
-// without stepping the network. A non-finite input is read as 0 by the runtime and the command is
-// flagged kTorqueStaleInput; torques are clamped to the int16 mixer range (flagged kTorqueSaturated).
-// step() never throws or allocates.
+// without stepping the network. The first step after a reset (a take-off) primes the network on that
+// step's input (snn::CompiledNetwork::prime: kTakeoffPrimeSteps steps, then the integrators cleared), so
+// a flight starts from the LIF rest state and not from the zero state, from which a network answers
+// 10-30 ms late. Each stage primes on its own input, as the components do over DDS: the split pair's
+// controller on the primed estimator's first estimate. A non-finite input is read as 0 by the runtime
+// and the command is flagged kTorqueStaleInput; torques are clamped to the int16 mixer range (flagged
+// kTorqueSaturated). step() never throws or allocates.
 #pragma once
 
 #include <atomic>
@@ -56,8 +60,15 @@ class SnnStage {
   void scatter(TorqueCommand* torque, AttitudeEstimate* estimate) const noexcept {
     binding_.scatter(y_, torque, estimate);
   }
-  /// Back to the zero state (membranes, currents, spikes); keeps the totals.
-  void reset() noexcept { runner_.reset(); }
+  /// Back to the zero state (membranes, currents, spikes); keeps the totals. The next step primes.
+  void reset() noexcept {
+    runner_.reset();
+    primed_ = false;
+  }
+  /// Steps of take-off priming on the first step after a reset (0: none, the zero state flies).
+  void set_prime_steps(int steps) noexcept { prime_steps_ = steps > 0 ? steps : 0; }
+  int prime_steps() const noexcept { return prime_steps_; }
+  bool primed() const noexcept { return primed_; }
 
   /// Replaces the parameter set between two steps (any thread; the step pins one set from start to
   /// end). Throws snn::ShapeError, changing nothing, for another kind or other shapes.
@@ -86,6 +97,8 @@ class SnnStage {
   ColumnBinding binding_;
   std::vector<float> x_, y_;
   StepTiming timing_;
+  int prime_steps_ = snn::kTakeoffPrimeSteps;
+  bool primed_ = false;
 };
 
 /// Loads and checks a .snnw file for a stage of `kind`; throws Error naming the file, the problems and
