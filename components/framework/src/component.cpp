@@ -89,11 +89,13 @@ Transition Component::configure(ComponentContext context) {
         make_writer(resolve_topic("status"), QosProfile::Status,
                     participant().topic<snnpilot::msg::ComponentStatusPubSubType>(resolve_topic("status")));
     executor_.start();
+    bulk_.start();
     executor_.add_timer(kStatusPeriod, [this] { publish_status(); });
     on_configure();
   } catch (const std::exception& e) {
     // Undo what was made so a later configure starts clean; say why on status and in the log.
     report_error(std::string("configure failed: ") + e.what());
+    bulk_.stop();
     destroy_entities();
     executor_.stop();
     return Transition::failure(e.what());
@@ -119,7 +121,7 @@ Transition Component::activate() {
   for (auto& r : readers_) {
     if (r->keep_until_active) {
       ReaderEntry* e = r.get();
-      executor_.post([e] { e->drain(e->reader); });
+      (e->taker ? *e->taker : executor_).post([e] { e->drain(e->reader); });
     }
   }
   return Transition::success();
@@ -157,6 +159,7 @@ void Component::shutdown() {
   }
   state_.store(snnpilot::msg::FINALIZED);
   if (status_writer_) publish_status();
+  bulk_.stop();
   executor_.stop();
   destroy_entities();
 }

@@ -139,7 +139,7 @@ void SnnComponent::subscribe_weights_once() {
   weights_subscribed_ = true;
   try {
     create_subscription<msg::WeightBlob>("weights", QosProfile::Weights,
-                                         [this](const msg::WeightBlob& m) { on_weights(m); });
+                                         [this](msg::WeightBlob& m) { on_weights(m); });
   } catch (const std::exception& e) {
     // e.g. DDS Security permissions without `weights`: keep flying the model file, say why.
     report_error(std::string("no hot reload: ") + e.what());
@@ -369,10 +369,11 @@ void SnnComponent::flush_status() {
 
 // ---- weights ------------------------------------------------------------------------------------------
 
-void SnnComponent::on_weights(const msg::WeightBlob& m) {
-  // Only a copy on the executor; the checks run on the validation thread.
+void SnnComponent::on_weights(msg::WeightBlob& m) {
+  // Only a move on the executor (the framework took the sample on its bulk thread); the checks run on
+  // the validation thread.
   Job j;
-  j.bytes = m.data();
+  j.bytes = std::move(m.data());
   j.kind = m.kind();
   j.version = m.version();
   j.stamp_ns = m.stamp_ns();

@@ -166,11 +166,15 @@ class Component {
   template <class T>
   Publisher<T> create_publisher(const std::string& topic, QosProfile qos);
 
+  /// The callback gets the sample itself (it may move from it: a 64 MB blob need not be copied). Samples of
+  /// the weights profile are taken (deserialised) on a thread of their own, not on the DDS thread that
+  /// delivers the streams nor on the component's, and then handed to the callback on the component's
+  /// thread, so that taking a large blob delays no control step.
   template <class T>
-  void create_subscription(const std::string& topic, std::function<void(const T&)> callback,
+  void create_subscription(const std::string& topic, std::function<void(T&)> callback,
                            SubscribeOptions options = {});
   template <class T>
-  void create_subscription(const std::string& topic, QosProfile qos, std::function<void(const T&)> callback) {
+  void create_subscription(const std::string& topic, QosProfile qos, std::function<void(T&)> callback) {
     SubscribeOptions o;
     o.qos = qos;
     create_subscription<T>(topic, std::move(callback), std::move(o));
@@ -223,6 +227,7 @@ class Component {
   ComponentContext context_;
   std::atomic<LifecycleState> state_{snnpilot::msg::UNCONFIGURED};
   Executor executor_;
+  Executor bulk_;  // takes the weights profile's samples (ReaderEntry::taker)
   std::vector<eprosima::fastdds::dds::DataWriter*> writers_;
   std::vector<std::unique_ptr<ReaderEntry>> readers_;
   eprosima::fastdds::dds::DataWriter* status_writer_ = nullptr;
@@ -268,7 +273,15 @@ struct Component::ReaderEntry : public eprosima::fastdds::dds::DataReaderListene
   bool one_writer = false;
   std::atomic<int> writers{0};
 
-  void on_data_available(eprosima::fastdds::dds::DataReader* r) override { drain(r); }
+  /// Where samples are taken: null = on the delivering DDS thread; else this executor (bulk samples).
+  Executor* taker = nullptr;
+
+  void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
+    if (taker)
+      taker->post([this, r] { drain(r); });
+    else
+      drain(r);
+  }
   void on_subscription_matched(eprosima::fastdds::dds::DataReader* r,
                                const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override;
 };
@@ -336,7 +349,7 @@ Publisher<T> Component::create_publisher(const std::string& topic, QosProfile qo
 }
 
 template <class T>
-void Component::create_subscription(const std::string& topic, std::function<void(const T&)> callback,
+void Component::create_subscription(const std::string& topic, std::function<void(T&)> callback,
                                     SubscribeOptions options) {
   using PST = typename PubSubTypeOf<T>::type;
   const std::string dds_name = resolve_topic(topic);
@@ -348,6 +361,7 @@ void Component::create_subscription(const std::string& topic, std::function<void
   entry->keep_until_active = options.qos == QosProfile::Weights || options.qos == QosProfile::Status ||
                              options.qos == QosProfile::Record;
   entry->one_writer = !entry->keep_until_active && !options.many_writers;
+  if (options.qos == QosProfile::Weights) entry->taker = &bulk_;
   ReaderEntry* e = entry.get();
   if (options.inline_dispatch && !entry->keep_until_active) {
     entry->drain = [this, e, cb = std::move(callback)](eprosima::fastdds::dds::DataReader* r) {

@@ -95,7 +95,7 @@ class SnnComponent : public framework::Component {
   void on_imu(const msg::Imu& m);
   void on_setpoint(const msg::AttitudeSetpoint& m);
   void on_attitude(const msg::AttitudeEstimate& m);
-  void on_weights(const msg::WeightBlob& m);
+  void on_weights(msg::WeightBlob& m);
   void subscribe_weights_once();
   void publish_flying(std::vector<std::uint8_t> bytes, std::uint64_t version, const std::string& name);
   /// The answer to the blob of `blob_stamp_ns` / `version` (the message's) on `weights_verdict`.
