@@ -133,6 +133,43 @@ TEST_F(FrameworkTest, LateJoinerGetsOnlyTheNewestWeightBlob) {
   tx.shutdown();
 }
 
+TEST_F(FrameworkTest, AWeightBlobBeyondTheIdlBoundIsRefusedByThePublisherAndDroppedByTheReader) {
+  // GIVEN a weights reader, a framework writer and a bare Fast DDS writer on its topic (WeightBlob.data is
+  // bounded at WEIGHT_BLOB_MAX_BYTES, which neither the generated code nor Fast DDS checks)
+  Sender<msg::WeightBlob> tx(QosProfile::Weights);
+  Collector<msg::WeightBlob> rx(QosProfile::Weights);
+  ASSERT_TRUE(rx.configure(ctx("snn")).ok);
+  ASSERT_TRUE(rx.activate().ok);
+  ASSERT_TRUE(tx.configure(ctx("trainer")).ok);
+  ASSERT_TRUE(tx.activate().ok);
+  auto* raw = participant_->publisher()->create_datawriter(
+      participant_->topic<msg::WeightBlobPubSubType>(tx.pub.topic()),
+      participant_->writer_qos(QosProfile::Weights));
+  ASSERT_NE(raw, nullptr);
+  const auto blob = [](std::uint64_t v, std::size_t n) {
+    msg::WeightBlob b;
+    b.version(v);
+    b.data(std::vector<std::uint8_t>(n, static_cast<std::uint8_t>(v)));
+    return b;
+  };
+  // WHEN the framework writer is given a blob one byte over the bound THEN it refuses it, saying why
+  EXPECT_FALSE(tx.send(blob(1, msg::WEIGHT_BLOB_MAX_BYTES + 1u)));
+  EXPECT_EQ(tx.error_count(), 1u);
+  // WHEN the bare writer sends one at the bound, then one a byte over it
+  msg::WeightBlob at = blob(2, msg::WEIGHT_BLOB_MAX_BYTES), over = blob(3, msg::WEIGHT_BLOB_MAX_BYTES + 1u);
+  ASSERT_TRUE(raw->write(&at));
+  ASSERT_TRUE(eventually([&] { return rx.count() == 1; }, 20s));
+  ASSERT_TRUE(raw->write(&over));
+  // THEN the one at the bound arrived whole, the one over it is dropped and reported by the reader
+  ASSERT_TRUE(eventually([&] { return rx.error_count() >= 1; }, 20s));
+  EXPECT_EQ(rx.count(), 1u);
+  EXPECT_EQ(rx.got()[0].data().size(), msg::WEIGHT_BLOB_MAX_BYTES);
+  EXPECT_EQ(rx.got()[0].version(), 2u);
+  participant_->publisher()->delete_datawriter(raw);
+  rx.shutdown();
+  tx.shutdown();
+}
+
 TEST_F(FrameworkTest, StateTopicSampleArrivingBeforeActivationIsDeliveredOnActivation) {
   // GIVEN a blob already published, and a subscriber configured (so it matches and receives) but not active
   Sender<msg::WeightBlob> tx(QosProfile::Weights);

@@ -133,6 +133,7 @@ DataWriterQos Participant::writer_qos(QosProfile p) {
         ReturnCode_t::RETCODE_OK)
       q = from_xml;
   }
+  if (p == QosProfile::Weights) bounded_blob_memory(q);
   return q;
 }
 
@@ -144,6 +145,7 @@ DataReaderQos Participant::reader_qos(QosProfile p) {
         ReturnCode_t::RETCODE_OK)
       q = from_xml;
   }
+  if (p == QosProfile::Weights) bounded_blob_memory(q);
   return q;
 }
 

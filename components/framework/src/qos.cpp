@@ -85,6 +85,7 @@ DataWriterQos default_writer_qos(QosProfile p) {
     // weights flow controller), so it never holds up a 500 Hz writer.
     q.publish_mode().kind = ASYNCHRONOUS_PUBLISH_MODE;
     q.publish_mode().flow_controller_name = kWeightsFlowController;
+    bounded_blob_memory(q);
   }
   return q;
 }
@@ -92,7 +93,18 @@ DataWriterQos default_writer_qos(QosProfile p) {
 DataReaderQos default_reader_qos(QosProfile p) {
   DataReaderQos q = DATAREADER_QOS_DEFAULT;
   fill(q, p);
+  if (p == QosProfile::Weights) bounded_blob_memory(q);
   return q;
+}
+
+void bounded_blob_memory(DataWriterQos& q) {
+  q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
+  q.data_sharing().off();
+}
+
+void bounded_blob_memory(DataReaderQos& q) {
+  q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
+  q.data_sharing().off();
 }
 
 void add_weights_flow_controller(DomainParticipantQos& q) {

@@ -289,6 +289,10 @@ struct Component::ReaderEntry : public eprosima::fastdds::dds::DataReaderListene
 template <class T>
 bool Publisher<T>::publish(const T& msg) {
   if (!writer_ || !owner_->active()) return false;
+  if (const char* why = beyond_bounds(msg)) {
+    owner_->report_error("publishing on `" + topic_ + "`: refused, " + why);
+    return false;
+  }
   bool written = false;
   try {
     written = writer_->write(const_cast<T*>(&msg));
@@ -393,6 +397,10 @@ void Component::create_subscription(const std::string& topic, std::function<void
       auto sample = std::make_shared<T>();
       if (r->take_next_sample(sample.get(), &info) != ReturnCode_t::RETCODE_OK) break;
       if (!info.valid_data) continue;
+      if (const char* why = beyond_bounds(*sample)) {
+        report_error("`" + e->topic + "`: a sample was dropped, " + why);
+        continue;
+      }
       received_.fetch_add(1);
       e->last_sample_ns.store(steady_ns());
       if (!active()) continue;  // an inactive component does not react

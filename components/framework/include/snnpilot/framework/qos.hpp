@@ -38,6 +38,10 @@ QosProfile qos_from_string(const std::string& s);
 /// <data_writer profile_name="snnpilot.sensor"> / <data_reader profile_name="snnpilot.sensor"> etc.
 eprosima::fastdds::dds::DataWriterQos default_writer_qos(QosProfile p);
 eprosima::fastdds::dds::DataReaderQos default_reader_qos(QosProfile p);
+/// The weights profile's memory for the bounded WeightBlob (idl/WeightBlob.idl): history reserved as
+/// samples come, data-sharing off. Participant applies it after any profile XML too.
+void bounded_blob_memory(eprosima::fastdds::dds::DataWriterQos& q);
+void bounded_blob_memory(eprosima::fastdds::dds::DataReaderQos& q);
 
 /// Name of the XML profile that overrides `p` ("snnpilot.sensor").
 std::string xml_profile_name(QosProfile p);

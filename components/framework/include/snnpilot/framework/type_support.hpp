@@ -32,4 +32,17 @@ SNNPILOT_TOPIC_TYPE(WeightVerdict)
 SNNPILOT_TOPIC_TYPE(ComponentStatus)
 #undef SNNPILOT_TOPIC_TYPE
 
+/// Whether a sample keeps its IDL sequence bounds. Neither fastddsgen 2.3's generated code nor the RTPS
+/// layer checks them, so the framework does: a publisher refuses a sample beyond them and a reader drops
+/// one (both reported as errors). Empty: no bound to check.
+template <class T>
+const char* beyond_bounds(const T&) {
+  return nullptr;
+}
+inline const char* beyond_bounds(const ::snnpilot::msg::WeightBlob& b) {
+  return b.data().size() > ::snnpilot::msg::WEIGHT_BLOB_MAX_BYTES
+             ? "WeightBlob.data is larger than WEIGHT_BLOB_MAX_BYTES (64 MiB, idl/WeightBlob.idl)"
+             : nullptr;
+}
+
 }  // namespace snnpilot::framework
