@@ -54,6 +54,15 @@ inline CLI::Validator whole_upto(std::uint64_t hi) {
 /// Model versions and seeds: at most 2^53 (exact in a double, so JSON and status values carry them).
 inline constexpr std::uint64_t kMaxVersionOrSeed = 1ull << 53;
 
+/// `--prime-steps`: take-off priming of the flown networks (docs/method.md, "Take-off priming").
+inline void add_prime_steps_option(CLI::App* cmd, int& steps) {
+  cmd->add_option("--prime-steps", steps,
+                  "steps each network is primed on a flight's first input, its integrators then zeroed "
+                  "(docs/method.md \"Take-off priming\"); 0 flies it from the zero state")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+}
+
 /// Refuses an output that would replace or sit inside what the command reads: `out` (given as
 /// `out_option`) must not be the same path as any input, nor a folder holding one, nor inside an input
 /// folder. Paths are compared after resolving `.`, `..` and links, so `./a.snnw` and `a.snnw` are the same.

@@ -42,6 +42,7 @@ struct FlightOptions {
   std::string json;
   std::string disturbance = "off";
   std::string shadow_integral = "held";
+  int prime_steps = snn::kTakeoffPrimeSteps;
 };
 
 void add_flight_options(CLI::App* cmd, FlightOptions& o, const std::string& default_disturbance) {
@@ -55,6 +56,7 @@ void add_flight_options(CLI::App* cmd, FlightOptions& o, const std::string& defa
   cmd->add_option("--estimator", o.estimator,
                   "estimator network weights (.snnw) for --controller split, or `expert` (the complementary "
                   "filter feeds the controller network)");
+  cli::add_prime_steps_option(cmd, o.prime_steps);
   cmd->add_option("--seed", o.seed, "seed of sensor noise, biases, pilot and disturbances")
       ->check(cli::whole_upto(cli::kMaxVersionOrSeed))
       ->each([&o](const std::string&) { o.seed_given = true; });
@@ -79,7 +81,7 @@ void add_flight_options(CLI::App* cmd, FlightOptions& o, const std::string& defa
 }
 
 std::unique_ptr<Controller> make_controller(const FlightOptions& o) {
-  return pipeline::make_controller({o.controller, o.model, o.estimator});
+  return pipeline::make_controller({o.controller, o.model, o.estimator, o.prime_steps});
 }
 
 pipeline::SimSetup sim_setup(const FlightOptions& o) {

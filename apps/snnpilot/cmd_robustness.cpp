@@ -26,10 +26,11 @@ struct RobustnessCli {
   std::uint64_t seed = 30001;
   std::vector<std::string> conditions;
   std::string markdown, json, shadow_integral = "held";
+  int prime_steps = snn::kTakeoffPrimeSteps;
 };
 
 void run(const RobustnessCli& c) {
-  auto network = pipeline::make_controller({c.controller, c.model, c.estimator});
+  auto network = pipeline::make_controller({c.controller, c.model, c.estimator, c.prime_steps});
   pipeline::RobustnessOptions o;
   o.runs = c.runs;
   o.base_seed = c.seed;
@@ -67,6 +68,7 @@ SNNPILOT_CLI_COMMANDS(56, "robustness", [](CLI::App& root) {
       ->capture_default_str();
   s->add_option("--model", c->model, "the merged network, or the controller network for split")->required();
   s->add_option("--estimator", c->estimator, "split: the estimator network, or `expert` (the filter)");
+  cli::add_prime_steps_option(s, c->prime_steps);
   s->add_option("--runs", c->runs, "runs per condition and controller")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();

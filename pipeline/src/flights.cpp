@@ -83,7 +83,29 @@ commander::DisturbanceParams disturbance_from(const std::string& mode) {
   throw Error("disturbance `" + mode + "` is unknown; use off, paper or firmware (docs/method.md §6)");
 }
 
+namespace {
+/// Calls f(label, stage) for each SNN stage of a controller.
+template <class F>
+void for_each_stage(Controller& c, F&& f) {
+  if (auto* m = dynamic_cast<snn_control::MergedSnnController*>(&c)) f("merged", m->stage());
+  if (auto* s = dynamic_cast<snn_control::SplitSnnController*>(&c)) {
+    f("estimator", s->estimator().stage());
+    f("controller", s->controller().stage());
+  }
+  if (auto* h = dynamic_cast<ExpertEstimateSnnController*>(&c)) f("controller", h->controller().stage());
+}
+
+std::unique_ptr<Controller> make_network_controller(const ControllerChoice& o);
+}  // namespace
+
 std::unique_ptr<Controller> make_controller(const ControllerChoice& o) {
+  auto c = make_network_controller(o);
+  for_each_stage(*c, [&](const char*, snn_control::SnnStage& s) { s.set_prime_steps(o.prime_steps); });
+  return c;
+}
+
+namespace {
+std::unique_ptr<Controller> make_network_controller(const ControllerChoice& o) {
   if (o.kind == "expert") return std::make_unique<expert::ExpertController>();
   if (o.kind == "snn") {
     if (o.model.empty())
@@ -111,6 +133,8 @@ std::unique_ptr<Controller> make_controller(const ControllerChoice& o) {
       snn_control::load_network_file(o.model, snn::NetworkKind::controller));
 }
 
+}  // namespace
+
 std::unique_ptr<Controller> make_controller(std::shared_ptr<const snn::CompiledNetwork> network) {
   switch (network->params().kind) {
     case snn::NetworkKind::merged:
@@ -127,14 +151,7 @@ std::unique_ptr<Controller> make_controller(std::shared_ptr<const snn::CompiledN
 
 std::vector<std::pair<std::string, const snn_control::SnnStage*>> snn_stages(Controller& c) {
   std::vector<std::pair<std::string, const snn_control::SnnStage*>> stages;
-  if (auto* m = dynamic_cast<snn_control::MergedSnnController*>(&c))
-    stages.push_back({"merged", &m->stage()});
-  if (auto* s = dynamic_cast<snn_control::SplitSnnController*>(&c)) {
-    stages.push_back({"estimator", &s->estimator().stage()});
-    stages.push_back({"controller", &s->controller().stage()});
-  }
-  if (auto* h = dynamic_cast<ExpertEstimateSnnController*>(&c))
-    stages.push_back({"controller", &h->controller().stage()});
+  for_each_stage(c, [&](const char* label, snn_control::SnnStage& s) { stages.push_back({label, &s}); });
   return stages;
 }
 

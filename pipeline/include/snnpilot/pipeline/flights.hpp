@@ -43,6 +43,8 @@ struct ControllerChoice {
   std::string kind = "expert";
   std::string model;      ///< merged (snn) or controller (split) network
   std::string estimator;  ///< split only
+  /// Take-off priming of every network stage (snn_control::SnnStage::set_prime_steps; 0: the zero state).
+  int prime_steps = snn::kTakeoffPrimeSteps;
 };
 /// Throws Error naming the missing option or the bad file.
 std::unique_ptr<Controller> make_controller(const ControllerChoice& c);
