@@ -95,16 +95,6 @@ void for_each_stage(Controller& c, F&& f) {
   if (auto* h = dynamic_cast<ExpertEstimateSnnController*>(&c)) f("controller", h->controller().stage());
 }
 
-std::unique_ptr<Controller> make_network_controller(const ControllerChoice& o);
-}  // namespace
-
-std::unique_ptr<Controller> make_controller(const ControllerChoice& o) {
-  auto c = make_network_controller(o);
-  for_each_stage(*c, [&](const char*, snn_control::SnnStage& s) { s.set_prime_steps(o.prime_steps); });
-  return c;
-}
-
-namespace {
 std::unique_ptr<Controller> make_network_controller(const ControllerChoice& o) {
   if (o.kind == "expert") return std::make_unique<expert::ExpertController>();
   if (o.kind == "snn") {
@@ -134,6 +124,12 @@ std::unique_ptr<Controller> make_network_controller(const ControllerChoice& o) {
 }
 
 }  // namespace
+
+std::unique_ptr<Controller> make_controller(const ControllerChoice& o) {
+  auto c = make_network_controller(o);
+  for_each_stage(*c, [&](const char*, snn_control::SnnStage& s) { s.set_prime_steps(o.prime_steps); });
+  return c;
+}
 
 std::unique_ptr<Controller> make_controller(std::shared_ptr<const snn::CompiledNetwork> network) {
   switch (network->params().kind) {
