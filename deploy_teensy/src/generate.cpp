@@ -5,6 +5,7 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <vector>
 
 #include "protocol_header.hpp"
 #include "snnpilot/common/error.hpp"
@@ -383,26 +384,38 @@ void emit_coefficients(std::ostringstream& o, const NetworkParams& p, const std:
   }
 }
 
-// The neuron updates of layer l: contiguous runs of LIF and integrator neurons, in index order (so the
-// active list stays increasing).
+// A layer's neurons as contiguous runs [begin, end) of one kind, in index order.
+struct NeuronRun {
+  int begin, end;
+  bool integrator;
+};
+std::vector<NeuronRun> neuron_runs(const snn::LifLayerParams& L) {
+  std::vector<NeuronRun> runs;
+  for (int k = 0; k < L.size();) {
+    const bool integ = L.is_integrator(k);
+    int e = k;
+    while (e < L.size() && L.is_integrator(e) == integ) ++e;
+    runs.push_back({k, e, integ});
+    k = e;
+  }
+  return runs;
+}
+
+// The neuron updates of layer l: its runs of LIF and integrator neurons, in index order (so the active
+// list stays increasing).
 std::string update_calls(const snn::LifLayerParams& L, const std::string& prefix, std::size_t l) {
   const std::string b = prefix + "l" + std::to_string(l) + "_";
   const std::string s = "st->l" + std::to_string(l) + "_";
   std::ostringstream o;
   o << "  na = 0;\n";
-  int k = 0;
-  while (k < L.size()) {
-    const bool integ = L.is_integrator(k);
-    int e = k;
-    while (e < L.size() && L.is_integrator(e) == integ) ++e;
-    const std::string args = std::to_string(k) + ", " + std::to_string(e) + ", st->acc, " + s + "i, " + s +
-                             "v, " + s + "s, " + s + "active, na";
-    if (integ)
+  for (const NeuronRun& r : neuron_runs(L)) {
+    const std::string args = std::to_string(r.begin) + ", " + std::to_string(r.end) + ", st->acc, " + s +
+                             "i, " + s + "v, " + s + "s, " + s + "active, na";
+    if (r.integrator)
       o << "  na = snn_update_integrator(" << args << ");\n";
     else
       o << "  na = snn_update_lif(" << args << ", " << b << "alpha_i, " << b << "alpha_v, " << b
         << "theta);\n";
-    k = e;
   }
   o << "  " << s << "n_active = na;\n";
   return o.str();
@@ -428,17 +441,10 @@ std::string state_accessors(const NetworkParams& p) {
     const auto& L = p.layers[l];
     if (L.integrator_count() == 0) continue;
     const std::string s = "st->l" + std::to_string(l) + "_";
-    for (int k = 0; k < L.size();) {  // runs of integrator neurons
-      if (!L.is_integrator(k)) {
-        ++k;
-        continue;
-      }
-      int e = k;
-      while (e < L.size() && L.is_integrator(e)) ++e;
-      o << "  for (k = " << k << "; k < " << e << "; ++k) " << s << "i[k] = " << s << "v[k] = " << s
-        << "s[k] = 0.0f;\n";
-      k = e;
-    }
+    for (const NeuronRun& r : neuron_runs(L))
+      if (r.integrator)
+        o << "  for (k = " << r.begin << "; k < " << r.end << "; ++k) " << s << "i[k] = " << s
+          << "v[k] = " << s << "s[k] = 0.0f;\n";
     o << "  na = 0;\n  for (k = 0; k < SNN_NET_L" << l << "_N; ++k)\n    if (" << s << "s[k] != 0.0f) " << s
       << "active[na++] = (uint16_t)k;\n  " << s << "n_active = (uint16_t)na;\n";
   }

@@ -130,10 +130,11 @@ DataWriterQos Participant::writer_qos(QosProfile p) {
   if (!config_.profiles_file.empty()) {
     DataWriterQos from_xml;
     if (publisher_->get_datawriter_qos_from_profile(xml_profile_name(p), from_xml) ==
-        ReturnCode_t::RETCODE_OK)
+        ReturnCode_t::RETCODE_OK) {
       q = from_xml;
+      if (p == QosProfile::Weights) bounded_blob_memory(q);  // the defaults have it; an XML's may not
+    }
   }
-  if (p == QosProfile::Weights) bounded_blob_memory(q);
   return q;
 }
 
@@ -142,10 +143,11 @@ DataReaderQos Participant::reader_qos(QosProfile p) {
   if (!config_.profiles_file.empty()) {
     DataReaderQos from_xml;
     if (subscriber_->get_datareader_qos_from_profile(xml_profile_name(p), from_xml) ==
-        ReturnCode_t::RETCODE_OK)
+        ReturnCode_t::RETCODE_OK) {
       q = from_xml;
+      if (p == QosProfile::Weights) bounded_blob_memory(q);  // the defaults have it; an XML's may not
+    }
   }
-  if (p == QosProfile::Weights) bounded_blob_memory(q);
   return q;
 }
 

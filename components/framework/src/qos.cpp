@@ -97,16 +97,6 @@ DataReaderQos default_reader_qos(QosProfile p) {
   return q;
 }
 
-void bounded_blob_memory(DataWriterQos& q) {
-  q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
-  q.data_sharing().off();
-}
-
-void bounded_blob_memory(DataReaderQos& q) {
-  q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
-  q.data_sharing().off();
-}
-
 void add_weights_flow_controller(DomainParticipantQos& q) {
   auto f = std::make_shared<eprosima::fastdds::rtps::FlowControllerDescriptor>();
   f->name = kWeightsFlowController;  // a string literal: the descriptor keeps the pointer

@@ -26,8 +26,6 @@ class NetworkRunner {
   void prime(std::span<const float> input, std::span<float> output, int steps) noexcept {
     slot_.acquire()->prime(state_, input, output, steps);
   }
-  /// The integrator neurons back to zero (CompiledNetwork::clear_integrators).
-  void clear_integrators() noexcept { slot_.acquire()->clear_integrators(state_); }
 
   /// Replaces the parameter set between two steps (any thread). Throws ShapeError, changing nothing,
   /// when the shapes differ from the running set (the state would not fit).

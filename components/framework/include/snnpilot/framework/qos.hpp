@@ -39,9 +39,12 @@ QosProfile qos_from_string(const std::string& s);
 eprosima::fastdds::dds::DataWriterQos default_writer_qos(QosProfile p);
 eprosima::fastdds::dds::DataReaderQos default_reader_qos(QosProfile p);
 /// The weights profile's memory for the bounded WeightBlob (idl/WeightBlob.idl): history reserved as
-/// samples come, data-sharing off. Participant applies it after any profile XML too.
-void bounded_blob_memory(eprosima::fastdds::dds::DataWriterQos& q);
-void bounded_blob_memory(eprosima::fastdds::dds::DataReaderQos& q);
+/// samples come, data-sharing off. In the defaults, and applied by Participant over a profile XML's QoS.
+template <class EndpointQos>  // DataWriterQos or DataReaderQos
+void bounded_blob_memory(EndpointQos& q) {
+  q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
+  q.data_sharing().off();
+}
 
 /// Name of the XML profile that overrides `p` ("snnpilot.sensor").
 std::string xml_profile_name(QosProfile p);

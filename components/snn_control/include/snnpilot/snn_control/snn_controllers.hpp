@@ -67,7 +67,6 @@ class SnnStage {
   }
   /// Steps of take-off priming on the first step after a reset (0: none, the zero state flies).
   void set_prime_steps(int steps) noexcept { prime_steps_ = steps > 0 ? steps : 0; }
-  int prime_steps() const noexcept { return prime_steps_; }
   bool primed() const noexcept { return primed_; }
 
   /// Replaces the parameter set between two steps (any thread; the step pins one set from start to
