@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "scratch.hpp"
 #include "snnpilot/common/params.hpp"
 #include "snnpilot/common/xml.hpp"
 
@@ -84,7 +85,7 @@ TEST(Params, KeyValueFromCommandLine) {
 }
 
 TEST(Xml, MalformedFileNamesLine) {
-  const auto path = std::filesystem::temp_directory_path() / "snnpilot_bad.xml";
+  const auto path = snnpilot::test::scratch_root() / "bad.xml";
   std::ofstream(path) << "<a>\n<b>\n</a>\n";
   try {
     xml::load(path.string());
@@ -99,7 +100,7 @@ TEST(Xml, MalformedFileNamesLine) {
 }
 
 TEST(Xml, ReadParamsRejectsDuplicates) {
-  const auto path = std::filesystem::temp_directory_path() / "snnpilot_dup.xml";
+  const auto path = snnpilot::test::scratch_root() / "dup.xml";
   std::ofstream(path) << "<c>\n<param name=\"a\" value=\"1\"/>\n<param name=\"a\" value=\"2\"/>\n</c>\n";
   auto d = xml::load(path.string(), "c");
   EXPECT_THAT([&] { xml::read_params(d, d.root()); },

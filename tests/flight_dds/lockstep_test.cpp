@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <map>
 
+#include "scratch.hpp"
 #include "snnpilot/flight/sim_loop.hpp"
 #include "snnpilot/framework/container.hpp"
 #include "snnpilot/framework/convert.hpp"
@@ -239,7 +240,7 @@ TEST(Lockstep, RealtimeFliesALateTorqueRatherThanHoldingAnOlderOne) {
 
 TEST(Recorder, WritesOneCompleteCsvPerFlight) {
   // GIVEN the expert loop recorded for 0.5 s
-  const fs::path out = fs::temp_directory_path() / ("snnpilot_rec_" + std::to_string(::getpid()));
+  const fs::path out = snnpilot::test::scratch_root() / "rec";
   fs::remove_all(out);
   PipelineSpec spec = closed_loop(5, "hover", "off", 250);
   spec.components.push_back(

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "scratch.hpp"
 #include "snnpilot/framework/container.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/framework/status_monitor.hpp"
@@ -19,8 +20,7 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string write_file(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::temp_directory_path() / ("snnpilot_container_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const fs::path& dir = snnpilot::test::scratch_root();
   const fs::path p = dir / name;
   std::ofstream(p) << text;
   return p.string();

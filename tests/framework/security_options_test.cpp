@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "scratch.hpp"
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/framework/security.hpp"
 
@@ -50,8 +51,7 @@ TEST(SecurityOptions, ValuesThatWouldBreakOutOfSubjectsOrXmlAreRefusedNamingTheO
 
 TEST(SecurityOptions, AnExistingCaIsReplacedOnlyWithForce) {
   // GIVEN a folder that already holds a CA key
-  const auto dir = std::filesystem::temp_directory_path() / ("snnpilot_sec_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const auto dir = snnpilot::test::scratch_dir("sec");
   std::ofstream(dir / "ca_key.pem") << "the old key";
   SecurityInitOptions o;
   o.out_dir = dir.string();

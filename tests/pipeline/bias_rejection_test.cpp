@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "scratch.hpp"
 #include "snnpilot/pipeline/flights.hpp"
 #include "snnpilot/pipeline/robustness.hpp"
 #include "snnpilot/snn/blob.hpp"
@@ -79,7 +80,7 @@ snn::NetworkParams hand_built(bool integrators) {
 // mean |error| (the steady error and the ripple of the quantised output); NaN when it fell.
 std::pair<double, double> hover_error_after_torque(const snn::NetworkParams& net, double roll_nm,
                                                    double pitch_nm) {
-  const fs::path blob = fs::temp_directory_path() / ("snnpilot_bias_" + std::to_string(::getpid()) + ".snnw");
+  const fs::path blob = snnpilot::test::scratch_root() / "bias.snnw";
   snn::save_blob_file(blob.string(), net);
   auto c = make_controller({"split", blob.string(), "expert"});
   fs::remove(blob);

@@ -7,16 +7,13 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include "scratch.hpp"
 
 namespace snnpilot::pipeline::testing {
 
 /// An empty folder under the system's temporary directory, unique to this process.
 inline std::filesystem::path fresh_dir(const std::string& name) {
-  const std::filesystem::path d =
-      std::filesystem::temp_directory_path() / ("snnpilot_" + name + "_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
+  return snnpilot::test::scratch_dir(name);
 }
 
 inline std::string read(const std::filesystem::path& p) {

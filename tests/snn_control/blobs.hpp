@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "scratch.hpp"
 #include "snnpilot/snn/blob.hpp"
 #include "snnpilot/snn/init.hpp"
 #include "snnpilot/snn/prune.hpp"
@@ -85,10 +86,7 @@ inline std::vector<std::uint8_t> smaller(NetworkKind kind, std::uint64_t seed, s
 /// A fresh directory for one test's files.
 inline std::string temp_dir(const std::string& tag) {
   static int n = 0;
-  const auto d = std::filesystem::temp_directory_path() /
-                 ("snnc_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
-  std::filesystem::create_directories(d);
-  return d.string();
+  return scratch_dir(tag + "_" + std::to_string(n++)).string();
 }
 
 inline std::string write_to(const std::string& dir, const std::string& name,

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "helpers.hpp"
+#include "scratch.hpp"
 #include "snnpilot/snn/blob.hpp"
 #include "snnpilot/snn/filter.hpp"
 
@@ -333,8 +334,7 @@ TEST(Blob, FuzzedBlobsNeverCrashAndCorruptionIsAlwaysCaught) {
 
 TEST(Blob, FilesAreWrittenAndErrorsNameTheFile) {
   // GIVEN a temporary directory
-  const auto dir = std::filesystem::temp_directory_path() / ("snnw_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const auto dir = snnpilot::test::scratch_dir("blob");
   const std::string good = (dir / "c.snnw").string(), bad = (dir / "bad.snnw").string();
   // WHEN a blob is saved and loaded, and a corrupted copy is loaded
   save_blob_file(good, small_params());
@@ -356,8 +356,7 @@ TEST(Blob, FilesAreWrittenAndErrorsNameTheFile) {
 
 TEST(Blob, NothingLargerThanABlobMayBeIsRead) {
   // GIVEN a sparse file one byte over the cap, a device that never ends and a directory
-  const auto dir = std::filesystem::temp_directory_path() / ("snnw_big_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const auto dir = snnpilot::test::scratch_dir("big");
   const std::string big = (dir / "big.snnw").string();
   write_file_bytes(big, write_blob(small_params()));
   std::filesystem::resize_file(big, blob_format::kMaxBlobBytes + 1);

@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "run_cli.hpp"
+#include "scratch.hpp"
 #include "snnpilot/snn/blob.hpp"
 
 namespace {
@@ -77,7 +78,7 @@ void add_text_cases(std::vector<Case>& cases, const std::string& category, const
 class BadInput : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    base_ = new fs::path(fs::temp_directory_path() / ("snnpilot_bad_input_" + std::to_string(::getpid())));
+    base_ = new fs::path(snnpilot::test::scratch_root() / "bad_input");
     fs::remove_all(*base_);
     fs::create_directories(*base_);
     const fs::path b = *base_;

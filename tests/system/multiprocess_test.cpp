@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "process.hpp"
+#include "scratch.hpp"
 #include "test_util.hpp"
 
 using namespace snnpilot::test;
@@ -16,9 +17,7 @@ using ::testing::HasSubstr;
 namespace {
 
 std::string log_prefix(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("snnpilot_system_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
+  return (snnpilot::test::scratch_root() / name).string();
 }
 
 void exchange_between_processes(const std::string& profile) {

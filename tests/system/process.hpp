@@ -15,6 +15,7 @@
 #include <string>
 #include <thread>
 #include <vector>
+#include "scratch.hpp"
 
 namespace snnpilot::test {
 
@@ -102,7 +103,7 @@ class Process {
 
 /// An empty folder for one test: <tmp>/<prefix><pid>/<name>, whatever an earlier run left there removed.
 inline std::filesystem::path fresh_dir(const std::string& prefix, const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / (prefix + std::to_string(::getpid())) / name;
+  const auto d = scratch_root() / prefix / name;
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "process.hpp"
+#include "scratch.hpp"
 #include "snnpilot/framework/security.hpp"
 #include "snnpilot/msg/WeightBlob.h"
 #include "test_components.hpp"
@@ -22,7 +23,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path temp_dir(const std::string& name) {
-  const auto d = fs::temp_directory_path() / ("snnpilot_security_" + std::to_string(::getpid())) / name;
+  const auto d = snnpilot::test::scratch_root() / name;
   fs::create_directories(d);
   return d;
 }

@@ -11,6 +11,7 @@
 
 #include "netns_link.hpp"
 #include "process.hpp"
+#include "scratch.hpp"
 #include "test_util.hpp"
 
 using namespace snnpilot::test;
@@ -21,10 +22,7 @@ using ::testing::Not;
 namespace {
 
 std::string log_prefix(const std::string& name) {
-  const auto dir =
-      std::filesystem::temp_directory_path() / ("snnpilot_twohosts_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
+  return (snnpilot::test::scratch_root() / name).string();
 }
 
 /// Runs `argv` to its end (bounded); its exit code, or -1 when it did not finish in `timeout`.

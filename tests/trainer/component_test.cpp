@@ -12,6 +12,7 @@
 #include <numbers>
 
 #include "../framework/test_util.hpp"
+#include "scratch.hpp"
 #include "snnpilot/framework/component.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/TrainingSample.h"
@@ -96,7 +97,7 @@ class TrainerComponentTest : public ::testing::Test {
   void SetUp() override {
     participant_ = std::make_shared<Participant>(DdsConfig{});
     vehicle_ = test::unique_vehicle("tr");
-    dir_ = fs::temp_directory_path() / ("snnpilot_trainer_component_" + vehicle_);
+    dir_ = snnpilot::test::scratch_root() / ("trainer_component_" + vehicle_);
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     recipe_ = (dir_ / "recipe.xml").string();
@@ -379,7 +380,7 @@ TEST_F(TrainerComponentTest, AFleetWithABadVehicleListIsRefusedWithTheReason) {
 
 TEST(OnlineDataset, RestoresCountsAndSkipsWhatIsAlreadyStored) {
   // GIVEN a dataset with 10 samples of flight 1
-  const fs::path dir = fs::temp_directory_path() / ("snnpilot_online_" + std::to_string(::getpid()));
+  const fs::path dir = snnpilot::test::scratch_root() / "online";
   fs::remove_all(dir);
   {
     trainer::OnlineDataset d(dir.string(), 4, 2);
@@ -410,7 +411,7 @@ TEST(OnlineDataset, RestoresCountsAndSkipsWhatIsAlreadyStored) {
 TEST(OnlineDataset, AGapInAFileStartsANewFlightAndABadPieceIsLeftOut) {
   // GIVEN flight 1 with 30 samples at 500 Hz, 142 ms lost on the link, 20 more, then a lone sample after
   // another gap (all in one file: chunks of 1000)
-  const fs::path dir = fs::temp_directory_path() / ("snnpilot_online_gap_" + std::to_string(::getpid()));
+  const fs::path dir = snnpilot::test::scratch_root() / "online_gap";
   fs::remove_all(dir);
   trainer::OnlineDataset d(dir.string(), 1000, 2);
   auto add = [&](float t) {

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <random>
 
+#include "scratch.hpp"
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/snn/init.hpp"
 #include "snnpilot/trainer/training.hpp"
@@ -115,8 +116,7 @@ TEST(Training, CheckpointResumesExactly) {
   // GIVEN a run checkpointed after 3 epochs, then continued for 2 more
   TrainConfig cfg = small_config();
   cfg.epochs = 5;
-  const auto path =
-      (std::filesystem::temp_directory_path() / ("snnpilot_ckpt_" + std::to_string(::getpid()))).string();
+  const auto path = (snnpilot::test::scratch_root() / "ckpt").string();
   Training a(cfg, delay_task(cfg, 2, 600, 1), delay_task(cfg, 1, 400, 2), initial_params(cfg));
   for (int k = 0; k < 3; ++k) a.run_epoch();
   a.save_checkpoint(path);
