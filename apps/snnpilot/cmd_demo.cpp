@@ -24,7 +24,7 @@ struct DemoOptions {
   double record_minutes = 0, dagger_minutes = 0, slow_minutes = -1, step_pilot_minutes = -1,
          dagger_step_pilot_minutes = -1;
   int estimator_epochs = 0, controller_epochs = 0, retrain_epochs = 0, seq_len = 0;
-  int candidates = 0, selection_runs = 0;
+  int candidates = 0, selection_runs = 0, shift = -1;
   std::string prune_select;
   std::vector<int> prune_sizes;
   std::string shadow_integral = "held";
@@ -50,6 +50,7 @@ void run(const DemoOptions& o) {
   if (o.controller_epochs) c.controller_epochs = o.controller_epochs;
   if (o.retrain_epochs) c.retrain_epochs = o.retrain_epochs;
   if (o.seq_len) c.seq_len = o.seq_len;
+  if (o.shift >= 0) c.shift = o.shift;
   if (o.candidates) c.candidates = o.candidates;
   if (o.selection_runs) c.selection_runs = o.selection_runs;
   c.hold_shadow_integral = o.shadow_integral == "held";
@@ -121,6 +122,11 @@ SNNPILOT_CLI_COMMANDS(90, "demo", [](CLI::App& root) {
   d->add_option("--controller-epochs", o->controller_epochs, "controller epochs, first round");
   d->add_option("--retrain-epochs", o->retrain_epochs, "controller epochs after the second collection");
   d->add_option("--seq-len", o->seq_len, "training sequence length (steps)");
+  d->add_option("--shift", o->shift,
+                "target shift of the time-shifted variants (the final one among them), steps of 2 ms "
+                "(default " +
+                    std::to_string(pipeline::DemoConfig{}.shift) + ")")
+      ->check(CLI::Range(0, 50));
   d->add_option("--candidates", o->candidates,
                 "round-2 trainings of the final controller (different seeds); the best on validation seeds "
                 "ships (1: no selection)")

@@ -7,6 +7,7 @@
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/expert/expert.hpp"
+#include "snnpilot/expert/fallback.hpp"
 #include "snnpilot/pipeline/flights.hpp"
 #include "snnpilot/pipeline/robustness.hpp"
 #include "snnpilot/sim/params.hpp"
@@ -39,6 +40,27 @@ TEST(Robustness, TheValidationConditionsAreOtherAirframesThanTheTests) {
       EXPECT_NE(v[k].name, c.name);
       for (const auto& f : c.sim_configs) EXPECT_NE(v[k].sim_configs[0], f);
     }
+  }
+}
+
+TEST(Robustness, ThePidKeepsAMarginToTheSwitchOnEveryValidationCondition) {
+  // GIVEN the model selection's conditions, 3 runs each on validation seeds
+  expert::ExpertController e;
+  RobustnessOptions o;
+  o.conditions = validation_conditions();
+  o.runs = 3;
+  o.base_seed = 50001;
+  o.progress = false;
+  // WHEN the PID flies them
+  const auto rows = run_robustness(e, "expert", o);
+  // THEN it never crashes nor engages, and its longest stretch over the limit ends 2 steps or more before the
+  // switch's engage_steps: a condition the reference itself hardly flies ranks networks by noise
+  const int engage = expert::FallbackRule{}.engage_steps;
+  for (const auto& r : rows) {
+    if (r.controller != "PID") continue;
+    EXPECT_EQ(r.crashes, 0) << r.condition;
+    EXPECT_EQ(r.engagements, 0u) << r.condition;
+    EXPECT_LE(r.longest_over_steps, engage - 2) << r.condition;
   }
 }
 

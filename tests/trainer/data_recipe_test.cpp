@@ -195,7 +195,7 @@ TEST(Recipe, RepositoryRecipesLoadWithReferenceValues) {
   EXPECT_EQ(c.columns.subtract[2], "pid_rate.yaw_outI");
   EXPECT_EQ(cs.pid_integral.pairs, 2);
   EXPECT_EQ(c.columns.target_shift, 0);
-  EXPECT_EQ(cs.columns.target_shift, 6);  // the paper's time-shifted variant
+  EXPECT_EQ(cs.columns.target_shift, 8);  // the demo's time-shifted variants'
   EXPECT_EQ(c.loss.pearson_weight, 0.5);
   EXPECT_EQ(c.integrators, 10);
   // WHEN a key is overridden from the command line THEN the override wins

@@ -6,7 +6,7 @@
      minus the share of it the PID's integrals give (integral_columns), the pairs' readout is added when the
      network flies (integral_path=separate). pipeline/README.md compares the pairs with the attitude
      integrals alone (pid_rate_ki=0 pid_yaw_rate_ki=0). controller_shifted.xml is the time-shifted variant
-     (targets 6 steps ahead). Keys: trainer/README.md; override any with
+     (targets 8 steps ahead). Keys: trainer/README.md; override any with
      `snnpilot train --set key=value`. -->
 <recipe name="controller">
   <param name="network" value="controller"/>
@@ -28,7 +28,7 @@
   <!-- 2 pairs per integral, the expert's gains (pid_attitude_ki, pid_rate_ki, pid_yaw_rate_ki): the last 20
        neurons -->
   <param name="pid_integral_pairs" value="2"/>
-  <param name="target_shift" value="0"/>            <!-- baseline; the time-shifted variant uses 6 -->
+  <param name="target_shift" value="0"/>            <!-- baseline; the time-shifted variant uses 8 -->
   <param name="integrators" value="10"/>            <!-- the paper's 10; the pairs take their place -->
   <param name="seq_len" value="1000"/>
   <param name="train_stride" value="250"/>

@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
-<!-- The time-shifted variant of controller.xml (targets 6 steps ahead: the paper's), with the same
-     hand-set pairs for the PID's integrals (controller.xml says why). Keys: trainer/README.md;
-     override any with `snnpilot train --set key=value`. -->
+<!-- The time-shifted variant of controller.xml (targets 8 steps ahead, as the demo's time-shifted
+     variants; the paper's ≈6), with the same hand-set pairs for the PID's integrals (controller.xml
+     says why). Keys: trainer/README.md; override any with `snnpilot train --set key=value`. -->
 <recipe name="controller_shifted">
   <param name="network" value="controller"/>
   <!-- 200 neurons, as controller.xml (it says why) -->
@@ -20,7 +20,9 @@
   <!-- 2 pairs per integral, the expert's gains (pid_attitude_ki, pid_rate_ki, pid_yaw_rate_ki): the last 20
        neurons -->
   <param name="pid_integral_pairs" value="2"/>
-  <param name="target_shift" value="6"/>            <!-- paper: ≈6 steps -->
+  <!-- the paper: ≈6; with 8 the validation airframes engage the fallback less (pipeline/README.md,
+       "Target shift") -->
+  <param name="target_shift" value="8"/>
   <param name="integrators" value="10"/>            <!-- the paper's 10; the pairs take their place -->
   <param name="seq_len" value="1000"/>
   <param name="train_stride" value="250"/>
