@@ -109,8 +109,8 @@ struct DemoConfig {
   int integrator_task_epochs = 120;
   int delay_max_shift = 12;
   /// The time-shifted variants' target shift, 2 ms steps (the paper: ≈6). Chosen on the model selection's
-  /// validation seeds and airframes (pipeline/README.md, "Target shift"): 8 halved the fallback
-  /// engagements of 6, 7 and 9.
+  /// validation seeds and airframes (pipeline/README.md, "Target shift"): 8 engaged the fallback
+  /// least.
   int shift = 8;
 
   /// The paper's sizes, sequence length and epochs (docs/method.md §2): 20 min of data, seq 2000, 400 epochs.
