@@ -101,9 +101,14 @@ TEST(Container, TwoTalkersOnOneTopicAreReportedAndTheirRepeatsNotCounted) {
   c.start();
   auto* listener = c.find("listener");
   ASSERT_NE(listener, nullptr);
-  // WHEN both have published their 40 messages
-  ASSERT_TRUE(test::eventually([&] { return listener->received_count() >= 80; }, std::chrono::seconds(20)))
-      << listener->received_count();
+  // WHEN both have published their 40 messages and the listener has handled all 80 (the framework counts
+  // a sample when it takes it, before the component's own thread runs the callback)
+  const auto handled = [&] {
+    const auto st = listener->status();
+    return status_value(st, "received") + status_value(st, "repeated");
+  };
+  ASSERT_TRUE(test::eventually([&] { return handled() >= 80; }, std::chrono::seconds(20)))
+      << listener->received_count() << " taken, " << handled() << " handled";
   // THEN the listener names the second writer, and counts each sequence number once (40 at most: the
   // other talker's copies are repeats)
   const auto s = listener->status();
