@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "scratch.hpp"
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/file.hpp"
 #include "snnpilot/common/xml.hpp"
@@ -17,11 +18,7 @@ namespace fs = std::filesystem;
 
 class InputFile : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("snnpilot_file_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  void SetUp() override { dir_ = snnpilot::test::scratch_dir("file"); }
   std::string path(const std::string& n) const { return (dir_ / n).string(); }
   // The message of what check_input_file throws, or "" when it accepts.
   static std::string refusal(const std::string& p, std::uintmax_t max) {

@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "run_cli.hpp"
+#include "scratch.hpp"
 #include "snnpilot/snn/blob.hpp"
 
 namespace {
@@ -19,12 +20,9 @@ using RunResult = snnpilot::test::CliResult;
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("snnpilot_cli_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::create_directories(dir_);
+    dir_ = snnpilot::test::scratch_dir(std::string("cli_") +
+                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
   std::filesystem::path dir_;
 };

@@ -101,12 +101,9 @@ class Process {
   std::string out_path_, err_path_;
 };
 
-/// An empty folder for one test: <tmp>/<prefix><pid>/<name>, whatever an earlier run left there removed.
+/// An empty folder for one test: scratch_root()/<prefix>/<name> (tests/common/scratch.hpp).
 inline std::filesystem::path fresh_dir(const std::string& prefix, const std::string& name) {
-  const auto d = scratch_root() / prefix / name;
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
+  return scratch_dir((std::filesystem::path(prefix) / name).string());
 }
 
 inline std::string snnpilot_binary() {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "scratch.hpp"
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/trainer/recipe.hpp"
 #include "snnpilot/trainer/training.hpp"
@@ -17,15 +18,10 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
+// An empty folder for the running test (tests/common/scratch.hpp).
 struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() / ("snnpilot_trainer_test_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
+  fs::path path =
+      snnpilot::test::scratch_dir(::testing::UnitTest::GetInstance()->current_test_info()->name());
 };
 
 // A controller-style log at 500 Hz: columns timestamp, a, b, out, outI; row r: timestamp = 2r ms, a = r,
