@@ -204,6 +204,19 @@ TEST_F(InlineDispatchTest, InlineCallbacksNeverOverlapExecutorCallbacksOrTimers)
   ASSERT_TRUE(fast_a.pub.wait_for_matched(1, 5s));
   ASSERT_TRUE(fast_b.pub.wait_for_matched(1, 5s));
   ASSERT_TRUE(slow.pub.wait_for_matched(1, 5s));
+  // AND the probe's report of the second writer on `fast` (run on its own thread) done, then samples one at
+  // a time until one has run inline (a sample that finds the component busy, here with its 1 ms timer, is
+  // queued instead; and during the blast below the ones after a queued sample queue behind it, so the
+  // blast alone might run none inline)
+  ASSERT_TRUE(eventually([&] { return probe.error_count() >= 1; }));
+  int paced = 0;
+  while (paced < 100 && probe.inline_runs() == 0) {
+    Msg m;
+    m.seq(static_cast<std::uint64_t>(paced++));
+    fast_a.send(m);
+    ASSERT_TRUE(eventually([&] { return probe.fast_count == paced; }));
+  }
+  ASSERT_GT(probe.inline_runs(), 0u);
   // WHEN three threads publish at once (two on the inline topic, one on the queued one)
   constexpr int kEach = 1500;
   auto blast = [](Sender<Msg>& s) {
@@ -218,14 +231,13 @@ TEST_F(InlineDispatchTest, InlineCallbacksNeverOverlapExecutorCallbacksOrTimers)
   t1.join();
   t2.join();
   t3.join();
-  // THEN every sample is handled, none overlapped another callback or a timer, and most ran inline
-  ASSERT_TRUE(eventually([&] { return probe.fast_count == 2 * kEach && probe.slow_count == kEach; }))
+  // THEN every sample is handled and none overlapped another callback or a timer
+  ASSERT_TRUE(eventually([&] { return probe.fast_count == 2 * kEach + paced && probe.slow_count == kEach; }))
       << probe.fast_count << " " << probe.slow_count;
   EXPECT_EQ(probe.overlaps.load(), 0);
   EXPECT_GT(probe.timer_count.load(), 0);
-  EXPECT_GT(probe.inline_runs(), 0u);
   EXPECT_GT(probe.fast_off_executor.load(), 0);
-  EXPECT_EQ(probe.inline_runs() + probe.inline_fallbacks(), static_cast<std::uint64_t>(2 * kEach));
+  EXPECT_EQ(probe.inline_runs() + probe.inline_fallbacks(), static_cast<std::uint64_t>(2 * kEach + paced));
   probe.shutdown();
 }
 
