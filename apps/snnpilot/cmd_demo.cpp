@@ -24,7 +24,7 @@ struct DemoOptions {
   double record_minutes = 0, dagger_minutes = 0, slow_minutes = -1, step_pilot_minutes = -1,
          dagger_step_pilot_minutes = -1;
   int estimator_epochs = 0, controller_epochs = 0, retrain_epochs = 0, seq_len = 0;
-  int candidates = 0, selection_runs = 0, shift = -1;
+  int candidates = 0, selection_runs = 0, shift = -1, derivative_shift = -1;
   std::string prune_select;
   std::vector<int> prune_sizes;
   std::string shadow_integral = "held";
@@ -51,6 +51,7 @@ void run(const DemoOptions& o) {
   if (o.retrain_epochs) c.retrain_epochs = o.retrain_epochs;
   if (o.seq_len) c.seq_len = o.seq_len;
   if (o.shift >= 0) c.shift = o.shift;
+  if (o.derivative_shift >= 0) c.derivative_shift = o.derivative_shift;
   if (o.candidates) c.candidates = o.candidates;
   if (o.selection_runs) c.selection_runs = o.selection_runs;
   c.hold_shadow_integral = o.shadow_integral == "held";
@@ -126,6 +127,11 @@ SNNPILOT_CLI_COMMANDS(90, "demo", [](CLI::App& root) {
                 "target shift of the time-shifted variants (the final one among them), steps of 2 ms "
                 "(default " +
                     std::to_string(pipeline::DemoConfig{}.shift) + ")")
+      ->check(CLI::Range(0, 50));
+  d->add_option("--derivative-shift", o->derivative_shift,
+                "shift of the rate PID's D part in the time-shifted variants' targets, steps of 2 ms "
+                "(default " +
+                    std::to_string(pipeline::DemoConfig{}.derivative_shift) + ")")
       ->check(CLI::Range(0, 50));
   d->add_option("--candidates", o->candidates,
                 "round-2 trainings of the final controller (different seeds); the best on validation seeds "

@@ -329,6 +329,7 @@ class Demo {
     j.recipe = std::string(SNNPILOT_SOURCE_DIR) + "/trainer/recipes/controller.xml";
     j.sets = common_sets(epochs);
     j.sets.push_back("target_shift=" + std::to_string(v.shifted ? c_.shift : 0));
+    j.sets.push_back("derivative_shift=" + std::to_string(v.shifted ? c_.derivative_shift : 0));
     // Per-epoch cosine schedules restart at every round; keep the stride fine enough for short data.
     j.sets.push_back("train_stride=" + std::to_string(std::max(50, c_.seq_len / 4)));
     j.sets.push_back("validation_stride=" + std::to_string(std::max(50, c_.seq_len / 2)));

@@ -74,6 +74,38 @@ TEST(Data, ColumnsScalingShiftAndIntegralRemoval) {
   EXPECT_FLOAT_EQ(b.inputs(0, 3 * 3 + 2), 13.0f);  // sequence 2 starts at 10, step 3
 }
 
+TEST(Data, DerivativeTermsAreTakenAtTheirOwnShift) {
+  // GIVEN a flight of 20 rows (out = 10·r, its term a = r) and a target shift of 4, with `a` named as a
+  // derivative term at shift 1, and the integral removed at every step
+  TempDir d;
+  write_csv(d.path / "Train" / "f0.csv", 20);
+  ColumnRecipe r = small_recipe();
+  r.target_shift = 4;
+  r.derivative = {"2 * a"};
+  r.derivative_shift = 1;
+  const FlightSet s = FlightSet::load((d.path / "Train").string(), r);
+  const Flight& f = s.flights()[0];
+  // THEN target(t) = (out − outI)(t + 4) − 2·a(t + 4) + 2·a(t + 1), scaled by 0.1: at t = 5,
+  // (90 − 9) − 18 + 12 = 75
+  EXPECT_EQ(f.length(), 16);
+  EXPECT_FLOAT_EQ(f.targets(0, 5), 0.1f * 75.0f);
+  // AND a derivative shift beyond the target shift shortens the flight by the larger one
+  r.derivative_shift = 6;
+  r.target_shift = 0;
+  const FlightSet s6 = FlightSet::load((d.path / "Train").string(), r);
+  EXPECT_EQ(s6.flights()[0].length(), 14);
+  EXPECT_FLOAT_EQ(s6.flights()[0].targets(0, 5), 0.1f * ((50.0f - 5.0f) - 10.0f + 22.0f));
+  // AND a derivative term naming no column of the file is refused with the file and the column
+  r.derivative = {"nope"};
+  try {
+    FlightSet::load((d.path / "Train").string(), r);
+    FAIL() << "a missing derivative column was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("nope"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("f0.csv"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Data, InitialIntegralRemovalSubtractsTheSequenceStart) {
   // GIVEN the paper's variant: the integral's value at the first step of each sequence is subtracted
   TempDir d;
@@ -169,6 +201,23 @@ TEST(Data, ErrorsNameTheFileAndTheProblem) {
   EXPECT_THROW(FlightSet::load((d.path / "C").string(), small_recipe()), Error);
 }
 
+TEST(Recipe, DerivativeColumnsNeedOneWellFormedEntryPerOutput) {
+  const std::string recipe = std::string(SNNPILOT_SOURCE_DIR) + "/trainer/recipes/controller_shifted.xml";
+  // WHEN the controller's three outputs get two entries, or a term that is not `[gain *] column`
+  // THEN the recipe is refused, naming the key and what it needs
+  for (const char* bad : {"derivative_columns=pid_rate.roll_outD, pid_rate.pitch_outD",
+                          "derivative_columns=pid_rate.roll_outD, x * pid_rate.pitch_outD, c"}) {
+    try {
+      load_recipe(recipe, {bad});
+      FAIL() << bad << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("derivative_columns")) << bad;
+    }
+  }
+  // AND an empty value turns the derivative terms off
+  EXPECT_TRUE(load_recipe(recipe, {"derivative_columns="}).columns.derivative.empty());
+}
+
 TEST(Recipe, RepositoryRecipesLoadWithReferenceValues) {
   // GIVEN the repository's recipes
   const std::string dir = std::string(SNNPILOT_SOURCE_DIR) + "/trainer/recipes/";
@@ -192,6 +241,13 @@ TEST(Recipe, RepositoryRecipesLoadWithReferenceValues) {
   EXPECT_EQ(cs.pid_integral.pairs, 2);
   EXPECT_EQ(c.columns.target_shift, 0);
   EXPECT_EQ(cs.columns.target_shift, 8);  // the demo's time-shifted variants'
+  // AND the rate PID's D part has its own shift: 0 in the baseline, 3 in the time-shifted variant
+  ASSERT_EQ(cs.columns.derivative.size(), 3u);
+  EXPECT_EQ(cs.columns.derivative[0], "pid_rate.roll_outD");
+  EXPECT_EQ(cs.columns.derivative[1], "pid_rate.pitch_outD");
+  EXPECT_EQ(c.columns.derivative, cs.columns.derivative);
+  EXPECT_EQ(c.columns.derivative_shift, 0);
+  EXPECT_EQ(cs.columns.derivative_shift, 3);
   EXPECT_EQ(c.loss.pearson_weight, 0.5);
   EXPECT_EQ(c.integrators, 10);
   // WHEN a key is overridden from the command line THEN the override wins

@@ -29,6 +29,12 @@
        neurons -->
   <param name="pid_integral_pairs" value="2"/>
   <param name="target_shift" value="0"/>            <!-- baseline; the time-shifted variant uses 8 -->
+  <!-- the rate PID's D part (on the measured rate), taken derivative_shift steps ahead instead of
+       target_shift: led by 8 steps it is the gyro's vibration 16 ms ahead, which no network can
+       predict, so it learns too little of the PID's high-frequency lead (docs/method.md "The target
+       shift") -->
+  <param name="derivative_columns" value="pid_rate.roll_outD, pid_rate.pitch_outD, pid_rate.yaw_outD"/>
+  <param name="derivative_shift" value="0"/>        <!-- baseline: the D part unshifted too -->
   <param name="integrators" value="10"/>            <!-- the paper's 10; the pairs take their place -->
   <param name="seq_len" value="1000"/>
   <param name="train_stride" value="250"/>

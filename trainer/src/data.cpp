@@ -76,8 +76,15 @@ Flight FlightSet::make_flight(const std::string& path, const std::vector<std::st
       cs[static_cast<std::size_t>(k)].emplace_back(
           t.gain, column(t.column, "the integral of output " + std::to_string(k)));
   }
+  // Per output, (gain, column index) of each derivative term.
+  std::vector<std::vector<std::pair<double, int>>> ds(static_cast<std::size_t>(n_out));
+  for (int k = 0; k < n_out && k < static_cast<int>(r.derivative.size()); ++k)
+    for (const IntegralTerm& t : parse_integral(r.derivative[static_cast<std::size_t>(k)]))
+      ds[static_cast<std::size_t>(k)].emplace_back(
+          t.gain, column(t.column, "a derivative term of output " + std::to_string(k)));
   const int shift = std::max(0, r.target_shift);
-  const int n = std::max(0, static_cast<int>(rows.size()) - shift);
+  const int dshift = std::max(0, r.derivative_shift);
+  const int n = std::max(0, static_cast<int>(rows.size()) - std::max(shift, dshift));
   Flight f;
   f.path = path;
   f.inputs.resize(n_in, n);
@@ -99,6 +106,10 @@ Flight FlightSet::make_flight(const std::string& path, const std::vector<std::st
       f.inputs(k, t) = static_cast<float>(value(ti, ci[k], r.inputs[k]) * r.input_scales[k]);
     for (int k = 0; k < n_out; ++k) {
       double y = value(to, co[k], r.outputs[k]);
+      for (const auto& [gain, col] : ds[static_cast<std::size_t>(k)]) {
+        const auto& name = header[static_cast<std::size_t>(col)];
+        y += gain * (value(static_cast<std::size_t>(t + dshift), col, name) - value(to, col, name));
+      }
       double integ = 0.0;
       for (const auto& [gain, col] : cs[static_cast<std::size_t>(k)])
         integ += gain * value(to, col, header[static_cast<std::size_t>(col)]);
@@ -144,7 +155,7 @@ std::vector<Window> FlightSet::windows(int seq_len, int stride, const std::strin
     for (int s = 0; s + seq_len <= n; s += stride) w.push_back({static_cast<int>(f), s});
   }
   if (w.empty()) {
-    const int shift = recipe_.target_shift;
+    const int shift = std::max(recipe_.target_shift, recipe_.derivative_shift);
     std::string detail =
         longest < 0
             ? std::string("it holds no flights")
@@ -152,7 +163,8 @@ std::vector<Window> FlightSet::windows(int seq_len, int stride, const std::strin
                   std::to_string(flights_[static_cast<std::size_t>(longest)].length() + shift) + " samples";
     throw Error(SourceLocation{what, 0},
                 "too few samples for one sequence: " + detail + " but one sequence needs seq_len " +
-                    std::to_string(seq_len) + " + target_shift " + std::to_string(shift) + " = " +
+                    std::to_string(seq_len) + " + shift " + std::to_string(shift) +
+                    " (the larger of target_shift and derivative_shift) = " +
                     std::to_string(seq_len + shift) + "; record longer flights or lower seq_len");
   }
   return w;

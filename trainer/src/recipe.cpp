@@ -79,6 +79,13 @@ const ParamTable& recipe_table() {
       param_string("integral_columns", "",
                    "per output, the PID integral: a column or a sum of `gain * column` terms joined by + "
                    "(empty: the network's target_subtract)"),
+      param_string("derivative_columns", "",
+                   "per output, terms of the target taken derivative_shift steps ahead instead of "
+                   "target_shift (the rate PID's D part; a column or `gain * column` terms joined by +; "
+                   "empty: none)"),
+      param_int("derivative_shift", 0, "steps", 0, 100,
+                "how far ahead the derivative_columns terms are taken (docs/method.md \"The target "
+                "shift\")"),
       param_string("integral_removal", "full",
                    "remove the PID integral from targets: none, at every step, or its value "
                    "at each sequence's start (the paper)",
@@ -223,21 +230,30 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
   c.columns.integral = removal == "none"   ? IntegralRemoval::none
                        : removal == "full" ? IntegralRemoval::full
                                            : IntegralRemoval::initial;
-  c.columns.subtract = p.get_string("integral_columns").empty()
-                           ? spec.target_subtract
-                           : split_list(p.get_string("integral_columns"));
-  if (c.columns.subtract.size() != spec.outputs.size())
-    throw Error(where("integral_columns"), "`integral_columns` needs one entry per output (" +
-                                               std::to_string(spec.outputs.size()) +
-                                               "; empty entries for none)");
-  for (const auto& e : c.columns.subtract) {
-    try {
-      parse_integral(e);
-    } catch (const Error& err) {
-      throw Error(where("integral_columns"), err.message());
+  // Per output, a sum of `[gain *] column` terms (parse_integral's form): one entry per output, each
+  // well formed.
+  auto per_output_terms = [&](const std::string& key, std::vector<std::string> entries) {
+    if (entries.size() != spec.outputs.size())
+      throw Error(where(key), "`" + key + "` needs one entry per output (" +
+                                  std::to_string(spec.outputs.size()) + "; empty entries for none)");
+    for (const auto& e : entries) {
+      try {
+        parse_integral(e);
+      } catch (const Error& err) {
+        throw Error(where(key), err.message());
+      }
     }
-  }
+    return entries;
+  };
+  c.columns.subtract =
+      per_output_terms("integral_columns", p.get_string("integral_columns").empty()
+                                               ? spec.target_subtract
+                                               : split_list(p.get_string("integral_columns")));
   c.columns.target_shift = static_cast<int>(p.get_int("target_shift"));
+  c.columns.derivative_shift = static_cast<int>(p.get_int("derivative_shift"));
+  if (!p.get_string("derivative_columns").empty())
+    c.columns.derivative =
+        per_output_terms("derivative_columns", split_list(p.get_string("derivative_columns")));
   c.train_folder = p.get_string("train_folder");
   c.validation_folder = p.get_string("validation_folder");
 

@@ -112,6 +112,11 @@ struct DemoConfig {
   /// validation seeds and airframes (pipeline/README.md, "Target shift"): 8 engaged the fallback
   /// least.
   int shift = 8;
+  /// The time-shifted variants' shift of the rate PID's D part (the recipes' derivative_columns), 2 ms
+  /// steps: the rest of the target leads by `shift`, the D part by this (docs/method.md "The target
+  /// shift"; chosen as `shift` was, pipeline/README.md "The D part's shift"). The other variants take
+  /// both at 0.
+  int derivative_shift = 3;
 
   /// The paper's sizes, sequence length and epochs (docs/method.md §2): 20 min of data, seq 2000, 400 epochs.
   static DemoConfig full();

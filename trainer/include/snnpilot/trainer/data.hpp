@@ -3,8 +3,10 @@
 //
 // Per flight, inputs are the recipe's input columns × their scales; targets are the output columns
 // `target_shift` steps later (the paper's time-shifted targets), minus the PID integral when asked
-// (docs/method.md §2), × their scales. Sequences are windows of seq_len steps starting every `stride`
-// samples; a batch is a list of windows. Nothing here is random: the caller shuffles with its seed.
+// (docs/method.md §2), × their scales. Terms named in `derivative` (the rate PID's D part) are taken at
+// their own shift, `derivative_shift`, instead (docs/method.md "The target shift"). Sequences are windows of
+// seq_len steps starting every `stride` samples; a batch is a list of windows. Nothing here is random: the
+// caller shuffles with its seed.
 #pragma once
 
 #include <string>
@@ -40,14 +42,19 @@ struct ColumnRecipe {
   std::vector<std::string> subtract;  ///< per output: its integral (parse_integral's form; "" for none)
   IntegralRemoval integral = IntegralRemoval::none;
   int target_shift = 0;  ///< steps; target(t) = output(t + shift)
-  std::string origin;    ///< where the recipe came from, for error messages ("recipes/x.xml")
+  /// Per output, terms of the output (parse_integral's form; "" for none) taken at t + derivative_shift
+  /// instead of t + target_shift: target(t) = output(t + shift) − D(t + shift) + D(t + derivative_shift).
+  std::vector<std::string> derivative;
+  int derivative_shift = 0;  ///< steps
+  std::string origin;        ///< where the recipe came from, for error messages ("recipes/x.xml")
 };
 
 /// One flight, aligned: inputs(:, t) goes with targets(:, t).
 struct Flight {
   std::string path;
   Mat<float> inputs;    ///< n_inputs × length, scaled
-  Mat<float> targets;   ///< n_outputs × length, scaled (shifted; the integral removed for `full`)
+  Mat<float> targets;   ///< n_outputs × length, scaled (shifted, the derivative terms at their own
+                        ///< shift; the integral removed for `full`)
   Mat<float> integral;  ///< n_outputs × length, scaled integral columns (for `initial`), else empty
   int length() const { return static_cast<int>(inputs.cols()); }
 };
