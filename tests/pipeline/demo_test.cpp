@@ -20,6 +20,7 @@
 #include "snnpilot/snn/init.hpp"
 #include "snnpilot/snn/spec.hpp"
 #include "snnpilot/snn_control/snn_controllers.hpp"
+#include "snnpilot/trainer/recipe.hpp"
 #include "test_util.hpp"
 
 namespace fs = std::filesystem;
@@ -161,6 +162,17 @@ TEST(Demo, UnknownStageListsTheStages) {
     EXPECT_NE(std::string(e.what()).find("record, train, merge, prune, dagger, steptest, report"),
               std::string::npos);
   }
+}
+
+TEST(Demo, ItsShiftsAreTheTimeShiftedRecipes) {
+  // GIVEN the demo's defaults and trainer/recipes/controller_shifted.xml, which scripts/round2-variant and
+  // scripts/final-variant train with to reproduce the demo's final controller
+  const pipeline::DemoConfig c;
+  const auto r =
+      trainer::load_recipe(std::string(SNNPILOT_SOURCE_DIR) + "/trainer/recipes/controller_shifted.xml");
+  // THEN the recipe's shifts are the demo's time-shifted variants'
+  EXPECT_EQ(r.columns.target_shift, c.shift);
+  EXPECT_EQ(r.columns.derivative_shift, c.derivative_shift);
 }
 
 TEST(StepTest, ExpertFliesTheAttitudeStepWithoutCrashAndTracks) {

@@ -78,9 +78,7 @@ void add_text_cases(std::vector<Case>& cases, const std::string& category, const
 class BadInput : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    base_ = new fs::path(snnpilot::test::scratch_root() / "bad_input");
-    fs::remove_all(*base_);
-    fs::create_directories(*base_);
+    base_ = new fs::path(snnpilot::test::scratch_dir("bad_input"));
     const fs::path b = *base_;
     ASSERT_EQ(run_cli("weights init --kind merged --out " + (b / "merged.snnw").string()).code, 0);
     ASSERT_EQ(run_cli("weights init --kind controller --out " + (b / "ctrl.snnw").string()).code, 0);

@@ -97,9 +97,7 @@ class TrainerComponentTest : public ::testing::Test {
   void SetUp() override {
     participant_ = std::make_shared<Participant>(DdsConfig{});
     vehicle_ = test::unique_vehicle("tr");
-    dir_ = snnpilot::test::scratch_root() / ("trainer_component_" + vehicle_);
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = snnpilot::test::scratch_dir("trainer_component_" + vehicle_);
     recipe_ = (dir_ / "recipe.xml").string();
     std::ofstream(recipe_) << "<recipe>\n"
                               "  <param name=\"network\" value=\"estimator\"/>\n"

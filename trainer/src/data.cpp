@@ -67,21 +67,19 @@ Flight FlightSet::make_flight(const std::string& path, const std::vector<std::st
   std::vector<int> ci, co;
   for (int k = 0; k < n_in; ++k) ci.push_back(column(r.inputs[k], "input " + std::to_string(k)));
   for (int k = 0; k < n_out; ++k) co.push_back(column(r.outputs[k], "output " + std::to_string(k)));
-  const bool sub = r.integral != IntegralRemoval::none;
-  // Per output, (gain, column index) of each integral term.
-  std::vector<std::vector<std::pair<double, int>>> cs(static_cast<std::size_t>(n_out));
-  for (int k = 0; k < n_out && sub; ++k) {
-    const std::string& s = k < static_cast<int>(r.subtract.size()) ? r.subtract[k] : std::string();
-    for (const IntegralTerm& t : parse_integral(s))
-      cs[static_cast<std::size_t>(k)].emplace_back(
-          t.gain, column(t.column, "the integral of output " + std::to_string(k)));
-  }
-  // Per output, (gain, column index) of each derivative term.
-  std::vector<std::vector<std::pair<double, int>>> ds(static_cast<std::size_t>(n_out));
-  for (int k = 0; k < n_out && k < static_cast<int>(r.derivative.size()); ++k)
-    for (const IntegralTerm& t : parse_integral(r.derivative[static_cast<std::size_t>(k)]))
-      ds[static_cast<std::size_t>(k)].emplace_back(
-          t.gain, column(t.column, "a derivative term of output " + std::to_string(k)));
+  // Per output, (gain, column index) of each term of its expression (parse_integral's form; none past
+  // the list's end).
+  using Terms = std::vector<std::vector<std::pair<double, int>>>;
+  auto resolve = [&](const std::vector<std::string>& expressions, const std::string& role) {
+    Terms terms(static_cast<std::size_t>(n_out));
+    for (int k = 0; k < n_out && k < static_cast<int>(expressions.size()); ++k)
+      for (const IntegralTerm& t : parse_integral(expressions[static_cast<std::size_t>(k)]))
+        terms[static_cast<std::size_t>(k)].emplace_back(t.gain, column(t.column, role + std::to_string(k)));
+    return terms;
+  };
+  const Terms cs = r.integral != IntegralRemoval::none ? resolve(r.subtract, "the integral of output ")
+                                                       : Terms(static_cast<std::size_t>(n_out));
+  const Terms ds = resolve(r.derivative, "a derivative term of output ");
   const int shift = std::max(0, r.target_shift);
   const int dshift = std::max(0, r.derivative_shift);
   const int n = std::max(0, static_cast<int>(rows.size()) - std::max(shift, dshift));
