@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <sstream>
 
 #include "snnpilot/commander/commander.hpp"
@@ -305,6 +306,37 @@ TEST(DeployTeensy, RefusesSketchAndSerialNamesThatWouldBreakOutOfTheCode) {
   ok.serial = "Serial3";
   const auto files = deploy::generate_project(merged, ok);
   EXPECT_EQ(files.at(2).path, "my_deck2/my_deck2.ino");
+}
+
+TEST(DeployTeensy, TextFromTheBlobIsQuotedIntoTheCodeAndEveryPlaceholderIsFilled) {
+  // GIVEN a merged network whose model name (any printable ASCII in a blob) holds C comment and string
+  // delimiters and a trigraph
+  snn::Rng rng(2);
+  auto p = snn::init_params(snn::NetworkKind::merged, rng);
+  p.name = "a\"b\\c*/ /*?\?=x";
+  // WHEN its project is built for the host with -Wall -Wextra -Werror, and a program reads the name back
+  HostFirmware fw(p, "quoted");
+  const fs::path check = fw.dir() / "name_check.cpp";
+  std::ofstream(check) << "#include <cstring>\n#include \"snn_net.h\"\nint main() { return std::strcmp("
+                          "SNN_NET_MODEL_NAME, R\"x("
+                       << p.name << ")x\") != 0; }\n";
+  const std::string exe = (fw.dir() / "name_check").string();
+  std::string out;
+  const std::string cmd = std::string(SNNPILOT_HOST_CXX) + " -Wall -Wextra -Werror -Wno-trigraphs -I" +
+                          (fw.dir() / deploy::sketch_dir()).string() + " " + check.string() + " -o " + exe;
+  ASSERT_EQ(deploy::run_command(cmd, &out), 0) << cmd << "\n" << out;
+  // THEN the macro holds exactly the name
+  EXPECT_EQ(deploy::run_command(exe, &out), 0) << out;
+  // AND with another UART, every file is free of template placeholders and the README names its pins
+  deploy::GenerateOptions o;
+  o.serial = "Serial3";
+  const std::regex placeholder("@[A-Z0-9_]+@");
+  for (const auto& f : deploy::generate_project(p, o)) {
+    EXPECT_FALSE(std::regex_search(f.text, placeholder)) << f.path;
+    if (f.path == "README.md") {
+      EXPECT_NE(f.text.find("`Serial3` (pins 15 RX / 14 TX)"), std::string::npos);
+    }
+  }
 }
 
 TEST(DeployTeensy, CrossBuildsForCortexM7WithinTheTeensyBudget) {
