@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/param_binding.hpp"
 #include "snnpilot/common/xml.hpp"
 #include "snnpilot/snn/blob.hpp"
 
@@ -25,150 +26,265 @@ std::vector<std::string> split_list(const std::string& s) {
   return out;
 }
 
+namespace {
+
+// A key whose text make_config reads and checks against the network kind (column lists, layer sizes).
+const ParamBinding<TrainConfig>::Store kCheckedInMakeConfig = [](TrainConfig&, const ParamValue&) {};
+
+const ParamBinding<TrainConfig>& recipe_binding() {
+  static const ParamBinding<TrainConfig> binding =
+      ParamBinding<TrainConfig>()
+          // What is trained.
+          .bind_enum(&TrainConfig::kind,
+                     param_string("network", "controller", "network kind (snn_runtime/spec.hpp)",
+                                  {"estimator", "controller", "merged"}),
+                     {{"estimator", snn::NetworkKind::estimator},
+                      {"controller", snn::NetworkKind::controller},
+                      {"merged", snn::NetworkKind::merged}})
+          .bind_with(param_string("model_name", "", "name stored in the blob (empty: the network kind)"),
+                     kCheckedInMakeConfig)
+          .bind_with(param_string("layer_sizes", "",
+                                  "neurons per hidden layer, comma-separated (empty: the paper's)"),
+                     kCheckedInMakeConfig)
+          .bind(&TrainConfig::integrators,
+                param_int(
+                    "integrators", -1, "neurons", -1, 1000,
+                    "integrator neurons in the last layer (-1: the paper's 10 in the controller, none in the "
+                    "estimator)"))
+          .bind(
+              &TrainConfig::filter, &snn::AttitudeFilterOptions::pairs_per_axis,
+              param_int(
+                  "filter_pairs", 0, "pairs", 0, 32,
+                  "estimator: integrator-neuron pairs per axis in est.l2 that hold the complementary filter "
+                  "and are never trained (snn_runtime/filter.hpp; 0: none)"))
+          .bind(&TrainConfig::filter, &snn::AttitudeFilterOptions::range_deg,
+                param_double("filter_range_deg", snn::AttitudeFilterOptions{}.range_deg, "deg", 1.0, 180.0,
+                             "full scale (one spike per step) of the narrowest filter pair"))
+          .bind(&TrainConfig::filter, &snn::AttitudeFilterOptions::two_kp,
+                param_double("filter_two_kp", snn::AttitudeFilterOptions{}.two_kp, "1/s", 0.01, 100.0,
+                             "the filter's accelerometer gain twoKp (the expert's mahony.two_kp)"))
+          .bind(&TrainConfig::pid_integral, &snn::PidIntegralOptions::pairs,
+                param_int(
+                    "pid_integral_pairs", 0, "pairs", 0, 16,
+                    "controller: integrator-neuron pairs per PID integral in ctrl.l1 that hold the expert's "
+                    "attitude and rate integrals (snn_runtime/pid_integral.hpp; 0: none, the paper's trained "
+                    "integrators); needs integral_path=separate"))
+          .bind(&TrainConfig::pid_integral, &snn::PidIntegralOptions::attitude_range,
+                param_double("pid_attitude_range", snn::PidIntegralOptions{}.attitude_range, "deg*s", 0.01,
+                             1000.0, "full scale of an attitude-integral pair"))
+          .bind(&TrainConfig::pid_integral, &snn::PidIntegralOptions::rate_range,
+                param_double("pid_rate_range", snn::PidIntegralOptions{}.rate_range, "deg", 0.01, 1000.0,
+                             "full scale of a rate-integral pair"))
+          .bind(&TrainConfig::pid_integral, &snn::PidIntegralOptions::attitude_kp,
+                param_double("pid_attitude_kp", snn::PidIntegralOptions{}.attitude_kp, "1/s", 0.0, 1000.0,
+                             "the expert's roll/pitch attitude P gain (attitude.roll_kp)"))
+          .bind(&TrainConfig::pid_integral, &snn::PidIntegralOptions::attitude_ki,
+                param_double("pid_attitude_ki", snn::PidIntegralOptions{}.attitude_ki, "1/s^2", 0.0, 1000.0,
+                             "the expert's roll/pitch attitude I gain (attitude.roll_ki)"))
+          .bind(&TrainConfig::pid_integral, &snn::PidIntegralOptions::rate_kp,
+                param_double("pid_rate_kp", snn::PidIntegralOptions{}.rate_kp, "1/(deg/s)", 0.0, 1e5,
+                             "the expert's roll/pitch rate P gain (rate.roll_kp)"))
+          .bind(&TrainConfig::pid_integral, &snn::PidIntegralOptions::rate_ki,
+                param_double("pid_rate_ki", snn::PidIntegralOptions{}.rate_ki, "1/deg", 0.0, 1e5,
+                             "the expert's roll/pitch rate I gain (rate.roll_ki)"))
+          .bind(&TrainConfig::pid_integral, &snn::PidIntegralOptions::yaw_rate_ki,
+                param_double("pid_yaw_rate_ki", snn::PidIntegralOptions{}.yaw_rate_ki, "1/deg", 0.0, 1e5,
+                             "the expert's yaw rate I gain (rate.yaw_ki)"))
+          .bind(&TrainConfig::weight_gain,
+                param_double("weight_gain", 1.0, "", 0.01, 100.0,
+                             "multiplies the Kaiming-uniform bound of the initial weights"))
+          .bind(&TrainConfig::init_activity,
+                param_double(
+                    "init_activity", 0.0, "fraction", 0.0, 0.9,
+                    "scale the initial weights so each layer spikes this often on training data (0: off)"))
+          .bind_with(
+              param_string(
+                  "synapse_tau_ms", "",
+                  "initial synaptic-current time constants `lo, hi` in ms, spread log-uniformly over each "
+                  "layer's LIF neurons (empty: the raw leaks ~ N(2, std) of snn_runtime, ≈16 ms)"),
+              kCheckedInMakeConfig)
+          .bind_with(
+              param_string("freeze", "",
+                           "tensors not trained, comma-separated: names (ctrl.l1.w_rec) or members (leak_i)"),
+              [](TrainConfig& c, const ParamValue& v) { c.freeze = split_list(std::get<std::string>(v)); })
+          // Data.
+          .bind_with(
+              param_string("inputs", "", "input columns in network order (empty: the network's, spec.hpp)"),
+              kCheckedInMakeConfig)
+          .bind_with(param_string("input_scales", "",
+                                  "network input = column × scale, per input (empty: docs/method.md §2)"),
+                     kCheckedInMakeConfig)
+          .bind_with(param_string("outputs", "", "target columns in network order (empty: the network's)"),
+                     kCheckedInMakeConfig)
+          .bind_with(param_string("output_scales", "",
+                                  "network output = column × scale, per output (empty: docs/method.md §2)"),
+                     kCheckedInMakeConfig)
+          .bind_with(
+              param_string(
+                  "integral_columns", "",
+                  "per output, the PID integral: a column or a sum of `gain * column` terms joined by + "
+                  "(empty: the network's target_subtract)"),
+              kCheckedInMakeConfig)
+          .bind_with(
+              param_string(
+                  "derivative_columns", "",
+                  "per output, terms of the target taken derivative_shift steps ahead instead of "
+                  "target_shift (the rate PID's D part; a column or `gain * column` terms joined by +; "
+                  "empty: none)"),
+              kCheckedInMakeConfig)
+          .bind(&TrainConfig::columns, &ColumnRecipe::derivative_shift,
+                param_int("derivative_shift", 0, "steps", 0, 100,
+                          "how far ahead the derivative_columns terms are taken (docs/method.md \"The target "
+                          "shift\")"))
+          .bind_enum(&TrainConfig::columns, &ColumnRecipe::integral,
+                     param_string("integral_removal", "full",
+                                  "remove the PID integral from targets: none, at every step, or its value "
+                                  "at each sequence's start (the paper)",
+                                  {"none", "full", "initial"}),
+                     {{"none", IntegralRemoval::none},
+                      {"full", IntegralRemoval::full},
+                      {"initial", IntegralRemoval::initial}})
+          .bind(&TrainConfig::columns, &ColumnRecipe::target_shift,
+                param_int("target_shift", 0, "steps", 0, 100,
+                          "targets taken this many 2 ms steps later (paper: ≈6 for control)"))
+          .bind(&TrainConfig::train_folder,
+                param_string("train_folder", "Train", "sub-folder of the dataset with the training flights"))
+          .bind(&TrainConfig::validation_folder,
+                param_string("validation_folder", "Validation", "sub-folder with the validation flights"))
+          .bind(&TrainConfig::seq_len, param_int("seq_len", 1000, "steps", 10, 100000,
+                                                 "steps per training sequence (state reset at its start)"))
+          .bind(&TrainConfig::train_stride, param_int("train_stride", 250, "steps", 1, 100000,
+                                                      "a training sequence starts every this many samples"))
+          .bind(&TrainConfig::validation_stride,
+                param_int("validation_stride", 1000, "steps", 1, 100000,
+                          "a validation sequence starts every this many samples"))
+          .bind(
+              &TrainConfig::loss, &LossOptions::skip_steps,
+              param_int("skip_steps", 100, "steps", 0, 100000,
+                        "first steps of every sequence not scored by the loss (see flight_start_skip_steps)"))
+          .bind(
+              &TrainConfig::flight_start_skip_steps,
+              param_int("flight_start_skip_steps", -1, "steps", -1, 100000,
+                        "first steps not scored in a sequence that starts at a flight's first sample, where "
+                        "the zero state is the drone's at take-off (-1: skip_steps); assumes a flight file "
+                        "starts at "
+                        "take-off"))
+          // Loss.
+          .bind(&TrainConfig::loss, &LossOptions::mse_weight,
+                param_double("loss_mse", 1.0, "", 0.0, 1e6, "weight of the MSE"))
+          .bind(&TrainConfig::loss, &LossOptions::mse_target_weight,
+                param_double(
+                    "mse_target_weight", 0.0, "1/scaled target", 0.0, 100.0,
+                    "each MSE element weighs 1 + this·|target| (the scaled target): the rare large "
+                    "targets of big manoeuvres count more than the many small ones of a hover (0: plain "
+                    "MSE)"))
+          .bind(&TrainConfig::loss, &LossOptions::smooth_l1_weight,
+                param_double("loss_smooth_l1", 0.0, "", 0.0, 1e6, "weight of the smooth-L1 loss"))
+          .bind(&TrainConfig::loss, &LossOptions::smooth_l1_beta,
+                param_double("smooth_l1_beta", 1.0, "", 1e-6, 1e6,
+                             "smooth-L1 switches from quadratic to linear at |error| = beta"))
+          .bind(&TrainConfig::loss, &LossOptions::pearson_weight,
+                param_double("loss_pearson", 0.5, "", 0.0, 1e6,
+                             "weight of 1 − Pearson correlation (paper: 0.5)"))
+          .bind(
+              &TrainConfig::loss, &LossOptions::activity_weight,
+              param_double("loss_activity", 0.0, "", 0.0, 1e6,
+                           "weight of the activity penalty: per sequence and layer, (fraction of LIF neurons "
+                           "spiking per step − activity_target)² where positive (0: off)"))
+          .bind(&TrainConfig::loss, &LossOptions::activity_target,
+                param_double("activity_target", 0.15, "fraction", 0.0, 1.0,
+                             "spiking fraction a layer may reach without penalty (paper: about 0.15)"))
+          .bind(
+              &TrainConfig::loss, &LossOptions::lowpass_weight,
+              param_double(
+                  "loss_lowpass", 0.0, "", 0.0, 1e6,
+                  "weight of the low-pass error: the mean square of the error through a first-order low-pass "
+                  "of lowpass_ms (its slow part: a bias held over a hold; 0: off)"))
+          .bind(&TrainConfig::loss, &LossOptions::lowpass_tau_ms,
+                param_double("lowpass_ms", 200.0, "ms", 2.0, 1e5, "time constant of loss_lowpass's low-pass"))
+          .bind(&TrainConfig::loss, &LossOptions::difference_weight,
+                param_double("loss_difference", 0.0, "", 0.0, 1e6,
+                             "weight of the step-difference error: the mean square of (y_t − y_{t−1}) − (ŷ_t "
+                             "− ŷ_{t−1}), "
+                             "how the output changes from step to step, e.g. a PID's D part (0: off)"))
+          .bind(
+              &TrainConfig::integrator_epochs,
+              param_int(
+                  "integrator_epochs", 0, "epochs", 0, 100000,
+                  "epochs before `epochs` that train only the integrator neurons' input weights and readout, "
+                  "on the integral columns' change since each sequence's start (needs integral_removal="
+                  "initial; the paper's integrator training)"))
+          .bind_with(param_string(
+                         "integral_path", "joint",
+                         "after the integrator phase: joint (the whole network learns the targets with the "
+                         "sequence-start removal) or separate (the integrators stay as trained; the other "
+                         "neurons learn the targets without their integral, at every step, and the output is "
+                         "their sum)",
+                         {"joint", "separate"}),
+                     [](TrainConfig& c, const ParamValue& v) {
+                       c.separate_integral_path = std::get<std::string>(v) == "separate";
+                     })
+          // Surrogate.
+          .bind_with(
+              param_double("surrogate_height", 1.0, "", 1e-6, 100.0, "h in dS/dx = h / (1 + (s·x)²)"),
+              [](TrainConfig& c, const ParamValue& v) { c.bptt.surrogate.height = std::get<double>(v); })
+          .bind_with(
+              param_double("surrogate_slope", 7.0, "", 0.01, 1000.0,
+                           "s in dS/dx = h / (1 + (s·x)²) (paper: 7)"),
+              [](TrainConfig& c, const ParamValue& v) { c.bptt.surrogate.slope = std::get<double>(v); })
+          // Optimisation.
+          .bind_enum(&TrainConfig::optimizer, &OptimizerOptions::kind,
+                     param_string("optimizer", "radam", "update rule", {"adam", "radam"}),
+                     {{"adam", OptimizerKind::adam}, {"radam", OptimizerKind::radam}})
+          .bind(&TrainConfig::schedule, &LrSchedule::lr,
+                param_double("lr", 1e-3, "", 1e-8, 10.0, "learning rate"))
+          .bind(&TrainConfig::optimizer, &OptimizerOptions::beta1,
+                param_double("beta1", 0.9, "", 0.0, 0.999999, "first-moment decay"))
+          .bind(&TrainConfig::optimizer, &OptimizerOptions::beta2,
+                param_double("beta2", 0.999, "", 0.0, 0.999999, "second-moment decay"))
+          .bind(&TrainConfig::optimizer, &OptimizerOptions::eps,
+                param_double("eps", 1e-8, "", 0.0, 1.0, "added to the moment's square root"))
+          .bind(&TrainConfig::optimizer, &OptimizerOptions::weight_decay,
+                param_double("weight_decay", 0.0, "", 0.0, 1.0, "L2 penalty added to the gradient"))
+          .bind(&TrainConfig::optimizer, &OptimizerOptions::clip_norm,
+                param_double("clip_norm", 1.0, "", 0.0, 1e6, "global gradient-norm clip (0: off)"))
+          .bind_enum(&TrainConfig::schedule, &LrSchedule::kind,
+                     param_string("lr_schedule", "constant", "learning-rate schedule",
+                                  {"constant", "cosine", "step"}),
+                     {{"constant", ScheduleKind::constant},
+                      {"cosine", ScheduleKind::cosine},
+                      {"step", ScheduleKind::step}})
+          .bind(&TrainConfig::schedule, &LrSchedule::lr_min,
+                param_double("lr_min", 0.0, "", 0.0, 10.0, "cosine: final learning rate"))
+          .bind(&TrainConfig::schedule, &LrSchedule::warmup_epochs,
+                param_int("warmup_epochs", 0, "epochs", 0, 100000, "linear warm-up of the learning rate"))
+          .bind(&TrainConfig::schedule, &LrSchedule::step_epochs,
+                param_int("lr_step_epochs", 100, "epochs", 1, 100000,
+                          "step: multiply the learning rate by lr_gamma this often"))
+          .bind(&TrainConfig::schedule, &LrSchedule::gamma,
+                param_double("lr_gamma", 0.5, "", 0.0, 1.0, "step: the factor"))
+          .bind(&TrainConfig::batch, param_int("batch", 32, "sequences", 1, 100000, "sequences per batch"))
+          .bind(&TrainConfig::batches_per_epoch, param_int("batches_per_epoch", 10, "batches", 1, 1000000,
+                                                           "random batches per epoch (paper: ≈10)"))
+          .bind(&TrainConfig::epochs, param_int("epochs", 100, "epochs", 1, 1000000, "epochs to train"))
+          .bind(&TrainConfig::validate_every,
+                param_int("validate_every", 1, "epochs", 1, 100000,
+                          "validation (and best-model keeping) every this many epochs"))
+          .bind(&TrainConfig::checkpoint_every, param_int("checkpoint_every", 10, "epochs", 1, 100000,
+                                                          "write the resumable checkpoint this often"))
+          .bind(&TrainConfig::patience,
+                param_int("patience", 0, "validations", 0, 100000,
+                          "stop after this many validations without improvement (0: never)"))
+          .bind(&TrainConfig::threads, param_int("threads", 2, "threads", 1, 256, "threads over the batch"))
+          .bind(&TrainConfig::seed,
+                param_int("seed", 1, "", 0, 9.0e15, "seed of the initial weights and of the batch order"));
+  return binding;
+}
+
+}  // namespace
+
 const ParamTable& recipe_table() {
-  static const ParamTable t = {
-      // What is trained.
-      param_string("network", "controller", "network kind (snn_runtime/spec.hpp)",
-                   {"estimator", "controller", "merged"}),
-      param_string("model_name", "", "name stored in the blob (empty: the network kind)"),
-      param_string("layer_sizes", "", "neurons per hidden layer, comma-separated (empty: the paper's)"),
-      param_int("integrators", -1, "neurons", -1, 1000,
-                "integrator neurons in the last layer (-1: the paper's 10 in the controller, none in the "
-                "estimator)"),
-      param_int("filter_pairs", 0, "pairs", 0, 32,
-                "estimator: integrator-neuron pairs per axis in est.l2 that hold the complementary filter "
-                "and are never trained (snn_runtime/filter.hpp; 0: none)"),
-      param_double("filter_range_deg", snn::AttitudeFilterOptions{}.range_deg, "deg", 1.0, 180.0,
-                   "full scale (one spike per step) of the narrowest filter pair"),
-      param_double("filter_two_kp", snn::AttitudeFilterOptions{}.two_kp, "1/s", 0.01, 100.0,
-                   "the filter's accelerometer gain twoKp (the expert's mahony.two_kp)"),
-      param_int("pid_integral_pairs", 0, "pairs", 0, 16,
-                "controller: integrator-neuron pairs per PID integral in ctrl.l1 that hold the expert's "
-                "attitude and rate integrals (snn_runtime/pid_integral.hpp; 0: none, the paper's trained "
-                "integrators); needs integral_path=separate"),
-      param_double("pid_attitude_range", snn::PidIntegralOptions{}.attitude_range, "deg*s", 0.01, 1000.0,
-                   "full scale of an attitude-integral pair"),
-      param_double("pid_rate_range", snn::PidIntegralOptions{}.rate_range, "deg", 0.01, 1000.0,
-                   "full scale of a rate-integral pair"),
-      param_double("pid_attitude_kp", snn::PidIntegralOptions{}.attitude_kp, "1/s", 0.0, 1000.0,
-                   "the expert's roll/pitch attitude P gain (attitude.roll_kp)"),
-      param_double("pid_attitude_ki", snn::PidIntegralOptions{}.attitude_ki, "1/s^2", 0.0, 1000.0,
-                   "the expert's roll/pitch attitude I gain (attitude.roll_ki)"),
-      param_double("pid_rate_kp", snn::PidIntegralOptions{}.rate_kp, "1/(deg/s)", 0.0, 1e5,
-                   "the expert's roll/pitch rate P gain (rate.roll_kp)"),
-      param_double("pid_rate_ki", snn::PidIntegralOptions{}.rate_ki, "1/deg", 0.0, 1e5,
-                   "the expert's roll/pitch rate I gain (rate.roll_ki)"),
-      param_double("pid_yaw_rate_ki", snn::PidIntegralOptions{}.yaw_rate_ki, "1/deg", 0.0, 1e5,
-                   "the expert's yaw rate I gain (rate.yaw_ki)"),
-      param_double("weight_gain", 1.0, "", 0.01, 100.0,
-                   "multiplies the Kaiming-uniform bound of the initial weights"),
-      param_double("init_activity", 0.0, "fraction", 0.0, 0.9,
-                   "scale the initial weights so each layer spikes this often on training data (0: off)"),
-      param_string("synapse_tau_ms", "",
-                   "initial synaptic-current time constants `lo, hi` in ms, spread log-uniformly over each "
-                   "layer's LIF neurons (empty: the raw leaks ~ N(2, std) of snn_runtime, ≈16 ms)"),
-      param_string("freeze", "",
-                   "tensors not trained, comma-separated: names (ctrl.l1.w_rec) or members (leak_i)"),
-      // Data.
-      param_string("inputs", "", "input columns in network order (empty: the network's, spec.hpp)"),
-      param_string("input_scales", "",
-                   "network input = column × scale, per input (empty: docs/method.md §2)"),
-      param_string("outputs", "", "target columns in network order (empty: the network's)"),
-      param_string("output_scales", "",
-                   "network output = column × scale, per output (empty: docs/method.md §2)"),
-      param_string("integral_columns", "",
-                   "per output, the PID integral: a column or a sum of `gain * column` terms joined by + "
-                   "(empty: the network's target_subtract)"),
-      param_string("derivative_columns", "",
-                   "per output, terms of the target taken derivative_shift steps ahead instead of "
-                   "target_shift (the rate PID's D part; a column or `gain * column` terms joined by +; "
-                   "empty: none)"),
-      param_int("derivative_shift", 0, "steps", 0, 100,
-                "how far ahead the derivative_columns terms are taken (docs/method.md \"The target "
-                "shift\")"),
-      param_string("integral_removal", "full",
-                   "remove the PID integral from targets: none, at every step, or its value "
-                   "at each sequence's start (the paper)",
-                   {"none", "full", "initial"}),
-      param_int("target_shift", 0, "steps", 0, 100,
-                "targets taken this many 2 ms steps later (paper: ≈6 for control)"),
-      param_string("train_folder", "Train", "sub-folder of the dataset with the training flights"),
-      param_string("validation_folder", "Validation", "sub-folder with the validation flights"),
-      param_int("seq_len", 1000, "steps", 10, 100000,
-                "steps per training sequence (state reset at its start)"),
-      param_int("train_stride", 250, "steps", 1, 100000,
-                "a training sequence starts every this many samples"),
-      param_int("validation_stride", 1000, "steps", 1, 100000,
-                "a validation sequence starts every this many samples"),
-      param_int("skip_steps", 100, "steps", 0, 100000,
-                "first steps of every sequence not scored by the loss (see flight_start_skip_steps)"),
-      param_int("flight_start_skip_steps", -1, "steps", -1, 100000,
-                "first steps not scored in a sequence that starts at a flight's first sample, where "
-                "the zero state is the drone's at take-off (-1: skip_steps); assumes a flight file starts at "
-                "take-off"),
-      // Loss.
-      param_double("loss_mse", 1.0, "", 0.0, 1e6, "weight of the MSE"),
-      param_double("mse_target_weight", 0.0, "1/scaled target", 0.0, 100.0,
-                   "each MSE element weighs 1 + this·|target| (the scaled target): the rare large "
-                   "targets of big manoeuvres count more than the many small ones of a hover (0: plain "
-                   "MSE)"),
-      param_double("loss_smooth_l1", 0.0, "", 0.0, 1e6, "weight of the smooth-L1 loss"),
-      param_double("smooth_l1_beta", 1.0, "", 1e-6, 1e6,
-                   "smooth-L1 switches from quadratic to linear at |error| = beta"),
-      param_double("loss_pearson", 0.5, "", 0.0, 1e6, "weight of 1 − Pearson correlation (paper: 0.5)"),
-      param_double("loss_activity", 0.0, "", 0.0, 1e6,
-                   "weight of the activity penalty: per sequence and layer, (fraction of LIF neurons "
-                   "spiking per step − activity_target)² where positive (0: off)"),
-      param_double("activity_target", 0.15, "fraction", 0.0, 1.0,
-                   "spiking fraction a layer may reach without penalty (paper: about 0.15)"),
-      param_double(
-          "loss_lowpass", 0.0, "", 0.0, 1e6,
-          "weight of the low-pass error: the mean square of the error through a first-order low-pass "
-          "of lowpass_ms (its slow part: a bias held over a hold; 0: off)"),
-      param_double("lowpass_ms", 200.0, "ms", 2.0, 1e5, "time constant of loss_lowpass's low-pass"),
-      param_double(
-          "loss_difference", 0.0, "", 0.0, 1e6,
-          "weight of the step-difference error: the mean square of (y_t − y_{t−1}) − (ŷ_t − ŷ_{t−1}), "
-          "how the output changes from step to step, e.g. a PID's D part (0: off)"),
-      param_int("integrator_epochs", 0, "epochs", 0, 100000,
-                "epochs before `epochs` that train only the integrator neurons' input weights and readout, "
-                "on the integral columns' change since each sequence's start (needs integral_removal="
-                "initial; the paper's integrator training)"),
-      param_string("integral_path", "joint",
-                   "after the integrator phase: joint (the whole network learns the targets with the "
-                   "sequence-start removal) or separate (the integrators stay as trained; the other "
-                   "neurons learn the targets without their integral, at every step, and the output is "
-                   "their sum)",
-                   {"joint", "separate"}),
-      // Surrogate.
-      param_double("surrogate_height", 1.0, "", 1e-6, 100.0, "h in dS/dx = h / (1 + (s·x)²)"),
-      param_double("surrogate_slope", 7.0, "", 0.01, 1000.0, "s in dS/dx = h / (1 + (s·x)²) (paper: 7)"),
-      // Optimisation.
-      param_string("optimizer", "radam", "update rule", {"adam", "radam"}),
-      param_double("lr", 1e-3, "", 1e-8, 10.0, "learning rate"),
-      param_double("beta1", 0.9, "", 0.0, 0.999999, "first-moment decay"),
-      param_double("beta2", 0.999, "", 0.0, 0.999999, "second-moment decay"),
-      param_double("eps", 1e-8, "", 0.0, 1.0, "added to the moment's square root"),
-      param_double("weight_decay", 0.0, "", 0.0, 1.0, "L2 penalty added to the gradient"),
-      param_double("clip_norm", 1.0, "", 0.0, 1e6, "global gradient-norm clip (0: off)"),
-      param_string("lr_schedule", "constant", "learning-rate schedule", {"constant", "cosine", "step"}),
-      param_double("lr_min", 0.0, "", 0.0, 10.0, "cosine: final learning rate"),
-      param_int("warmup_epochs", 0, "epochs", 0, 100000, "linear warm-up of the learning rate"),
-      param_int("lr_step_epochs", 100, "epochs", 1, 100000,
-                "step: multiply the learning rate by lr_gamma this often"),
-      param_double("lr_gamma", 0.5, "", 0.0, 1.0, "step: the factor"),
-      param_int("batch", 32, "sequences", 1, 100000, "sequences per batch"),
-      param_int("batches_per_epoch", 10, "batches", 1, 1000000, "random batches per epoch (paper: ≈10)"),
-      param_int("epochs", 100, "epochs", 1, 1000000, "epochs to train"),
-      param_int("validate_every", 1, "epochs", 1, 100000,
-                "validation (and best-model keeping) every this many epochs"),
-      param_int("checkpoint_every", 10, "epochs", 1, 100000, "write the resumable checkpoint this often"),
-      param_int("patience", 0, "validations", 0, 100000,
-                "stop after this many validations without improvement (0: never)"),
-      param_int("threads", 2, "threads", 1, 256, "threads over the batch"),
-      param_int("seed", 1, "", 0, 9.0e15, "seed of the initial weights and of the batch order"),
-  };
-  return t;
+  return recipe_binding().table();
 }
 
 TrainConfig make_config(const RawParams& raw, const std::string& origin) {
@@ -178,9 +294,8 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
     if (w.file.empty()) w.file = origin;
     return w;
   };
-  TrainConfig c;
+  TrainConfig c = recipe_binding().read(p);
   c.origin = origin;
-  c.kind = *snn::parse_network_kind(p.get_string("network"));
   const snn::NetworkSpec& spec = snn::network_spec(c.kind);
   c.model_name =
       p.get_string("model_name").empty() ? std::string(snn::to_string(c.kind)) : p.get_string("model_name");
@@ -226,10 +341,7 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
   c.columns.outputs = names("outputs", spec.output_names(), "outputs");
   c.columns.input_scales = scales("input_scales", spec.inputs);
   c.columns.output_scales = scales("output_scales", spec.outputs);
-  const std::string removal = p.get_string("integral_removal");
-  c.columns.integral = removal == "none"   ? IntegralRemoval::none
-                       : removal == "full" ? IntegralRemoval::full
-                                           : IntegralRemoval::initial;
+  const std::string& removal = p.get_string("integral_removal");  // for the messages below
   // Per output, a sum of `[gain *] column` terms (parse_integral's form): one entry per output, each
   // well formed.
   auto per_output_terms = [&](const std::string& key, std::vector<std::string> entries) {
@@ -249,44 +361,23 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
       per_output_terms("integral_columns", p.get_string("integral_columns").empty()
                                                ? spec.target_subtract
                                                : split_list(p.get_string("integral_columns")));
-  c.columns.target_shift = static_cast<int>(p.get_int("target_shift"));
-  c.columns.derivative_shift = static_cast<int>(p.get_int("derivative_shift"));
   if (!p.get_string("derivative_columns").empty())
     c.columns.derivative =
         per_output_terms("derivative_columns", split_list(p.get_string("derivative_columns")));
-  c.train_folder = p.get_string("train_folder");
-  c.validation_folder = p.get_string("validation_folder");
 
-  c.seq_len = static_cast<int>(p.get_int("seq_len"));
-  c.train_stride = static_cast<int>(p.get_int("train_stride"));
-  c.validation_stride = static_cast<int>(p.get_int("validation_stride"));
-  c.loss.skip_steps = static_cast<int>(p.get_int("skip_steps"));
   if (c.loss.skip_steps >= c.seq_len)
     throw Error(where("skip_steps"), "skip_steps (" + std::to_string(c.loss.skip_steps) +
                                          ") leaves nothing of a sequence of seq_len " +
                                          std::to_string(c.seq_len) + " steps to score");
-  c.flight_start_skip_steps = static_cast<int>(p.get_int("flight_start_skip_steps"));
   if (c.flight_start_skip_steps >= c.seq_len)
     throw Error(where("flight_start_skip_steps"), "flight_start_skip_steps (" +
                                                       std::to_string(c.flight_start_skip_steps) +
                                                       ") leaves nothing of a sequence of seq_len " +
                                                       std::to_string(c.seq_len) + " steps to score");
-  c.loss.mse_weight = p.get_double("loss_mse");
-  c.loss.mse_target_weight = p.get_double("mse_target_weight");
-  c.loss.smooth_l1_weight = p.get_double("loss_smooth_l1");
-  c.loss.smooth_l1_beta = p.get_double("smooth_l1_beta");
-  c.loss.pearson_weight = p.get_double("loss_pearson");
-  c.loss.lowpass_weight = p.get_double("loss_lowpass");
-  c.loss.lowpass_tau_ms = p.get_double("lowpass_ms");
-  c.loss.difference_weight = p.get_double("loss_difference");
   if (c.loss.mse_weight + c.loss.smooth_l1_weight + c.loss.pearson_weight + c.loss.lowpass_weight +
           c.loss.difference_weight <=
       0)
     throw Error(where("loss_mse"), "every loss weight is 0: nothing to train");
-  c.loss.activity_weight = p.get_double("loss_activity");
-  c.loss.activity_target = p.get_double("activity_target");
-  c.integrator_epochs = static_cast<int>(p.get_int("integrator_epochs"));
-  c.separate_integral_path = p.get_string("integral_path") == "separate";
   if (c.separate_integral_path && c.columns.integral != IntegralRemoval::initial)
     throw Error(
         where("integral_path"),
@@ -300,50 +391,12 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
                     ") trains the integrator neurons on the integral columns' change since each sequence's "
                     "start, so it needs integral_removal=initial (this recipe has `" +
                     removal + "`)");
-  c.bptt.surrogate.height = p.get_double("surrogate_height");
-  c.bptt.surrogate.slope = p.get_double("surrogate_slope");
-  c.optimizer.kind = p.get_string("optimizer") == "adam" ? OptimizerKind::adam : OptimizerKind::radam;
-  c.optimizer.beta1 = p.get_double("beta1");
-  c.optimizer.beta2 = p.get_double("beta2");
-  c.optimizer.eps = p.get_double("eps");
-  c.optimizer.weight_decay = p.get_double("weight_decay");
-  c.optimizer.clip_norm = p.get_double("clip_norm");
-  const std::string sched = p.get_string("lr_schedule");
-  c.schedule.kind = sched == "constant" ? ScheduleKind::constant
-                    : sched == "cosine" ? ScheduleKind::cosine
-                                        : ScheduleKind::step;
-  c.schedule.lr = p.get_double("lr");
-  c.schedule.lr_min = p.get_double("lr_min");
-  c.schedule.warmup_epochs = static_cast<int>(p.get_int("warmup_epochs"));
-  c.schedule.step_epochs = static_cast<int>(p.get_int("lr_step_epochs"));
-  c.schedule.gamma = p.get_double("lr_gamma");
-  c.batch = static_cast<int>(p.get_int("batch"));
-  c.batches_per_epoch = static_cast<int>(p.get_int("batches_per_epoch"));
-  c.epochs = static_cast<int>(p.get_int("epochs"));
   c.schedule.epochs = c.epochs;
-  c.validate_every = static_cast<int>(p.get_int("validate_every"));
-  c.checkpoint_every = static_cast<int>(p.get_int("checkpoint_every"));
-  c.patience = static_cast<int>(p.get_int("patience"));
-  c.threads = static_cast<int>(p.get_int("threads"));
-  c.seed = static_cast<std::uint64_t>(p.get_int("seed"));
-  c.freeze = split_list(p.get_string("freeze"));
-  c.integrators = static_cast<int>(p.get_int("integrators"));
-  c.filter.pairs_per_axis = static_cast<int>(p.get_int("filter_pairs"));
-  c.filter.range_deg = p.get_double("filter_range_deg");
-  c.filter.two_kp = p.get_double("filter_two_kp");
   if (c.kind == snn::NetworkKind::estimator && c.integrators > 0)
     throw Error(where("integrators"),
                 "integrators=" + std::to_string(c.integrators) +
                     ": the estimator's integrator neurons are the attitude filter's, set by hand and never "
                     "trained; ask for them with filter_pairs=N instead");
-  c.pid_integral.pairs = static_cast<int>(p.get_int("pid_integral_pairs"));
-  c.pid_integral.attitude_range = p.get_double("pid_attitude_range");
-  c.pid_integral.rate_range = p.get_double("pid_rate_range");
-  c.pid_integral.attitude_kp = p.get_double("pid_attitude_kp");
-  c.pid_integral.attitude_ki = p.get_double("pid_attitude_ki");
-  c.pid_integral.rate_kp = p.get_double("pid_rate_kp");
-  c.pid_integral.rate_ki = p.get_double("pid_rate_ki");
-  c.pid_integral.yaw_rate_ki = p.get_double("pid_yaw_rate_ki");
   if (c.pid_integral.pairs > 0) {
     if (c.kind != snn::NetworkKind::controller)
       throw Error(where("pid_integral_pairs"),
@@ -358,8 +411,6 @@ TrainConfig make_config(const RawParams& raw, const std::string& origin) {
     throw Error(where("filter_pairs"),
                 "filter_pairs is for estimator recipes (a merged network takes the filter from its "
                 "estimator); set filter_pairs=0");
-  c.weight_gain = p.get_double("weight_gain");
-  c.init_activity = p.get_double("init_activity");
   if (const auto taus = split_list(p.get_string("synapse_tau_ms")); !taus.empty()) {
     double v[2] = {0, 0};
     bool ok = taus.size() == 2;

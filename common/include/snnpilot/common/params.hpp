@@ -63,6 +63,8 @@ class ParamSet {
   std::int64_t get_int(const std::string& name) const;
   double get_double(const std::string& name) const;
   const std::string& get_string(const std::string& name) const;
+  /// The value of any type.
+  const ParamValue& value(const std::string& name) const { return at(name); }
   bool has(const std::string& name) const { return values_.count(name) != 0; }
   /// True when the value came from the user rather than the default.
   bool given(const std::string& name) const { return given_.count(name) != 0; }
