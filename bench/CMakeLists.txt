@@ -18,7 +18,8 @@ set_tests_properties(bench.smoke PROPERTIES LABELS bench TIMEOUT 300)
 # IMU -> torque latency driver (raw Fast DDS floor vs through a component). `make bench` runs a table.
 add_executable(snnpilot_latency latency/latency.cpp)
 get_property(component_libs GLOBAL PROPERTY SNNPILOT_COMPONENT_LIBS)
-target_link_libraries(snnpilot_latency PRIVATE snnpilot::framework CLI11::CLI11 ${component_libs} ${libs})
+target_link_libraries(snnpilot_latency PRIVATE snnpilot::framework CLI11::CLI11 nlohmann_json::nlohmann_json
+                      ${component_libs} ${libs})
 target_compile_definitions(snnpilot_latency PRIVATE SNNPILOT_SOURCE_DIR="${SNNPILOT_SOURCE_DIR}")
 add_test(NAME bench.latency_smoke COMMAND snnpilot_latency --mode component --transport shm --steps 200 --rate 0)
 set_tests_properties(bench.latency_smoke PROPERTIES LABELS bench TIMEOUT 120)

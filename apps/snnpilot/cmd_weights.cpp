@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "cli.hpp"
 #include "snnpilot/common/file.hpp"
 #include "snnpilot/pipeline/learn.hpp"
@@ -306,30 +308,27 @@ void add_prune(CLI::App& root) {
         describe_method(r).c_str(), 100.0 * r.activity_before, 100.0 * r.activity_after);
     std::fflush(stdout);
     if (!json->empty()) {
-      std::ostringstream f;
-      f << "{\n  \"model\": \"" << *model << "\",\n  \"kind\": \"" << to_string(p.kind) << "\",\n";
-      f << "  \"sizes_before\": [";
-      for (std::size_t k = 0; k < p.layers.size(); ++k) f << (k ? ", " : "") << p.layers[k].size();
-      f << "],\n  \"sizes_after\": [";
-      for (std::size_t k = 0; k < target.size(); ++k) f << (k ? ", " : "") << target[k];
-      f << "],\n  \"test_sequences\": " << *n_seq << ",\n  \"steps_per_sequence\": " << *steps << ",\n";
-      f.precision(10);
-      f << "  \"mse\": " << r.mse << ",\n  \"reference_variance\": " << r.reference_variance << ",\n";
-      f << "  \"retained\": " << r.retained << ",\n";
-      f << "  \"retained_without_refit\": " << r.retained_without_refit << ",\n";
-      f << "  \"refitted\": " << (r.refitted ? "true" : "false") << ",\n";
-      f << "  \"selection\": \"" << to_string(r.selection) << "\",\n";
-      f << "  \"activity_before\": " << r.activity_before << ",\n  \"activity_after\": " << r.activity_after
-        << ",\n";
-      f << "  \"dense_ops_before\": " << r.dense_ops_before
-        << ",\n  \"dense_ops_after\": " << r.dense_ops_after << ",\n  \"kept\": [";
-      for (std::size_t l = 0; l < r.kept.size(); ++l) {
-        f << (l ? ", " : "") << "[";
-        for (std::size_t k = 0; k < r.kept[l].size(); ++k) f << (k ? "," : "") << r.kept[l][k];
-        f << "]";
-      }
-      f << "]\n}\n";
-      snnpilot::files::write_file_atomically(*json, f.str());
+      std::vector<int> before;
+      for (const auto& l : p.layers) before.push_back(l.size());
+      const nlohmann::ordered_json f = {{"model", *model},
+                                        {"kind", to_string(p.kind)},
+                                        {"sizes_before", before},
+                                        {"sizes_after", target},
+                                        {"test_sequences", *n_seq},
+                                        {"steps_per_sequence", *steps},
+                                        {"mse", r.mse},
+                                        {"reference_variance", r.reference_variance},
+                                        {"retained", r.retained},
+                                        {"retained_without_refit", r.retained_without_refit},
+                                        {"refitted", r.refitted},
+                                        {"selection", to_string(r.selection)},
+                                        {"activity_before", r.activity_before},
+                                        {"activity_after", r.activity_after},
+                                        {"dense_ops_before", r.dense_ops_before},
+                                        {"dense_ops_after", r.dense_ops_after},
+                                        {"kept", r.kept}};
+      snnpilot::files::write_file_atomically(
+          *json, f.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n");
     }
   });
 }

@@ -46,6 +46,7 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 #include <tuple>
@@ -607,32 +608,61 @@ std::string rate_name(double hz) {
 }
 
 /// One measurement (a row) as flat JSON.
+// A number rounded to `prec` decimals as the row reports it (NaN: null).
+nlohmann::ordered_json rounded(double v, int prec = 1) {
+  if (!std::isfinite(v)) return nullptr;
+  const double scale = std::pow(10.0, prec);
+  return std::round(v * scale) / scale;
+}
+
 std::string row_json(const Options& o, Result& r) {
   const auto& v = r.rtt_us;
-  std::ostringstream j;
-  j << "{\"mode\":\"" << (o.mode == "raw" ? "raw" : o.component) << "\",\"transport\":\"" << o.transport
-    << "\",\"rate_hz\":" << o.rate_hz << ",\"open_loop\":" << (o.open_loop ? "true" : "false")
-    << ",\"steps\":" << o.steps << ",\"sent\":" << r.sent << ",\"received\":" << v.size()
-    << ",\"p50_us\":" << num(percentile(v, 0.5)) << ",\"p99_us\":" << num(percentile(v, 0.99))
-    << ",\"p999_us\":" << num(percentile(v, 0.999))
-    << ",\"max_us\":" << num(v.empty() ? NAN : *std::max_element(v.begin(), v.end()))
-    << ",\"lost\":" << r.lost << ",\"late\":" << r.late << ",\"late_us\":" << o.late_us
-    << ",\"max_from_due_us\":" << num(r.max_from_due_us) << ",\"spin_us\":" << num(o.spin_us, 0)
-    << ",\"wake_late_us\":" << num(o.wake_late_us, 0) << ",\"woke_late\":" << r.woke_late
-    << ",\"max_wake_us\":" << num(r.max_wake_us) << ",\"behind\":" << r.behind
-    << ",\"rtt_over_period\":" << r.rtt_over << ",\"late_rtt\":" << r.late_rtt
-    << ",\"late_wake\":" << r.late_wake << ",\"late_behind\":" << r.late_behind
-    << ",\"late_other\":" << r.late_other << ",\"blob_window_ms\":" << num(o.blob_window_ms, 0)
-    << ",\"in_window_steps\":" << r.in_steps << ",\"in_window_late\":" << r.in_late
-    << ",\"in_window_rtt_over\":" << r.in_rtt_over << ",\"out_window_steps\":" << r.out_steps
-    << ",\"out_window_late\":" << r.out_late << ",\"out_window_rtt_over\":" << r.out_rtt_over
-    << ",\"wall_s\":" << num(r.wall_s, 2) << ",\"step_us_mean\":" << num(r.step_us_mean, 2)
-    << ",\"step_us_max\":" << num(r.step_us_max, 1) << ",\"inline_steps\":" << num(r.inline_steps, 0)
-    << ",\"inline_fallbacks\":" << num(r.inline_fallbacks, 0) << ",\"blobs_sent\":" << r.blobs_sent
-    << ",\"blobs_delivered\":" << r.blobs_delivered << ",\"blob_bytes\":" << r.blob_bytes
-    << ",\"blob_p50_ms\":" << num(percentile(r.blob_ms, 0.5), 2) << ",\"blob_max_ms\":"
-    << num(r.blob_ms.empty() ? NAN : *std::max_element(r.blob_ms.begin(), r.blob_ms.end()), 2) << "}";
-  return j.str();
+  const auto max_of = [](const std::vector<double>& x) {
+    return x.empty() ? NAN : *std::max_element(x.begin(), x.end());
+  };
+  const nlohmann::ordered_json j = {{"mode", o.mode == "raw" ? "raw" : o.component},
+                                    {"transport", o.transport},
+                                    {"rate_hz", o.rate_hz},
+                                    {"open_loop", o.open_loop},
+                                    {"steps", o.steps},
+                                    {"sent", r.sent},
+                                    {"received", v.size()},
+                                    {"p50_us", rounded(percentile(v, 0.5))},
+                                    {"p99_us", rounded(percentile(v, 0.99))},
+                                    {"p999_us", rounded(percentile(v, 0.999))},
+                                    {"max_us", rounded(max_of(v))},
+                                    {"lost", r.lost},
+                                    {"late", r.late},
+                                    {"late_us", o.late_us},
+                                    {"max_from_due_us", rounded(r.max_from_due_us)},
+                                    {"spin_us", rounded(o.spin_us, 0)},
+                                    {"wake_late_us", rounded(o.wake_late_us, 0)},
+                                    {"woke_late", r.woke_late},
+                                    {"max_wake_us", rounded(r.max_wake_us)},
+                                    {"behind", r.behind},
+                                    {"rtt_over_period", r.rtt_over},
+                                    {"late_rtt", r.late_rtt},
+                                    {"late_wake", r.late_wake},
+                                    {"late_behind", r.late_behind},
+                                    {"late_other", r.late_other},
+                                    {"blob_window_ms", rounded(o.blob_window_ms, 0)},
+                                    {"in_window_steps", r.in_steps},
+                                    {"in_window_late", r.in_late},
+                                    {"in_window_rtt_over", r.in_rtt_over},
+                                    {"out_window_steps", r.out_steps},
+                                    {"out_window_late", r.out_late},
+                                    {"out_window_rtt_over", r.out_rtt_over},
+                                    {"wall_s", rounded(r.wall_s, 2)},
+                                    {"step_us_mean", rounded(r.step_us_mean, 2)},
+                                    {"step_us_max", rounded(r.step_us_max, 1)},
+                                    {"inline_steps", rounded(r.inline_steps, 0)},
+                                    {"inline_fallbacks", rounded(r.inline_fallbacks, 0)},
+                                    {"blobs_sent", r.blobs_sent},
+                                    {"blobs_delivered", r.blobs_delivered},
+                                    {"blob_bytes", r.blob_bytes},
+                                    {"blob_p50_ms", rounded(percentile(r.blob_ms, 0.5), 2)},
+                                    {"blob_max_ms", rounded(max_of(r.blob_ms), 2)}};
+  return j.dump();
 }
 
 int run_one(Options& o) {
@@ -739,13 +769,10 @@ int run_one(Options& o) {
 
 // ---- --table ------------------------------------------------------------------------------------------
 
-/// A number from our own flat JSON (null -> NaN).
+/// A number of a row's JSON (null, absent or not JSON: NaN).
 double field(const std::string& json, const std::string& key) {
-  const auto at = json.find("\"" + key + "\":");
-  if (at == std::string::npos) return NAN;
-  const char* p = json.c_str() + at + key.size() + 3;
-  if (std::strncmp(p, "null", 4) == 0) return NAN;
-  return std::strtod(p, nullptr);
+  const auto j = nlohmann::json::parse(json, nullptr, /*allow_exceptions=*/false);
+  return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>() : NAN;
 }
 
 std::string loadavg() {

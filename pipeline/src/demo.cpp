@@ -905,58 +905,43 @@ class Demo {
     fs::copy_file(p_.pruned("final"), final_model, fs::copy_options::overwrite_existing);
     res_.final_model = final_model;
     write_loss_figure();
-    write_table(read_text(results));
+    write_table(flight::read_json(results));
     write_index();
   }
 
-  // Reads "key": number pairs from the JSON we wrote (flat enough for a tiny scanner).
-  static double json_number(const std::string& text, std::size_t from, const std::string& key) {
-    const auto k = text.find("\"" + key + "\"", from);
-    if (k == std::string::npos) return NAN;
-    const auto colon = text.find(':', k);
-    const std::string rest = text.substr(colon + 1, 40);
-    if (rest.find("null") < rest.find_first_of("-0123456789")) return NAN;
-    return std::strtod(rest.c_str(), nullptr);
-  }
-
-  // The same for a "key": "string" pair (empty when absent).
-  static std::string json_string(const std::string& text, const std::string& key) {
-    const auto k = text.find("\"" + key + "\"");
-    if (k == std::string::npos) return {};
-    const auto open = text.find('"', text.find(':', k));
-    const auto close = open == std::string::npos ? open : text.find('"', open + 1);
-    return close == std::string::npos ? std::string() : text.substr(open + 1, close - open - 1);
-  }
-
-  void write_table(const std::string& json) {
+  void write_table(const flight::Json& json) {
+    using flight::json_number;
     struct Row {
       std::string label;
       double rmse, rmse_true, sd, rt, t50, crashes, engagements, longest, fork, act, adds, dense;
       double p_rmse, p_sd, p_rt;
     };
     std::vector<Row> rows;
+    auto member = [&](const flight::Json& o, const std::string& key) -> const flight::Json& {
+      if (!o.is_object() || !o.contains(key) || !o.at(key).is_object())
+        throw Error("results.json has no object `" + key + "`; rerun --from steptest");
+      return o.at(key);
+    };
+    const flight::Json& steptest = member(json, "steptest");
     auto row_of = [&](const std::string& label, double pr, double ps, double prt) {
-      const auto at = json.find("\"" + label + "\"");
-      if (at == std::string::npos)
-        throw Error("results.json has no row `" + label + "`; rerun --from steptest");
-      rows.push_back({label, json_number(json, at, "rmse_deg"), json_number(json, at, "rmse_true_deg"),
-                      json_number(json, at, "avg_sd_deg"), json_number(json, at, "rise_10_90_ms"),
-                      json_number(json, at, "t50_ms"), json_number(json, at, "crashes"),
-                      json_number(json, at, "fallback_engagements"),
-                      json_number(json, at, "longest_over_steps"),
-                      json_number(json, at, "fork_rule_engagements"),
-                      label == "PID" ? NAN : json_number(json, at, "activity"),
-                      label == "PID" ? NAN : json_number(json, at, "additions_per_step"),
-                      label == "PID" ? NAN : json_number(json, at, "dense_additions_per_step"), pr, ps, prt});
+      const flight::Json& at = member(steptest, label);
+      rows.push_back({label, json_number(at, "rmse_deg"), json_number(at, "rmse_true_deg"),
+                      json_number(at, "avg_sd_deg"), json_number(at, "rise_10_90_ms"),
+                      json_number(at, "t50_ms"), json_number(at, "crashes"),
+                      json_number(at, "fallback_engagements"), json_number(at, "longest_over_steps"),
+                      json_number(at, "fork_rule_engagements"),
+                      label == "PID" ? NAN : json_number(at, "activity"),
+                      label == "PID" ? NAN : json_number(at, "additions_per_step"),
+                      label == "PID" ? NAN : json_number(at, "dense_additions_per_step"), pr, ps, prt});
     };
     for (const auto& v : variants()) row_of(v.label, v.paper_rmse, v.paper_sd, v.paper_rt_ms);
     row_of("PID", 2.67, 0.23, 125);
     const double pid = rows.back().rmse;
-    const auto pos_snn = json.find("\"position_snn\"");
-    const double held = json_number(json, pos_snn, "held"), pos_runs = json_number(json, pos_snn, "runs");
+    const flight::Json& pos_snn = member(json, "position_snn");
+    const double held = json_number(pos_snn, "held"), pos_runs = json_number(pos_snn, "runs");
     const auto& f = rows.front();
     // Which rule the switch's figures are under (results.json: shadow_integrals "held" or "running").
-    const bool held_rule = json_string(json, "shadow_integrals") == "held";
+    const bool held_rule = member(steptest, rows.front().label).value("shadow_integrals", "") == "held";
     const std::string rule = held_rule ? "the shadow's attitude integrals held while the SNN flies"
                                        : "the shadow's attitude integrals running, as in the firmware fork";
     const double ratio = f.rmse / pid;

@@ -2,7 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
+#include "scratch.hpp"
+#include "snnpilot/common/error.hpp"
 #include "snnpilot/flight/json.hpp"
 #include "snnpilot/flight/metrics.hpp"
 #include "snnpilot/flight/svg_plot.hpp"
@@ -99,13 +102,41 @@ TEST(SvgPlot, WritesEverySeriesAndNiceTicks) {
   EXPECT_THAT(svg, HasSubstr("</svg>"));
 }
 
-TEST(Json, WritesNestedObjectsAndNullForNonFinite) {
+TEST(Json, WritesNestedObjectsInOrderAndNullForNonFinite) {
   JsonObject inner;
   inner.set("rmse_deg", 2.5).set("per_run", std::vector<double>{1, NAN});
   JsonObject j;
-  j.set("command", "steptest").set("runs", 10).set("ok", true).set("est", inner);
+  j.set("command", "steptest").set("runs", 10).set("ok", true).set("est", inner).set("a_last", "x\"y");
   const std::string s = j.str();
   EXPECT_THAT(s, HasSubstr("\"command\": \"steptest\""));
-  EXPECT_THAT(s, HasSubstr("\"runs\": 10"));
-  EXPECT_THAT(s, HasSubstr("\"per_run\": [1, null]"));
+  // THEN it reads back as written: keys in insertion order, NaN as null, the quote escaped
+  const auto back = nlohmann::ordered_json::parse(s);
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : back.items()) keys.push_back(k);
+  EXPECT_EQ(keys, (std::vector<std::string>{"command", "runs", "ok", "est", "a_last"}));
+  EXPECT_EQ(back["runs"], 10);
+  EXPECT_EQ(back["a_last"], "x\"y");
+  EXPECT_DOUBLE_EQ(json_number(back["est"], "rmse_deg"), 2.5);
+  EXPECT_TRUE(back["est"]["per_run"][1].is_null());
+  EXPECT_TRUE(std::isnan(json_number(back["est"], "absent")));
+}
+
+TEST(Json, ReadJsonNamesTheFileAndTheByteOfASyntaxError) {
+  const std::string dir = snnpilot::test::scratch_dir("json_read").string();
+  const std::string good = dir + "/good.json", bad = dir + "/bad.json";
+  JsonObject j;
+  j.set("held", 10);
+  j.write(good);
+  EXPECT_DOUBLE_EQ(json_number(read_json(good), "held"), 10.0);
+  std::ofstream(bad) << "{\"held\": 10,, }";
+  try {
+    read_json(bad);
+    FAIL() << "a broken file was read";
+  } catch (const snnpilot::Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr(bad));
+    EXPECT_THAT(e.what(), HasSubstr("at byte 13"));
+  }
+  // AND a folder or a device is refused before anything is read
+  EXPECT_THROW(read_json(dir), snnpilot::Error);
+  EXPECT_THROW(read_json("/dev/zero"), snnpilot::Error);
 }

@@ -1,9 +1,9 @@
 #include "snnpilot/flight/json.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/file.hpp"
@@ -11,83 +11,41 @@
 namespace snnpilot::flight {
 
 namespace {
-std::string quote(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"':
-        o += "\\\"";
-        break;
-      case '\\':
-        o += "\\\\";
-        break;
-      case '\n':
-        o += "\\n";
-        break;
-      case '\t':
-        o += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char b[8];
-          std::snprintf(b, sizeof b, "\\u%04x", c);
-          o += b;
-        } else {
-          o += c;
-        }
-    }
-  }
-  return o + "\"";
-}
-std::string number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
+Json number(double v) {
+  return std::isfinite(v) ? Json(v) : Json(nullptr);
 }
 }  // namespace
 
 JsonObject& JsonObject::set(const std::string& k, double v) {
-  items_.emplace_back(k, number(v));
+  j_[k] = number(v);
   return *this;
 }
 JsonObject& JsonObject::set(const std::string& k, long long v) {
-  items_.emplace_back(k, std::to_string(v));
+  j_[k] = v;
   return *this;
 }
 JsonObject& JsonObject::set(const std::string& k, bool v) {
-  items_.emplace_back(k, v ? "true" : "false");
+  j_[k] = v;
   return *this;
 }
 JsonObject& JsonObject::set(const std::string& k, const std::string& v) {
-  items_.emplace_back(k, quote(v));
+  j_[k] = v;
   return *this;
 }
 JsonObject& JsonObject::set(const std::string& k, const std::vector<double>& v) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + number(v[i]);
-  items_.emplace_back(k, s + "]");
+  Json a = Json::array();
+  for (double x : v) a.push_back(number(x));
+  j_[k] = std::move(a);
   return *this;
 }
 JsonObject& JsonObject::set(const std::string& k, const JsonObject& v) {
-  items_.emplace_back(k, v.str(1));
+  j_[k] = v.j_;
   return *this;
 }
 
-std::string JsonObject::str(int indent) const {
-  const std::string pad(2 * (indent + 1), ' '), end_pad(2 * indent, ' ');
-  std::string s = "{\n";
-  for (std::size_t i = 0; i < items_.size(); ++i) {
-    std::string value = items_[i].second;
-    // Re-indent nested objects.
-    std::string nested;
-    for (char c : value) {
-      nested += c;
-      if (c == '\n') nested += end_pad;
-    }
-    s += pad + quote(items_[i].first) + ": " + nested + (i + 1 < items_.size() ? ",\n" : "\n");
-  }
-  return s + end_pad + "}";
+std::string JsonObject::str() const {
+  // Invalid UTF-8 in a string (a path) is written as U+FFFD instead of throwing.
+  return j_.dump(2, ' ', false, Json::error_handler_t::replace);
 }
 
 void JsonObject::write(const std::string& path) const {
@@ -95,6 +53,24 @@ void JsonObject::write(const std::string& path) const {
   std::error_code ec;
   if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path(), ec);
   files::write_file_atomically(path, str() + "\n");
+}
+
+Json read_json(const std::string& path) {
+  files::check_input_file(path, kMaxJsonBytes, "a JSON file");
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw Error(SourceLocation{path, 0}, "cannot open the JSON file");
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  try {
+    return Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    throw Error(SourceLocation{path, 0}, "not JSON at byte " + std::to_string(e.byte) + ": " + e.what());
+  }
+}
+
+double json_number(const Json& object, const std::string& key) {
+  if (!object.is_object()) return NAN;
+  const auto it = object.find(key);
+  return it != object.end() && it->is_number() ? it->get<double>() : NAN;
 }
 
 }  // namespace snnpilot::flight

@@ -1,12 +1,15 @@
-// A tiny JSON object builder for the figures commands write with --json (numbers, strings, arrays,
-// nested objects; keys keep their insertion order). Non-finite numbers become null.
+// JSON for the figures commands write with --json and read back (nlohmann::json underneath): an object
+// builder whose keys keep their insertion order and whose non-finite numbers become null, and a bounded
+// reader whose errors name the file and the byte.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
-#include <utility>
 #include <vector>
 
 namespace snnpilot::flight {
+
+using Json = nlohmann::ordered_json;
 
 class JsonObject {
  public:
@@ -18,12 +21,24 @@ class JsonObject {
   JsonObject& set(const std::string& key, const char* v) { return set(key, std::string(v)); }
   JsonObject& set(const std::string& key, const std::vector<double>& v);
   JsonObject& set(const std::string& key, const JsonObject& v);
-  std::string str(int indent = 0) const;
-  /// Writes to `path`; throws snnpilot::Error if it cannot.
+  /// Indented by two spaces per level.
+  std::string str() const;
+  const Json& json() const { return j_; }
+  /// Writes to `path` (its folder created); throws snnpilot::Error if it cannot.
   void write(const std::string& path) const;
 
  private:
-  std::vector<std::pair<std::string, std::string>> items_;  // key, JSON text
+  Json j_ = Json::object();
 };
+
+/// Largest JSON file read_json takes (the figures files are kilobytes).
+inline constexpr std::uintmax_t kMaxJsonBytes = std::uintmax_t{64} << 20;
+
+/// Parses a JSON file. Throws snnpilot::Error naming the file (and the byte of a syntax error) when it is
+/// missing, not a regular file, larger than kMaxJsonBytes or not JSON.
+Json read_json(const std::string& path);
+
+/// The number at `key` of `object` (null, absent or not a number: NaN).
+double json_number(const Json& object, const std::string& key);
 
 }  // namespace snnpilot::flight
