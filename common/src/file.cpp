@@ -7,6 +7,8 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "snnpilot/common/error.hpp"
 
@@ -32,6 +34,15 @@ std::uintmax_t check_input_file(const std::string& path, std::uintmax_t max_byte
     throw Error({path, 0}, "is " + std::to_string(n) + " bytes, more than the " + mib(max_bytes) + " " +
                                what + " may have: not read");
   return n;
+}
+
+std::string read_file(const std::string& path, std::uintmax_t max_bytes, const std::string& what) {
+  check_input_file(path, max_bytes, what);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error({path, 0}, std::string("cannot open it: ") + std::strerror(errno));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw Error({path, 0}, "reading it failed");
+  return text;
 }
 
 void write_file_atomically(const std::string& path, std::string_view bytes, unsigned mode) {

@@ -191,8 +191,12 @@ std::string fill(std::string_view name, const std::map<std::string, std::string>
   return out;
 }
 
+// Layer l's members of SnnNetState ("l0_"), and the same reached through `st`.
+std::string state_member(std::size_t l) {
+  return "l" + std::to_string(l) + "_";
+}
 std::string layer_prefix(std::size_t l) {
-  return "st->l" + std::to_string(l) + "_";
+  return "st->" + state_member(l);
 }
 std::string layer_size_macro(std::size_t l) {
   return "SNN_NET_L" + std::to_string(l) + "_N";
@@ -217,7 +221,7 @@ std::string net_h(const NetworkParams& p) {
   int maxn = 1, total = 0;
   for (std::size_t l = 0; l < p.layers.size(); ++l) {
     const std::string n = layer_size_macro(l);
-    const std::string b = layer_prefix(l).substr(4);  // "l0_"
+    const std::string b = state_member(l);
     sizes << "#define " << n << " " << p.layers[l].size() << " /* " << p.layers[l].name << " */\n";
     state << "  float " << b << "i[" << n << "], " << b << "v[" << n << "], " << b << "s[" << n << "];\n"
           << "  uint16_t " << b << "active[" << n

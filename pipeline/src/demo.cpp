@@ -1194,11 +1194,7 @@ class Demo {
     files::write_file_atomically(path, text);
   }
   static std::string read_text(const std::string& path) {
-    std::ifstream f(path);
-    if (!f) throw Error("cannot read `" + path + "`");
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
+    return files::read_file(path, files::kMaxTextBytes, "a report file");
   }
 
   DemoConfig c_;

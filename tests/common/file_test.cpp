@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <tuple>
 
 #include "scratch.hpp"
 #include "snnpilot/common/error.hpp"
@@ -67,6 +68,27 @@ TEST_F(InputFile, TheXmlReaderRefusesADeviceAndAnOversizedFile) {
       ADD_FAILURE() << p << " was loaded";
     } catch (const Error& e) {
       EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST_F(InputFile, ReadFileReturnsTheWholeFileAndRefusesWhatCheckInputFileRefuses) {
+  // GIVEN a file with a NUL and no final newline
+  const std::string bytes("ab\0c\nd", 6);
+  std::ofstream(path("six.bin"), std::ios::binary) << bytes;
+  // THEN it reads back byte for byte up to its size
+  EXPECT_EQ(files::read_file(path("six.bin"), 6, "a test file"), bytes);
+  // AND one byte under its size, a device and a directory are refused naming the path, unread
+  for (const auto& [p, max, why] :
+       {std::tuple<std::string, std::uintmax_t, std::string>{path("six.bin"), 5, "is 6 bytes"},
+        {"/dev/zero", 1 << 20, "not a regular file"},
+        {dir_.string(), 1 << 20, "is a directory"}}) {
+    try {
+      files::read_file(p, max, "a test file");
+      ADD_FAILURE() << p << " was read";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(p + ": "), std::string::npos) << e.what();
       EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
     }
   }

@@ -25,11 +25,7 @@ namespace {
 
 // Cuts a torn last line (a crash mid-write) and returns the number of complete data rows.
 std::uint64_t repair_and_count(const std::string& path, float& last_timestamp, bool& any) {
-  files::check_input_file(path, files::kMaxCsvBytes, "a dataset CSV file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(SourceLocation{path, 0}, "cannot read this dataset file");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  in.close();
+  std::string text = files::read_file(path, files::kMaxCsvBytes, "a dataset CSV file");
   const auto last_nl = text.rfind('\n');
   const std::size_t keep = last_nl == std::string::npos ? 0 : last_nl + 1;
   if (keep != text.size()) {

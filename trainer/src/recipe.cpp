@@ -28,9 +28,6 @@ std::vector<std::string> split_list(const std::string& s) {
 
 namespace {
 
-// A key whose text make_config reads and checks against the network kind (column lists, layer sizes).
-const ParamBinding<TrainConfig>::Store kCheckedInMakeConfig = [](TrainConfig&, const ParamValue&) {};
-
 const ParamBinding<TrainConfig>& recipe_binding() {
   static const ParamBinding<TrainConfig> binding =
       ParamBinding<TrainConfig>()
@@ -41,11 +38,9 @@ const ParamBinding<TrainConfig>& recipe_binding() {
                      {{"estimator", snn::NetworkKind::estimator},
                       {"controller", snn::NetworkKind::controller},
                       {"merged", snn::NetworkKind::merged}})
-          .bind_with(param_string("model_name", "", "name stored in the blob (empty: the network kind)"),
-                     kCheckedInMakeConfig)
-          .bind_with(param_string("layer_sizes", "",
-                                  "neurons per hidden layer, comma-separated (empty: the paper's)"),
-                     kCheckedInMakeConfig)
+          .declare(param_string("model_name", "", "name stored in the blob (empty: the network kind)"))
+          .declare(param_string("layer_sizes", "",
+                                "neurons per hidden layer, comma-separated (empty: the paper's)"))
           .bind(&TrainConfig::integrators,
                 param_int(
                     "integrators", -1, "neurons", -1, 1000,
@@ -97,41 +92,31 @@ const ParamBinding<TrainConfig>& recipe_binding() {
                 param_double(
                     "init_activity", 0.0, "fraction", 0.0, 0.9,
                     "scale the initial weights so each layer spikes this often on training data (0: off)"))
-          .bind_with(
-              param_string(
-                  "synapse_tau_ms", "",
-                  "initial synaptic-current time constants `lo, hi` in ms, spread log-uniformly over each "
-                  "layer's LIF neurons (empty: the raw leaks ~ N(2, std) of snn_runtime, ≈16 ms)"),
-              kCheckedInMakeConfig)
+          .declare(param_string(
+              "synapse_tau_ms", "",
+              "initial synaptic-current time constants `lo, hi` in ms, spread log-uniformly over each "
+              "layer's LIF neurons (empty: the raw leaks ~ N(2, std) of snn_runtime, ≈16 ms)"))
           .bind_with(
               param_string("freeze", "",
                            "tensors not trained, comma-separated: names (ctrl.l1.w_rec) or members (leak_i)"),
               [](TrainConfig& c, const ParamValue& v) { c.freeze = split_list(std::get<std::string>(v)); })
           // Data.
-          .bind_with(
-              param_string("inputs", "", "input columns in network order (empty: the network's, spec.hpp)"),
-              kCheckedInMakeConfig)
-          .bind_with(param_string("input_scales", "",
-                                  "network input = column × scale, per input (empty: docs/method.md §2)"),
-                     kCheckedInMakeConfig)
-          .bind_with(param_string("outputs", "", "target columns in network order (empty: the network's)"),
-                     kCheckedInMakeConfig)
-          .bind_with(param_string("output_scales", "",
-                                  "network output = column × scale, per output (empty: docs/method.md §2)"),
-                     kCheckedInMakeConfig)
-          .bind_with(
-              param_string(
-                  "integral_columns", "",
-                  "per output, the PID integral: a column or a sum of `gain * column` terms joined by + "
-                  "(empty: the network's target_subtract)"),
-              kCheckedInMakeConfig)
-          .bind_with(
-              param_string(
-                  "derivative_columns", "",
-                  "per output, terms of the target taken derivative_shift steps ahead instead of "
-                  "target_shift (the rate PID's D part; a column or `gain * column` terms joined by +; "
-                  "empty: none)"),
-              kCheckedInMakeConfig)
+          .declare(
+              param_string("inputs", "", "input columns in network order (empty: the network's, spec.hpp)"))
+          .declare(param_string("input_scales", "",
+                                "network input = column × scale, per input (empty: docs/method.md §2)"))
+          .declare(param_string("outputs", "", "target columns in network order (empty: the network's)"))
+          .declare(param_string("output_scales", "",
+                                "network output = column × scale, per output (empty: docs/method.md §2)"))
+          .declare(param_string(
+              "integral_columns", "",
+              "per output, the PID integral: a column or a sum of `gain * column` terms joined by + "
+              "(empty: the network's target_subtract)"))
+          .declare(param_string(
+              "derivative_columns", "",
+              "per output, terms of the target taken derivative_shift steps ahead instead of "
+              "target_shift (the rate PID's D part; a column or `gain * column` terms joined by +; "
+              "empty: none)"))
           .bind(&TrainConfig::columns, &ColumnRecipe::derivative_shift,
                 param_int("derivative_shift", 0, "steps", 0, 100,
                           "how far ahead the derivative_columns terms are taken (docs/method.md \"The target "

@@ -526,10 +526,7 @@ void Training::save_checkpoint(const std::string& path) const {
 }
 
 void Training::load_checkpoint(const std::string& path) {
-  files::check_input_file(path, files::kMaxCheckpointBytes, "a trainer checkpoint");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error(SourceLocation{path, 0}, "cannot open the checkpoint");
-  const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const std::string bytes = files::read_file(path, files::kMaxCheckpointBytes, "a trainer checkpoint");
   Reader r{bytes, path};
   r.need(sizeof kCheckpointMagic);
   if (std::memcmp(bytes.data(), kCheckpointMagic, sizeof kCheckpointMagic) != 0)

@@ -2,8 +2,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/file.hpp"
@@ -56,10 +54,7 @@ void JsonObject::write(const std::string& path) const {
 }
 
 Json read_json(const std::string& path) {
-  files::check_input_file(path, kMaxJsonBytes, "a JSON file");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error(SourceLocation{path, 0}, "cannot open the JSON file");
-  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const std::string text = files::read_file(path, files::kMaxTextBytes, "a JSON file");
   try {
     return Json::parse(text);
   } catch (const Json::parse_error& e) {

@@ -64,6 +64,12 @@ class ParamBinding {
     return *this;
   }
 
+  /// A key in the table that nothing here stores: the caller reads it from the resolved ParamSet itself,
+  /// because its check needs other keys' values (a column list against the network kind).
+  ParamBinding& declare(ParamSpec spec) {
+    return bind_with(std::move(spec), [](S&, const ParamValue&) {});
+  }
+
   const ParamTable& table() const { return table_; }
 
   /// Every bound value of `set` stored into `s`.

@@ -31,11 +31,8 @@ class JsonObject {
   Json j_ = Json::object();
 };
 
-/// Largest JSON file read_json takes (the figures files are kilobytes).
-inline constexpr std::uintmax_t kMaxJsonBytes = std::uintmax_t{64} << 20;
-
 /// Parses a JSON file. Throws snnpilot::Error naming the file (and the byte of a syntax error) when it is
-/// missing, not a regular file, larger than kMaxJsonBytes or not JSON.
+/// missing, not a regular file, larger than files::kMaxTextBytes or not JSON.
 Json read_json(const std::string& path);
 
 /// The number at `key` of `object` (null, absent or not a number: NaN).
