@@ -16,7 +16,7 @@ add_test(NAME bench.smoke COMMAND snnpilot_bench --benchmark_min_time=0.001 --be
 set_tests_properties(bench.smoke PROPERTIES LABELS bench TIMEOUT 300)
 
 # IMU -> torque latency driver (raw Fast DDS floor vs through a component). `make bench` runs a table.
-add_executable(snnpilot_latency latency/latency.cpp)
+add_executable(snnpilot_latency latency/main.cpp latency/echo.cpp latency/ping.cpp latency/table.cpp)
 get_property(component_libs GLOBAL PROPERTY SNNPILOT_COMPONENT_LIBS)
 target_link_libraries(snnpilot_latency PRIVATE snnpilot::framework CLI11::CLI11 nlohmann_json::nlohmann_json
                       ${component_libs} ${libs})
