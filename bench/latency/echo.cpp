@@ -71,23 +71,20 @@ struct RawPair {
   }
 };
 
-struct RawEcho : DataReaderListener {
+/// Hands each imu (with its gyro x) or setpoint (Msg) that arrives to the pairing.
+template <class Msg>
+struct RawHalf : DataReaderListener {
   RawPair* pair = nullptr;
   void on_data_available(DataReader* r) override {
-    msg::Imu m;
+    Msg m;
     SampleInfo info;
-    while (r->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK)
-      if (info.valid_data) pair->arrived(m.seq(), true, m.gyro_x_dps());
-  }
-};
-
-struct RawSink : DataReaderListener {
-  RawPair* pair = nullptr;
-  void on_data_available(DataReader* r) override {
-    msg::AttitudeSetpoint m;
-    SampleInfo info;
-    while (r->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK)
-      if (info.valid_data) pair->arrived(m.seq(), false, 0.0f);
+    while (r->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      if constexpr (std::is_same_v<Msg, msg::Imu>)
+        pair->arrived(m.seq(), true, m.gyro_x_dps());
+      else
+        pair->arrived(m.seq(), false, 0.0f);
+    }
   }
 };
 
@@ -116,8 +113,8 @@ void run_echo(const Options& o, std::shared_ptr<Participant> participant) {
   if (o.mode == "raw") {
     Endpoints e(participant);
     RawPair pair;
-    RawEcho echo;
-    RawSink sink;
+    RawHalf<msg::Imu> echo;
+    RawHalf<msg::AttitudeSetpoint> sink;
     echo.pair = sink.pair = &pair;
     RawBlobAck ack;
     const std::string imu = dds_topic_name(o.vehicle, "imu"), torque = dds_topic_name(o.vehicle, "torque");

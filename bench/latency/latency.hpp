@@ -29,6 +29,7 @@
 #include <sstream>
 #include <thread>
 #include <tuple>
+#include <type_traits>
 #include <vector>
 
 #include <CLI/CLI.hpp>
