@@ -14,8 +14,7 @@
 
 namespace snnpilot::flight {
 
-namespace {
-std::string escape(const std::string& s) {
+std::string markup_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
     switch (c) {
@@ -38,6 +37,7 @@ std::string escape(const std::string& s) {
   return o;
 }
 
+namespace {
 std::string num(double v) {
   std::ostringstream os;
   os.precision(6);
@@ -45,6 +45,28 @@ std::string num(double v) {
   return os.str();
 }
 }  // namespace
+
+// Panels stacked vertically into one SVG document (each panel an <svg> nested at its y).
+std::string stack_svgs(const std::vector<std::string>& panels, int width, int height,
+                       std::vector<int> heights) {
+  if (heights.empty()) heights.assign(panels.size(), height);
+  int total = 0;
+  for (int h : heights) total += h;
+  std::ostringstream o;
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << total
+    << "\" viewBox=\"0 0 " << width << " " << total << "\">\n";
+  int y = 0;
+  for (std::size_t k = 0; k < panels.size(); ++k) {
+    std::string p = panels[k];
+    if (p.rfind("<?xml", 0) == 0) p = p.substr(p.find('\n') + 1);
+    const auto at = p.find("<svg ");
+    if (at != std::string::npos) p.insert(at + 5, "x=\"0\" y=\"" + std::to_string(y) + "\" ");
+    o << p << "\n";
+    y += heights[k];
+  }
+  o << "</svg>\n";
+  return o.str();
+}
 
 std::vector<double> nice_ticks(double lo, double hi, int target) {
   if (!(hi > lo)) return {lo};
@@ -132,7 +154,7 @@ std::string svg_line_plot(const std::vector<Series>& series, const PlotOptions& 
       have_last = false;
       const std::string p = pts.str();
       if (!p.empty()) {
-        os << "<polyline fill=\"none\" stroke=\"" << escape(s.color) << "\" stroke-width=\"" << s.width
+        os << "<polyline fill=\"none\" stroke=\"" << markup_escape(s.color) << "\" stroke-width=\"" << s.width
            << "\" stroke-opacity=\"" << s.opacity << "\"" << (s.dashed ? " stroke-dasharray=\"6,4\"" : "")
            << " points=\"" << p << "\"/>\n";
       }
@@ -159,12 +181,12 @@ std::string svg_line_plot(const std::vector<Series>& series, const PlotOptions& 
   os << "</g>\n<rect x=\"" << ml << "\" y=\"" << mt << "\" width=\"" << pw << "\" height=\"" << ph
      << "\" fill=\"none\" stroke=\"#444\"/>\n";
   if (!o.title.empty())
-    os << "<text x=\"" << W / 2 << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">" << escape(o.title)
-       << "</text>\n";
+    os << "<text x=\"" << W / 2 << "\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">"
+       << markup_escape(o.title) << "</text>\n";
   os << "<text x=\"" << ml + pw / 2 << "\" y=\"" << H - 12 << "\" text-anchor=\"middle\">"
-     << escape(o.x_label) << "</text>\n";
+     << markup_escape(o.x_label) << "</text>\n";
   os << "<text transform=\"translate(18," << mt + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
-     << escape(o.y_label) << "</text>\n";
+     << markup_escape(o.y_label) << "</text>\n";
   double ly = mt + 14;
   std::size_t longest = 0;
   for (const auto& s : series) longest = std::max(longest, s.label.size());
@@ -173,9 +195,9 @@ std::string svg_line_plot(const std::vector<Series>& series, const PlotOptions& 
   for (const auto& s : series) {
     if (s.label.empty()) continue;
     os << "<line x1=\"" << lx << "\" y1=\"" << ly - 4 << "\" x2=\"" << lx + 24 << "\" y2=\"" << ly - 4
-       << "\" stroke=\"" << escape(s.color) << "\" stroke-width=\"" << std::max(s.width, 2.0) << "\""
+       << "\" stroke=\"" << markup_escape(s.color) << "\" stroke-width=\"" << std::max(s.width, 2.0) << "\""
        << (s.dashed ? " stroke-dasharray=\"6,4\"" : "") << "/>\n";
-    os << "<text x=\"" << lx + 30 << "\" y=\"" << ly << "\">" << escape(s.label) << "</text>\n";
+    os << "<text x=\"" << lx + 30 << "\" y=\"" << ly << "\">" << markup_escape(s.label) << "</text>\n";
     ly += 16;
   }
   os << "</svg>\n";

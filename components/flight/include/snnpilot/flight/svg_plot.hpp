@@ -36,4 +36,12 @@ void write_svg_line_plot(const std::string& path, const std::vector<Series>& ser
 /// "Nice" tick positions (1, 2, 5 × 10^k) covering [lo, hi] with about `target` ticks.
 std::vector<double> nice_ticks(double lo, double hi, int target = 6);
 
+/// Plots (whole SVG documents) stacked vertically into one document, each nested at its y; a panel's
+/// height is `heights[k]`, or `height` for all when `heights` is empty.
+std::string stack_svgs(const std::vector<std::string>& panels, int width, int height,
+                       std::vector<int> heights = {});
+
+/// Text made safe inside SVG, XML or HTML markup and attribute values (& < > ").
+std::string markup_escape(const std::string& s);
+
 }  // namespace snnpilot::flight
