@@ -2,6 +2,7 @@
 # merge, prune, dense and event-driven inference and the hot-swap slot. Eigen only: no DDS here.
 add_library(snnpilot_snn_runtime
   src/blob.cpp
+  src/blob_read.cpp
   src/crc32.cpp
   src/filter.cpp
   src/init.cpp
