@@ -10,7 +10,8 @@ add_library(snnpilot_trainer STATIC
   src/optim.cpp
   src/recipe.cpp
   src/tensors.cpp
-  src/training.cpp)
+  src/training.cpp
+  src/training_checkpoint.cpp)
 add_library(snnpilot::trainer ALIAS snnpilot_trainer)
 target_include_directories(snnpilot_trainer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(snnpilot_trainer PUBLIC snnpilot::snn_runtime snnpilot::common snnpilot::recorder
