@@ -42,6 +42,7 @@ set(SNNPILOT_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(SNNPILOT_MODULES
   common
   idl
+  types
   snn_runtime
   bridge_crazyflie
   components

@@ -1,6 +1,6 @@
-# The sensor bridge and its backends: types (plain message mirrors), protocol (UART frames), sim
+# The sensor bridge and its backends: protocol (UART frames), sim
 # (simulated Crazyflie), serial, replay. Each backend is a library usable without DDS.
-foreach(dir IN ITEMS types protocol sim serial replay)
+foreach(dir IN ITEMS protocol sim serial replay)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

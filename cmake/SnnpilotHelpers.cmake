@@ -30,14 +30,15 @@ function(snnpilot_add_component)
   set_property(GLOBAL APPEND PROPERTY SNNPILOT_COMPONENT_LIBS ${C_NAME})
 endfunction()
 
-# snnpilot_add_fuzz(NAME n SOURCES a.cpp lib1.cpp ... [INCLUDES dirs] [LINK -lx] [SEED_COMMAND cmd...]
-#                   [ARGS libfuzzer args...])
+# snnpilot_add_fuzz(NAME n SOURCES a.cpp lib1.cpp ... [INCLUDES dirs] [TARGETS t...] [LINK -lx]
+#                   [SEED_COMMAND cmd...] [ARGS libfuzzer args...])
 # A libFuzzer target built with clang (-fsanitize=fuzzer,address,undefined) straight from the sources it
 # needs, beside the gcc build; a short run is the ctest `NAME` (label fuzz). SEED_COMMAND, run with the
-# corpus folder appended (empty at first), writes the seed inputs. Not built where clang's fuzzer runtime
-# is missing (one status line says so).
+# corpus folder appended (empty at first), writes the seed inputs. TARGETS are built first (generated
+# headers the sources include). Not built where clang's fuzzer runtime is missing (one status line says
+# so).
 function(snnpilot_add_fuzz)
-  cmake_parse_arguments(F "" "NAME" "SOURCES;INCLUDES;LINK;SEED_COMMAND;ARGS" ${ARGN})
+  cmake_parse_arguments(F "" "NAME" "SOURCES;INCLUDES;TARGETS;LINK;SEED_COMMAND;ARGS" ${ARGN})
   find_program(CLANGXX clang++)
   if(CLANGXX AND NOT DEFINED SNNPILOT_LIBFUZZER_OK)
     set(probe ${CMAKE_BINARY_DIR}/fuzz_probe.cpp)
@@ -67,6 +68,9 @@ function(snnpilot_add_fuzz)
     COMMENT "libFuzzer target ${F_NAME} (clang)"
     VERBATIM)
   add_custom_target(${F_NAME}_build ALL DEPENDS ${bin})
+  if(F_TARGETS)
+    add_dependencies(${F_NAME}_build ${F_TARGETS})
+  endif()
   set(corpus ${CMAKE_CURRENT_BINARY_DIR}/${F_NAME}_corpus)
   set(script "rm -rf '${corpus}' && mkdir -p '${corpus}'")
   if(F_SEED_COMMAND)

@@ -15,10 +15,10 @@
 
 #include "snnpilot/expert/expert.hpp"
 #include "snnpilot/expert/fallback.hpp"
-#include "snnpilot/framework/convert.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/TorqueCommand.h"
 #include "snnpilot/msg/TrainingSample.h"
+#include "snnpilot/msg/convert.hpp"
 
 namespace snnpilot::assurance {
 namespace {
@@ -123,7 +123,7 @@ class Assurance : public Component {
   void on_sample(const msg::TrainingSample& m) {
     Slot* s = slot_for(m.seq());
     if (!s) return;
-    const TrainingSample row = framework::from_msg(m);
+    const TrainingSample row = from_msg(m);
     s->rate_error_dps = expert::rate_error_dps(row, rule_.include_yaw);
     s->thrust = row.controller_actuatorThrust;
     s->has_sample = true;

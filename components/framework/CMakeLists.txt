@@ -2,7 +2,7 @@
 # the pipeline container.
 add_library(snnpilot_framework STATIC src/component.cpp src/container.cpp src/executor.cpp src/log.cpp
                                       src/participant.cpp src/qos.cpp src/registry.cpp
-                                      src/security.cpp src/convert.cpp src/status_monitor.cpp)
+                                      src/security.cpp src/status_monitor.cpp)
 add_library(snnpilot::framework ALIAS snnpilot_framework)
 target_include_directories(snnpilot_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(snnpilot_framework PUBLIC snnpilot::msgs snnpilot::common snnpilot::types fastrtps fastcdr

@@ -17,10 +17,10 @@
 #include <cstdio>
 #include <optional>
 
-#include "snnpilot/framework/convert.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/AttitudeSetpoint.h"
 #include "snnpilot/msg/Pose.h"
+#include "snnpilot/msg/convert.hpp"
 
 namespace snnpilot::ground_link {
 namespace {

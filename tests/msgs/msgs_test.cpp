@@ -2,9 +2,12 @@
 // middleware does it) and comes back unchanged: fields, sequences, bounds.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <random>
+#include <type_traits>
 
 #include "snnpilot/framework/type_support.hpp"
+#include "snnpilot/msg/convert.hpp"
 
 using namespace snnpilot;
 using eprosima::fastrtps::rtps::SerializedPayload_t;
@@ -39,106 +42,47 @@ TEST(Msgs, TypeNamesFollowRos2Convention) {
   EXPECT_STREQ(blob.getName(), "snnpilot::msg::dds_::WeightBlob_");
 }
 
-TEST(Msgs, ImuRoundTrip) {
-  msg::Imu m;
-  m.seq(123456789012ULL);
-  m.stamp_ns(-42);
-  m.gyro_x_dps(f(1));
-  m.gyro_y_dps(f(2));
-  m.gyro_z_dps(f(3));
-  m.acc_x_g(f(4));
-  m.acc_y_g(f(5));
-  m.acc_z_g(f(6));
-  EXPECT_EQ(roundtrip(m), m);
+// Every plain struct (generated from the IDL, as its conversions are) filled with a different value at
+// every byte offset, taken to the DDS type, through Fast-CDR and back: a field the conversions drop, swap
+// or mistype comes back different. Bytes 0x40..0x7f keep every float and double finite (its exponent
+// below all-ones), so == compares numbers; the plain structs have no bool.
+template <class P>
+class PlainRoundTrip : public ::testing::Test {};
+using PlainTypes =
+    ::testing::Types<Imu, AttitudeSetpoint, AttitudeEstimate, TorqueCommand, Pose, TrainingSample>;
+TYPED_TEST_SUITE(PlainRoundTrip, PlainTypes);
+
+TYPED_TEST(PlainRoundTrip, EveryFieldSurvivesToMsgCdrAndFromMsg) {
+  static_assert(std::is_trivially_copyable_v<TypeParam>);
+  TypeParam plain;
+  unsigned char bytes[sizeof(TypeParam)];
+  for (std::size_t k = 0; k < sizeof bytes; ++k) bytes[k] = static_cast<unsigned char>(0x40 + (k * 37) % 61);
+  std::memcpy(&plain, bytes, sizeof bytes);
+  ASSERT_FALSE(plain == TypeParam{});
+
+  auto wire = [&] {
+    if constexpr (requires { to_msg(plain); })
+      return to_msg(plain);
+    else
+      return to_msg(plain, "named");
+  }();
+  const auto back = roundtrip(wire);
+  EXPECT_EQ(back, wire);
+  EXPECT_TRUE(from_msg(back) == plain);
 }
 
-TEST(Msgs, SetpointEstimateTorquePoseRoundTrip) {
-  msg::AttitudeSetpoint sp;
-  sp.seq(7);
-  sp.stamp_ns(8);
-  sp.roll_deg(10.f);
-  sp.pitch_deg(-5.f);
-  sp.yaw_rate_dps(30.f);
-  sp.thrust(36000.f);
-  EXPECT_EQ(roundtrip(sp), sp);
-
-  msg::AttitudeEstimate est;
-  est.seq(9);
-  est.roll_deg(f(1));
-  est.pitch_deg(f(2));
-  est.yaw_deg(f(3));
-  est.source("estimator");
-  est.weights_version(17);
-  EXPECT_EQ(roundtrip(est), est);
-
-  msg::TorqueCommand t;
-  t.seq(10);
-  t.roll(-32768.f);
-  t.pitch(32767.f);
-  t.yaw(f(3));
-  t.integral_roll(f(4));
-  t.integral_pitch(f(5));
-  t.thrust(f(6));
-  t.source("merged");
-  t.weights_version(99);
-  t.flags(0x5);
-  EXPECT_EQ(roundtrip(t), t);
-
-  msg::Pose p;
-  p.seq(11);
-  p.x_m(1.0);
-  p.y_m(-2.0);
-  p.z_m(0.5);
-  p.vx_mps(0.1);
-  p.qw(0.70710678118654752);
-  p.qz(0.70710678118654752);
-  p.roll_deg(1.f);
-  p.rate_z_dps(-3.f);
-  EXPECT_EQ(roundtrip(p), p);
+TEST(Msgs, PlainDefaultsAreTheIdlDefaults) {
+  EXPECT_EQ(Pose{}.qw, 1.0);  // @default(1): the identity attitude
+  EXPECT_EQ(from_msg(msg::Pose{}).qw, 1.0);
+  EXPECT_EQ(kTorqueStaleInput | kTorqueExpertFallback | kTorqueSaturated, 7u);
+  EXPECT_EQ(kTorqueExpertFallback, msg::TORQUE_EXPERT_FALLBACK);
 }
 
-TEST(Msgs, TrainingSampleRoundTripEveryField) {
-  msg::TrainingSample s;
-  s.seq(1);
-  s.stamp_ns(2);
-  s.flight_id(3);
-  s.timestamp(f(0));
-  s.gyro_x(f(1));
-  s.gyro_y(f(2));
-  s.gyro_z(f(3));
-  s.acc_x(f(4));
-  s.acc_y(f(5));
-  s.acc_z(f(6));
-  s.controller_roll(f(7));
-  s.controller_pitch(f(8));
-  s.controller_rollRate(f(9));
-  s.controller_pitchRate(f(10));
-  s.controller_yawRate(f(11));
-  s.controller_actuatorThrust(f(12));
-  s.stateEstimate_roll(f(13));
-  s.stateEstimate_pitch(f(14));
-  s.stateEstimate_yaw(f(15));
-  s.pid_attitude_roll_output(f(16));
-  s.pid_attitude_pitch_output(f(17));
-  s.pid_attitude_yaw_output(f(18));
-  s.pid_attitude_roll_outI(f(19));
-  s.pid_attitude_pitch_outI(f(20));
-  s.pid_attitude_yaw_outI(f(21));
-  s.pid_rate_roll_output(f(22));
-  s.pid_rate_pitch_output(f(23));
-  s.pid_rate_yaw_output(f(24));
-  s.pid_rate_roll_outP(f(25));
-  s.pid_rate_pitch_outP(f(26));
-  s.pid_rate_yaw_outP(f(27));
-  s.pid_rate_roll_outI(f(28));
-  s.pid_rate_pitch_outI(f(29));
-  s.pid_rate_yaw_outI(f(30));
-  s.pid_rate_roll_outD(f(31));
-  s.pid_rate_pitch_outD(f(32));
-  s.pid_rate_yaw_outD(f(33));
-  s.flown_by("expert");
-  const auto out = roundtrip(s);
-  EXPECT_EQ(out, s);
+TEST(Msgs, TrainingSampleCarriesWhoFlew) {
+  TrainingSample s;
+  s.pid_rate_yaw_outD = f(33);
+  const auto out = roundtrip(to_msg(s, "expert"));
+  EXPECT_EQ(out.flown_by(), "expert");
   EXPECT_FLOAT_EQ(out.pid_rate_yaw_outD(), f(33));
 }
 

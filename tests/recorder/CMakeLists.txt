@@ -5,6 +5,7 @@ snnpilot_add_fuzz(NAME recorder.csv_fuzz
           ${CMAKE_SOURCE_DIR}/components/recorder/src/dataset.cpp ${CMAKE_SOURCE_DIR}/common/src/error.cpp
           ${CMAKE_SOURCE_DIR}/common/src/file.cpp
   INCLUDES ${CMAKE_SOURCE_DIR}/components/recorder/include ${CMAKE_SOURCE_DIR}/common/include
-           ${CMAKE_SOURCE_DIR}/bridge_crazyflie/types/include
+           ${CMAKE_SOURCE_DIR}/types/include ${CMAKE_BINARY_DIR}/idl/plain
+  TARGETS snnpilot_plain_msgs_gen
   SEED_COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/csv_fuzz_seed.sh $<TARGET_FILE:snnpilot>
   ARGS -runs=20000 -max_len=4096 -seed=1)

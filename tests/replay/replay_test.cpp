@@ -12,8 +12,8 @@
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/framework/container.hpp"
-#include "snnpilot/framework/convert.hpp"
 #include "snnpilot/framework/registry.hpp"
+#include "snnpilot/msg/convert.hpp"
 #include "snnpilot/recorder/dataset.hpp"
 #include "snnpilot/replay/replay.hpp"
 #include "snnpilot/snn/init.hpp"

@@ -19,39 +19,13 @@
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/TrainingSample.h"
 #include "snnpilot/msg/WeightBlob.h"
+#include "snnpilot/msg/convert.hpp"
 #include "snnpilot/pipeline/flights.hpp"
 #include "snnpilot/snn_control/weights_check.hpp"
 #include "snnpilot/trainer/online.hpp"
 
 namespace snnpilot::trainer {
 namespace {
-
-// msg::TrainingSample (generated accessors) → the plain struct the dataset writes.
-TrainingSample from_msg(const msg::TrainingSample& m) {
-  TrainingSample s;
-#define SNNPILOT_COPY(f) s.f = m.f()
-  SNNPILOT_COPY(seq);
-  SNNPILOT_COPY(stamp_ns);
-  SNNPILOT_COPY(flight_id);
-  SNNPILOT_COPY(timestamp);
-  SNNPILOT_COPY(gyro_x), SNNPILOT_COPY(gyro_y), SNNPILOT_COPY(gyro_z);
-  SNNPILOT_COPY(acc_x), SNNPILOT_COPY(acc_y), SNNPILOT_COPY(acc_z);
-  SNNPILOT_COPY(controller_roll), SNNPILOT_COPY(controller_pitch);
-  SNNPILOT_COPY(controller_rollRate), SNNPILOT_COPY(controller_pitchRate), SNNPILOT_COPY(controller_yawRate);
-  SNNPILOT_COPY(controller_actuatorThrust);
-  SNNPILOT_COPY(stateEstimate_roll), SNNPILOT_COPY(stateEstimate_pitch), SNNPILOT_COPY(stateEstimate_yaw);
-  SNNPILOT_COPY(pid_attitude_roll_output), SNNPILOT_COPY(pid_attitude_pitch_output);
-  SNNPILOT_COPY(pid_attitude_yaw_output);
-  SNNPILOT_COPY(pid_attitude_roll_outI), SNNPILOT_COPY(pid_attitude_pitch_outI),
-      SNNPILOT_COPY(pid_attitude_yaw_outI);
-  SNNPILOT_COPY(pid_rate_roll_output), SNNPILOT_COPY(pid_rate_pitch_output),
-      SNNPILOT_COPY(pid_rate_yaw_output);
-  SNNPILOT_COPY(pid_rate_roll_outP), SNNPILOT_COPY(pid_rate_pitch_outP), SNNPILOT_COPY(pid_rate_yaw_outP);
-  SNNPILOT_COPY(pid_rate_roll_outI), SNNPILOT_COPY(pid_rate_pitch_outI), SNNPILOT_COPY(pid_rate_yaw_outI);
-  SNNPILOT_COPY(pid_rate_roll_outD), SNNPILOT_COPY(pid_rate_pitch_outD), SNNPILOT_COPY(pid_rate_yaw_outD);
-#undef SNNPILOT_COPY
-  return s;
-}
 
 std::vector<std::string> split_overrides(const std::string& s) {
   std::vector<std::string> out;

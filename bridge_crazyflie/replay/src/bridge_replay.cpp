@@ -6,8 +6,8 @@
 #include <chrono>
 #include <thread>
 
-#include "snnpilot/framework/convert.hpp"
 #include "snnpilot/framework/registry.hpp"
+#include "snnpilot/msg/convert.hpp"
 #include "snnpilot/replay/replay.hpp"
 
 namespace snnpilot::replay {
@@ -85,7 +85,7 @@ class BridgeReplay : public Component {
       }
       // Setpoint first: a controller that steps on imu then has this step's setpoint (bridge_serial's order).
       setpoint_pub_.publish(to_msg(s.setpoint));
-      attitude_pub_.publish(to_msg(s.expert_attitude, "log", 0));
+      attitude_pub_.publish(to_msg(s.expert_attitude, "log"));
       torque_pub_.publish(to_msg(s.expert_torque, "expert"));
       imu_pub_.publish(to_msg(s.imu));
       played_++;

@@ -16,11 +16,11 @@
 #include <string>
 
 #include "snnpilot/commander/commander.hpp"
-#include "snnpilot/framework/convert.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/Imu.h"
 #include "snnpilot/msg/Pose.h"
 #include "snnpilot/msg/TorqueCommand.h"
+#include "snnpilot/msg/convert.hpp"
 #include "snnpilot/sim/params.hpp"
 #include "snnpilot/sim/simulator.hpp"
 

@@ -3,10 +3,10 @@
 #include <optional>
 
 #include "snnpilot/commander/commander.hpp"
-#include "snnpilot/framework/convert.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/AttitudeSetpoint.h"
 #include "snnpilot/msg/Pose.h"
+#include "snnpilot/msg/convert.hpp"
 #include "snnpilot/sim/params.hpp"
 #include "snnpilot/sim/simulator.hpp"
 

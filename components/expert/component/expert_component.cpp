@@ -4,13 +4,13 @@
 #include <optional>
 
 #include "snnpilot/expert/expert.hpp"
-#include "snnpilot/framework/convert.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/AttitudeEstimate.h"
 #include "snnpilot/msg/AttitudeSetpoint.h"
 #include "snnpilot/msg/Imu.h"
 #include "snnpilot/msg/TorqueCommand.h"
 #include "snnpilot/msg/TrainingSample.h"
+#include "snnpilot/msg/convert.hpp"
 
 namespace snnpilot::expert {
 namespace {
@@ -154,7 +154,7 @@ class ExpertComponent : public Component {
     AttitudeEstimate est = state_.estimate;  // refreshed at 250 Hz; published every step with this seq
     est.seq = imu.seq;
     est.stamp_ns = imu.stamp_ns;
-    attitude_pub_.publish(to_msg(est, "expert", 0));
+    attitude_pub_.publish(to_msg(est, "expert"));
     // Counted only when written (a step racing the deactivation is not published).
     if (sample_pub_.publish(to_msg(expert_sample(state_), params().get_string("flown_by")))) {
       if (samples_ == 0) first_seq_ = imu.seq;

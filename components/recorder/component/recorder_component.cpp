@@ -3,9 +3,9 @@
 // the flight id changes; files are flushed and closed on stop, so a stopped recording is a complete file.
 #include <filesystem>
 
-#include "snnpilot/framework/convert.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/TrainingSample.h"
+#include "snnpilot/msg/convert.hpp"
 #include "snnpilot/recorder/dataset.hpp"
 
 namespace snnpilot::recorder {

@@ -4,7 +4,7 @@
 #include <cstdio>
 
 #include "snnpilot/common/error.hpp"
-#include "snnpilot/framework/convert.hpp"
+#include "snnpilot/msg/convert.hpp"
 #include "snnpilot/snn/blob.hpp"
 
 namespace snnpilot::snn_control {
@@ -220,7 +220,7 @@ void SnnComponent::on_imu(const msg::Imu& m) {
   Pending* slot = slot_for(m.seq());
   if (!slot) return;
   Pending& p = *slot;
-  p.imu = framework::from_msg(m);
+  p.imu = from_msg(m);
   p.has_imu = true;
   imu_seen_ = true;
   last_imu_time_ = std::chrono::steady_clock::now();
@@ -240,7 +240,7 @@ void SnnComponent::on_setpoint(const msg::AttitudeSetpoint& m) {
   Pending* slot = slot_for(m.seq());
   if (!slot) return;
   Pending& p = *slot;
-  p.setpoint = framework::from_msg(m);
+  p.setpoint = from_msg(m);
   p.has_setpoint = true;
   try_step(p);
 }
@@ -249,7 +249,7 @@ void SnnComponent::on_attitude(const msg::AttitudeEstimate& m) {
   Pending* slot = slot_for(m.seq());
   if (!slot) return;
   Pending& p = *slot;
-  p.attitude = framework::from_msg(m);
+  p.attitude = from_msg(m);
   p.has_attitude = true;
   try_step(p);
 }
@@ -286,7 +286,8 @@ void SnnComponent::try_step(Pending& p) {
       source_ = stage_->current()->params().name;
       source_version_ = version;
     }
-    attitude_pub_.publish(framework::to_msg(e, source_, version));
+    e.weights_version = version;
+    attitude_pub_.publish(to_msg(e, source_));
     return;
   }
   TorqueCommand t;
@@ -312,7 +313,7 @@ void SnnComponent::try_step(Pending& p) {
     source_ = stage_->current()->params().name;
     source_version_ = t.weights_version;
   }
-  torque_pub_.publish(framework::to_msg(t, source_));
+  torque_pub_.publish(to_msg(t, source_));
 }
 
 void SnnComponent::publish_neutral(std::uint64_t seq, std::int64_t stamp_ns, float thrust) {
@@ -322,7 +323,7 @@ void SnnComponent::publish_neutral(std::uint64_t seq, std::int64_t stamp_ns, flo
   t.thrust = thrust;
   t.weights_version = stage_->version();
   t.flags = kTorqueStaleInput;
-  torque_pub_.publish(framework::to_msg(t, source_));
+  torque_pub_.publish(to_msg(t, source_));
 }
 
 void SnnComponent::enter_stale(const std::string& why) {

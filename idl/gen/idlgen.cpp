@@ -1,0 +1,470 @@
+// idlgen: the plain C++ structs of the topic types, and their conversions to and from fastddsgen's
+// classes, generated from the same .idl files fastddsgen reads, so that each field is written once.
+//
+//   idlgen plain   OUT.hpp            FILE.idl...   structs and constants for code without DDS
+//   idlgen convert OUT.hpp OUT.cpp    FILE.idl...   to_msg / from_msg between the two
+//
+// It reads the subset of IDL 4 that idl/ uses (modules, structs, constants, enums, `//` comments,
+// @key and @default annotations) and names the file and line of anything else.
+#include <cctype>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct ParseError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Token {
+  std::string text;
+  int line = 0;
+};
+
+struct Comment {
+  std::string text;
+  int line = 0;
+  bool own_line = false;  // nothing but the comment on its line
+};
+
+struct Member {
+  std::string idl_type;  // "unsigned long long", "string<64>", "sequence<octet, 8>", "Name"
+  std::string name;
+  std::string default_value;  // from @default(...), else empty
+  int line = 0;
+};
+
+struct MemberLine {  // members declared on one source line share a line in the output, and its comment
+  std::vector<Member> members;
+  std::vector<std::string> leading;  // own-line comments before them
+  std::string trailing;
+};
+
+struct Struct {
+  std::string name;
+  std::vector<std::string> doc;
+  std::vector<MemberLine> lines;
+};
+
+struct Constant {
+  std::string idl_type, name, value;
+  std::string comment;
+};
+
+struct IdlFile {
+  std::string path;
+  std::vector<std::string> namespaces;  // module path of its structs
+  std::vector<Struct> structs;
+  std::vector<Constant> constants;
+  std::set<std::string> enums;
+};
+
+std::string read_whole(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ParseError(path + ": cannot open");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
+}
+
+class Parser {
+ public:
+  explicit Parser(std::string path) : path_(std::move(path)) { lex(read_whole(path_)); }
+
+  IdlFile parse() {
+    IdlFile f;
+    f.path = path_;
+    for (const auto& c : comments_)
+      if (c.own_line && (tokens_.empty() || c.line < tokens_[0].line)) file_doc_.push_back(c.text);
+    if (!tokens_.empty()) last_definition_line_ = tokens_[0].line;
+    std::vector<std::string> modules;
+    while (pos_ < tokens_.size()) definition(f, modules);
+    return f;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what, int line) const {
+    throw ParseError(path_ + ":" + std::to_string(line) + ": " + what);
+  }
+  const Token& peek() const {
+    if (pos_ >= tokens_.size()) fail("unexpected end of file", tokens_.empty() ? 1 : tokens_.back().line);
+    return tokens_[pos_];
+  }
+  Token next() {
+    const Token t = peek();
+    ++pos_;
+    return t;
+  }
+  void expect(const std::string& text) {
+    const Token t = next();
+    if (t.text != text) fail("expected `" + text + "`, found `" + t.text + "`", t.line);
+  }
+  std::string identifier() {
+    const Token t = next();
+    if (t.text.empty() || !(std::isalpha(static_cast<unsigned char>(t.text[0])) || t.text[0] == '_'))
+      fail("expected a name, found `" + t.text + "`", t.line);
+    return t.text;
+  }
+
+  void lex(const std::string& src) {
+    int line = 1;
+    bool token_on_line = false;
+    for (std::size_t i = 0; i < src.size();) {
+      const char c = src[i];
+      if (c == '\n') {
+        ++line, ++i, token_on_line = false;
+      } else if (std::isspace(static_cast<unsigned char>(c))) {
+        ++i;
+      } else if (src.compare(i, 2, "//") == 0) {
+        const auto end = src.find('\n', i);
+        const std::string text = src.substr(i + 2, (end == std::string::npos ? src.size() : end) - i - 2);
+        comments_.push_back({trim(text), line, !token_on_line});
+        i = end == std::string::npos ? src.size() : end;
+      } else if (src.compare(i, 2, "/*") == 0) {
+        const auto end = src.find("*/", i + 2);
+        if (end == std::string::npos) fail("unterminated /* comment", line);
+        for (std::size_t k = i; k < end; ++k) line += src[k] == '\n';
+        i = end + 2;
+      } else if (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' ||
+                 (c == '-' && i + 1 < src.size() && std::isdigit(static_cast<unsigned char>(src[i + 1])))) {
+        std::size_t j = i + 1;
+        while (j < src.size() && (std::isalnum(static_cast<unsigned char>(src[j])) || src[j] == '_' ||
+                                  src[j] == '.' || ((src[j] == '-' || src[j] == '+') && (src[j - 1] == 'e'))))
+          ++j;
+        tokens_.push_back({src.substr(i, j - i), line});
+        token_on_line = true;
+        i = j;
+      } else if (c == ':' && i + 1 < src.size() && src[i + 1] == ':') {
+        tokens_.push_back({"::", line}), i += 2, token_on_line = true;
+      } else if (std::string("{};<>,=()@[]").find(c) != std::string::npos) {
+        tokens_.push_back({std::string(1, c), line}), ++i, token_on_line = true;
+      } else {
+        fail(std::string("unexpected character `") + c + "`", line);
+      }
+    }
+  }
+
+  // Own-line comments between source lines (after, before): a struct's or a member's leading comment.
+  std::vector<std::string> comments_between(int after, int before) const {
+    std::vector<std::string> out;
+    for (const auto& c : comments_)
+      if (c.own_line && c.line > after && c.line < before) out.push_back(c.text);
+    return out;
+  }
+  std::string trailing_comment(int line) const {
+    for (const auto& c : comments_)
+      if (!c.own_line && c.line == line) return c.text;
+    return "";
+  }
+
+  void definition(IdlFile& f, std::vector<std::string>& modules) {
+    const Token t = next();
+    if (t.text == "module") {
+      modules.push_back(identifier());
+      expect("{");
+      while (peek().text != "}") definition(f, modules);
+      expect("}");
+      expect(";");
+      modules.pop_back();
+    } else if (t.text == "struct") {
+      if (!f.namespaces.empty() && f.namespaces != modules) fail("structs in two modules", t.line);
+      f.namespaces = modules;
+      f.structs.push_back(structure(t.line));
+    } else if (t.text == "const") {
+      Constant c;
+      c.idl_type = type_name();
+      c.name = identifier();
+      expect("=");
+      c.value = next().text;
+      const int line = peek().line;
+      expect(";");
+      c.comment = trailing_comment(line);
+      f.constants.push_back(c);
+      last_definition_line_ = line;
+    } else if (t.text == "enum") {
+      f.enums.insert(identifier());
+      expect("{");
+      while (next().text != "}") {
+      }
+      last_definition_line_ = peek().line;
+      expect(";");
+    } else {
+      fail("expected module, struct, const or enum, found `" + t.text + "`", t.line);
+    }
+  }
+
+  std::string type_name() {
+    const Token t = next();
+    if (t.text == "unsigned") {
+      const std::string rest = type_name();
+      if (rest != "short" && rest != "long" && rest != "long long") fail("`unsigned " + rest + "`", t.line);
+      return "unsigned " + rest;
+    }
+    if (t.text == "long" && peek().text == "long") return next(), "long long";
+    if (t.text == "string" && peek().text == "<") {
+      next();
+      const std::string bound = next().text;
+      expect(">");
+      return "string<" + bound + ">";
+    }
+    if (t.text == "sequence") {
+      expect("<");
+      std::string s = "sequence<" + type_name();
+      if (peek().text == ",") next(), s += ", " + next().text;
+      expect(">");
+      return s + ">";
+    }
+    std::string name = t.text;
+    while (peek().text == "::") next(), name += "::" + identifier();
+    return name;
+  }
+
+  Struct structure(int keyword_line) {
+    Struct s;
+    s.name = identifier();
+    s.doc = file_doc_;
+    for (auto& c : comments_between(last_definition_line_, keyword_line)) s.doc.push_back(c);
+    expect("{");
+    int previous_line = peek().line - 1;
+    while (peek().text != "}") {
+      Member m;
+      while (peek().text == "@") {
+        next();
+        const Token a = next();
+        if (a.text == "default") {
+          expect("(");
+          m.default_value = next().text;
+          expect(")");
+        } else if (a.text != "key") {
+          fail("annotation @" + a.text + " (only @key and @default are read)", a.line);
+        }
+      }
+      m.line = peek().line;
+      m.idl_type = type_name();
+      m.name = identifier();
+      if (peek().text == "[") fail("arrays are not read", m.line);
+      expect(";");
+      if (s.lines.empty() || s.lines.back().members.back().line != m.line) {
+        MemberLine l;
+        l.leading = comments_between(previous_line, m.line);
+        l.trailing = trailing_comment(m.line);
+        s.lines.push_back(l);
+      }
+      s.lines.back().members.push_back(m);
+      previous_line = m.line;
+    }
+    expect("}");
+    last_definition_line_ = peek().line;
+    expect(";");
+    return s;
+  }
+
+  std::string path_;
+  std::vector<Token> tokens_;
+  std::vector<Comment> comments_;
+  std::vector<std::string> file_doc_;
+  std::size_t pos_ = 0;
+  int last_definition_line_ = 0;
+};
+
+// The C++ type of a plain member; "" for a string (left to the DDS side); a ParseError for the rest.
+std::string plain_type(const IdlFile& f, const Member& m) {
+  static const std::map<std::string, std::string> kPrimitive = {{"boolean", "bool"},
+                                                                {"octet", "std::uint8_t"},
+                                                                {"char", "char"},
+                                                                {"short", "std::int16_t"},
+                                                                {"unsigned short", "std::uint16_t"},
+                                                                {"long", "std::int32_t"},
+                                                                {"unsigned long", "std::uint32_t"},
+                                                                {"long long", "std::int64_t"},
+                                                                {"unsigned long long", "std::uint64_t"},
+                                                                {"float", "float"},
+                                                                {"double", "double"}};
+  if (const auto it = kPrimitive.find(m.idl_type); it != kPrimitive.end()) return it->second;
+  if (m.idl_type == "string" || m.idl_type.rfind("string<", 0) == 0) return "";
+  throw ParseError(f.path + ":" + std::to_string(m.line) + ": member `" + m.name + "` of type `" +
+                   m.idl_type + "` has no plain mirror (primitive and string members only)");
+}
+
+bool is_string(const Member& m) {
+  return m.idl_type == "string" || m.idl_type.rfind("string<", 0) == 0;
+}
+
+// IDL constant SOME_NAME → C++ kSomeName.
+std::string constant_name(const std::string& idl) {
+  std::string out = "k";
+  bool upper = true;
+  for (const char c : idl) {
+    if (c == '_') {
+      upper = true;
+    } else {
+      out += upper ? static_cast<char>(std::toupper(static_cast<unsigned char>(c)))
+                   : static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      upper = false;
+    }
+  }
+  return out;
+}
+
+std::string base_name(const std::string& path) {
+  return path.substr(path.find_last_of('/') + 1);
+}
+
+std::string header_banner(const std::vector<IdlFile>& files) {
+  std::string s = "// Generated by idl/gen/idlgen from", line = s;
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    const std::string word = " " + base_name(files[k].path) + (k + 1 < files.size() ? "," : ".");
+    if (line.size() + word.size() > 108) s += "\n//", line = "//";
+    s += word, line += word;
+  }
+  return s + "\n// Do not edit: change the .idl files in idl/.\n";
+}
+
+std::string plain_header(const std::vector<IdlFile>& files) {
+  std::ostringstream o;
+  o << header_banner(files)
+    << "// Plain structs of the topic types, field for field the IDL's minus its strings (which would\n"
+       "// allocate per step), for code that runs without DDS. to_msg/from_msg (snnpilot/msg/convert.hpp)\n"
+       "// copy them to and from the DDS types.\n"
+       "#pragma once\n\n#include <cstdint>\n\nnamespace snnpilot {\n";
+  for (const auto& f : files) {
+    for (const auto& c : f.constants) {
+      const Member as_member{c.idl_type, c.name, "", 0};
+      o << "\ninline constexpr " << plain_type(f, as_member) << " " << constant_name(c.name) << " = "
+        << c.value << ";";
+      if (!c.comment.empty()) o << "  // " << c.comment;
+    }
+    if (!f.constants.empty()) o << "\n";
+    for (const auto& s : f.structs) {
+      o << "\n";
+      for (const auto& d : s.doc) o << "/// " << d << "\n";
+      o << "/// (idl/" << base_name(f.path) << ")\nstruct " << s.name << " {\n";
+      for (const auto& l : s.lines) {
+        std::string text;
+        for (const auto& m : l.members) {
+          const std::string t = plain_type(f, m);
+          if (t.empty()) continue;
+          const std::string init = !m.default_value.empty() ? m.default_value : t == "bool" ? "false" : "0";
+          text += (text.empty() ? "" : " ") + t + " " + m.name + " = " + init + ";";
+        }
+        if (text.empty()) continue;
+        for (const auto& c : l.leading) o << "  // " << c << "\n";
+        o << "  " << text;
+        if (!l.trailing.empty()) o << "  // " << l.trailing;
+        o << "\n";
+      }
+      o << "\n  bool operator==(const " << s.name << "&) const = default;\n};\n";
+    }
+  }
+  o << "\n}  // namespace snnpilot\n";
+  return o.str();
+}
+
+std::string qualified(const IdlFile& f, const std::string& name) {
+  std::string q;
+  for (const auto& n : f.namespaces) q += n + "::";
+  return q + name;
+}
+
+// `to_msg` takes the string members the plain struct lacks as arguments, in declaration order.
+std::string to_msg_signature(const IdlFile& f, const Struct& s) {
+  std::string sig = qualified(f, s.name) + " to_msg(const " + s.name + "& m";
+  for (const auto& l : s.lines)
+    for (const auto& m : l.members)
+      if (is_string(m)) sig += ", const std::string& " + m.name;
+  return sig + ")";
+}
+std::string from_msg_signature(const IdlFile& f, const Struct& s) {
+  return s.name + " from_msg(const " + qualified(f, s.name) + "& m)";
+}
+
+void convert_files(const std::vector<IdlFile>& files, std::string& hpp, std::string& cpp) {
+  std::ostringstream h, c;
+  h << header_banner(files)
+    << "// Field-for-field copies between the plain structs (snnpilot/types/messages.hpp) and the DDS types\n"
+       "// fastddsgen generates (snnpilot/msg/*.h). Strings the plain structs lack are to_msg's arguments.\n"
+       "#pragma once\n\n#include <string>\n\n";
+  for (const auto& f : files) {
+    std::string stem = base_name(f.path);
+    stem = stem.substr(0, stem.rfind('.'));
+    h << "#include \"snnpilot/msg/" << stem << ".h\"\n";
+  }
+  h << "#include \"snnpilot/types/messages.hpp\"\n\nnamespace snnpilot {\n\n";
+  c << header_banner(files) << "#include \"snnpilot/msg/convert.hpp\"\n\nnamespace snnpilot {\n";
+  for (const auto& f : files)
+    for (const auto& s : f.structs) {
+      h << to_msg_signature(f, s) << ";\n" << from_msg_signature(f, s) << ";\n\n";
+      c << "\n" << to_msg_signature(f, s) << " {\n  " << qualified(f, s.name) << " o;\n";
+      for (const auto& l : s.lines)
+        for (const auto& m : l.members)
+          c << "  o." << m.name << "(" << (is_string(m) ? "" : "m.") << m.name << ");\n";
+      c << "  return o;\n}\n\n" << from_msg_signature(f, s) << " {\n  " << s.name << " o;\n";
+      for (const auto& l : s.lines)
+        for (const auto& m : l.members)
+          if (!plain_type(f, m).empty()) c << "  o." << m.name << " = m." << m.name << "();\n";
+      c << "  return o;\n}\n";
+    }
+  h << "}  // namespace snnpilot\n";
+  c << "\n}  // namespace snnpilot\n";
+  hpp = h.str();
+  cpp = c.str();
+}
+
+// Written only when the text differs, so an unchanged IDL does not rebuild what includes it.
+void write_if_changed(const std::string& path, const std::string& text) {
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (in) {
+      std::ostringstream s;
+      s << in.rdbuf();
+      if (s.str() == text) return;
+    }
+  }
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  if (!out.flush()) throw ParseError(path + ": cannot write");
+}
+
+int usage() {
+  std::cerr << "usage: idlgen plain OUT.hpp FILE.idl...\n       idlgen convert OUT.hpp OUT.cpp FILE.idl...\n";
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty()) return usage();
+  const bool plain = args[0] == "plain";
+  const std::size_t first_idl = plain ? 2 : 3;
+  if ((!plain && args[0] != "convert") || args.size() <= first_idl) return usage();
+  try {
+    std::vector<IdlFile> files;
+    for (std::size_t k = first_idl; k < args.size(); ++k) files.push_back(Parser(args[k]).parse());
+    if (plain) {
+      write_if_changed(args[1], plain_header(files));
+    } else {
+      std::string hpp, cpp;
+      convert_files(files, hpp, cpp);
+      write_if_changed(args[1], hpp);
+      write_if_changed(args[2], cpp);
+    }
+  } catch (const ParseError& e) {
+    std::cerr << "idlgen: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
