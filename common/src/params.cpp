@@ -6,20 +6,19 @@
 #include <iomanip>
 #include <sstream>
 
+#include "snnpilot/common/enum_names.hpp"
+
 namespace snnpilot {
 
+namespace {
+constexpr EnumName<ParamType> kParamTypeNames[] = {{ParamType::Bool, "bool"},
+                                                   {ParamType::Int, "int"},
+                                                   {ParamType::Double, "double"},
+                                                   {ParamType::String, "string"}};
+}  // namespace
+
 const char* to_string(ParamType t) {
-  switch (t) {
-    case ParamType::Bool:
-      return "bool";
-    case ParamType::Int:
-      return "int";
-    case ParamType::Double:
-      return "double";
-    case ParamType::String:
-      return "string";
-  }
-  return "?";
+  return name_of(kParamTypeNames, t);
 }
 
 namespace {

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "blob_bytes.hpp"
+#include "snnpilot/common/enum_names.hpp"
 
 namespace snnpilot::snn {
 
@@ -58,46 +59,30 @@ std::vector<NamedTensor> tensors_of(const NetworkParams& p) {
   return t;
 }
 
+constexpr EnumName<BlobIssue> kBlobIssueNames[] = {
+    {BlobIssue::truncated, "truncated"},
+    {BlobIssue::too_large, "too large"},
+    {BlobIssue::bad_magic, "bad magic"},
+    {BlobIssue::unknown_format_version, "unknown format version"},
+    {BlobIssue::unknown_model_kind, "unknown model kind"},
+    {BlobIssue::bad_header, "bad header"},
+    {BlobIssue::bad_tensor_table, "bad tensor table"},
+    {BlobIssue::truncated_tensor, "truncated tensor"},
+    {BlobIssue::bad_layout, "bad layout"},
+    {BlobIssue::non_finite, "non-finite value"},
+    {BlobIssue::checksum_mismatch, "checksum mismatch"},
+    {BlobIssue::bad_signature_section, "bad signature section"},
+    {BlobIssue::trailing_bytes, "trailing bytes"},
+    {BlobIssue::missing_tensor, "missing tensor"},
+    {BlobIssue::unexpected_tensor, "unexpected tensor"},
+    {BlobIssue::shape_mismatch, "shape mismatch"},
+    {BlobIssue::stale_version, "stale version"},
+};
+
 }  // namespace
 
 std::string_view to_string(BlobIssue issue) {
-  switch (issue) {
-    case BlobIssue::truncated:
-      return "truncated";
-    case BlobIssue::too_large:
-      return "too large";
-    case BlobIssue::bad_magic:
-      return "bad magic";
-    case BlobIssue::unknown_format_version:
-      return "unknown format version";
-    case BlobIssue::unknown_model_kind:
-      return "unknown model kind";
-    case BlobIssue::bad_header:
-      return "bad header";
-    case BlobIssue::bad_tensor_table:
-      return "bad tensor table";
-    case BlobIssue::truncated_tensor:
-      return "truncated tensor";
-    case BlobIssue::bad_layout:
-      return "bad layout";
-    case BlobIssue::non_finite:
-      return "non-finite value";
-    case BlobIssue::checksum_mismatch:
-      return "checksum mismatch";
-    case BlobIssue::bad_signature_section:
-      return "bad signature section";
-    case BlobIssue::trailing_bytes:
-      return "trailing bytes";
-    case BlobIssue::missing_tensor:
-      return "missing tensor";
-    case BlobIssue::unexpected_tensor:
-      return "unexpected tensor";
-    case BlobIssue::shape_mismatch:
-      return "shape mismatch";
-    case BlobIssue::stale_version:
-      return "stale version";
-  }
-  return "unknown";
+  return name_of(kBlobIssueNames, issue, "unknown");
 }
 
 namespace {

@@ -92,22 +92,11 @@ NetworkSpec make_merged() {
 }  // namespace
 
 std::string_view to_string(NetworkKind kind) {
-  switch (kind) {
-    case NetworkKind::estimator:
-      return "estimator";
-    case NetworkKind::controller:
-      return "controller";
-    case NetworkKind::merged:
-      return "merged";
-  }
-  return "unknown";
+  return name_of(kNetworkKindNames, kind, "unknown");
 }
 
 std::optional<NetworkKind> parse_network_kind(std::string_view text) {
-  if (text == "estimator") return NetworkKind::estimator;
-  if (text == "controller") return NetworkKind::controller;
-  if (text == "merged") return NetworkKind::merged;
-  return std::nullopt;
+  return value_of(kNetworkKindNames, text);
 }
 
 std::vector<std::string> NetworkSpec::input_names() const {

@@ -1,4 +1,4 @@
-snnpilot_add_gtest(NAME common_tests SOURCES file_test.cpp params_test.cpp param_binding_test.cpp LIBS snnpilot::common)
+snnpilot_add_gtest(NAME common_tests SOURCES enum_names_test.cpp file_test.cpp params_test.cpp param_binding_test.cpp LIBS snnpilot::common)
 
 snnpilot_add_fuzz(NAME common.xml_fuzz
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/xml_fuzz.cpp ${CMAKE_SOURCE_DIR}/common/src/xml.cpp

@@ -14,6 +14,7 @@ using ::testing::HasSubstr;
 namespace {
 
 enum class Layout { x, plus };
+constexpr EnumName<Layout> kLayoutNames[] = {{Layout::x, "x"}, {Layout::plus, "plus"}};
 
 struct Gains {
   float kp = -1;
@@ -38,8 +39,7 @@ const ParamBinding<Airframe>& binding() {
           .bind(&Airframe::seed, param_int("seed", 7, "", 0, 9.0e15, "seed"))
           .bind(&Airframe::ground, param_bool("ground", true, "a floor"))
           .bind(&Airframe::name, param_string("name", "cf", "what it is called"))
-          .bind_enum(&Airframe::layout, param_string("layout", "x", "motor layout"),
-                     {{"x", Layout::x}, {"plus", Layout::plus}})
+          .bind_enum(&Airframe::layout, param_string("layout", "x", "motor layout"), kLayoutNames)
           .bind(&Airframe::rate, &Gains::kp, param_double("rate.kp", 250, "", 0, 1000, "rate P gain"))
           .bind_with(param_double("scale_1", 1.0, "", 0.5, 1.5, "first scale"),
                      [](Airframe& a, const ParamValue& v) { a.scale[0] = std::get<double>(v); });
@@ -101,6 +101,6 @@ TEST(ParamBinding, ADeclarationOfAnotherTypeThanItsMemberIsRefused) {
   EXPECT_THROW(ParamBinding<Airframe>().bind(&Airframe::name, param_bool("name", true, "")),
                std::logic_error);
   EXPECT_THROW(ParamBinding<Airframe>().bind_enum(&Airframe::layout, param_int("layout", 0, "", 0, 1, ""),
-                                                  {{"x", Layout::x}}),
+                                                  kLayoutNames),
                std::logic_error);
 }

@@ -15,6 +15,7 @@ file(GLOB snn_runtime_sources ${CMAKE_SOURCE_DIR}/snn_runtime/src/*.cpp)
 get_target_property(eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 snnpilot_add_fuzz(NAME snn_runtime.blob_fuzz
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/blob_fuzz.cpp ${snn_runtime_sources}
-  INCLUDES ${CMAKE_SOURCE_DIR}/snn_runtime/include ${CMAKE_SOURCE_DIR}/snn_runtime/src ${eigen_includes}
+  INCLUDES ${CMAKE_SOURCE_DIR}/snn_runtime/include ${CMAKE_SOURCE_DIR}/snn_runtime/src ${CMAKE_SOURCE_DIR}/common/include
+           ${eigen_includes}
   SEED_COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blob_fuzz_seed.sh $<TARGET_FILE:snnpilot>
   ARGS -runs=20000 -seed=1)

@@ -33,11 +33,8 @@ const ParamBinding<TrainConfig>& recipe_binding() {
       ParamBinding<TrainConfig>()
           // What is trained.
           .bind_enum(&TrainConfig::kind,
-                     param_string("network", "controller", "network kind (snn_runtime/spec.hpp)",
-                                  {"estimator", "controller", "merged"}),
-                     {{"estimator", snn::NetworkKind::estimator},
-                      {"controller", snn::NetworkKind::controller},
-                      {"merged", snn::NetworkKind::merged}})
+                     param_string("network", "controller", "network kind (snn_runtime/spec.hpp)"),
+                     snn::kNetworkKindNames)
           .declare(param_string("model_name", "", "name stored in the blob (empty: the network kind)"))
           .declare(param_string("layer_sizes", "",
                                 "neurons per hidden layer, comma-separated (empty: the paper's)"))
@@ -124,11 +121,8 @@ const ParamBinding<TrainConfig>& recipe_binding() {
           .bind_enum(&TrainConfig::columns, &ColumnRecipe::integral,
                      param_string("integral_removal", "full",
                                   "remove the PID integral from targets: none, at every step, or its value "
-                                  "at each sequence's start (the paper)",
-                                  {"none", "full", "initial"}),
-                     {{"none", IntegralRemoval::none},
-                      {"full", IntegralRemoval::full},
-                      {"initial", IntegralRemoval::initial}})
+                                  "at each sequence's start (the paper)"),
+                     kIntegralRemovalNames)
           .bind(&TrainConfig::columns, &ColumnRecipe::target_shift,
                 param_int("target_shift", 0, "steps", 0, 100,
                           "targets taken this many 2 ms steps later (paper: ≈6 for control)"))
@@ -219,8 +213,7 @@ const ParamBinding<TrainConfig>& recipe_binding() {
               [](TrainConfig& c, const ParamValue& v) { c.bptt.surrogate.slope = std::get<double>(v); })
           // Optimisation.
           .bind_enum(&TrainConfig::optimizer, &OptimizerOptions::kind,
-                     param_string("optimizer", "radam", "update rule", {"adam", "radam"}),
-                     {{"adam", OptimizerKind::adam}, {"radam", OptimizerKind::radam}})
+                     param_string("optimizer", "radam", "update rule"), kOptimizerNames)
           .bind(&TrainConfig::schedule, &LrSchedule::lr,
                 param_double("lr", 1e-3, "", 1e-8, 10.0, "learning rate"))
           .bind(&TrainConfig::optimizer, &OptimizerOptions::beta1,
@@ -234,11 +227,7 @@ const ParamBinding<TrainConfig>& recipe_binding() {
           .bind(&TrainConfig::optimizer, &OptimizerOptions::clip_norm,
                 param_double("clip_norm", 1.0, "", 0.0, 1e6, "global gradient-norm clip (0: off)"))
           .bind_enum(&TrainConfig::schedule, &LrSchedule::kind,
-                     param_string("lr_schedule", "constant", "learning-rate schedule",
-                                  {"constant", "cosine", "step"}),
-                     {{"constant", ScheduleKind::constant},
-                      {"cosine", ScheduleKind::cosine},
-                      {"step", ScheduleKind::step}})
+                     param_string("lr_schedule", "constant", "learning-rate schedule"), kScheduleNames)
           .bind(&TrainConfig::schedule, &LrSchedule::lr_min,
                 param_double("lr_min", 0.0, "", 0.0, 10.0, "cosine: final learning rate"))
           .bind(&TrainConfig::schedule, &LrSchedule::warmup_epochs,

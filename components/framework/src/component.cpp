@@ -4,6 +4,7 @@
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 
+#include "snnpilot/common/enum_names.hpp"
 #include "snnpilot/common/error.hpp"
 
 namespace snnpilot::framework {
@@ -46,19 +47,12 @@ std::int64_t steady_ns() {
 }
 
 const char* to_string(LifecycleState s) {
-  switch (s) {
-    case snnpilot::msg::UNCONFIGURED:
-      return "unconfigured";
-    case snnpilot::msg::INACTIVE:
-      return "inactive";
-    case snnpilot::msg::ACTIVE:
-      return "active";
-    case snnpilot::msg::FINALIZED:
-      return "finalized";
-    case snnpilot::msg::FAILED:
-      return "failed";
-  }
-  return "?";
+  static constexpr EnumName<LifecycleState> kNames[] = {{msg::UNCONFIGURED, "unconfigured"},
+                                                        {msg::INACTIVE, "inactive"},
+                                                        {msg::ACTIVE, "active"},
+                                                        {msg::FINALIZED, "finalized"},
+                                                        {msg::FAILED, "failed"}};
+  return name_of(kNames, s);
 }
 
 std::string dds_topic_name(const std::string& vehicle, const std::string& topic) {

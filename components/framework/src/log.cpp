@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <mutex>
 
 namespace snnpilot::framework {
@@ -11,30 +10,12 @@ namespace {
 
 LogLevel initial_level() {
   const char* e = std::getenv("SNNPILOT_LOG");
-  if (!e) return LogLevel::Info;
-  if (!std::strcmp(e, "debug")) return LogLevel::Debug;
-  if (!std::strcmp(e, "warn")) return LogLevel::Warn;
-  if (!std::strcmp(e, "error")) return LogLevel::Error;
-  return LogLevel::Info;
+  return e ? value_of(kLogLevelNames, e).value_or(LogLevel::Info) : LogLevel::Info;
 }
 
 LogLevel& level_ref() {
   static LogLevel level = initial_level();
   return level;
-}
-
-const char* name(LogLevel l) {
-  switch (l) {
-    case LogLevel::Debug:
-      return "debug";
-    case LogLevel::Info:
-      return "info";
-    case LogLevel::Warn:
-      return "warn";
-    case LogLevel::Error:
-      return "error";
-  }
-  return "?";
 }
 
 }  // namespace
@@ -52,7 +33,8 @@ void log(LogLevel level, const std::string& who, const std::string& message) {
   using namespace std::chrono;
   const double t = duration<double>(system_clock::now().time_since_epoch()).count();
   std::lock_guard<std::mutex> lock(mutex);
-  std::fprintf(stderr, "[%.3f] %-5s %s: %s\n", t, name(level), who.c_str(), message.c_str());
+  std::fprintf(stderr, "[%.3f] %-5s %s: %s\n", t, name_of(kLogLevelNames, level), who.c_str(),
+               message.c_str());
 }
 
 }  // namespace snnpilot::framework

@@ -7,26 +7,12 @@ namespace snnpilot::framework {
 using namespace eprosima::fastdds::dds;
 
 const char* to_string(QosProfile p) {
-  switch (p) {
-    case QosProfile::Sensor:
-      return "sensor";
-    case QosProfile::Command:
-      return "command";
-    case QosProfile::Weights:
-      return "weights";
-    case QosProfile::Status:
-      return "status";
-    case QosProfile::Record:
-      return "record";
-  }
-  return "?";
+  return name_of(kQosProfileNames, p);
 }
 
 QosProfile qos_from_string(const std::string& s) {
-  for (auto p :
-       {QosProfile::Sensor, QosProfile::Command, QosProfile::Weights, QosProfile::Status, QosProfile::Record})
-    if (s == to_string(p)) return p;
-  throw Error("unknown QoS profile `" + s + "` (known: sensor, command, weights, status, record)");
+  if (const auto p = value_of(kQosProfileNames, s)) return *p;
+  throw Error("unknown QoS profile `" + s + "` (known: " + names_joined(kQosProfileNames) + ")");
 }
 
 std::string xml_profile_name(QosProfile p) {

@@ -19,7 +19,7 @@ class RecorderComponent : public Component {
   static ParamTable parameters() {
     return {
         param_string("out", "data", "dataset folder (Train/, Validation/, Test/ are made inside)"),
-        param_string("split", "Train", "which folder the flights go to", {"Train", "Validation", "Test"}),
+        param_string("split", "Train", "which folder the flights go to", names_list(kSplitNames)),
         param_string("prefix", "flight", "file name prefix: <prefix>_NNN.csv, NNN the next free number"),
         param_int("flush_every", 500, "rows", 1, 1e7, "flush the file after this many rows"),
     };

@@ -168,15 +168,7 @@ std::vector<TrainingSample> read_flight_csv(const std::string& path, ReadReport*
 }
 
 const char* split_folder(Split s) {
-  switch (s) {
-    case Split::Train:
-      return "Train";
-    case Split::Validation:
-      return "Validation";
-    case Split::Test:
-      return "Test";
-  }
-  return "Train";
+  return name_of(kSplitNames, s, "Train");
 }
 
 Split split_for_flight(int index, int count, double validation_fraction, double test_fraction) {

@@ -8,8 +8,7 @@
 //
 //   static const ParamBinding<Airframe> b = ParamBinding<Airframe>()
 //       .bind(&Airframe::mass_kg, param_double("mass_kg", 0.035, "kg", 0.01, 0.2, "take-off mass"))
-//       .bind_enum(&Airframe::layout, param_string("layout", "x", "motor layout"),
-//                  {{"x", Layout::x}, {"plus", Layout::plus}});
+//       .bind_enum(&Airframe::layout, param_string("layout", "x", "motor layout"), kLayoutNames);
 //   const Airframe a = b.resolve(raw, "airframe");
 #pragma once
 
@@ -21,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "snnpilot/common/enum_names.hpp"
 #include "snnpilot/common/params.hpp"
 
 namespace snnpilot {
@@ -44,16 +44,15 @@ class ParamBinding {
     return bind_ref<M>(std::move(spec), [outer, inner](S& s) -> M& { return (s.*outer).*inner; });
   }
 
-  /// An enum member from a String parameter: its choices become `names`' first members, and the member
-  /// takes the matching second.
-  template <class E>
-  ParamBinding& bind_enum(E S::*member, ParamSpec spec, std::vector<std::pair<std::string, E>> names) {
-    return bind_enum_ref<E>(std::move(spec), std::move(names), [member](S& s) -> E& { return s.*member; });
+  /// An enum member from a String parameter, through the enum's name table (enum_names.hpp): the
+  /// table's names become the parameter's choices, and the member takes the value of the chosen one.
+  template <class E, std::size_t N>
+  ParamBinding& bind_enum(E S::*member, ParamSpec spec, const EnumName<E> (&names)[N]) {
+    return bind_enum_ref<E>(std::move(spec), pairs(names), [member](S& s) -> E& { return s.*member; });
   }
-  template <class A, class E>
-  ParamBinding& bind_enum(A S::*outer, E A::*inner, ParamSpec spec,
-                          std::vector<std::pair<std::string, E>> names) {
-    return bind_enum_ref<E>(std::move(spec), std::move(names),
+  template <class A, class E, std::size_t N>
+  ParamBinding& bind_enum(A S::*outer, E A::*inner, ParamSpec spec, const EnumName<E> (&names)[N]) {
+    return bind_enum_ref<E>(std::move(spec), pairs(names),
                             [outer, inner](S& s) -> E& { return (s.*outer).*inner; });
   }
 
@@ -84,6 +83,13 @@ class ParamBinding {
   }
 
  private:
+  template <class E, std::size_t N>
+  static std::vector<std::pair<std::string, E>> pairs(const EnumName<E> (&names)[N]) {
+    std::vector<std::pair<std::string, E>> out;
+    for (const auto& n : names) out.emplace_back(n.name, n.value);
+    return out;
+  }
+
   template <class M, class Ref>
   ParamBinding& bind_ref(ParamSpec spec, Ref ref) {
     check_type<M>(spec);

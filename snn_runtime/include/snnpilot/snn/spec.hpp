@@ -9,12 +9,17 @@
 #include <string_view>
 #include <vector>
 
+#include "snnpilot/common/enum_names.hpp"
+
 namespace snnpilot::snn {
 
 /// One network step: the 500 Hz control loop's 2 ms.
 inline constexpr double kStepSeconds = 0.002;
 
 enum class NetworkKind : std::uint16_t { estimator = 1, controller = 2, merged = 3 };
+inline constexpr EnumName<NetworkKind> kNetworkKindNames[] = {{NetworkKind::estimator, "estimator"},
+                                                              {NetworkKind::controller, "controller"},
+                                                              {NetworkKind::merged, "merged"}};
 
 std::string_view to_string(NetworkKind kind);
 /// "estimator" | "controller" | "merged"; std::nullopt otherwise.

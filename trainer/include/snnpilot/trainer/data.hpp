@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "snnpilot/common/enum_names.hpp"
 #include "snnpilot/trainer/bptt.hpp"
 
 namespace snnpilot::trainer {
@@ -21,6 +22,8 @@ enum class IntegralRemoval {
   full,     ///< minus the integral column at every step (docs/method.md §2: the network does not model it)
   initial,  ///< minus the integral's value at the first step of each sequence (the paper's text)
 };
+inline constexpr EnumName<IntegralRemoval> kIntegralRemovalNames[] = {
+    {IntegralRemoval::none, "none"}, {IntegralRemoval::full, "full"}, {IntegralRemoval::initial, "initial"}};
 
 /// One term of an output's integral: gain × column.
 struct IntegralTerm {

@@ -5,11 +5,14 @@
 #include <cstdint>
 #include <string>
 
+#include "snnpilot/common/enum_names.hpp"
 #include "snnpilot/trainer/tensors.hpp"
 
 namespace snnpilot::trainer {
 
 enum class OptimizerKind { adam, radam };
+inline constexpr EnumName<OptimizerKind> kOptimizerNames[] = {{OptimizerKind::adam, "adam"},
+                                                              {OptimizerKind::radam, "radam"}};
 
 struct OptimizerOptions {
   OptimizerKind kind = OptimizerKind::radam;
@@ -45,6 +48,8 @@ class Optimizer {
 };
 
 enum class ScheduleKind { constant, cosine, step };
+inline constexpr EnumName<ScheduleKind> kScheduleNames[] = {
+    {ScheduleKind::constant, "constant"}, {ScheduleKind::cosine, "cosine"}, {ScheduleKind::step, "step"}};
 
 /// lr(epoch): linear warm-up over `warmup_epochs`, then constant, cosine to lr_min at `epochs`, or ×gamma
 /// every `step_epochs`.

@@ -6,6 +6,8 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <string>
 
+#include "snnpilot/common/enum_names.hpp"
+
 namespace snnpilot::framework {
 
 enum class QosProfile {
@@ -16,6 +18,11 @@ enum class QosProfile {
   Record,   // training samples: reliable, TRANSIENT_LOCAL, keep-last `kRecordDepth` — a recorder or
             // trainer that was cut off or restarted catches up on everything still in the writer's history
 };
+inline constexpr EnumName<QosProfile> kQosProfileNames[] = {{QosProfile::Sensor, "sensor"},
+                                                            {QosProfile::Command, "command"},
+                                                            {QosProfile::Weights, "weights"},
+                                                            {QosProfile::Status, "status"},
+                                                            {QosProfile::Record, "record"}};
 
 constexpr int kCommandDepth = 16;
 constexpr int kRecordDepth = 15000;  // 30 s at 500 Hz: the longest outage a reader catches up on
@@ -31,7 +38,7 @@ constexpr int kWeightsFlowPeriodMs = 4;
 void add_weights_flow_controller(eprosima::fastdds::dds::DomainParticipantQos& q);
 
 const char* to_string(QosProfile p);
-/// Parses "sensor", "command", "weights", "status", "record"; throws Error otherwise.
+/// The profile of that name in kQosProfileNames; throws Error, listing the names, otherwise.
 QosProfile qos_from_string(const std::string& s);
 
 /// The code defaults of each profile. A Fast DDS XML profile file may override them with

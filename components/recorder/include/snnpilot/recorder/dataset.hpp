@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "snnpilot/common/enum_names.hpp"
 #include "snnpilot/types/messages.hpp"
 
 namespace snnpilot::recorder {
@@ -61,6 +62,8 @@ struct ReadReport {
 std::vector<TrainingSample> read_flight_csv(const std::string& path, ReadReport* report = nullptr);
 
 enum class Split { Train, Validation, Test };
+inline constexpr EnumName<Split> kSplitNames[] = {
+    {Split::Train, "Train"}, {Split::Validation, "Validation"}, {Split::Test, "Test"}};
 const char* split_folder(Split s);
 
 /// The split of flight `index` of `count` flights: Train first, then Validation, then Test, with
