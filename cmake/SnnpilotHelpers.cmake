@@ -5,6 +5,27 @@ function(snnpilot_expose target)
   set_property(GLOBAL APPEND PROPERTY SNNPILOT_LIBS ${target})
 endfunction()
 
+# snnpilot_param_schema(TARGET lib SCHEMA params.xml HEADER snnpilot/x/x_params.hpp)
+# The struct and ParamBinding a parameter schema declares (common/gen/paramgen.cpp), generated at build
+# time into the build tree: HEADER is on `lib`'s public include path, and its source is compiled into it.
+function(snnpilot_param_schema)
+  cmake_parse_arguments(P "" "TARGET;SCHEMA;HEADER" "" ${ARGN})
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/params_gen)
+  get_filename_component(stem ${P_HEADER} NAME_WE)
+  get_filename_component(header_dir ${P_HEADER} DIRECTORY)
+  set(schema ${CMAKE_CURRENT_SOURCE_DIR}/${P_SCHEMA})
+  file(RELATIVE_PATH shown ${CMAKE_SOURCE_DIR} ${schema})
+  add_custom_command(
+    OUTPUT ${dir}/${P_HEADER} ${dir}/${stem}.cpp
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${dir}/${header_dir}
+    COMMAND snnpilot_paramgen ${schema} ${dir}/${P_HEADER} ${dir}/${stem}.cpp ${P_HEADER} ${shown}
+    DEPENDS snnpilot_paramgen ${schema}
+    COMMENT "paramgen ${shown}"
+    VERBATIM)
+  target_sources(${P_TARGET} PRIVATE ${dir}/${P_HEADER} ${dir}/${stem}.cpp)
+  target_include_directories(${P_TARGET} PUBLIC $<BUILD_INTERFACE:${dir}>)
+endfunction()
+
 # snnpilot_add_gtest(NAME name SOURCES a.cpp b.cpp LIBS lib1 lib2 [LABELS l] [TIMEOUT s])
 # One GoogleTest executable; each TEST becomes its own ctest (gtest_discover_tests).
 function(snnpilot_add_gtest)

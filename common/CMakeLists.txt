@@ -4,3 +4,7 @@ add_library(snnpilot::common ALIAS snnpilot_common)
 target_include_directories(snnpilot_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(snnpilot_common PUBLIC tinyxml2::tinyxml2)
 snnpilot_expose(snnpilot_common)
+
+# paramgen: a parameter schema (XML) → its struct and ParamBinding (snnpilot_param_schema, cmake/).
+add_executable(snnpilot_paramgen gen/paramgen.cpp)
+target_link_libraries(snnpilot_paramgen PRIVATE tinyxml2::tinyxml2)

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- The simulated Crazyflie (35 g Teensy-deck airframe), docs/method.md section 4. Every parameter of
-     bridge_crazyflie/sim/src/params.cpp, with its default; a file given to the sim-config option may list any subset.
+     bridge_crazyflie/sim/params.xml, with its default; a file given to the sim-config option may list any subset.
      Regenerate with: snnpilot sim-config > config/crazyflie_teensy.xml -->
 <simulator name="crazyflie_teensy">
   <param name="airframe.mass_kg" value="0.035"/>  <!-- kg [0.01, 0.2]: take-off mass (35 g: Teensy deck, 20 mm motors) -->

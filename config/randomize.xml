@@ -3,7 +3,7 @@
      --randomize config/randomize.xml`). Each flight draws every value below from its seed, uniformly in
      [lo, hi] (dist="loguniform": uniform in log; an int parameter: an integer in lo..hi), and the draws
      replace the configured values; OUT/airframes.csv lists them per flight file. Names and bounds are
-     checked against bridge_crazyflie/sim/src/params.cpp. -->
+     checked against bridge_crazyflie/sim/params.xml. -->
 <randomize>
   <!-- 26-46 g (35 g nominal: -25 % to +30 %, a bare frame to one with a heavy deck and battery); the inertia
        below also scales with mass (inertia_ref_mass_kg 29 g). It contains the robustness test's heavy and

@@ -1,4 +1,7 @@
-snnpilot_add_gtest(NAME common_tests SOURCES enum_names_test.cpp file_test.cpp params_test.cpp param_binding_test.cpp LIBS snnpilot::common)
+snnpilot_add_gtest(NAME common_tests SOURCES enum_names_test.cpp file_test.cpp params_test.cpp param_binding_test.cpp
+                   paramgen_test.cpp LIBS snnpilot::common)
+target_compile_definitions(common_tests PRIVATE SNNPILOT_PARAMGEN="$<TARGET_FILE:snnpilot_paramgen>")
+add_dependencies(common_tests snnpilot_paramgen)
 
 snnpilot_add_fuzz(NAME common.xml_fuzz
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/xml_fuzz.cpp ${CMAKE_SOURCE_DIR}/common/src/xml.cpp

@@ -50,7 +50,7 @@ Eigen::Quaterniond quaternion_from_crazyflie_euler_deg(double roll, double pitch
 
 Simulator::Simulator(const SimParams& params)
     : p_(params),
-      inertia_(params.ixx(), params.iyy(), params.izz()),
+      inertia_(ixx(params), iyy(params), izz(params)),
       lever_m_(params.arm_length_m * std::sqrt(0.5)),
       dt_s_(1.0 / kTickHz),
       onset_tick_(static_cast<std::uint64_t>(std::ceil(params.torque_offset_onset_s * kTickHz - 1e-6))),

@@ -5,7 +5,6 @@
 #include <numbers>
 
 #include "snnpilot/common/error.hpp"
-#include "snnpilot/common/param_binding.hpp"
 #include "snnpilot/recorder/csv.hpp"
 
 namespace snnpilot::commander {
@@ -13,108 +12,6 @@ namespace snnpilot::commander {
 namespace {
 constexpr double kControlDt = 0.002;
 constexpr double kRad = std::numbers::pi / 180.0;
-
-const ParamBinding<CommanderParams>& commander_binding() {
-  static const ParamBinding<CommanderParams> binding =
-      ParamBinding<CommanderParams>()
-          .bind(&CommanderParams::pos_xy, &expert::PidGains::kp,
-                param_double("pos.xy_kp", 2.0, "1/s", 0, 100, "position P gain (m/s per m), CF default"))
-          .bind(&CommanderParams::pos_xy, &expert::PidGains::ki,
-                param_double("pos.xy_ki", 0.0, "1/s^2", 0, 100, "position I gain"))
-          .bind(&CommanderParams::pos_xy, &expert::PidGains::i_limit,
-                param_double("pos.xy_ilimit", 2.0, "m*s", 0, 100, "position integral bound"))
-          .bind(&CommanderParams::pos_z, &expert::PidGains::kp,
-                param_double("pos.z_kp", 2.0, "1/s", 0, 100, "altitude P gain (m/s per m)"))
-          .bind(&CommanderParams::pos_z, &expert::PidGains::ki,
-                param_double("pos.z_ki", 0.5, "1/s^2", 0, 100, "altitude I gain"))
-          .bind(&CommanderParams::pos_z, &expert::PidGains::i_limit,
-                param_double("pos.z_ilimit", 2.0, "m*s", 0, 100, "altitude integral bound"))
-          .bind(
-              &CommanderParams::vel_xy, &expert::PidGains::kp,
-              param_double("vel.xy_kp", 25.0, "deg/(m/s)", 0, 1000, "velocity P gain (deg of tilt per m/s)"))
-          .bind(&CommanderParams::vel_xy, &expert::PidGains::ki,
-                param_double("vel.xy_ki", 1.0, "deg/m", 0, 1000, "velocity I gain"))
-          .bind(&CommanderParams::vel_xy, &expert::PidGains::i_limit,
-                param_double("vel.xy_ilimit", 20.0, "m", 0, 1000, "velocity integral bound"))
-          .bind(&CommanderParams::vel_z, &expert::PidGains::kp,
-                param_double("vel.z_kp", 25.0, "1/(m/s)", 0, 1000,
-                             "vertical velocity P gain (times thrust_scale)"))
-          .bind(
-              &CommanderParams::vel_z, &expert::PidGains::ki,
-              param_double("vel.z_ki", 15.0, "1/m", 0, 1000, "vertical velocity I gain (times thrust_scale)"))
-          .bind(&CommanderParams::vel_z, &expert::PidGains::i_limit,
-                param_double("vel.z_ilimit", 1.5, "m", 0, 100, "vertical velocity integral bound"))
-          .bind(&CommanderParams::vxy_max_mps,
-                param_double("pos.vxy_max_mps", 1.0, "m/s", 0.01, 10, "horizontal velocity setpoint bound"))
-          .bind(&CommanderParams::vz_max_mps,
-                param_double("pos.vz_max_mps", 1.0, "m/s", 0.01, 10, "vertical velocity setpoint bound"))
-          .bind(&CommanderParams::rp_limit_deg,
-                param_double("pos.rp_limit_deg", 20.0, "deg", 1, 45,
-                             "roll/pitch setpoint bound of the position controller"))
-          .bind(&CommanderParams::thrust_base,
-                param_double("thrust.base", 0.0, "", 0, 65535,
-                             "hover thrust; 0 = what the simulator needs (CF: 36000 stock)"))
-          .bind(&CommanderParams::thrust_scale,
-                param_double("thrust.scale", 1000.0, "", 0, 1e5,
-                             "thrust per unit of vertical velocity PID output"))
-          .bind(&CommanderParams::thrust_min,
-                param_double("thrust.min", 20000.0, "", 0, 65535, "lowest thrust the altitude hold commands"))
-          .bind(&CommanderParams::position_divider,
-                param_int("pos.divider", 5, "steps", 1, 100, "control steps per position update (5: 100 Hz)"))
-          .bind(&CommanderParams::hover_z_m, param_double("hover.z_m", 1.0, "m", 0.1, 10, "hover height"))
-          .bind(&CommanderParams::hover_seconds,
-                param_double("hover.seconds", 60.0, "s", 0.1, 86400, "length of the hover profile"))
-          .bind(&CommanderParams::step_amplitude_deg,
-                param_double("step.amplitude_deg", 10.0, "deg", 0, 45, "roll step size (paper: 10)"))
-          .bind(&CommanderParams::step_t0_s,
-                param_double("step.t0_s", 2.0, "s", 0, 60, "level before the first step"))
-          .bind(&CommanderParams::step_t1_s, param_double("step.t1_s", 1.5, "s", 0, 60, "time at +amplitude"))
-          .bind(&CommanderParams::step_t2_s, param_double("step.t2_s", 1.5, "s", 0, 60, "time at -amplitude"))
-          .bind(&CommanderParams::step_t3_s,
-                param_double("step.t3_s", 2.5, "s", 0, 60, "level after the steps"))
-          .bind(&CommanderParams::pos_step_x_m,
-                param_double("position.step_x_m", 1.0, "m", -10, 10, "position step in x"))
-          .bind(&CommanderParams::pos_hold_s,
-                param_double("position.hold_s", 3.0, "s", 0, 600, "hover at the origin first"))
-          .bind(&CommanderParams::pos_out_s,
-                param_double("position.out_s", 5.0, "s", 0, 600, "time at the stepped position"))
-          .bind(&CommanderParams::pos_back_s,
-                param_double("position.back_s", 5.0, "s", 0, 600, "time back at the origin"))
-          .bind(&CommanderParams::manual_max_angle_deg,
-                param_double("manual.max_angle_deg", 20.0, "deg", 0, 45,
-                             "largest roll/pitch the pilot commands"))
-          .bind(&CommanderParams::manual_max_yaw_rate_dps,
-                param_double("manual.max_yaw_rate_dps", 90.0, "deg/s", 0, 500,
-                             "largest yaw rate the pilot commands"))
-          .bind(&CommanderParams::manual_min_bw_radps,
-                param_double("manual.min_bw_radps", 1.0, "rad/s", 0.1, 100, "slowest stick bandwidth"))
-          .bind(&CommanderParams::manual_max_bw_radps,
-                param_double("manual.max_bw_radps", 15.0, "rad/s", 0.1, 100, "fastest stick bandwidth"))
-          .bind(&CommanderParams::manual_hold_probability,
-                param_double("manual.hold_probability", 0.2, "", 0, 1,
-                             "chance a segment is a short level hold"))
-          .bind(
-              &CommanderParams::manual_min_dwell_s,
-              param_double("manual.min_dwell_s", 0.15, "s", 0.01, 60,
-                           "shortest time the stick rests on one target (drawn as 1–4 stick time constants)"))
-          .bind(&CommanderParams::manual_max_dwell_s,
-                param_double("manual.max_dwell_s", 3.0, "s", 0.01, 60,
-                             "longest time the stick rests on one target"))
-          .bind(&CommanderParams::manual_room_kp_deg_per_m,
-                param_double("manual.room_kp_deg_per_m", 4.0, "deg/m", 0, 100,
-                             "how hard the pilot steers back to the room centre"))
-          .bind(&CommanderParams::manual_room_kd_deg_per_mps,
-                param_double("manual.room_kd_deg_per_mps", 6.0, "deg/(m/s)", 0, 100,
-                             "pilot's damping of drift"))
-          .bind(&CommanderParams::manual_z_min_m,
-                param_double("manual.z_min_m", 0.6, "m", 0.1, 10, "lowest height the pilot flies at"))
-          .bind(&CommanderParams::manual_z_max_m,
-                param_double("manual.z_max_m", 1.6, "m", 0.1, 10, "highest height the pilot flies at"))
-          .bind(&CommanderParams::manual_seconds, param_double("manual.seconds", 1200.0, "s", 1, 86400,
-                                                               "length of the manual profile (20 min)"));
-  return binding;
-}
-
 }  // namespace
 
 const ParamTable& commander_param_table() {

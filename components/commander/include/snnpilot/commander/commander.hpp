@@ -12,33 +12,13 @@
 #include <string>
 #include <vector>
 
+#include "snnpilot/commander/commander_params.hpp"  // CommanderParams, from components/commander/params.xml
 #include "snnpilot/common/params.hpp"
 #include "snnpilot/expert/pid.hpp"
 #include "snnpilot/types/messages.hpp"
 #include "snnpilot/types/rng.hpp"
 
 namespace snnpilot::commander {
-
-struct CommanderParams {
-  // position controller (CF defaults): position P(I) → velocity setpoint, velocity PI → roll/pitch, thrust
-  expert::PidGains pos_xy, pos_z, vel_xy, vel_z;
-  double vxy_max_mps, vz_max_mps;
-  double rp_limit_deg;
-  double thrust_base;  // 0: the hover command the simulator reports
-  double thrust_scale, thrust_min;
-  int position_divider;  // control steps per position update (5: 100 Hz)
-  double hover_z_m;
-  // step test (docs/method.md §6)
-  double step_amplitude_deg, step_t0_s, step_t1_s, step_t2_s, step_t3_s;
-  // position step
-  double pos_step_x_m, pos_hold_s, pos_out_s, pos_back_s;
-  // manual flight
-  double manual_max_angle_deg, manual_max_yaw_rate_dps, manual_min_bw_radps, manual_max_bw_radps;
-  double manual_hold_probability, manual_room_kp_deg_per_m, manual_room_kd_deg_per_mps;
-  double manual_min_dwell_s = 0.15, manual_max_dwell_s = 3.0;  ///< s; the stick's rest on one target
-  double manual_z_min_m, manual_z_max_m;
-  double manual_seconds, hover_seconds;
-};
 
 const ParamTable& commander_param_table();
 CommanderParams commander_params_from(const ParamSet& set);

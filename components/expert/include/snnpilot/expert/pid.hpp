@@ -8,6 +8,8 @@ namespace snnpilot::expert {
 struct PidGains {
   float kp = 0, ki = 0, kd = 0;
   float i_limit = 0;  // bound of the integral of the error (not of outI); 0 = unbounded
+
+  bool operator==(const PidGains&) const = default;
 };
 
 /// Everything pid.c keeps, including the last P/I/D terms a learner wants as targets.

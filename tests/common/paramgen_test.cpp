@@ -1,0 +1,120 @@
+// paramgen, the generator of a parameter struct and its binding, run as a real process on schemas
+// written here: what it makes of them, and that a bad schema is named by file and line.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code = -1;
+  std::string out;
+};
+
+class Paramgen : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("paramgen_test_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Result generate(const std::string& schema) {
+    const fs::path p = dir_ / "s.xml";
+    std::ofstream(p) << schema;
+    const std::string cmd = std::string(SNNPILOT_PARAMGEN) + " '" + p.string() + "' '" +
+                            (dir_ / "o.hpp").string() + "' '" + (dir_ / "o.cpp").string() +
+                            "' x/o.hpp x/s.xml 2>&1";
+    Result r;
+    FILE* f = ::popen(cmd.c_str(), "r");
+    std::array<char, 4096> buf;
+    while (std::size_t n = std::fread(buf.data(), 1, buf.size(), f)) r.out.append(buf.data(), n);
+    const int status = ::pclose(f);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+  }
+  std::string read(const char* name) const {
+    std::ifstream in(dir_ / name);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+  fs::path dir_;
+};
+
+const char* kHead =
+    "<params struct=\"P\" namespace=\"a::b\" binding=\"p_binding\" doc=\"Test parameters.\">\n";
+
+TEST_F(Paramgen, TheStructCarriesTheDefaultsAndTheBindingTheDeclarations) {
+  const Result r = generate(
+      std::string(kHead) +
+      "  <member name=\"g\" type=\"Gains\"/>\n"
+      "  <group doc=\"first\">\n"
+      "    <double name=\"x.mass\" member=\"mass\" default=\"0.5\" unit=\"kg\" min=\"0\" "
+      "max=\"2\" doc=\"a &quot;mass&quot;\"/>\n"
+      "    <int name=\"n\" member=\"n\" type=\"std::uint64_t\" default=\"3\" min=\"1\" doc=\"count\"/>\n"
+      "  </group>\n"
+      "  <double name=\"s1\" member=\"s[0]\" default=\"1\" doc=\"first scale\"/>\n"
+      "  <double name=\"s2\" member=\"s[1]\" default=\"2\" doc=\"second scale\"/>\n"
+      "  <double name=\"g.kp\" member=\"g.kp\" default=\"4\" doc=\"gain\"/>\n"
+      "  <bool name=\"on\" member=\"on\" default=\"true\" doc=\"switch\"/>\n"
+      "</params>\n");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string h = read("o.hpp"), c = read("o.cpp");
+  EXPECT_NE(h.find("// first\n  double mass = 0.5;  ///< kg [0, 2]: a \"mass\""), std::string::npos) << h;
+  EXPECT_NE(h.find("std::uint64_t n = 3;"), std::string::npos) << h;
+  EXPECT_NE(h.find("std::array<double, 2> s = {1, 2};"), std::string::npos) << h;
+  EXPECT_NE(h.find("Gains g = {.kp = 4};"), std::string::npos) << h;
+  EXPECT_NE(h.find("bool on = true;"), std::string::npos) << h;
+  EXPECT_NE(c.find("param_double(\"x.mass\", 0.5, \"kg\", 0, 2, \"a \\\"mass\\\"\")"), std::string::npos)
+      << c;
+  EXPECT_NE(c.find("param_int(\"n\", 3, \"\", 1, std::nullopt, \"count\")"), std::string::npos) << c;
+  EXPECT_NE(c.find(".bind(&S::g, &Gains::kp,"), std::string::npos) << c;
+  EXPECT_NE(c.find("s.s[1] ="), std::string::npos) << c;
+}
+
+TEST_F(Paramgen, ABadSchemaIsNamedByFileAndLine) {
+  const struct {
+    std::string body;
+    const char* says;
+  } cases[] = {
+      {"  <double name=\"m\" member=\"m\" default=\"3\" min=\"0\" max=\"2\" doc=\"d\"/>\n",
+       "s.xml:2: `m`: default 3 lies outside [0, 2]"},
+      {"  <double name=\"m\" member=\"m\" default=\"fast\" doc=\"d\"/>\n",
+       "s.xml:2: `m`: `default` is `fast`, not a number"},
+      {"  <int name=\"m\" member=\"m\" default=\"1.5\" doc=\"d\"/>\n", "`default` is `1.5`, not a number"},
+      {"  <double name=\"m\" member=\"m\" default=\"1\" doc=\"d\" step=\"2\"/>\n",
+       "s.xml:2: <double> has no attribute `step`"},
+      {"  <double name=\"m\" member=\"m\" default=\"1\"/>\n", "s.xml:2: <double> needs `doc`"},
+      {"  <float name=\"m\" member=\"m\" default=\"1\" doc=\"d\"/>\n", "s.xml:2: unknown element <float>"},
+      {"  <bool name=\"m\" member=\"m\" default=\"yes\" doc=\"d\"/>\n",
+       "`m`: default `yes` is not true or false"},
+      {"  <double name=\"m\" member=\"m\" default=\"1\" doc=\"d\"/>\n  <double name=\"m\" member=\"k\" "
+       "default=\"1\" "
+       "doc=\"d\"/>\n",
+       "s.xml:3: `m` is declared twice"},
+      {"  <double name=\"m\" member=\"g.kp\" default=\"1\" doc=\"d\"/>\n",
+       "s.xml:2: `g.kp` needs a <member name=\"g\""},
+      {"  <double name=\"m\" member=\"s[1]\" default=\"1\" doc=\"d\"/>\n",
+       "s.xml:2: `s[1]`: elements go in order"},
+      {"  <double name=\"m\" member=\"m\" default=\"1\" doc=\"d\">\n", "s.xml"},  // not well-formed
+  };
+  for (const auto& c : cases) {
+    const Result r = generate(std::string(kHead) + c.body + "</params>\n");
+    EXPECT_EQ(r.code, 1) << c.body;
+    EXPECT_NE(r.out.find(c.says), std::string::npos) << "wanted: " << c.says << "\ngot: " << r.out;
+    EXPECT_FALSE(fs::exists(dir_ / "o.hpp")) << "nothing is written from a schema it refused";
+  }
+}
+
+}  // namespace
