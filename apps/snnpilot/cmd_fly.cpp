@@ -343,6 +343,17 @@ struct RecordOptions {
   std::string shadow_targets = "held";
 };
 
+// The options `record` and `dagger` share: how many minutes, in flights of what length, into which folder.
+void add_dataset_options(CLI::App* cmd, RecordOptions& o) {
+  cmd->add_option("--minutes", o.minutes, "simulated minutes in total")
+      ->check(cli::finite_range(0.01, 10000.0));
+  cmd->add_option("--flight-minutes", o.flight_minutes,
+                  "length of one flight (one file); shorter when --minutes holds fewer than 3, so that "
+                  "Train, Validation and Test get one each")
+      ->check(cli::finite_range(0.01, 1000.0));
+  cmd->add_option("--out", o.out, "dataset folder (Train/, Validation/, Test/ inside)");
+}
+
 void run_record(const RecordOptions& o, const char* command = "record") {
   auto controller = make_controller(o.f);
   pipeline::RecordOptions ro;
@@ -405,7 +416,7 @@ void run_sim_config() {
   std::printf(
       "<!-- The simulated Crazyflie (35 g Teensy-deck airframe), docs/method.md section 4. Every parameter "
       "of\n"
-      "     bridge_crazyflie/sim/src/params.cpp, with its default; a file given to the sim-config option may "
+      "     bridge_crazyflie/sim/params.xml, with its default; a file given to the sim-config option may "
       "list any subset.\n"
       "     Regenerate with: snnpilot sim-config > config/crazyflie_teensy.xml -->\n");
   std::printf("<simulator name=\"crazyflie_teensy\">\n");
@@ -456,13 +467,7 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
     auto* c = root.add_subcommand(
         "record", "the expert flies the manual profile; write a Train/Validation/Test dataset");
     add_flight_options(c, o->f, "paper");
-    c->add_option("--minutes", o->minutes, "simulated minutes in total")
-        ->check(cli::finite_range(0.01, 10000.0));
-    c->add_option("--flight-minutes", o->flight_minutes,
-                  "length of one flight (one file); shorter when --minutes holds fewer than 3, so that "
-                  "Train, Validation and Test get one each")
-        ->check(cli::finite_range(0.01, 1000.0));
-    c->add_option("--out", o->out, "dataset folder (Train/, Validation/, Test/ inside)");
+    add_dataset_options(c, *o);
     c->add_option(
         "--commander-set", o->commander_sets,
         "override a commander parameter, e.g. manual.max_bw_radps=5 (repeatable; components/commander)");
@@ -480,13 +485,7 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
         "--data B --init CTRL.snnw`, then `snnpilot merge`)");
     add_flight_options(c, o->f, "off");
     o->f.controller = "snn";
-    c->add_option("--minutes", o->minutes, "simulated minutes in total")
-        ->check(cli::finite_range(0.01, 10000.0));
-    c->add_option("--flight-minutes", o->flight_minutes,
-                  "length of one flight (one file); shorter when --minutes holds fewer than 3, so that "
-                  "Train, Validation and Test get one each")
-        ->check(cli::finite_range(0.01, 1000.0));
-    c->add_option("--out", o->out, "dataset folder (Train/, Validation/, Test/ inside)");
+    add_dataset_options(c, *o);
     c->add_flag("--fallback,!--no-fallback", o->fallback,
                 "fly the PID while a rate error exceeds 35 deg/s, as the firmware fork (default on)");
     c->add_option(

@@ -34,15 +34,6 @@ std::string hex32(std::uint32_t v) {
   return b;
 }
 
-std::string sizes_str(const std::vector<int>& s) {
-  std::string o;
-  for (std::size_t k = 0; k < s.size(); ++k) {
-    if (k) o += "-";
-    o += std::to_string(s[k]);
-  }
-  return o;
-}
-
 std::string join(const std::vector<std::string>& v, const char* sep = " ") {
   std::string o;
   for (std::size_t k = 0; k < v.size(); ++k) o += (k ? sep : "") + v[k];
@@ -79,7 +70,7 @@ void print_info(const std::string& file, const BlobReport& r) {
     const NetworkParams& p = *r.params;
     const NetworkSpec& sp = p.spec();
     std::cout << "inputs      " << p.n_inputs() << ": " << join(sp.input_names()) << "\n";
-    std::cout << "layers      " << sizes_str(p.layer_sizes()) << ":";
+    std::cout << "layers      " << sizes_string(p.layer_sizes(), "-") << ":";
     for (auto& l : p.layers) {
       std::cout << "  " << l.name << " " << l.size() << (l.recurrent() ? " rec" : " ff");
       if (l.integrator_count()) std::cout << " (" << l.integrator_count() << " integrators)";
@@ -178,7 +169,7 @@ void add_weights(CLI::App& root) {
     if (pid->pairs > 0) add_pid_integral(p, *pid);
     if (*activity > 0) tune_activity(p, synthetic_inputs(*k, kTuneSteps, rng), *activity);
     save_blob_file(*out, p);
-    std::cout << "wrote " << *out << ": " << to_string(*k) << " " << sizes_str(p.layer_sizes())
+    std::cout << "wrote " << *out << ": " << to_string(*k) << " " << sizes_string(p.layer_sizes(), "-")
               << ", version " << p.version << ", " << p.parameter_count() << " parameters\n";
   });
 
@@ -206,7 +197,7 @@ void add_weights(CLI::App& root) {
     }
     const NetworkParams& p = *r.params;
     std::cout << "OK " << *verify_file << ": " << to_string(p.kind) << " \"" << p.name << "\" version "
-              << p.version << ", " << sizes_str(p.layer_sizes()) << ", " << p.parameter_count()
+              << p.version << ", " << sizes_string(p.layer_sizes(), "-") << ", " << p.parameter_count()
               << " parameters, " << r.contents->size_bytes << " bytes, CRC-32 "
               << hex32(r.contents->stored_checksum) << (r.contents->signature ? ", signed" : ", unsigned")
               << "\n";
@@ -230,8 +221,8 @@ void add_merge(CLI::App& root) {
     NetworkParams m = merge(load_or_explain(*est), load_or_explain(*ctrl));
     if (*version) m.version = *version;
     save_blob_file(*out, m);
-    std::cout << "wrote " << *out << ": merged " << sizes_str(m.layer_sizes()) << ", version " << m.version
-              << "\n";
+    std::cout << "wrote " << *out << ": merged " << sizes_string(m.layer_sizes(), "-") << ", version "
+              << m.version << "\n";
   });
 }
 
@@ -297,8 +288,8 @@ void add_prune(CLI::App& root) {
     const PruneResult r = prune(p, target, seqs, po);
     save_blob_file(*out, r.pruned);
     std::printf("wrote %s: %s %s -> %s, dense additions/step %lld -> %lld\n", out->c_str(),
-                std::string(to_string(p.kind)).c_str(), sizes_str(p.layer_sizes()).c_str(),
-                sizes_str(r.pruned.layer_sizes()).c_str(), static_cast<long long>(r.dense_ops_before),
+                std::string(to_string(p.kind)).c_str(), sizes_string(p.layer_sizes(), "-").c_str(),
+                sizes_string(r.pruned.layer_sizes(), "-").c_str(), static_cast<long long>(r.dense_ops_before),
                 static_cast<long long>(r.dense_ops_after));
     std::printf(
         "output vs. the unpruned network on %s: MSE %.6g, "

@@ -32,14 +32,6 @@ namespace {
 constexpr float kLeakInitMean = 2.0f;  // σ(2) ≈ 0.88 (docs/method.md §1)
 constexpr float kThresholdInit = 1.0f;
 
-Matrix kaiming_uniform(int rows, int cols, float gain, Rng& rng) {
-  const double bound = gain / std::sqrt(static_cast<double>(std::max(cols, 1)));
-  Matrix m(rows, cols);
-  for (int j = 0; j < cols; ++j)
-    for (int o = 0; o < rows; ++o) m(o, j) = static_cast<float>(rng.uniform(-bound, bound));
-  return m;
-}
-
 struct Amplitude {
   double offset, amplitude, noise;
 };
@@ -56,6 +48,32 @@ Amplitude amplitude_of(std::string_view name) {
 
 }  // namespace
 
+Matrix kaiming_uniform(int rows, int cols, double gain, Rng& rng) {
+  const double bound = gain / std::sqrt(static_cast<double>(std::max(cols, 1)));
+  Matrix m(rows, cols);
+  for (int j = 0; j < cols; ++j)
+    for (int o = 0; o < rows; ++o) m(o, j) = static_cast<float>(rng.uniform(-bound, bound));
+  return m;
+}
+
+LifLayerParams init_layer(const LayerSpec& ls, int n, int n_prev, int integrators, double weight_gain,
+                          Rng& rng) {
+  LifLayerParams l;
+  l.name = ls.name;
+  l.w_ff = kaiming_uniform(n, n_prev, weight_gain, rng);
+  if (ls.direct_inputs > 0 && !ls.direct_input_optional)
+    l.w_in = kaiming_uniform(n, ls.direct_inputs, weight_gain, rng);
+  if (ls.recurrent) l.w_rec = kaiming_uniform(n, n, weight_gain, rng);
+  l.leak_i.resize(n);
+  l.leak_v.resize(n);
+  for (int k = 0; k < n; ++k) l.leak_i[k] = static_cast<float>(rng.normal(kLeakInitMean, ls.leak_init_std));
+  for (int k = 0; k < n; ++k) l.leak_v[k] = static_cast<float>(rng.normal(kLeakInitMean, ls.leak_init_std));
+  l.threshold = Vector::Constant(n, kThresholdInit);
+  l.integrator = Vector::Zero(n);
+  for (int k = n - integrators; k < n; ++k) l.integrator[k] = 1.0f;
+  return l;
+}
+
 NetworkParams init_params(NetworkKind kind, Rng& rng, const InitOptions& options) {
   const NetworkSpec& sp = network_spec(kind);
   NetworkParams p;
@@ -71,21 +89,8 @@ NetworkParams init_params(NetworkKind kind, Rng& rng, const InitOptions& options
   int prev = sp.first_layer_inputs;
   for (const LayerSpec& ls : sp.layers) {
     const int n = ls.default_size;
-    LifLayerParams l;
-    l.name = ls.name;
-    l.w_ff = kaiming_uniform(n, prev, options.weight_gain, rng);
-    if (ls.direct_inputs > 0 && !ls.direct_input_optional)
-      l.w_in = kaiming_uniform(n, ls.direct_inputs, options.weight_gain, rng);
-    if (ls.recurrent) l.w_rec = kaiming_uniform(n, n, options.weight_gain, rng);
-    l.leak_i.resize(n);
-    l.leak_v.resize(n);
-    for (int k = 0; k < n; ++k) l.leak_i[k] = static_cast<float>(rng.normal(kLeakInitMean, ls.leak_init_std));
-    for (int k = 0; k < n; ++k) l.leak_v[k] = static_cast<float>(rng.normal(kLeakInitMean, ls.leak_init_std));
-    l.threshold = Vector::Constant(n, kThresholdInit);
-    l.integrator = Vector::Zero(n);
     const int n_int = integrator_count(sp, p.layers.size(), n, options.integrators);
-    for (int k = n - n_int; k < n; ++k) l.integrator[k] = 1.0f;
-    p.layers.push_back(std::move(l));
+    p.layers.push_back(init_layer(ls, n, prev, n_int, options.weight_gain, rng));
     prev = n;
   }
   p.readout.w = kaiming_uniform(n_out, prev, options.weight_gain, rng);

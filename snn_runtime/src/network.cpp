@@ -97,6 +97,15 @@ std::vector<int> NetworkParams::layer_sizes() const {
   return s;
 }
 
+std::string sizes_string(const std::vector<int>& sizes, const char* separator) {
+  std::string o;
+  for (std::size_t k = 0; k < sizes.size(); ++k) {
+    if (k) o += separator;
+    o += std::to_string(sizes[k]);
+  }
+  return o;
+}
+
 std::size_t NetworkParams::parameter_count() const {
   std::size_t n = static_cast<std::size_t>(input_scale.size() + output_scale.size() + readout.w.size());
   for (auto& l : layers) {
@@ -355,87 +364,87 @@ void zero(AlignedFloats& a) noexcept {
   std::memset(a.data(), 0, a.size() * sizeof(float));
 }
 
+// acc[0 … rows) += w · x, w dense (rows × w.cols(), column-major); returns the synaptic additions.
+std::int64_t add_dense(float* acc, int rows, const Matrix& w, const float* x) noexcept {
+  kernels::add_scaled_columns(acc, w.data(), static_cast<std::size_t>(rows), rows, x,
+                              static_cast<int>(w.cols()));
+  return w.size();
+}
+
+// acc += the columns of `w` for the analog inputs u, non-zero columns only; returns the synaptic additions
+// (`rows` per column).
+std::int64_t add_analog_columns(float* acc, const PackedMatrix& w, const float* u, int rows) noexcept {
+  kernels::add_scaled_columns_indexed(acc, w.data.data(), static_cast<std::size_t>(w.stride), u,
+                                      w.nonzero_cols.data(), static_cast<int>(w.nonzero_cols.size()));
+  return static_cast<std::int64_t>(rows) * static_cast<std::int64_t>(w.nonzero_cols.size());
+}
+
+// acc += the columns of `w` for the neurons of `from` that spiked; returns the synaptic additions (`rows`
+// per spike).
+std::int64_t add_spike_columns(float* acc, const PackedMatrix& w, const LifLayerState& from,
+                               int rows) noexcept {
+  kernels::add_columns_indexed(acc, w.data.data(), static_cast<std::size_t>(w.stride), from.active.data(),
+                               from.n_active);
+  return static_cast<std::int64_t>(rows) * from.n_active;
+}
+
+// One step on either path: the scaled input; per layer its accumulator zeroed, filled by add_layer(l, acc)
+// (returns the synaptic additions) and the neurons updated; the readout accumulator zeroed and filled by
+// add_readout(y_acc) (likewise); the outputs. Returns the step's flags.
+template <class AddLayer, class AddReadout>
+std::uint32_t step_with(const CompiledNetwork& net, const AlignedFloats& input_scale, NetworkState& st,
+                        std::span<const float> input, std::span<float> output, AddLayer add_layer,
+                        AddReadout add_readout) noexcept {
+  std::uint32_t flags = 0;
+  if (!begin_step(net, input_scale, st, input, output, flags)) return st.last.flags;
+  std::int64_t ops = 0;
+  for (std::size_t l = 0; l < net.layers().size(); ++l) {
+    float* acc = st.acc[l].data();
+    zero(st.acc[l]);
+    ops += add_layer(l, acc);
+    update_layer(net.layers()[l], st, l);
+  }
+  zero(st.y_acc);
+  ops += add_readout(st.y_acc.data());
+  st.last.synaptic_ops = ops;
+  finish_step(net, st, output, flags);
+  return st.last.flags;
+}
+
 }  // namespace
 
 std::uint32_t CompiledNetwork::step_dense(NetworkState& st, std::span<const float> input,
                                           std::span<float> output) const noexcept {
-  std::uint32_t flags = 0;
-  if (!begin_step(*this, input_scale_, st, input, output, flags)) return st.last.flags;
-  std::int64_t ops = 0;
-  for (std::size_t l = 0; l < layers_.size(); ++l) {
+  const auto add_layer = [&](std::size_t l, float* acc) noexcept {
     const LifLayerParams& p = params_.layers[l];
-    float* acc = st.acc[l].data();
-    zero(st.acc[l]);
     const float* x = l == 0 ? st.u.data() : st.layers[l - 1].s.data();
     const int rows = p.size();
-    kernels::add_scaled_columns(acc, p.w_ff.data(), static_cast<std::size_t>(rows), rows, x,
-                                static_cast<int>(p.w_ff.cols()));
-    ops += p.w_ff.size();
-    if (p.has_direct_input()) {
-      kernels::add_scaled_columns(acc, p.w_in.data(), static_cast<std::size_t>(rows), rows, st.u.data(),
-                                  static_cast<int>(p.w_in.cols()));
-      ops += p.w_in.size();
-    }
-    if (p.recurrent()) {
-      kernels::add_scaled_columns(acc, p.w_rec.data(), static_cast<std::size_t>(rows), rows,
-                                  st.layers[l].s.data(), rows);
-      ops += p.w_rec.size();
-    }
-    update_layer(layers_[l], st, l);
-  }
-  zero(st.y_acc);
-  const Matrix& w = params_.readout.w;
-  kernels::add_scaled_columns(st.y_acc.data(), w.data(), static_cast<std::size_t>(w.rows()),
-                              static_cast<int>(w.rows()), st.layers.back().s.data(),
-                              static_cast<int>(w.cols()));
-  ops += w.size();
-  st.last.synaptic_ops = ops;
-  finish_step(*this, st, output, flags);
-  return st.last.flags;
+    std::int64_t ops = add_dense(acc, rows, p.w_ff, x);
+    if (p.has_direct_input()) ops += add_dense(acc, rows, p.w_in, st.u.data());
+    if (p.recurrent()) ops += add_dense(acc, rows, p.w_rec, st.layers[l].s.data());
+    return ops;
+  };
+  const auto add_readout = [&](float* y_acc) noexcept {
+    const Matrix& w = params_.readout.w;
+    return add_dense(y_acc, static_cast<int>(w.rows()), w, st.layers.back().s.data());
+  };
+  return step_with(*this, input_scale_, st, input, output, add_layer, add_readout);
 }
 
 std::uint32_t CompiledNetwork::step_event(NetworkState& st, std::span<const float> input,
                                           std::span<float> output) const noexcept {
-  std::uint32_t flags = 0;
-  if (!begin_step(*this, input_scale_, st, input, output, flags)) return st.last.flags;
-  std::int64_t ops = 0;
-  for (std::size_t l = 0; l < layers_.size(); ++l) {
+  const auto add_layer = [&](std::size_t l, float* acc) noexcept {
     const CompiledLayer& c = layers_[l];
-    float* acc = st.acc[l].data();
-    zero(st.acc[l]);
-    if (!c.ff_from_spikes) {
-      kernels::add_scaled_columns_indexed(acc, c.ff.data.data(), static_cast<std::size_t>(c.ff.stride),
-                                          st.u.data(), c.ff.nonzero_cols.data(),
-                                          static_cast<int>(c.ff.nonzero_cols.size()));
-      ops += static_cast<std::int64_t>(c.n) * static_cast<std::int64_t>(c.ff.nonzero_cols.size());
-    } else {
-      const LifLayerState& prev = st.layers[l - 1];
-      kernels::add_columns_indexed(acc, c.ff.data.data(), static_cast<std::size_t>(c.ff.stride),
-                                   prev.active.data(), prev.n_active);
-      ops += static_cast<std::int64_t>(c.n) * prev.n_active;
-    }
-    if (!c.in.empty()) {
-      kernels::add_scaled_columns_indexed(acc, c.in.data.data(), static_cast<std::size_t>(c.in.stride),
-                                          st.u.data(), c.in.nonzero_cols.data(),
-                                          static_cast<int>(c.in.nonzero_cols.size()));
-      ops += static_cast<std::int64_t>(c.n) * static_cast<std::int64_t>(c.in.nonzero_cols.size());
-    }
-    if (!c.rec.empty()) {
-      const LifLayerState& self = st.layers[l];
-      kernels::add_columns_indexed(acc, c.rec.data.data(), static_cast<std::size_t>(c.rec.stride),
-                                   self.active.data(), self.n_active);
-      ops += static_cast<std::int64_t>(c.n) * self.n_active;
-    }
-    update_layer(c, st, l);
-  }
-  zero(st.y_acc);
-  const LifLayerState& last = st.layers.back();
-  kernels::add_columns_indexed(st.y_acc.data(), readout_.data.data(),
-                               static_cast<std::size_t>(readout_.stride), last.active.data(), last.n_active);
-  ops += static_cast<std::int64_t>(readout_.rows) * last.n_active;
-  st.last.synaptic_ops = ops;
-  finish_step(*this, st, output, flags);
-  return st.last.flags;
+    std::int64_t ops = c.ff_from_spikes ? add_spike_columns(acc, c.ff, st.layers[l - 1], c.n)
+                                        : add_analog_columns(acc, c.ff, st.u.data(), c.n);
+    if (!c.in.empty()) ops += add_analog_columns(acc, c.in, st.u.data(), c.n);
+    if (!c.rec.empty()) ops += add_spike_columns(acc, c.rec, st.layers[l], c.n);
+    return ops;
+  };
+  const auto add_readout = [&](float* y_acc) noexcept {
+    return add_spike_columns(y_acc, readout_, st.layers.back(), readout_.rows);
+  };
+  return step_with(*this, input_scale_, st, input, output, add_layer, add_readout);
 }
 
 }  // namespace snnpilot::snn

@@ -14,15 +14,6 @@
 namespace snnpilot::snn {
 namespace {
 
-std::string sizes_str(const std::vector<int>& s) {
-  std::string o;
-  for (std::size_t k = 0; k < s.size(); ++k) {
-    if (k) o += ",";
-    o += std::to_string(s[k]);
-  }
-  return o;
-}
-
 std::int64_t dense_ops(const NetworkParams& p) {
   std::int64_t n = p.readout.w.size();
   for (auto& l : p.layers) n += l.w_ff.size() + l.w_in.size() + l.w_rec.size();
@@ -326,9 +317,10 @@ PruneResult prune(const NetworkParams& params, const std::vector<int>& sizes,
   params.check();
   const auto current = params.layer_sizes();
   if (sizes.size() != current.size()) {
-    throw SnnError("sizes " + sizes_str(sizes) + " have " + std::to_string(sizes.size()) + " entries but a " +
-                   std::string(to_string(params.kind)) + " network has " + std::to_string(current.size()) +
-                   " layers (" + sizes_str(current) + "); give one size per layer");
+    throw SnnError("sizes " + sizes_string(sizes, ",") + " have " + std::to_string(sizes.size()) +
+                   " entries but a " + std::string(to_string(params.kind)) + " network has " +
+                   std::to_string(current.size()) + " layers (" + sizes_string(current, ",") +
+                   "); give one size per layer");
   }
   for (std::size_t l = 0; l < sizes.size(); ++l) {
     if (sizes[l] < 1 || sizes[l] > current[l]) {

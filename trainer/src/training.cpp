@@ -20,14 +20,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-snn::Matrix kaiming(int rows, int cols, double gain, snn::Rng& rng) {
-  const double bound = gain / std::sqrt(double(std::max(cols, 1)));
-  snn::Matrix m(rows, cols);
-  for (int j = 0; j < cols; ++j)
-    for (int o = 0; o < rows; ++o) m(o, j) = static_cast<float>(rng.uniform(-bound, bound));
-  return m;
-}
-
 }  // namespace
 
 snn::NetworkParams initial_params(const TrainConfig& cfg) {
@@ -46,23 +38,11 @@ snn::NetworkParams initial_params(const TrainConfig& cfg) {
     int prev = spec.first_layer_inputs > 0 ? spec.first_layer_inputs : p.n_inputs();
     for (std::size_t l = 0; l < p.layers.size(); ++l) {
       const int n = cfg.layer_sizes[l];
-      const auto& ls = spec.layers[l];
-      auto& L = p.layers[l];
-      L.w_ff = kaiming(n, prev, cfg.weight_gain, r2);
-      if (ls.direct_inputs > 0 && !ls.direct_input_optional)
-        L.w_in = kaiming(n, ls.direct_inputs, cfg.weight_gain, r2);
-      if (ls.recurrent) L.w_rec = kaiming(n, n, cfg.weight_gain, r2);
-      L.leak_i.resize(n);
-      L.leak_v.resize(n);
-      for (int k = 0; k < n; ++k) L.leak_i[k] = static_cast<float>(r2.normal(2.0, ls.leak_init_std));
-      for (int k = 0; k < n; ++k) L.leak_v[k] = static_cast<float>(r2.normal(2.0, ls.leak_init_std));
-      L.threshold = snn::Vector::Constant(n, 1.0f);
-      L.integrator = snn::Vector::Zero(n);
       const int n_int = snn::integrator_count(spec, l, n, cfg.integrators);
-      for (int k = n - n_int; k < n; ++k) L.integrator[k] = 1.0f;
+      p.layers[l] = snn::init_layer(spec.layers[l], n, prev, n_int, cfg.weight_gain, r2);
       prev = n;
     }
-    p.readout.w = kaiming(p.n_outputs(), prev, cfg.weight_gain, r2);
+    p.readout.w = snn::kaiming_uniform(p.n_outputs(), prev, cfg.weight_gain, r2);
   }
   for (int k = 0; k < p.n_inputs(); ++k)
     p.input_scale[k] = cfg.columns.input_scales[static_cast<std::size_t>(k)];

@@ -17,6 +17,15 @@ float TrainingSample::*field_of(const std::string& name) {
   return nullptr;
 }
 
+// The log field of the network's `what` ("input" or "output") column `name`; throws when the flight log
+// format has no such column.
+float TrainingSample::*logged_field(const std::string& name, const char* what) {
+  const auto f = field_of(name);
+  if (!f)
+    throw Error(std::string("network ") + what + " `" + name + "` is not a column of the flight log format");
+  return f;
+}
+
 }  // namespace
 
 ReplayStep to_step(const TrainingSample& s, std::uint64_t seq) {
@@ -78,9 +87,7 @@ double pearson(const std::vector<double>& a, const std::vector<double>& b) {
 snn::Matrix logged_inputs(const snn::NetworkSpec& spec, const std::vector<TrainingSample>& rows) {
   snn::Matrix in(static_cast<Eigen::Index>(spec.inputs.size()), static_cast<Eigen::Index>(rows.size()));
   for (std::size_t c = 0; c < spec.inputs.size(); ++c) {
-    const auto f = field_of(spec.inputs[c].name);
-    if (!f)
-      throw Error("network input `" + spec.inputs[c].name + "` is not a column of the flight log format");
+    const auto f = logged_field(spec.inputs[c].name, "input");
     for (std::size_t t = 0; t < rows.size(); ++t)
       in(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(t)) = rows[t].*f;
   }
@@ -90,9 +97,7 @@ snn::Matrix logged_inputs(const snn::NetworkSpec& spec, const std::vector<Traini
 snn::Matrix logged_targets(const snn::NetworkSpec& spec, const std::vector<TrainingSample>& rows) {
   snn::Matrix y(static_cast<Eigen::Index>(spec.outputs.size()), static_cast<Eigen::Index>(rows.size()));
   for (std::size_t c = 0; c < spec.outputs.size(); ++c) {
-    const auto f = field_of(spec.outputs[c].name);
-    if (!f)
-      throw Error("network output `" + spec.outputs[c].name + "` is not a column of the flight log format");
+    const auto f = logged_field(spec.outputs[c].name, "output");
     float TrainingSample::*sub = nullptr;
     if (c < spec.target_subtract.size() && !spec.target_subtract[c].empty())
       sub = field_of(spec.target_subtract[c]);

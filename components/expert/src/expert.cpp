@@ -34,33 +34,51 @@ struct AxisDefaults {
   const char* axis;
   double kp, ki, kd, ilimit;
 };
+
+// One PID loop's parameters: `<name>.<axis>_kp/_ki/_kd/_ilimit` per axis, in the loop's units; P and I
+// gains are bounded by gain_max.
+struct PidLoopParams {
+  const char* name;
+  AxisDefaults axes[3];
+  const char *kp_unit, *ki_unit, *kd_unit, *ilimit_unit;
+  double gain_max;
+  const char* kp_meaning;
+};
 }  // namespace
 
 const ParamTable& expert_param_table() {
   static const ParamTable table = [] {
     ParamTable t;
-    const AxisDefaults rate[] = {
-        {"roll", 250, 500, 2.5, 33.3}, {"pitch", 250, 500, 2.5, 33.3}, {"yaw", 120, 16.7, 0, 166.7}};
-    const AxisDefaults att[] = {{"roll", 6, 3, 0, 20}, {"pitch", 6, 3, 0, 20}, {"yaw", 6, 1, 0.35, 360}};
-    for (const auto& a : rate) {
-      const std::string n = std::string("rate.") + a.axis;
-      t.push_back(param_double(n + "_kp", a.kp, "1/(deg/s)", 0, 1e5,
-                               std::string(a.axis) + " rate P gain (mixer units per deg/s)"));
-      t.push_back(param_double(n + "_ki", a.ki, "1/deg", 0, 1e5, std::string(a.axis) + " rate I gain"));
-      t.push_back(param_double(n + "_kd", a.kd, "s/(deg/s)", 0, 1e3,
-                               std::string(a.axis) + " rate D gain (on the measurement)"));
-      t.push_back(
-          param_double(n + "_ilimit", a.ilimit, "deg", 0, 1e5, std::string(a.axis) + " rate integral bound"));
-    }
-    for (const auto& a : att) {
-      const std::string n = std::string("attitude.") + a.axis;
-      t.push_back(param_double(n + "_kp", a.kp, "1/s", 0, 1e3,
-                               std::string(a.axis) + " attitude P gain (deg/s per deg)"));
-      t.push_back(param_double(n + "_ki", a.ki, "1/s^2", 0, 1e3, std::string(a.axis) + " attitude I gain"));
-      t.push_back(param_double(n + "_kd", a.kd, "", 0, 1e3,
-                               std::string(a.axis) + " attitude D gain (on the measurement)"));
-      t.push_back(param_double(n + "_ilimit", a.ilimit, "deg*s", 0, 1e5,
-                               std::string(a.axis) + " attitude integral bound"));
+    const PidLoopParams loops[] = {
+        {"rate",
+         {{"roll", 250, 500, 2.5, 33.3}, {"pitch", 250, 500, 2.5, 33.3}, {"yaw", 120, 16.7, 0, 166.7}},
+         "1/(deg/s)",
+         "1/deg",
+         "s/(deg/s)",
+         "deg",
+         1e5,
+         "mixer units per deg/s"},
+        {"attitude",
+         {{"roll", 6, 3, 0, 20}, {"pitch", 6, 3, 0, 20}, {"yaw", 6, 1, 0.35, 360}},
+         "1/s",
+         "1/s^2",
+         "",
+         "deg*s",
+         1e3,
+         "deg/s per deg"},
+    };
+    for (const auto& loop : loops) {
+      for (const auto& a : loop.axes) {
+        const std::string n = std::string(loop.name) + "." + a.axis;
+        const std::string what = std::string(a.axis) + " " + loop.name;
+        t.push_back(param_double(n + "_kp", a.kp, loop.kp_unit, 0, loop.gain_max,
+                                 what + " P gain (" + loop.kp_meaning + ")"));
+        t.push_back(param_double(n + "_ki", a.ki, loop.ki_unit, 0, loop.gain_max, what + " I gain"));
+        t.push_back(
+            param_double(n + "_kd", a.kd, loop.kd_unit, 0, 1e3, what + " D gain (on the measurement)"));
+        t.push_back(
+            param_double(n + "_ilimit", a.ilimit, loop.ilimit_unit, 0, 1e5, what + " integral bound"));
+      }
     }
     t.push_back(
         param_double("mahony.two_kp", 0.8, "1/s", 0, 100, "complementary filter proportional gain (2·Kp)"));

@@ -125,30 +125,34 @@ Topic* Participant::topic_impl(const std::string& name, TopicDataType* (*make)()
   return t;
 }
 
-DataWriterQos Participant::writer_qos(QosProfile p) {
-  DataWriterQos q = default_writer_qos(p);
-  if (!config_.profiles_file.empty()) {
-    DataWriterQos from_xml;
-    if (publisher_->get_datawriter_qos_from_profile(xml_profile_name(p), from_xml) ==
-        ReturnCode_t::RETCODE_OK) {
+namespace {
+// p's profile from the loaded XML file when there is one and it has it, else `q` (p's built-in QoS);
+// load(name, qos) asks the publisher or subscriber for the profile.
+template <class Qos, class Load>
+Qos qos_from_profile_or(Qos q, QosProfile p, bool have_profiles_file, Load load) {
+  if (have_profiles_file) {
+    Qos from_xml;
+    if (load(xml_profile_name(p), from_xml) == ReturnCode_t::RETCODE_OK) {
       q = from_xml;
       if (p == QosProfile::Weights) bounded_blob_memory(q);  // the defaults have it; an XML's may not
     }
   }
   return q;
 }
+}  // namespace
+
+DataWriterQos Participant::writer_qos(QosProfile p) {
+  return qos_from_profile_or(default_writer_qos(p), p, !config_.profiles_file.empty(),
+                             [this](const std::string& name, DataWriterQos& q) {
+                               return publisher_->get_datawriter_qos_from_profile(name, q);
+                             });
+}
 
 DataReaderQos Participant::reader_qos(QosProfile p) {
-  DataReaderQos q = default_reader_qos(p);
-  if (!config_.profiles_file.empty()) {
-    DataReaderQos from_xml;
-    if (subscriber_->get_datareader_qos_from_profile(xml_profile_name(p), from_xml) ==
-        ReturnCode_t::RETCODE_OK) {
-      q = from_xml;
-      if (p == QosProfile::Weights) bounded_blob_memory(q);  // the defaults have it; an XML's may not
-    }
-  }
-  return q;
+  return qos_from_profile_or(default_reader_qos(p), p, !config_.profiles_file.empty(),
+                             [this](const std::string& name, DataReaderQos& q) {
+                               return subscriber_->get_datareader_qos_from_profile(name, q);
+                             });
 }
 
 }  // namespace snnpilot::framework

@@ -1,5 +1,7 @@
 #include "snnpilot/framework/qos.hpp"
 
+#include <cstdint>
+
 #include "snnpilot/common/error.hpp"
 
 namespace snnpilot::framework {
@@ -20,35 +22,33 @@ std::string xml_profile_name(QosProfile p) {
 }
 
 namespace {
+// Reliability, durability and a KEEP_LAST history of `depth`.
+template <class Qos>
+void keep_last(Qos& q, ReliabilityQosPolicyKind reliability, DurabilityQosPolicyKind durability,
+               std::int32_t depth) {
+  q.reliability().kind = reliability;
+  q.durability().kind = durability;
+  q.history().kind = KEEP_LAST_HISTORY_QOS;
+  q.history().depth = depth;
+}
+
 template <class Qos>
 void fill(Qos& q, QosProfile p) {
   switch (p) {
     case QosProfile::Sensor:
-      q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
-      q.durability().kind = VOLATILE_DURABILITY_QOS;
-      q.history().kind = KEEP_LAST_HISTORY_QOS;
-      q.history().depth = 1;
+      keep_last(q, BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 1);
       break;
     case QosProfile::Command:
-      q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-      q.durability().kind = VOLATILE_DURABILITY_QOS;
-      q.history().kind = KEEP_LAST_HISTORY_QOS;
-      q.history().depth = kCommandDepth;
+      keep_last(q, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, kCommandDepth);
       break;
     case QosProfile::Weights:
     case QosProfile::Status:
-      q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-      q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
-      q.history().kind = KEEP_LAST_HISTORY_QOS;
-      q.history().depth = 1;
+      keep_last(q, RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, 1);
       break;
     case QosProfile::Record:
       // KEEP_LAST, not KEEP_ALL: a full KEEP_ALL history would block the 500 Hz writer; this one drops
       // the oldest sample only after kRecordDepth unacknowledged ones (30 s of outage).
-      q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-      q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
-      q.history().kind = KEEP_LAST_HISTORY_QOS;
-      q.history().depth = kRecordDepth;
+      keep_last(q, RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, kRecordDepth);
       q.resource_limits().max_instances = 1;
       q.resource_limits().max_samples = kRecordDepth;
       q.resource_limits().max_samples_per_instance = kRecordDepth;

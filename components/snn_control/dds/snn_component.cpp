@@ -216,12 +216,19 @@ SnnComponent::Pending* SnnComponent::slot_for(std::uint64_t seq) {
   return &p;
 }
 
+template <class Msg, class Field>
+SnnComponent::Pending* SnnComponent::store_input(const Msg& m, Field Pending::*field, bool Pending::*has) {
+  Pending* p = slot_for(m.seq());
+  if (!p) return nullptr;
+  p->*field = from_msg(m);
+  p->*has = true;
+  return p;
+}
+
 void SnnComponent::on_imu(const msg::Imu& m) {
-  Pending* slot = slot_for(m.seq());
+  Pending* slot = store_input(m, &Pending::imu, &Pending::has_imu);
   if (!slot) return;
   Pending& p = *slot;
-  p.imu = from_msg(m);
-  p.has_imu = true;
   imu_seen_ = true;
   last_imu_time_ = std::chrono::steady_clock::now();
   char why[160];
@@ -237,21 +244,11 @@ void SnnComponent::on_imu(const msg::Imu& m) {
 }
 
 void SnnComponent::on_setpoint(const msg::AttitudeSetpoint& m) {
-  Pending* slot = slot_for(m.seq());
-  if (!slot) return;
-  Pending& p = *slot;
-  p.setpoint = from_msg(m);
-  p.has_setpoint = true;
-  try_step(p);
+  if (Pending* p = store_input(m, &Pending::setpoint, &Pending::has_setpoint)) try_step(*p);
 }
 
 void SnnComponent::on_attitude(const msg::AttitudeEstimate& m) {
-  Pending* slot = slot_for(m.seq());
-  if (!slot) return;
-  Pending& p = *slot;
-  p.attitude = from_msg(m);
-  p.has_attitude = true;
-  try_step(p);
+  if (Pending* p = store_input(m, &Pending::attitude, &Pending::has_attitude)) try_step(*p);
 }
 
 void SnnComponent::try_step(Pending& p) {

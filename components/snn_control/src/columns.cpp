@@ -40,10 +40,10 @@ constexpr OutputName kOutputs[] = {
     {"stateEstimate.pitch", OutputField::estimate_pitch},
 };
 
-}  // namespace
-
-bool input_field_for(std::string_view column, InputField& out) {
-  for (const auto& n : kInputs) {
+// The field `table` names `column`; false (out untouched) for a name it does not hold.
+template <class Name, std::size_t N>
+bool field_named(const Name (&table)[N], std::string_view column, decltype(Name::field)& out) {
+  for (const auto& n : table) {
     if (n.name == column) {
       out = n.field;
       return true;
@@ -52,14 +52,14 @@ bool input_field_for(std::string_view column, InputField& out) {
   return false;
 }
 
+}  // namespace
+
+bool input_field_for(std::string_view column, InputField& out) {
+  return field_named(kInputs, column, out);
+}
+
 bool output_field_for(std::string_view column, OutputField& out) {
-  for (const auto& n : kOutputs) {
-    if (n.name == column) {
-      out = n.field;
-      return true;
-    }
-  }
-  return false;
+  return field_named(kOutputs, column, out);
 }
 
 ColumnBinding ColumnBinding::for_spec(const snn::NetworkSpec& spec) {

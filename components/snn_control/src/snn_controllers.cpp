@@ -26,6 +26,26 @@ std::uint32_t torque_flags(std::uint32_t step_flags) {
   return (step_flags & (snn::kNonFiniteInput | snn::kBadCall)) ? kTorqueStaleInput : 0u;
 }
 
+// One torque step of a controller (`est` set) or merged (`est` null) stage: thrust 0 resets the network
+// and returns zero torques; otherwise the network's torques, clamped, with their flags.
+TorqueCommand torque_step(SnnStage& stage, const Imu& imu, const AttitudeSetpoint& sp,
+                          const AttitudeEstimate* est) {
+  TorqueCommand t;
+  t.seq = imu.seq;
+  t.stamp_ns = imu.stamp_ns;
+  t.thrust = sp.thrust;
+  if (!(sp.thrust > 0.0f)) {
+    stage.reset();
+    t.weights_version = stage.version();
+    return t;
+  }
+  const std::uint32_t f = stage.step(imu, sp, est);
+  stage.scatter(&t, nullptr);
+  t.weights_version = stage.last().params_version;
+  t.flags = torque_flags(f) | (clamp_torque(t) ? kTorqueSaturated : 0u);
+  return t;
+}
+
 }  // namespace
 
 SnnStage::SnnStage(std::shared_ptr<const snn::CompiledNetwork> network, snn::StepMode mode)
@@ -105,20 +125,7 @@ SnnAttitudeController::SnnAttitudeController(std::shared_ptr<const snn::Compiled
 
 TorqueCommand SnnAttitudeController::step(const Imu& imu, const AttitudeSetpoint& sp,
                                           const AttitudeEstimate& est) noexcept {
-  TorqueCommand t;
-  t.seq = imu.seq;
-  t.stamp_ns = imu.stamp_ns;
-  t.thrust = sp.thrust;
-  if (!(sp.thrust > 0.0f)) {
-    stage_.reset();
-    t.weights_version = stage_.version();
-    return t;
-  }
-  const std::uint32_t f = stage_.step(imu, sp, &est);
-  stage_.scatter(&t, nullptr);
-  t.weights_version = stage_.last().params_version;
-  t.flags = torque_flags(f) | (clamp_torque(t) ? kTorqueSaturated : 0u);
-  return t;
+  return torque_step(stage_, imu, sp, &est);
 }
 
 MergedSnnController::MergedSnnController(std::shared_ptr<const snn::CompiledNetwork> network,
@@ -132,20 +139,7 @@ MergedSnnController::MergedSnnController(std::shared_ptr<const snn::CompiledNetw
 }
 
 TorqueCommand MergedSnnController::step(const Imu& imu, const AttitudeSetpoint& sp) {
-  TorqueCommand t;
-  t.seq = imu.seq;
-  t.stamp_ns = imu.stamp_ns;
-  t.thrust = sp.thrust;
-  if (!(sp.thrust > 0.0f)) {
-    stage_.reset();
-    t.weights_version = stage_.version();
-    return t;
-  }
-  const std::uint32_t f = stage_.step(imu, sp, nullptr);
-  stage_.scatter(&t, nullptr);
-  t.weights_version = stage_.last().params_version;
-  t.flags = torque_flags(f) | (clamp_torque(t) ? kTorqueSaturated : 0u);
-  return t;
+  return torque_step(stage_, imu, sp, nullptr);
 }
 
 SplitSnnController::SplitSnnController(std::shared_ptr<const snn::CompiledNetwork> estimator,

@@ -40,6 +40,16 @@ struct InitOptions {
 /// last layer (the one feeding the readout) has them, at most its size.
 int integrator_count(const NetworkSpec& spec, std::size_t layer, int size, int wanted);
 
+/// rows × cols weights ~ U(−b, b), b = gain / sqrt(max(cols, 1)) (Kaiming-uniform), drawn column by column.
+Matrix kaiming_uniform(int rows, int cols, double gain, Rng& rng);
+
+/// A fresh layer of `ls` with `n` neurons after a layer (or input projection) of `n_prev`, as
+/// init_params makes it: w_ff, w_in (unless the layer has no direct inputs or they are optional) and w_rec
+/// (recurrent layers) Kaiming-uniform, in that order, then raw leaks ~ N(2, ls.leak_init_std) (all of
+/// leak_i, then all of leak_v), raw thresholds 1, its last `integrators` neurons integrators.
+LifLayerParams init_layer(const LayerSpec& ls, int n, int n_prev, int integrators, double weight_gain,
+                          Rng& rng);
+
 /// Parameters of a fresh network of `kind` at the paper's sizes (docs/method.md §1): raw leaks ~ N(2, std)
 /// with std 0.5 (estimator layers) or 1 (controller layer), raw thresholds 1, weights Kaiming-uniform,
 /// readout Kaiming-uniform, scalings of docs/method.md §2.

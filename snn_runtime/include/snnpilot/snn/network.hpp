@@ -45,6 +45,9 @@ struct NetworkParams {
   void check_same_shapes(const NetworkParams& other) const;
 };
 
+/// Layer sizes as text, joined by `separator`: {40, 20} → "40-20" with "-".
+std::string sizes_string(const std::vector<int>& sizes, const char* separator);
+
 /// What one step did. Also accumulated in NetworkState::totals.
 struct StepStats {
   static constexpr int kMaxLayers = 4;

@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "snnpilot/framework/component.hpp"
+#include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/AttitudeEstimate.h"
 #include "snnpilot/msg/AttitudeSetpoint.h"
 #include "snnpilot/msg/Imu.h"
@@ -91,6 +92,9 @@ class SnnComponent : public framework::Component {
   };
 
   Pending* slot_for(std::uint64_t seq);  // null: the input is late (counted)
+  /// Puts input `m` in its seq's slot (`field`, marked by `has`); the slot, or null when late.
+  template <class Msg, class Field>
+  Pending* store_input(const Msg& m, Field Pending::*field, bool Pending::*has);
   void try_step(Pending& p);
   void on_imu(const msg::Imu& m);
   void on_setpoint(const msg::AttitudeSetpoint& m);
@@ -147,4 +151,22 @@ class SnnComponent : public framework::Component {
   std::atomic<double> last_validation_ms_{0};
 };
 
+/// A registrable *_snn component: the SnnComponent for `Kind` networks (reading the attitude topic or
+/// not), taking the common parameters. SNNPILOT_REGISTER_SNN_COMPONENT registers one.
+template <snn::NetworkKind Kind, bool ReadsAttitude>
+class SnnComponentOf final : public SnnComponent {
+ public:
+  SnnComponentOf() : SnnComponent(Kind, ReadsAttitude) {}
+  static ParamTable parameters() { return common_parameters(); }
+};
+
 }  // namespace snnpilot::snn_control
+
+/// SNNPILOT_REGISTER_SNN_COMPONENT(controller, true, "controller_snn", "what it does"); registers the
+/// SnnComponent for snn::NetworkKind::controller networks, reading attitude, as type "controller_snn".
+/// Put it at namespace scope in the component's .cpp (as SNNPILOT_REGISTER_COMPONENT).
+#define SNNPILOT_REGISTER_SNN_COMPONENT(kind, reads_attitude, type_name, description)                   \
+  [[maybe_unused]] static const int snnpilot_registered_snn_##kind =                                    \
+      ::snnpilot::framework::detail::register_component<                                                \
+          ::snnpilot::snn_control::SnnComponentOf<::snnpilot::snn::NetworkKind::kind, reads_attitude>>( \
+          type_name, description)
