@@ -8,12 +8,14 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "cli.hpp"
 #include "snnpilot/commander/commander.hpp"
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/table.hpp"
 #include "snnpilot/expert/expert.hpp"
 #include "snnpilot/expert/fallback.hpp"
 #include "snnpilot/flight/json.hpp"
@@ -247,22 +249,30 @@ void run_steptest(const StepTestOptions& o) {
       "steptest: controller %s, %d runs (seeds %llu..%llu), roll 0 / +10 / -10 / 0 deg, %.2f s wall\n",
       std::string(controller->name()).c_str(), o.runs, static_cast<unsigned long long>(first_seed),
       static_cast<unsigned long long>(first_seed + o.runs - 1), wall);
-  std::printf("  %-16s %10s %10s %14s %12s %12s\n", "roll", "RMSE[deg]", "avg SD", "rise 10-90[ms]",
-              "t50 [ms]", "overshoot[%]");
-  auto row = [](const char* name, const flight::SignalMetrics& s) {
-    std::printf("  %-16s %10.2f %10.2f %14.0f %12.0f %12.1f\n", name, s.rmse_deg, s.avg_sd_deg,
-                1000 * s.rise_time_s, 1000 * s.time_to_half_s, s.overshoot_pct);
+  auto num = [](const char* format, double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, format, v);
+    return std::string(b);
   };
-  row("estimated", m.est_roll);
-  row("true", m.true_roll);
+  Table table({{"roll", -16},
+               {"RMSE[deg]", 10},
+               {"avg SD", 10},
+               {"rise 10-90[ms]", 14},
+               {"t50 [ms]", 12},
+               {"overshoot[%]", 12}});
+  for (const auto& [name, s] : {std::pair{"estimated", m.est_roll}, std::pair{"true", m.true_roll}})
+    table.add_row({name, num("%.2f", s.rmse_deg), num("%.2f", s.avg_sd_deg),
+                   num("%.0f", 1000 * s.rise_time_s), num("%.0f", 1000 * s.time_to_half_s),
+                   num("%.1f", s.overshoot_pct)});
+  std::printf("%s", table.text("  ").c_str());
   std::printf("  paper, PID on the real drone (estimated roll): RMSE 2.67, avg SD 0.23, rise 125 ms\n");
   std::printf(
       "  crashes %d of %d runs; runtime-assurance switch (expert/fallback.hpp, not applied; shadow "
       "integrals %s): would have engaged %llu times for %llu steps; steps with a roll/pitch rate error > "
-      "35 deg/s: %llu\n",
+      "%g deg/s: %llu\n",
       res.crashes, o.runs, res.shadow_integrals_held ? "held" : "running",
       static_cast<unsigned long long>(res.fallback_engagements),
-      static_cast<unsigned long long>(res.fallback_steps),
+      static_cast<unsigned long long>(res.fallback_steps), expert::FallbackRule{}.limit_dps,
       static_cast<unsigned long long>(res.rate_error_steps));
   if (res.shadow_integrals_held && controller->name() != "expert") {
     std::printf(
@@ -279,8 +289,8 @@ void run_steptest(const StepTestOptions& o) {
   for (double v : m.est_roll.plateau_per_hold_deg) std::printf(" %+.2f", v);
   std::printf(" deg; largest |.| %.2f\n", m.est_roll.plateau_max_abs_deg);
   // The margin to the switch: a stretch of `engage_steps` over the limit engages it.
-  std::printf("  per run longest stretch over 35 deg/s [steps; the switch engages at %d]:",
-              snnpilot::expert::FallbackRule{}.engage_steps);
+  std::printf("  per run longest stretch over %g deg/s [steps; the switch engages at %d]:",
+              expert::FallbackRule{}.limit_dps, expert::FallbackRule{}.engage_steps);
   for (const auto& run : res.runs) std::printf(" %d", run.longest_over_steps);
   std::printf("\n");
 
@@ -486,8 +496,10 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
     add_flight_options(c, o->f, "off");
     o->f.controller = "snn";
     add_dataset_options(c, *o);
-    c->add_flag("--fallback,!--no-fallback", o->fallback,
-                "fly the PID while a rate error exceeds 35 deg/s, as the firmware fork (default on)");
+    std::ostringstream fallback_help;
+    fallback_help << "fly the PID while a rate error exceeds " << expert::FallbackRule{}.limit_dps
+                  << " deg/s, as the firmware fork (default on)";
+    c->add_flag("--fallback,!--no-fallback", o->fallback, fallback_help.str());
     c->add_option(
         "--commander-set", o->commander_sets,
         "override a commander parameter, e.g. manual.max_bw_radps=60 (repeatable; components/commander)");

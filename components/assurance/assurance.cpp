@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 
 #include "snnpilot/expert/expert.hpp"
 #include "snnpilot/expert/fallback.hpp"
@@ -233,9 +234,13 @@ class Assurance : public Component {
 
 }  // namespace
 
-SNNPILOT_REGISTER_COMPONENT(Assurance, "assurance",
-                            "runtime assurance: the shadow expert's torque replaces the SNN's while the rate "
-                            "error exceeds 35 deg/s; subscribes torque_snn, torque_expert, sample; publishes "
-                            "torque");
+const std::string kDescription = [] {
+  std::ostringstream d;
+  d << "runtime assurance: the shadow expert's torque replaces the SNN's while the rate error exceeds "
+    << expert::FallbackRule{}.limit_dps
+    << " deg/s; subscribes torque_snn, torque_expert, sample; publishes torque";
+  return d.str();
+}();
+SNNPILOT_REGISTER_COMPONENT(Assurance, "assurance", kDescription.c_str());
 
 }  // namespace snnpilot::assurance

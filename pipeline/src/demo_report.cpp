@@ -8,6 +8,7 @@
 
 #include "demo_parts.hpp"
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/table.hpp"
 #include "snnpilot/expert/fallback.hpp"
 #include "snnpilot/flight/json.hpp"
 #include "snnpilot/flight/svg_plot.hpp"
@@ -65,63 +66,36 @@ std::string write_table(const flight::Json& json, const DemoConfig& c, const Pat
     << expert::FallbackRule{}.engage_steps << "), with " << rule << ";\n"
     << "fork = times it would engage on the same flights with the integrals running (the firmware fork's "
        "rule; expert/fallback.hpp says why they are held).\n";
-  const char* const txt_row = "%-27s %10s %10s %8s %8s %8s %7s %7s %6s %6s %7s %5s %7s %8s\n";
-  std::snprintf(b, sizeof b, txt_row, "controller", "RMSE ours", "RMSE pap.", "SD ours", "SD pap.", "rise ms",
-                "t50 ms", "RT pap.", "crash", "fallbk", "longest", "fork", "act. %", "adds/st");
-  t << b;
-  md << "| controller | RMSE ours [deg] | RMSE paper | ratio to PID | avg SD ours | avg SD paper | rise "
-        "10–90 % ours [ms] "
-        "| time to 50 % ours [ms] | RT paper [ms] | RMSE true roll [deg] | crashes | PID fallback would "
-        "engage (times) | longest stretch over "
-     << expert::FallbackRule{}.limit_dps << " °/s, max of runs [steps; engages at "
-     << expert::FallbackRule{}.engage_steps
-     << "] | PID fallback would engage with the integrals running (the fork's rule) "
-        "| activity [%] | additions/step (event) | additions/step (dense) "
-        "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  html << "<table><tr><th>controller</th><th>RMSE ours</th><th>RMSE paper</th><th>ratio to PID</th><th>avg "
-          "SD "
-          "ours</th><th>avg SD paper</th><th>rise 10–90 % [ms]</th><th>t50 [ms]</th><th>RT paper "
-          "[ms]</th><th>RMSE true roll</th><th>crashes</th><th>PID fallback would engage</th><th>longest "
-          "stretch over "
-       << expert::FallbackRule{}.limit_dps << " °/s, max of runs [steps; engages at "
-       << expert::FallbackRule{}.engage_steps
-       << "]</th><th>PID fallback would engage, the fork's rule (integrals running)</th><th>activity "
-          "%</th><th>additions/step</th><th>dense additions/step</th></tr>\n";
-  for (const auto& r : rows) {
-    std::snprintf(b, sizeof b, txt_row, r.label.c_str(), fmt("%.2f", r.rmse).c_str(),
-                  fmt("%.2f", r.p_rmse).c_str(), fmt("%.2f", r.sd).c_str(), fmt("%.2f", r.p_sd).c_str(),
-                  fmt("%.0f", r.rt).c_str(), fmt("%.0f", r.t50).c_str(), fmt("%.0f", r.p_rt).c_str(),
-                  fmt("%.0f", r.crashes).c_str(), fmt("%.0f", r.engagements).c_str(),
-                  fmt("%.0f", r.longest).c_str(), fmt("%.0f", r.fork).c_str(),
-                  fmt("%.1f", 100 * r.act).c_str(), fmt("%.0f", r.adds).c_str());
-    t << b;
-    const std::string cells[] = {r.label,
-                                 fmt("%.2f", r.rmse),
-                                 fmt("%.2f", r.p_rmse),
-                                 fmt("%.3f", r.rmse / pid),
-                                 fmt("%.2f", r.sd),
-                                 fmt("%.2f", r.p_sd),
-                                 fmt("%.0f", r.rt),
-                                 fmt("%.0f", r.t50),
-                                 fmt("%.0f", r.p_rt),
-                                 fmt("%.2f", r.rmse_true),
-                                 fmt("%.0f", r.crashes),
-                                 fmt("%.0f", r.engagements),
-                                 fmt("%.0f", r.longest),
-                                 fmt("%.0f", r.fork),
-                                 fmt("%.1f", 100 * r.act),
-                                 fmt("%.0f", r.adds),
-                                 fmt("%.0f", r.dense)};
-    md << "|";
-    html << "<tr>";
-    for (const auto& c : cells) {
-      md << " " << c << " |";
-      html << "<td>" << c << "</td>";
-    }
-    md << "\n";
-    html << "</tr>\n";
-  }
-  html << "</table>\n";
+  std::ostringstream longest;
+  longest << "longest stretch over " << expert::FallbackRule{}.limit_dps
+          << " °/s, max of runs [steps; engages at " << expert::FallbackRule{}.engage_steps << "]";
+  Table table({{"controller", -27},
+               {"RMSE ours [deg]", 10, "RMSE ours", "RMSE ours"},
+               {"RMSE paper", 10, "RMSE pap."},
+               {"ratio to PID"},
+               {"avg SD ours", 8, "SD ours"},
+               {"avg SD paper", 8, "SD pap."},
+               {"rise 10–90 % ours [ms]", 8, "rise ms", "rise 10–90 % [ms]"},
+               {"time to 50 % ours [ms]", 7, "t50 ms", "t50 [ms]"},
+               {"RT paper [ms]", 7, "RT pap."},
+               {"RMSE true roll [deg]", 0, "", "RMSE true roll"},
+               {"crashes", 6, "crash"},
+               {"PID fallback would engage (times)", 6, "fallbk", "PID fallback would engage"},
+               {longest.str(), 7, "longest"},
+               {"PID fallback would engage with the integrals running (the fork's rule)", 5, "fork",
+                "PID fallback would engage, the fork's rule (integrals running)"},
+               {"activity [%]", 7, "act. %", "activity %"},
+               {"additions/step (event)", 8, "adds/st", "additions/step"},
+               {"additions/step (dense)", 0, "", "dense additions/step"}});
+  for (const auto& r : rows)
+    table.add_row({r.label, fmt("%.2f", r.rmse), fmt("%.2f", r.p_rmse), fmt("%.3f", r.rmse / pid),
+                   fmt("%.2f", r.sd), fmt("%.2f", r.p_sd), fmt("%.0f", r.rt), fmt("%.0f", r.t50),
+                   fmt("%.0f", r.p_rt), fmt("%.2f", r.rmse_true), fmt("%.0f", r.crashes),
+                   fmt("%.0f", r.engagements), fmt("%.0f", r.longest), fmt("%.0f", r.fork),
+                   fmt("%.1f", 100 * r.act), fmt("%.0f", r.adds), fmt("%.0f", r.dense)});
+  t << table.text();
+  md << table.markdown();
+  html << table.html();
   std::snprintf(
       b, sizeof b,
       "final SNN / PID RMSE: %.3f (paper 3.03 / 2.67 = 1.13; target <= 1.15, aim 1.05); crashes %0.f "

@@ -9,6 +9,7 @@
 #include "snnpilot/commander/commander.hpp"
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/expert/expert.hpp"
+#include "snnpilot/expert/fallback.hpp"
 #include "snnpilot/flight/sim_loop.hpp"
 #include "snnpilot/sim/params.hpp"
 
@@ -270,9 +271,12 @@ std::string robustness_markdown(const std::vector<RobustnessRow>& rows, const st
        "the mean "
        "error over each hold's last 0.5 s (+10, -10, 0 deg), averaged over the runs; fallback = engagements "
        "of "
-       "the 35 deg/s switch with the shadow's attitude integrals held (fork: with them running); longest = "
        "the "
-       "longest stretch over 35 deg/s in any run (it engages at 25 steps).\n";
+    << expert::FallbackRule{}.limit_dps
+    << " deg/s switch with the shadow's attitude integrals held (fork: with them running); longest = the "
+       "longest stretch over "
+    << expert::FallbackRule{}.limit_dps << " deg/s in any run (it engages at "
+    << expert::FallbackRule{}.engage_steps << " steps).\n";
   return o.str();
 }
 
