@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "scratch.hpp"
 #include "snnpilot/commander/commander.hpp"
 #include "snnpilot/common/error.hpp"
 
@@ -14,9 +15,13 @@ using ::testing::HasSubstr;
 
 namespace {
 std::string tmp(const std::string& name) {
-  const auto dir = std::filesystem::path(SNNPILOT_BINARY_DIR) / "commander_test";
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
+  return test::scratch_file("commander_test", name).string();
+}
+// The commander with the default parameters flying `profile` (a built-in name or a CSV file) from the
+// hover thrust `hover`.
+Commander default_commander(const std::string& profile, double hover) {
+  const auto cp = default_commander_params();
+  return Commander(cp, make_profile(profile, cp), hover);
 }
 Pose hover_pose() {
   Pose p;
@@ -26,8 +31,7 @@ Pose hover_pose() {
 }  // namespace
 
 TEST(Commander, StepProfileIsThePapersRollSequence) {
-  const auto cp = default_commander_params();
-  const Commander c(cp, make_profile("step", cp), 40000);
+  const Commander c = default_commander("step", 40000);
   auto s = c.initial_state(1);
   EXPECT_DOUBLE_EQ(c.duration_s(), 7.5);
   auto roll_at = [&](double t) {
@@ -43,8 +47,7 @@ TEST(Commander, StepProfileIsThePapersRollSequence) {
 }
 
 TEST(Commander, AltitudeHoldStartsAtTheHoverThrustAndPushesUpWhenLow) {
-  const auto cp = default_commander_params();
-  const Commander c(cp, make_profile("hover", cp), 40123);
+  const Commander c = default_commander("hover", 40123);
   auto s = c.initial_state(1);
   // GIVEN the drone exactly at the hover height: thrust is the base (the simulator's hover command)
   EXPECT_NEAR(c.step(s, 0, hover_pose()).thrust, 40123.0f, 1.0f);
@@ -56,8 +59,7 @@ TEST(Commander, AltitudeHoldStartsAtTheHoverThrustAndPushesUpWhenLow) {
 }
 
 TEST(Commander, PositionHoldTiltsTowardsTheTarget) {
-  const auto cp = default_commander_params();
-  const Commander c(cp, make_profile("position", cp), 40000);
+  const Commander c = default_commander("position", 40000);
   auto s = c.initial_state(1);
   // GIVEN the x step is active (t = 4 s) and the drone at the origin
   const auto sp = c.step(s, 2000, hover_pose());
@@ -75,8 +77,7 @@ TEST(Commander, PositionHoldTiltsTowardsTheTarget) {
 TEST(Commander, CsvProfileHoldsEachRowAndUsesItsThrust) {
   const std::string path = tmp("profile.csv");
   std::ofstream(path) << "t,roll,pitch,yaw_rate,thrust\n0,0,0,0,40000\n1.0,5,-3,20,42000\n2.0,0,0,0,0\n";
-  const auto cp = default_commander_params();
-  const Commander c(cp, make_profile(path, cp), 39000);
+  const Commander c = default_commander(path, 39000);
   auto s = c.initial_state(1);
   EXPECT_DOUBLE_EQ(c.duration_s(), 2.0);
   auto a = c.step(s, 250, hover_pose());  // t = 0.5
@@ -93,8 +94,7 @@ TEST(Commander, CsvProfileHoldsEachRowAndUsesItsThrust) {
 TEST(Commander, CsvProfileWithoutThrustHoldsAltitude) {
   const std::string path = tmp("profile_nothrust.csv");
   std::ofstream(path) << "t,roll,pitch,yaw_rate\n0,0,0,0\n1,10,0,0\n";
-  const auto cp = default_commander_params();
-  const Commander c(cp, make_profile(path, cp), 39000);
+  const Commander c = default_commander(path, 39000);
   auto s = c.initial_state(1);
   EXPECT_NEAR(c.step(s, 0, hover_pose()).thrust, 39000.0f, 1.0f);
 }
@@ -137,8 +137,7 @@ TEST(Commander, BadProfileFilesNameFileLineAndColumn) {
 }
 
 TEST(Commander, ManualProfileLooksLikeAPilotAndIsSeeded) {
-  const auto cp = default_commander_params();
-  const Commander c(cp, make_profile("manual", cp), 40000);
+  const Commander c = default_commander("manual", 40000);
   auto a = c.initial_state(5), b = c.initial_state(5), other = c.initial_state(6);
   double sum2 = 0, max_abs = 0, max_yaw = 0, max_step = 0;
   float prev = 0;
@@ -251,4 +250,12 @@ TEST(Commander, ManualDwellBoundsHowLongTheStickRestsOnATarget) {
     EXPECT_THAT(e.what(), HasSubstr("manual.min_dwell_s (3"));
     EXPECT_THAT(e.what(), HasSubstr("manual.max_dwell_s (2"));
   }
+}
+
+TEST(CommanderParams, TheStructsDefaultsAreTheTablesDefaults) {
+  // Both come from components/commander/params.xml, nested PID gains included.
+  const CommanderParams d = default_commander_params();
+  EXPECT_TRUE(CommanderParams{} == d);
+  EXPECT_FLOAT_EQ(d.vel_z.ki, 15.0f);
+  EXPECT_FLOAT_EQ(d.vel_z.kd, 0.0f);  // the position PIDs have no D
 }

@@ -3,13 +3,18 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "scratch.hpp"
 #include "snnpilot/common/params.hpp"
 #include "snnpilot/common/xml.hpp"
 
 using namespace snnpilot;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
 
 namespace {
 const ParamTable kTable = {
@@ -20,7 +25,7 @@ const ParamTable kTable = {
     param_required("model", ParamType::String, "the .snnw file"),
 };
 
-RawParams raw(std::initializer_list<std::pair<std::string, std::string>> kv) {
+RawParams raw(const std::vector<std::pair<std::string, std::string>>& kv) {
   RawParams r;
   int line = 1;
   for (auto& [k, v] : kv) r[k] = RawParam{v, {"p.xml", line++}};
@@ -42,39 +47,28 @@ TEST(Params, DefaultsAndGivenValuesAreTyped) {
 }
 
 TEST(Params, OutOfRangeNamesFileLineAndRange) {
-  try {
-    resolve_params(kTable, raw({{"model", "m"}, {"mass_kg", "5"}}), "component `bridge`");
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("p.xml:2"));
-    EXPECT_THAT(e.what(), HasSubstr("mass_kg"));
-    EXPECT_THAT(e.what(), HasSubstr("[0.01, 0.2] kg"));
-  }
+  EXPECT_THAT(
+      [&] {
+        resolve_params(kTable, raw({{"model", "m"}, {"mass_kg", "5"}}), "component `bridge`");
+      },
+      ThrowsMessage<Error>(AllOf(HasSubstr("p.xml:2"), HasSubstr("mass_kg"), HasSubstr("[0.01, 0.2] kg"))));
 }
 
 TEST(Params, WrongTypeUnknownAndMissingAreErrors) {
-  EXPECT_THAT(
-      [] {
-        resolve_params(kTable, raw({{"model", "m"}, {"steps", "ten"}}), "c");
-      },
-      ::testing::ThrowsMessage<Error>(HasSubstr("expected an integer")));
-  EXPECT_THAT(
-      [] {
-        resolve_params(kTable, raw({{"model", "m"}, {"stepz", "1"}}), "c");
-      },
-      ::testing::ThrowsMessage<Error>(HasSubstr("unknown parameter `stepz`")));
-  EXPECT_THAT([] { resolve_params(kTable, raw({}), "c"); },
-              ::testing::ThrowsMessage<Error>(HasSubstr("missing required parameter `model`")));
-  EXPECT_THAT(
-      [] {
-        resolve_params(kTable, raw({{"model", "m"}, {"mode", "fast"}}), "c");
-      },
-      ::testing::ThrowsMessage<Error>(HasSubstr("expected one of: lockstep, realtime")));
-  EXPECT_THAT(
-      [] {
-        resolve_params(kTable, raw({{"model", "m"}, {"mass_kg", "nan"}}), "c");
-      },
-      ::testing::ThrowsMessage<Error>(HasSubstr("mass_kg")));
+  struct Case {
+    std::vector<std::pair<std::string, std::string>> given;
+    const char* error;
+  };
+  const Case cases[] = {
+      {{{"model", "m"}, {"steps", "ten"}}, "expected an integer"},
+      {{{"model", "m"}, {"stepz", "1"}}, "unknown parameter `stepz`"},
+      {{}, "missing required parameter `model`"},
+      {{{"model", "m"}, {"mode", "fast"}}, "expected one of: lockstep, realtime"},
+      {{{"model", "m"}, {"mass_kg", "nan"}}, "mass_kg"},
+  };
+  for (const auto& c : cases)
+    EXPECT_THAT([&] { resolve_params(kTable, raw(c.given), "c"); }, ThrowsMessage<Error>(HasSubstr(c.error)))
+        << c.error;
 }
 
 TEST(Params, KeyValueFromCommandLine) {

@@ -52,4 +52,11 @@ inline std::filesystem::path scratch_dir(const std::string& name) {
   return d;
 }
 
+/// The path of `name` in the folder scratch_root()/folder, which is created if missing and otherwise kept.
+inline std::filesystem::path scratch_file(const std::string& folder, const std::string& name) {
+  const auto d = scratch_root() / folder;
+  std::filesystem::create_directories(d);
+  return d / name;
+}
+
 }  // namespace snnpilot::test

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <functional>
 
 #include "scratch.hpp"
 #include "snnpilot/common/error.hpp"
@@ -26,6 +27,18 @@ StepRun first_order_run(double tau, double offset = 0) {
     r.setpoint_deg.push_back(sp);
     r.true_deg.push_back(y + offset);
     r.est_deg.push_back(y + offset);
+  }
+  return r;
+}
+
+// A hand-made run of n samples at 500 Hz: the setpoint steps from 0 to 10° at sample step_at, the true
+// angle at sample k is true_deg(k).
+StepRun one_step_run(int n, int step_at, const std::function<double(int)>& true_deg) {
+  StepRun r;
+  for (int k = 0; k < n; ++k) {
+    r.t_s.push_back(k * 0.002);
+    r.setpoint_deg.push_back(k < step_at ? 0 : 10);
+    r.true_deg.push_back(true_deg(k));
   }
   return r;
 }
@@ -53,12 +66,7 @@ TEST(Metrics, AverageSdIgnoresConstantOffsetsButSeesShapes) {
 }
 
 TEST(Metrics, OvershootIsMeasuredBeyondTheNewSetpoint) {
-  StepRun r;
-  for (int k = 0; k < 100; ++k) {
-    r.t_s.push_back(k * 0.002);
-    r.setpoint_deg.push_back(k < 10 ? 0 : 10);
-    r.true_deg.push_back(k < 20 ? 0 : k < 30 ? 12 : 10);
-  }
+  const StepRun r = one_step_run(100, 10, [](int k) { return k < 20 ? 0 : k < 30 ? 12 : 10; });
   const auto tr = find_transitions(r.setpoint_deg);
   ASSERT_EQ(tr.size(), 1u);
   EXPECT_NEAR(overshoot_pct(r.true_deg, tr[0]), 20.0, 1e-9);
@@ -73,12 +81,7 @@ TEST(Metrics, PlateauErrorIsTheMeanErrorOverEachHoldsLastHalfSecond) {
   for (double p : m.est_roll.plateau_per_hold_deg) EXPECT_NEAR(p, 0.3, 1e-3);
   EXPECT_NEAR(m.est_roll.plateau_max_abs_deg, 0.3, 1e-3);
   // AND over a hand-made hold the window is its last 0.5 s only: 1 s at 10° whose last 0.5 s read 9°
-  StepRun r;
-  for (int k = 0; k < 600; ++k) {
-    r.t_s.push_back(k * 0.002);
-    r.setpoint_deg.push_back(k < 100 ? 0 : 10);
-    r.true_deg.push_back(k < 100 ? 0 : k < 350 ? 20 : 9);
-  }
+  const StepRun r = one_step_run(600, 100, [](int k) { return k < 100 ? 0 : k < 350 ? 20 : 9; });
   const auto tr = find_transitions(r.setpoint_deg);
   EXPECT_NEAR(plateau_error_deg(r.t_s, r.true_deg, tr[0]), -1.0, 1e-9);
   EXPECT_NEAR(plateau_error_deg(r.t_s, r.true_deg, tr[0], 0.7), (-1.0 * 250 + 10.0 * 100) / 350, 1e-9);

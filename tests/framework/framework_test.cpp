@@ -5,6 +5,7 @@
 #include <mutex>
 #include <vector>
 
+#include "dds_test.hpp"
 #include "snnpilot/framework/component.hpp"
 #include "snnpilot/framework/status_monitor.hpp"
 #include "snnpilot/msg/AttitudeSetpoint.h"
@@ -47,28 +48,14 @@ class StatusWatcher : public Component {
   std::vector<msg::ComponentStatus> got_;
 };
 
-class FrameworkTest : public ::testing::Test {
+class FrameworkTest : public test::DdsTest {
  protected:
-  void SetUp() override {
-    participant_ = std::make_shared<Participant>(DdsConfig{});
-    vehicle_ = test::unique_vehicle();
-  }
-  ComponentContext ctx(const std::string& name) {
-    ComponentContext c;
-    c.participant = participant_;
-    c.name = name;
-    c.type = "test";
-    c.vehicle = vehicle_;
-    return c;
-  }
   msg::AttitudeSetpoint setpoint(std::uint64_t seq) {
     msg::AttitudeSetpoint m;
     m.seq(seq);
     m.roll_deg(static_cast<float>(seq) * 0.5f);
     return m;
   }
-  std::shared_ptr<Participant> participant_;
-  std::string vehicle_;
 };
 
 }  // namespace
@@ -107,8 +94,7 @@ TEST_F(FrameworkTest, TwoComponentsExchangeInOrderOverDds) {
 TEST_F(FrameworkTest, LateJoinerGetsOnlyTheNewestWeightBlob) {
   // GIVEN three blob versions published before anyone listens (weights: reliable, TRANSIENT_LOCAL, depth 1)
   Sender<msg::WeightBlob> tx(QosProfile::Weights);
-  ASSERT_TRUE(tx.configure(ctx("trainer")).ok);
-  ASSERT_TRUE(tx.activate().ok);
+  ASSERT_TRUE(up(tx, "trainer"));
   for (std::uint64_t v = 1; v <= 3; ++v) {
     msg::WeightBlob b;
     b.version(v);
@@ -119,8 +105,7 @@ TEST_F(FrameworkTest, LateJoinerGetsOnlyTheNewestWeightBlob) {
   // WHEN a subscriber joins afterwards
   std::this_thread::sleep_for(100ms);
   Collector<msg::WeightBlob> late(QosProfile::Weights);
-  ASSERT_TRUE(late.configure(ctx("snn")).ok);
-  ASSERT_TRUE(late.activate().ok);
+  ASSERT_TRUE(up(late, "snn"));
   // THEN it receives the newest blob, whole, and nothing older
   ASSERT_TRUE(eventually([&] { return late.count() >= 1; }));
   std::this_thread::sleep_for(200ms);
@@ -138,10 +123,8 @@ TEST_F(FrameworkTest, AWeightBlobBeyondTheIdlBoundIsRefusedByThePublisherAndDrop
   // bounded at WEIGHT_BLOB_MAX_BYTES, which neither the generated code nor Fast DDS checks)
   Sender<msg::WeightBlob> tx(QosProfile::Weights);
   Collector<msg::WeightBlob> rx(QosProfile::Weights);
-  ASSERT_TRUE(rx.configure(ctx("snn")).ok);
-  ASSERT_TRUE(rx.activate().ok);
-  ASSERT_TRUE(tx.configure(ctx("trainer")).ok);
-  ASSERT_TRUE(tx.activate().ok);
+  ASSERT_TRUE(up(rx, "snn"));
+  ASSERT_TRUE(up(tx, "trainer"));
   auto* raw = participant_->publisher()->create_datawriter(
       participant_->topic<msg::WeightBlobPubSubType>(tx.pub.topic()),
       participant_->writer_qos(QosProfile::Weights));
@@ -173,8 +156,7 @@ TEST_F(FrameworkTest, AWeightBlobBeyondTheIdlBoundIsRefusedByThePublisherAndDrop
 TEST_F(FrameworkTest, StateTopicSampleArrivingBeforeActivationIsDeliveredOnActivation) {
   // GIVEN a blob already published, and a subscriber configured (so it matches and receives) but not active
   Sender<msg::WeightBlob> tx(QosProfile::Weights);
-  ASSERT_TRUE(tx.configure(ctx("trainer")).ok);
-  ASSERT_TRUE(tx.activate().ok);
+  ASSERT_TRUE(up(tx, "trainer"));
   msg::WeightBlob b;
   b.version(9);
   ASSERT_TRUE(tx.send(b));
@@ -309,8 +291,7 @@ TEST_F(FrameworkTest, InvalidTransitionsFailWithTheState) {
 TEST_F(FrameworkTest, FailingConfigureReportsWhyAndStaysUnconfigured) {
   // GIVEN a watcher of status and a component whose configure throws
   StatusWatcher watcher;
-  ASSERT_TRUE(watcher.configure(ctx("watcher")).ok);
-  ASSERT_TRUE(watcher.activate().ok);
+  ASSERT_TRUE(up(watcher, "watcher"));
   FailingComponent bad;
   // WHEN it is configured
   auto t = bad.configure(ctx("bad"));
@@ -333,11 +314,9 @@ TEST_F(FrameworkTest, FailingConfigureReportsWhyAndStaysUnconfigured) {
 
 TEST_F(FrameworkTest, StatusIsPublishedOnChangeAndEverySecond) {
   StatusWatcher watcher;
-  ASSERT_TRUE(watcher.configure(ctx("watcher")).ok);
-  ASSERT_TRUE(watcher.activate().ok);
+  ASSERT_TRUE(up(watcher, "watcher"));
   Sender<msg::AttitudeSetpoint> c(QosProfile::Command);
-  ASSERT_TRUE(c.configure(ctx("worker")).ok);
-  ASSERT_TRUE(c.activate().ok);
+  ASSERT_TRUE(up(c, "worker"));
   auto states_of_worker = [&] {
     std::vector<msg::ComponentStatus> out;
     for (const auto& s : watcher.got())

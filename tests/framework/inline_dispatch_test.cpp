@@ -9,6 +9,7 @@
 #include <thread>
 #include <vector>
 
+#include "dds_test.hpp"
 #include "snnpilot/framework/component.hpp"
 #include "snnpilot/msg/AttitudeSetpoint.h"
 #include "test_components.hpp"
@@ -22,6 +23,14 @@ using snnpilot::test::Sender;
 using Msg = msg::AttitudeSetpoint;
 
 namespace {
+
+/// Command QoS, the callback run on the delivering thread.
+SubscribeOptions inline_command() {
+  SubscribeOptions o;
+  o.qos = QosProfile::Command;
+  o.inline_dispatch = true;
+  return o;
+}
 
 void spin_for(std::chrono::microseconds d) {
   const auto end = std::chrono::steady_clock::now() + d;
@@ -37,9 +46,7 @@ class OverlapProbe : public Component {
 
  protected:
   void on_configure() override {
-    SubscribeOptions o;
-    o.qos = QosProfile::Command;
-    o.inline_dispatch = true;
+    const SubscribeOptions o = inline_command();
     create_subscription<Msg>(
         "fast", [this](const Msg&) { body(fast_count, true); }, o);
     create_subscription<Msg>("slow", QosProfile::Command, [this](const Msg&) { body(slow_count, false); });
@@ -70,9 +77,7 @@ class InlineCounter : public Component {
 
  protected:
   void on_configure() override {
-    SubscribeOptions o;
-    o.qos = QosProfile::Command;
-    o.inline_dispatch = true;
+    const SubscribeOptions o = inline_command();
     create_subscription<Msg>(
         "topic",
         [this](const Msg&) {
@@ -102,9 +107,7 @@ class ChainLink : public Component {
  protected:
   void on_configure() override {
     pub = create_publisher<Msg>(out_, QosProfile::Command);
-    SubscribeOptions o;
-    o.qos = QosProfile::Command;
-    o.inline_dispatch = true;
+    const SubscribeOptions o = inline_command();
     create_subscription<Msg>(
         in_, [this](const Msg& m) { on_msg(m); }, o);
     create_timer(1ms, [this] {
@@ -147,9 +150,7 @@ class SelfLoop : public Component {
  protected:
   void on_configure() override {
     pub = create_publisher<Msg>("loop", QosProfile::Command);
-    SubscribeOptions o;
-    o.qos = QosProfile::Command;
-    o.inline_dispatch = true;
+    const SubscribeOptions o = inline_command();
     create_subscription<Msg>(
         "loop",
         [this](const Msg& m) {
@@ -171,22 +172,9 @@ class SelfLoop : public Component {
   int depth_ = 0;
 };
 
-class InlineDispatchTest : public ::testing::Test {
+class InlineDispatchTest : public test::DdsTest {
  protected:
-  void SetUp() override {
-    participant_ = std::make_shared<Participant>(DdsConfig{});
-    vehicle_ = test::unique_vehicle("inl");
-  }
-  ComponentContext ctx(const std::string& name) {
-    ComponentContext c;
-    c.participant = participant_;
-    c.name = name;
-    c.type = "test";
-    c.vehicle = vehicle_;
-    return c;
-  }
-  std::shared_ptr<Participant> participant_;
-  std::string vehicle_;
+  InlineDispatchTest() : DdsTest("inl") {}
 };
 
 }  // namespace
@@ -245,8 +233,7 @@ TEST_F(InlineDispatchTest, LifecycleGatesInlineCallbacksAndDeactivateWaitsForARu
   // GIVEN an inline subscriber that is configured but not active
   InlineCounter rx;
   Sender<Msg> tx(QosProfile::Command);
-  ASSERT_TRUE(tx.configure(ctx("tx")).ok);
-  ASSERT_TRUE(tx.activate().ok);
+  ASSERT_TRUE(up(tx, "tx"));
   ASSERT_TRUE(rx.configure(ctx("rx")).ok);
   ASSERT_TRUE(tx.pub.wait_for_matched(1, 5s));
   // WHEN samples arrive while INACTIVE, THEN it does not react
@@ -341,8 +328,7 @@ TEST_F(InlineDispatchTest, ComponentPublishingToItselfFromAnInlineCallbackIsQueu
   // GIVEN a component whose inline callback publishes to its own subscription
   constexpr std::uint64_t kLast = 300;
   SelfLoop loop(kLast);
-  ASSERT_TRUE(loop.configure(ctx("loop")).ok);
-  ASSERT_TRUE(loop.activate().ok);
+  ASSERT_TRUE(up(loop, "loop"));
   ASSERT_TRUE(loop.pub.wait_for_matched(1, 5s));
   // WHEN it is started once
   Msg m;

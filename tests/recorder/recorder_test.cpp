@@ -4,19 +4,20 @@
 #include <filesystem>
 #include <fstream>
 
+#include "scratch.hpp"
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/recorder/csv.hpp"
 #include "snnpilot/recorder/dataset.hpp"
 
 using namespace snnpilot;
 using namespace snnpilot::recorder;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
 
 namespace {
 std::string tmp(const std::string& name) {
-  const auto dir = std::filesystem::path(SNNPILOT_BINARY_DIR) / "recorder_test";
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
+  return test::scratch_file("recorder_test", name).string();
 }
 void write_file(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;
@@ -73,14 +74,9 @@ TEST(Recorder, MalformedValueNamesFileLineAndColumn) {
       path,
       "timestamp,gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.z\n0,1,2,3,0,0,1\n2,1,2,3,0,0,1\n4,1,abc,3,0,0,1\n");
   // THEN the error says bad_value.csv:4, column 3 (`gyro.y`) and the offending text
-  try {
-    read_flight_csv(path);
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("bad_value.csv:4"));
-    EXPECT_THAT(e.what(), HasSubstr("column 3 (`gyro.y`)"));
-    EXPECT_THAT(e.what(), HasSubstr("\"abc\""));
-  }
+  EXPECT_THAT([&] { read_flight_csv(path); },
+              ThrowsMessage<Error>(AllOf(HasSubstr("bad_value.csv:4"), HasSubstr("column 3 (`gyro.y`)"),
+                                         HasSubstr("\"abc\""))));
 }
 
 TEST(Recorder, WrongFieldCountAndMissingColumnsAreClear) {

@@ -38,25 +38,20 @@ class ReplayCollector : public Component {
 
  protected:
   void on_configure() override {
-    create_subscription<msg::Imu>("imu", QosProfile::Sensor, [this](const msg::Imu& m) {
+    collect<msg::Imu>("imu", QosProfile::Sensor, imu);
+    collect<msg::AttitudeSetpoint>("setpoint", QosProfile::Command, setpoint);
+    collect<msg::AttitudeEstimate>("expert_attitude", QosProfile::Sensor, attitude);
+    collect<msg::TorqueCommand>("expert_torque", QosProfile::Command, torque);
+  }
+
+ private:
+  /// Appends every M on `topic` to `into`, converted to the plain type.
+  template <class M, class T>
+  void collect(const std::string& topic, QosProfile qos, std::vector<T>& into) {
+    create_subscription<M>(topic, qos, [this, &into](const M& m) {
       std::lock_guard<std::mutex> l(mutex);
-      imu.push_back(from_msg(m));
+      into.push_back(from_msg(m));
     });
-    create_subscription<msg::AttitudeSetpoint>("setpoint", QosProfile::Command,
-                                               [this](const msg::AttitudeSetpoint& m) {
-                                                 std::lock_guard<std::mutex> l(mutex);
-                                                 setpoint.push_back(from_msg(m));
-                                               });
-    create_subscription<msg::AttitudeEstimate>("expert_attitude", QosProfile::Sensor,
-                                               [this](const msg::AttitudeEstimate& m) {
-                                                 std::lock_guard<std::mutex> l(mutex);
-                                                 attitude.push_back(from_msg(m));
-                                               });
-    create_subscription<msg::TorqueCommand>("expert_torque", QosProfile::Command,
-                                            [this](const msg::TorqueCommand& m) {
-                                              std::lock_guard<std::mutex> l(mutex);
-                                              torque.push_back(from_msg(m));
-                                            });
   }
 };
 SNNPILOT_REGISTER_COMPONENT(ReplayCollector, "test_replay_collector", "test");
@@ -77,8 +72,13 @@ TrainingSample row(int k) {
   return s;
 }
 
+// `name` in the build tree's tests/replay folder.
+fs::path build_path(const std::string& name) {
+  return fs::path(SNNPILOT_BINARY_DIR) / "tests" / "replay" / name;
+}
+
 std::string write_log(const std::string& name, int rows) {
-  const fs::path p = fs::path(SNNPILOT_BINARY_DIR) / "tests" / "replay" / name;
+  const fs::path p = build_path(name);
   recorder::FlightCsvWriter w;
   w.open(p.string());
   for (int k = 0; k < rows; ++k) w.write(row(k));
@@ -96,8 +96,9 @@ PipelineSpec pipeline(const std::string& log, const std::string& speed) {
   return spec;
 }
 
-int run(const std::string& cmd, std::string* out) {
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+// Runs `snnpilot ARGS` (this build's binary); its stdout and stderr in *out, and its exit code.
+int run_snnpilot(const std::string& args, std::string* out) {
+  FILE* p = ::popen((std::string(SNNPILOT_CLI) + " " + args + " 2>&1").c_str(), "r");
   char buf[4096];
   std::size_t n;
   out->clear();
@@ -111,10 +112,9 @@ std::string network_and_flight(const fs::path& dir, const std::string& kind) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::string out;
-  const std::string cli = SNNPILOT_CLI;
-  EXPECT_EQ(run(cli + " weights init --kind " + kind + " --out " + (dir / "net.snnw").string(), &out), 0)
+  EXPECT_EQ(run_snnpilot("weights init --kind " + kind + " --out " + (dir / "net.snnw").string(), &out), 0)
       << out;
-  EXPECT_EQ(run(cli + " record --minutes 0.05 --out " + (dir / "data").string(), &out), 0) << out;
+  EXPECT_EQ(run_snnpilot("record --minutes 0.05 --out " + (dir / "data").string(), &out), 0) << out;
   std::string log;
   if (fs::exists(dir / "data"))
     for (auto& e : fs::recursive_directory_iterator(dir / "data"))
@@ -191,7 +191,7 @@ TEST(Replay, AsFastAsPossibleIsFasterThanTheLog) {
 }
 
 TEST(Replay, ABadLogFailsConfigureWithFileAndLine) {
-  const fs::path p = fs::path(SNNPILOT_BINARY_DIR) / "tests" / "replay" / "bad.csv";
+  const fs::path p = build_path("bad.csv");
   {
     std::ofstream f(p);
     f << "timestamp,gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.z\n0,1,2,3,0,0,1\n2,1,oops,3,0,0,1\n";
@@ -252,13 +252,12 @@ TEST(Replay, OpenLoopRunResetsAtZeroThrustLikeTheDeck) {
 
 TEST(Replay, CliReportsCorrelationPerShiftOnARecordedFlight) {
   // GIVEN a fresh merged network and a short recorded dataset (the expert flying the simulator)
-  const fs::path dir = fs::path(SNNPILOT_BINARY_DIR) / "tests" / "replay" / "cli";
+  const fs::path dir = build_path("cli");
   const std::string log = network_and_flight(dir, "merged");
   ASSERT_FALSE(log.empty());
   std::string out;
-  const std::string cli = SNNPILOT_CLI;
   // WHEN `snnpilot replay` runs it open loop
-  ASSERT_EQ(run(cli + " replay " + log + " --model " + (dir / "net.snnw").string(), &out), 0) << out;
+  ASSERT_EQ(run_snnpilot("replay " + log + " --model " + (dir / "net.snnw").string(), &out), 0) << out;
   // THEN it prints a row per shift 0…12 with one r per torque axis, and the best shift
   for (int s = 0; s <= 12; ++s)
     EXPECT_NE(out.find("\n| " + std::to_string(s) + " "), std::string::npos) << out;
@@ -268,15 +267,14 @@ TEST(Replay, CliReportsCorrelationPerShiftOnARecordedFlight) {
 
 TEST(Replay, CliWritesOutputsBesideTargetsPerRow) {
   // GIVEN a fresh controller network and a short recorded dataset
-  const fs::path dir = fs::path(SNNPILOT_BINARY_DIR) / "tests" / "replay" / "cli_out";
+  const fs::path dir = build_path("cli_out");
   const std::string log = network_and_flight(dir, "controller");
   ASSERT_FALSE(log.empty());
   std::string out;
-  const std::string cli = SNNPILOT_CLI;
   // WHEN `snnpilot replay --out` runs it
   const fs::path csv = dir / "outputs.csv";
-  ASSERT_EQ(run(cli + " replay " + log + " --model " + (dir / "net.snnw").string() + " --out " + csv.string(),
-                &out),
+  ASSERT_EQ(run_snnpilot(
+                "replay " + log + " --model " + (dir / "net.snnw").string() + " --out " + csv.string(), &out),
             0)
       << out;
   // THEN the CSV has one row per logged row: the timestamp, then each torque and its logged target,
@@ -300,9 +298,9 @@ TEST(Replay, CliWritesOutputsBesideTargetsPerRow) {
   EXPECT_NEAR(v[2], rows[k].pid_rate_roll_output - rows[k].pid_rate_roll_outI, 0.5);
   EXPECT_NEAR(v[6], rows[k].pid_rate_yaw_output - rows[k].pid_rate_yaw_outI, 0.5);
   // AND a folder that does not exist is refused with the path
-  EXPECT_NE(run(cli + " replay " + log + " --model " + (dir / "net.snnw").string() + " --out " +
-                    (dir / "no" / "such" / "o.csv").string(),
-                &out),
+  EXPECT_NE(run_snnpilot("replay " + log + " --model " + (dir / "net.snnw").string() + " --out " +
+                             (dir / "no" / "such" / "o.csv").string(),
+                         &out),
             0);
   EXPECT_NE(out.find("no/such/o.csv"), std::string::npos) << out;
 }

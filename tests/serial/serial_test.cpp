@@ -72,6 +72,20 @@ PipelineSpec spec_with(const std::string& device, const std::string& role, bool 
   return spec;
 }
 
+/// bridge_serial as the deck on the slave end of a pty, started (with the echo controller behind it or
+/// not), and the test as the Crazyflie on the master end: its port and a parser of the deck's replies.
+struct DeckRig {
+  Pty pty;
+  Container c;
+  serial::SerialPort cf;
+  SnnDeckParser parser;
+  DeckRig(bool with_echo, int timeout_us) : c(spec_with(pty.slave_name, "deck", with_echo, timeout_us)) {
+    c.start();
+    cf = serial::SerialPort::from_fd(::dup(pty.master), SNN_DECK_BAUD, "master");
+    snn_deck_parser_init(&parser, SNN_DECK_REPLY_FRAME_LEN);
+  }
+};
+
 double status_value(Component* c, const std::string& name) {
   const auto status = c->status();  // keep the temporary alive for the loop
   for (const auto& v : status.values())
@@ -107,14 +121,9 @@ SnnDeckCfFrame cf_frame(int i) {
 
 TEST(SerialBridge, DeckRoleAnswers10000FramesAt500HzWithNoneLost) {
   // GIVEN bridge_serial as the deck on one end of a pty and the test as the Crazyflie on the other
-  Pty pty;
   // (Timeouts are generous: CI shares two cores with other tests; a late reply must not be read as the
   // next frame's.)
-  Container c(spec_with(pty.slave_name, "deck", true, 100000));
-  c.start();
-  auto cf = serial::SerialPort::from_fd(::dup(pty.master), SNN_DECK_BAUD, "master");
-  SnnDeckParser parser;
-  snn_deck_parser_init(&parser, SNN_DECK_REPLY_FRAME_LEN);
+  DeckRig deck(true, 100000);
   // WHEN 10,000 frames go out at 500 Hz (each waits for its reply, as the Crazyflie does)
   int answered = 0, wrong = 0;
   auto next = std::chrono::steady_clock::now();
@@ -124,9 +133,9 @@ TEST(SerialBridge, DeckRoleAnswers10000FramesAt500HzWithNoneLost) {
     const auto f = cf_frame(i);
     std::uint8_t w[SNN_DECK_CF_FRAME_LEN];
     snn_deck_encode_cf(&f, w);
-    ASSERT_TRUE(cf.write_all(w, sizeof(w)));
+    ASSERT_TRUE(deck.cf.write_all(w, sizeof(w)));
     SnnDeckReplyFrame r{};
-    if (!read_reply(cf, parser, r, 500ms)) continue;
+    if (!read_reply(deck.cf, deck.parser, r, 500ms)) continue;
     ++answered;
     if (r.torque_x != static_cast<int16_t>(std::lround(10 * f.gyro_x_dps)) ||
         r.torque_y != static_cast<int16_t>(std::lround(10 * f.gyro_y_dps)) ||
@@ -136,40 +145,35 @@ TEST(SerialBridge, DeckRoleAnswers10000FramesAt500HzWithNoneLost) {
   // THEN every frame got its own reply, with the torque computed from that frame
   EXPECT_EQ(answered, 10000);
   EXPECT_EQ(wrong, 0);
-  auto* bridge = c.find("bridge");
+  auto* bridge = deck.c.find("bridge");
   EXPECT_EQ(status_value(bridge, "bad_checksum"), 0);
   EXPECT_EQ(bridge->published_count(), 20000u);  // imu + setpoint per frame
-  c.stop();
+  deck.c.stop();
 }
 
 TEST(SerialBridge, DeckRoleRefusesGarbageCorruptAndOutOfRangeFrames) {
-  Pty pty;
-  Container c(spec_with(pty.slave_name, "deck", true, 20000));
-  c.start();
-  auto cf = serial::SerialPort::from_fd(::dup(pty.master), SNN_DECK_BAUD, "master");
-  SnnDeckParser parser;
-  snn_deck_parser_init(&parser, SNN_DECK_REPLY_FRAME_LEN);
+  DeckRig deck(true, 20000);
   std::uint8_t w[SNN_DECK_CF_FRAME_LEN];
   // GIVEN garbage, a corrupted frame and a frame with a NaN gyro
   const std::uint8_t garbage[] = {0x9A, 0x01, 0x02, 0x9A, 0x33, 0x44, 0x55};
-  ASSERT_TRUE(cf.write_all(garbage, sizeof(garbage)));
+  ASSERT_TRUE(deck.cf.write_all(garbage, sizeof(garbage)));
   auto f = cf_frame(1);
   snn_deck_encode_cf(&f, w);
   w[10] ^= 0x40;
-  ASSERT_TRUE(cf.write_all(w, sizeof(w)));
+  ASSERT_TRUE(deck.cf.write_all(w, sizeof(w)));
   f.gyro_x_dps = std::nanf("");
   snn_deck_encode_cf(&f, w);
-  ASSERT_TRUE(cf.write_all(w, sizeof(w)));
+  ASSERT_TRUE(deck.cf.write_all(w, sizeof(w)));
   SnnDeckReplyFrame r{};
   // THEN none is answered
-  EXPECT_FALSE(read_reply(cf, parser, r, 200ms));
+  EXPECT_FALSE(read_reply(deck.cf, deck.parser, r, 200ms));
   // AND the next good frame is
   f = cf_frame(7);
   snn_deck_encode_cf(&f, w);
-  ASSERT_TRUE(cf.write_all(w, sizeof(w)));
-  ASSERT_TRUE(read_reply(cf, parser, r, 500ms));
+  ASSERT_TRUE(deck.cf.write_all(w, sizeof(w)));
+  ASSERT_TRUE(read_reply(deck.cf, deck.parser, r, 500ms));
   EXPECT_EQ(r.torque_x, static_cast<int16_t>(std::lround(10 * f.gyro_x_dps)));
-  auto* bridge = c.find("bridge");
+  auto* bridge = deck.c.find("bridge");
   // (status values refresh every 100 ms)
   ASSERT_TRUE(test::eventually(
       [&] { return status_value(bridge, "out_of_range") == 1 && status_value(bridge, "frames_in") == 1; },
@@ -177,31 +181,26 @@ TEST(SerialBridge, DeckRoleRefusesGarbageCorruptAndOutOfRangeFrames) {
   EXPECT_GE(status_value(bridge, "bad_checksum"), 1);
   EXPECT_GT(status_value(bridge, "skipped_bytes"), 0);
   EXPECT_EQ(status_value(bridge, "frames_in"), 1);
-  c.stop();
+  deck.c.stop();
 }
 
 TEST(SerialBridge, DeckRoleSendsNothingRatherThanStaleTorque) {
   // GIVEN a deck bridge with no controller behind it (no torque ever arrives)
-  Pty pty;
-  Container c(spec_with(pty.slave_name, "deck", false, 1500));
-  c.start();
-  auto cf = serial::SerialPort::from_fd(::dup(pty.master), SNN_DECK_BAUD, "master");
-  SnnDeckParser parser;
-  snn_deck_parser_init(&parser, SNN_DECK_REPLY_FRAME_LEN);
+  DeckRig deck(false, 1500);
   for (int i = 0; i < 20; ++i) {
     auto f = cf_frame(i);
     std::uint8_t w[SNN_DECK_CF_FRAME_LEN];
     snn_deck_encode_cf(&f, w);
-    ASSERT_TRUE(cf.write_all(w, sizeof(w)));
+    ASSERT_TRUE(deck.cf.write_all(w, sizeof(w)));
     std::this_thread::sleep_for(2ms);
   }
   // THEN no reply comes back, and every step is counted late
   SnnDeckReplyFrame r{};
-  EXPECT_FALSE(read_reply(cf, parser, r, 200ms));
-  auto* bridge = c.find("bridge");
+  EXPECT_FALSE(read_reply(deck.cf, deck.parser, r, 200ms));
+  auto* bridge = deck.c.find("bridge");
   EXPECT_TRUE(test::eventually([&] { return status_value(bridge, "late_replies") == 20; }, 2s))
       << status_value(bridge, "late_replies");
-  c.stop();
+  deck.c.stop();
 }
 
 TEST(SerialBridge, CrazyflieRolePublishesTheDecksReplies) {

@@ -6,26 +6,19 @@
 
 #include "snnpilot/sim/params.hpp"
 #include "snnpilot/sim/simulator.hpp"
+#include "test_util.hpp"
 
 using namespace snnpilot;
 using namespace snnpilot::sim;
+using sim::testing::hover_cmd;
+using sim::testing::quiet_params;
 
 namespace {
 // Noise-free, no turbulence and no rotational damping: a body rate then comes only from the torques.
 SimParams still_params() {
-  SimParams p = default_sim_params();
-  p.gyro_noise_density_dps_rthz = p.acc_noise_density_g_rthz = 0;
-  p.gyro_bias_sd_dps = p.acc_bias_sd_g = p.gyro_bias_rw_dps_rts = p.acc_bias_rw_g_rts = 0;
-  p.gyro_vibration_sd_dps = p.acc_vibration_sd_g = 0;
-  p.turbulence_torque_sd_nm = 0;
+  SimParams p = quiet_params();
   p.rot_drag_nms_per_rad = 0;
   return p;
-}
-
-TorqueCommand hover(const Simulator& sim) {
-  TorqueCommand c;
-  c.thrust = float(sim.hover_command());
-  return c;
 }
 
 // Hand values of the 35 g airframe: I = I_ref · 35/29 (Förster 2015 at 29 g).
@@ -56,7 +49,7 @@ TEST(Disturbance, ConstantTorqueGivesTauOverIFromTheFirstTick) {
   const Simulator sim(p);
   State s = sim.initial_state(1);
   // WHEN one 1 kHz tick runs without a controller
-  sim.tick(s, hover(sim));
+  sim.tick(s, hover_cmd(sim));
   // THEN ω = τ/I · dt: roll 7e-4/1.99979e-5 = 35.0036 rad/s² → 0.0350036 rad/s, positive about x (rolls
   // right); pitch (nose up) about −y: −5e-4/2.01069e-5 = −24.8671 rad/s² → −0.0248671 rad/s
   EXPECT_NEAR(s.body.w_radps.x(), 7e-4 / kIxx * kDt, 1e-9);
@@ -64,7 +57,7 @@ TEST(Disturbance, ConstantTorqueGivesTauOverIFromTheFirstTick) {
   EXPECT_NEAR(s.body.w_radps.y(), -0.0248671, 1e-6);
   EXPECT_NEAR(s.body.w_radps.z(), 0.0, 1e-8);  // only the gyroscopic coupling of ωx·ωy
   // AND after 20 ticks still the constant acceleration; roll grows, the legacy pitch (nose up) too
-  for (int k = 1; k < 20; ++k) sim.tick(s, hover(sim));
+  for (int k = 1; k < 20; ++k) sim.tick(s, hover_cmd(sim));
   EXPECT_NEAR(s.body.w_radps.x(), 20 * 7e-4 / kIxx * kDt, 1e-6);
   EXPECT_GT(sim.pose(s).roll_deg, 0.0f);
   EXPECT_GT(sim.pose(s).pitch_deg, 0.0f);
@@ -79,10 +72,10 @@ TEST(Disturbance, OnsetHoldsTheTorqueOffUntilItsTick) {
   EXPECT_EQ(sim.torque_offset_onset_tick(), 500u);
   State s = sim.initial_state(1);
   // WHEN the drone hovers for 500 ticks THEN it has not turned at all
-  while (s.tick < 500) sim.tick(s, hover(sim));
+  while (s.tick < 500) sim.tick(s, hover_cmd(sim));
   EXPECT_EQ(s.body.w_radps.x(), 0.0);
   // AND the tick from 500 ms on carries −1e-3/I: −0.0500053 rad/s after one tick (rolls left)
-  sim.tick(s, hover(sim));
+  sim.tick(s, hover_cmd(sim));
   EXPECT_NEAR(s.body.w_radps.x(), -1e-3 / kIxx * kDt, 1e-9);
 }
 
@@ -123,7 +116,7 @@ TEST(Disturbance, WeakMotorGivesTheThrustProportionalTorque) {
   const Simulator sim(p);
   State s = sim.initial_state(1);
   // WHEN one tick runs
-  sim.tick(s, hover(sim));
+  sim.tick(s, hover_cmd(sim));
   // THEN by hand: each motor carries m g/4 = 0.035 · 9.81/4 = 0.0858375 N at hover, M1 lacks 10 % of it,
   // ΔF = 0.00858375 N; lever L = 0.046 m · √½ = 0.0325269 m. τ = r × (0, 0, f): τx = y·f, τy = −x·f, so
   // the missing −ΔF at (+L, −L) gives τx = +L·ΔF = 2.79203e-4 N·m (the right side drops: rolls right),
@@ -176,7 +169,7 @@ TEST(Disturbance, BatterySagMakesAnOpenLoopHoverSink) {
   State s = sim.initial_state(1);
   s.tick = 60'000;
   // WHEN 0.5 s pass at that command
-  for (int k = 0; k < 250; ++k) sim.step(s, hover(sim));
+  for (int k = 0; k < 250; ++k) sim.step(s, hover_cmd(sim));
   // THEN it sinks: 90 % of the weight carried, a ≈ −0.1 g once the motors settled (drag is small)
   EXPECT_LT(s.body.v_mps.z(), -0.3);
   EXPECT_GT(s.body.v_mps.z(), -0.55);

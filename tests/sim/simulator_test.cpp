@@ -7,30 +7,14 @@
 #include "snnpilot/common/xml.hpp"
 #include "snnpilot/sim/params.hpp"
 #include "snnpilot/sim/simulator.hpp"
+#include "test_util.hpp"
 
 using namespace snnpilot;
 using namespace snnpilot::sim;
 using ::testing::HasSubstr;
 
-namespace {
-SimParams quiet_params() {
-  SimParams p = default_sim_params();
-  p.gyro_noise_density_dps_rthz = p.acc_noise_density_g_rthz = 0;
-  p.gyro_bias_sd_dps = p.acc_bias_sd_g = p.gyro_bias_rw_dps_rts = p.acc_bias_rw_g_rts = 0;
-  p.gyro_vibration_sd_dps = p.acc_vibration_sd_g = 0;
-  p.turbulence_torque_sd_nm = 0;
-  return p;
-}
-
-TorqueCommand hover_cmd(const Simulator& sim, float roll = 0, float pitch = 0, float yaw = 0) {
-  TorqueCommand c;
-  c.thrust = float(sim.hover_command());
-  c.roll = roll;
-  c.pitch = pitch;
-  c.yaw = yaw;
-  return c;
-}
-}  // namespace
+using sim::testing::hover_cmd;
+using sim::testing::quiet_params;
 
 TEST(Simulator, ConservesAngularMomentumWithoutTorque) {
   // GIVEN a tumbling body with no gravity, no drag, motors off and no floor
@@ -42,7 +26,7 @@ TEST(Simulator, ConservesAngularMomentumWithoutTorque) {
   State s = sim.initial_state(1);
   s.body.motor_u = {0, 0, 0, 0};
   s.body.w_radps = Eigen::Vector3d(3.0, 0.5, 2.0);  // all axes: the intermediate axis flips
-  const Eigen::Vector3d I(p.ixx(), p.iyy(), p.izz());
+  const Eigen::Vector3d I(ixx(p), iyy(p), izz(p));
   const Eigen::Vector3d L0 = s.body.q * I.cwiseProduct(s.body.w_radps);
   const double E0 = 0.5 * s.body.w_radps.dot(I.cwiseProduct(s.body.w_radps));
   // WHEN it runs 2 s with zero commands
@@ -217,4 +201,13 @@ TEST(SimParams, OverrideFileOutOfRangeNamesFileLineAndRange) {
   const SimParams p = load_sim_params({path});
   EXPECT_DOUBLE_EQ(p.motor_tau_s, 0.05);
   EXPECT_DOUBLE_EQ(p.mass_kg, 0.035);
+}
+
+TEST(SimParams, TheStructsDefaultsAreTheTablesDefaults) {
+  // Both come from bridge_crazyflie/sim/params.xml: a default-constructed SimParams flies what an empty
+  // configuration resolves to.
+  EXPECT_TRUE(SimParams{} == default_sim_params());
+  SimParams heavier;
+  heavier.mass_kg = 0.05;
+  EXPECT_FALSE(heavier == default_sim_params());
 }

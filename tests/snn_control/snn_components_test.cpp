@@ -175,6 +175,11 @@ ComponentSpec snn_spec(const std::string& type, const std::string& name, const s
   return component_from_args(type, name, p, {});
 }
 
+/// A merged blob v1 (seed 1) in a fresh folder for `tag`: the file a merged_snn starts flying.
+std::string merged_v1_file(const std::string& tag) {
+  return test::write_to(test::temp_dir(tag), "m.snnw", test::blob(NetworkKind::merged, 1, 1));
+}
+
 /// Torques seq 0..n-1 exactly once each, in order.
 void expect_every_seq_once(const std::vector<msg::TorqueCommand>& t, std::uint64_t n) {
   ASSERT_EQ(t.size(), n);
@@ -185,8 +190,7 @@ void expect_every_seq_once(const std::vector<msg::TorqueCommand>& t, std::uint64
 
 TEST(SnnComponents, MergedStepsOncePerSeqWhicheverInputComesFirstAndMatchesTheLibrary) {
   // GIVEN merged_snn flying a merged blob v1
-  const std::string dir = test::temp_dir("merged");
-  const auto model = test::write_to(dir, "m.snnw", test::blob(NetworkKind::merged, 1, 1));
+  const auto model = merged_v1_file("merged");
   Rig rig({snn_spec("merged_snn", "snn", model)});
   rig.start();
   // WHEN 300 seqs arrive, the setpoint before the imu on even seqs and after it on odd ones
@@ -263,9 +267,7 @@ TEST(SnnComponents, SplitPipelineFliesEstimatorIntoControllerOverTheAttitudeTopi
 
 TEST(SnnComponents, EveryBadBlobIsRejectedWithItsReasonWhileTorquesKeepComingFromTheOldVersion) {
   // GIVEN merged_snn v1 with a steady stream of inputs
-  const std::string dir = test::temp_dir("bad");
-  const auto model = test::write_to(dir, "m.snnw", test::blob(NetworkKind::merged, 1, 1));
-  Rig rig({snn_spec("merged_snn", "snn", model)});
+  Rig rig({snn_spec("merged_snn", "snn", merged_v1_file("bad"))});
   rig.start();
   ASSERT_TRUE(rig.weights.pub.wait_for_matched(1, 5s));
   auto* snn = snn_of(rig.container.find("snn"));
@@ -310,9 +312,7 @@ TEST(SnnComponents, EveryBadBlobIsRejectedWithItsReasonWhileTorquesKeepComingFro
 
 TEST(SnnComponents, ANewerBlobIsSwappedInBetweenStepsAndTorquesSwitchVersionWithNoGap) {
   // GIVEN merged_snn v1 stepping a steady stream
-  const std::string dir = test::temp_dir("swap");
-  const auto model = test::write_to(dir, "m.snnw", test::blob(NetworkKind::merged, 1, 1));
-  Rig rig({snn_spec("merged_snn", "snn", model)});
+  Rig rig({snn_spec("merged_snn", "snn", merged_v1_file("swap"))});
   rig.start();
   ASSERT_TRUE(rig.weights.pub.wait_for_matched(1, 5s));
   auto* snn = snn_of(rig.container.find("snn"));

@@ -24,17 +24,21 @@ class Cli : public ::testing::Test {
                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
   }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  /// Runs `snnpilot args`: success when it exits 0, else a failure giving the exit code and the output.
+  static ::testing::AssertionResult succeeds(const std::string& args) {
+    const RunResult r = run_cli(args);
+    if (r.code == 0) return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << "`snnpilot " << args << "` exited " << r.code << ":\n" << r.out;
+  }
   std::filesystem::path dir_;
 };
 
 TEST_F(Cli, InitBuildsTheHandSetPairsAndRefusesThemWhereTheyDoNotFit) {
   // GIVEN an estimator with the filter's pairs and a controller with the PID's, made by `weights init`
-  RunResult r = run_cli("weights init --kind estimator --filter-pairs 4 --out " + path("e.snnw"));
-  ASSERT_EQ(r.code, 0) << r.out;
-  r = run_cli("weights init --kind controller --pid-integral-pairs 2 --out " + path("c.snnw"));
-  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_TRUE(succeeds("weights init --kind estimator --filter-pairs 4 --out " + path("e.snnw")));
+  ASSERT_TRUE(succeeds("weights init --kind controller --pid-integral-pairs 2 --out " + path("c.snnw")));
   // THEN info shows 16 integrators and the direct input in est.l2, 20 in ctrl.l1, and both merge
-  r = run_cli("weights info " + path("e.snnw"));
+  RunResult r = run_cli("weights info " + path("e.snnw"));
   EXPECT_NE(r.out.find("150 rec (16 integrators) +direct input"), std::string::npos) << r.out;
   r = run_cli("weights info " + path("c.snnw"));
   EXPECT_NE(r.out.find("130 rec (20 integrators)"), std::string::npos) << r.out;
@@ -52,12 +56,10 @@ TEST_F(Cli, InitBuildsTheHandSetPairsAndRefusesThemWhereTheyDoNotFit) {
 
 TEST_F(Cli, InitInfoVerifyMergePrune) {
   // GIVEN an estimator and a controller made by `weights init`
-  RunResult r = run_cli("weights init --kind estimator --seed 3 --out " + path("e.snnw"));
-  ASSERT_EQ(r.code, 0) << r.out;
-  r = run_cli("weights init --kind controller --seed 4 --version 7 --out " + path("c.snnw"));
-  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_TRUE(succeeds("weights init --kind estimator --seed 3 --out " + path("e.snnw")));
+  ASSERT_TRUE(succeeds("weights init --kind controller --seed 4 --version 7 --out " + path("c.snnw")));
   // WHEN inspected  THEN info prints kind, version, sizes, checksum
-  r = run_cli("weights info " + path("c.snnw"));
+  RunResult r = run_cli("weights info " + path("c.snnw"));
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("controller \"controller\", version 7"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("130 rec (10 integrators)"), std::string::npos) << r.out;
@@ -67,8 +69,7 @@ TEST_F(Cli, InitInfoVerifyMergePrune) {
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(r.out.rfind("OK ", 0), 0u) << r.out;
   // WHEN merged and pruned
-  r = run_cli("merge " + path("e.snnw") + " " + path("c.snnw") + " --out " + path("m.snnw"));
-  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_TRUE(succeeds("merge " + path("e.snnw") + " " + path("c.snnw") + " --out " + path("m.snnw")));
   r = run_cli("prune " + path("m.snnw") + " --sizes 150,100,80 --steps 300 --sequences 1 --out " +
               path("p.snnw") + " --json " + path("p.json"));
   ASSERT_EQ(r.code, 0) << r.out;

@@ -16,7 +16,9 @@ namespace snnpilot::trainer {
 namespace {
 
 namespace fs = std::filesystem;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
 
 // An empty folder for the running test (tests/common/scratch.hpp).
 struct TempDir {
@@ -158,44 +160,24 @@ TEST(Data, AnIntegralCanBeASumOfWeightedColumns) {
 TEST(Data, ErrorsNameTheFileAndTheProblem) {
   TempDir d;
   // GIVEN a missing folder THEN the error names it
-  try {
-    FlightSet::load((d.path / "nope").string(), small_recipe());
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("nope"));
-    EXPECT_THAT(e.what(), HasSubstr("no such folder"));
-  }
+  EXPECT_THAT([&] { FlightSet::load((d.path / "nope").string(), small_recipe()); },
+              ThrowsMessage<Error>(AllOf(HasSubstr("nope"), HasSubstr("no such folder"))));
   // GIVEN a recipe column the file lacks THEN the error names the file, the column and the recipe
   write_csv(d.path / "A" / "f0.csv", 20);
   ColumnRecipe r = small_recipe();
   r.inputs[1] = "gyro.q";
-  try {
-    FlightSet::load((d.path / "A").string(), r);
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("f0.csv:1"));
-    EXPECT_THAT(e.what(), HasSubstr("no column `gyro.q`"));
-    EXPECT_THAT(e.what(), HasSubstr("test recipe"));
-  }
+  EXPECT_THAT([&] { FlightSet::load((d.path / "A").string(), r); },
+              ThrowsMessage<Error>(
+                  AllOf(HasSubstr("f0.csv:1"), HasSubstr("no column `gyro.q`"), HasSubstr("test recipe"))));
   // GIVEN a NaN in the data THEN the error names file, line and column
   write_csv(d.path / "B" / "f0.csv", 20, true);
-  try {
-    FlightSet::load((d.path / "B").string(), small_recipe());
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("f0.csv:5"));
-    EXPECT_THAT(e.what(), HasSubstr("b"));
-  }
+  EXPECT_THAT([&] { FlightSet::load((d.path / "B").string(), small_recipe()); },
+              ThrowsMessage<Error>(AllOf(HasSubstr("f0.csv:5"), HasSubstr("b"))));
   // GIVEN flights too short for one sequence THEN the error says how many samples are needed
   const FlightSet s = FlightSet::load((d.path / "A").string(), small_recipe());
-  try {
-    s.windows(30, 5, (d.path / "A").string());
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("too few samples for one sequence"));
-    EXPECT_THAT(e.what(), HasSubstr("has 20 samples"));
-    EXPECT_THAT(e.what(), HasSubstr("= 32"));
-  }
+  EXPECT_THAT([&] { s.windows(30, 5, (d.path / "A").string()); },
+              ThrowsMessage<Error>(AllOf(HasSubstr("too few samples for one sequence"),
+                                         HasSubstr("has 20 samples"), HasSubstr("= 32"))));
   // GIVEN an empty folder THEN it says there are no logs
   fs::create_directories(d.path / "C");
   EXPECT_THROW(FlightSet::load((d.path / "C").string(), small_recipe()), Error);
@@ -207,12 +189,8 @@ TEST(Recipe, DerivativeColumnsNeedOneWellFormedEntryPerOutput) {
   // THEN the recipe is refused, naming the key and what it needs
   for (const char* bad : {"derivative_columns=pid_rate.roll_outD, pid_rate.pitch_outD",
                           "derivative_columns=pid_rate.roll_outD, x * pid_rate.pitch_outD, c"}) {
-    try {
-      load_recipe(recipe, {bad});
-      FAIL() << bad << " was accepted";
-    } catch (const Error& e) {
-      EXPECT_THAT(e.what(), HasSubstr("derivative_columns")) << bad;
-    }
+    EXPECT_THAT([&] { load_recipe(recipe, {bad}); }, ThrowsMessage<Error>(HasSubstr("derivative_columns")))
+        << bad;
   }
   // AND an empty value turns the derivative terms off
   EXPECT_TRUE(load_recipe(recipe, {"derivative_columns="}).columns.derivative.empty());
@@ -265,50 +243,27 @@ TEST(Recipe, BadValuesNameFileLineAndRange) {
          "value=\"5\"/>\n</recipe>\n";
   }
   // GIVEN seq_len below its minimum on line 3 THEN the error names the file, line 3 and the key
-  try {
-    load_recipe(p.string());
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("r.xml:3"));
-    EXPECT_THAT(e.what(), HasSubstr("seq_len"));
-  }
+  EXPECT_THAT([&] { load_recipe(p.string()); },
+              ThrowsMessage<Error>(AllOf(HasSubstr("r.xml:3"), HasSubstr("seq_len"))));
   // GIVEN an unknown key from the command line THEN it is named with its source
   {
     std::ofstream f(p);
     f << "<recipe>\n  <param name=\"network\" value=\"estimator\"/>\n</recipe>\n";
   }
-  try {
-    load_recipe(p.string(), {"sequence_length=100"});
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("--set sequence_length=100"));
-    EXPECT_THAT(e.what(), HasSubstr("unknown parameter"));
-  }
+  EXPECT_THAT(
+      [&] { load_recipe(p.string(), {"sequence_length=100"}); },
+      ThrowsMessage<Error>(AllOf(HasSubstr("--set sequence_length=100"), HasSubstr("unknown parameter"))));
   // GIVEN input columns that are not the network's THEN the error says which one the runtime expects
-  try {
-    load_recipe(p.string(), {"inputs=gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.q"});
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("acc.q"));
-    EXPECT_THAT(e.what(), HasSubstr("acc.z"));
-  }
+  EXPECT_THAT([&] { load_recipe(p.string(), {"inputs=gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.q"}); },
+              ThrowsMessage<Error>(AllOf(HasSubstr("acc.q"), HasSubstr("acc.z"))));
   // GIVEN synaptic time constants that are not `lo, hi` THEN the error names the key and the form
   for (const char* bad :
        {"synapse_tau_ms=100", "synapse_tau_ms=2,100", "synapse_tau_ms=300,100", "synapse_tau_ms=4,x"}) {
-    try {
-      load_recipe(p.string(), {bad});
-      FAIL() << bad;
-    } catch (const Error& e) {
-      EXPECT_THAT(e.what(), HasSubstr("`lo, hi`")) << bad;
-    }
+    EXPECT_THAT([&] { load_recipe(p.string(), {bad}); }, ThrowsMessage<Error>(HasSubstr("`lo, hi`"))) << bad;
   }
   // GIVEN layers too large for a blob to hold THEN they are refused by size before anything is allocated
-  try {
-    load_recipe(p.string(), {"layer_sizes=100000,100000"});
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("more than the 64 MiB a blob can hold"));
-  }
+  EXPECT_THAT([&] { load_recipe(p.string(), {"layer_sizes=100000,100000"}); },
+              ThrowsMessage<Error>(HasSubstr("more than the 64 MiB a blob can hold")));
   // AND large ones that fit are accepted
   EXPECT_EQ(load_recipe(p.string(), {"layer_sizes=1000,1000"}).layer_sizes, (std::vector<int>{1000, 1000}));
 }

@@ -195,6 +195,13 @@ struct Quadratic {
     g = p.constant_like(0.0f);
     mask = p.constant_like(1.0f);
   }
+  // An optimizer of `kind` over p, the gradient's norm clipped at clip_norm (0: not clipped).
+  Optimizer optimizer(OptimizerKind kind, double clip_norm) const {
+    OptimizerOptions o;
+    o.kind = kind;
+    o.clip_norm = clip_norm;
+    return Optimizer(p, arch, o);
+  }
   // L = Σ (x − 3)²/2 over every scalar: gradient x − 3.
   void gradient() {
     g.visit_with(p, arch.names, [](const std::string&, float* gd, float* pd, Eigen::Index n) {
@@ -206,10 +213,7 @@ struct Quadratic {
 TEST(Optimizer, AdamFirstStepIsLrTimesSign) {
   // GIVEN Adam without clipping on L = Σ(x − 3)²/2 from x = 1
   Quadratic q;
-  OptimizerOptions o;
-  o.kind = OptimizerKind::adam;
-  o.clip_norm = 0;
-  Optimizer opt(q.p, q.arch, o);
+  Optimizer opt = q.optimizer(OptimizerKind::adam, 0);
   q.gradient();
   // WHEN one step of lr 0.1 is taken THEN every scalar moves by lr (m̂/√v̂ = sign(g)) towards 3
   opt.step(q.p, q.g, q.mask, 0.1);
@@ -220,10 +224,7 @@ TEST(Optimizer, AdamFirstStepIsLrTimesSign) {
 TEST(Optimizer, RadamStartsAsMomentumSgdThenConverges) {
   // GIVEN RAdam on the same quadratic
   Quadratic q;
-  OptimizerOptions o;
-  o.kind = OptimizerKind::radam;
-  o.clip_norm = 0;
-  Optimizer opt(q.p, q.arch, o);
+  Optimizer opt = q.optimizer(OptimizerKind::radam, 0);
   q.gradient();
   // WHEN one step is taken THEN the update is lr·m̂ = lr·g (the variance is not yet rectifiable)
   opt.step(q.p, q.g, q.mask, 0.1);
@@ -241,10 +242,7 @@ TEST(Optimizer, MaskedScalarsNeverMoveAndClippingBoundsTheStep) {
   // GIVEN Adam with a frozen threshold and a norm clip of 1
   Quadratic q;
   q.mask.layers[0].threshold[1] = 0.0f;
-  OptimizerOptions o;
-  o.kind = OptimizerKind::adam;
-  o.clip_norm = 1.0;
-  Optimizer opt(q.p, q.arch, o);
+  Optimizer opt = q.optimizer(OptimizerKind::adam, 1.0);
   q.gradient();
   // WHEN a step is taken THEN the returned norm is the unclipped one of the 11 free scalars (each −2)
   const double norm = opt.step(q.p, q.g, q.mask, 0.1);

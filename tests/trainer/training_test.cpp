@@ -16,7 +16,9 @@
 namespace snnpilot::trainer {
 namespace {
 
+using ::testing::AllOf;
 using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
 
 // Estimator-shaped flights whose answer is known: pitch(t) = 0.1 · gyro.x(t − 4) (a fixed delay),
 // roll(t) = −20 · acc.y(t) (a static gain). Smooth random inputs (sums of sines).
@@ -43,26 +45,32 @@ FlightSet delay_task(const TrainConfig& cfg, int flights, int length, std::uint6
   return set;
 }
 
-TrainConfig small_config() {
+// The training configuration of the recipe keys and values `kv` (their source: "test", line 0).
+TrainConfig config_of(std::initializer_list<std::pair<const char*, const char*>> kv) {
   RawParams raw;
-  auto put = [&](const std::string& k, const std::string& v) { raw[k] = RawParam{v, {"test", 0}}; };
-  put("network", "estimator");
-  put("layer_sizes", "24,24");
-  put("integral_removal", "none");
-  put("seq_len", "200");
-  put("train_stride", "50");
-  put("validation_stride", "200");
-  put("skip_steps", "20");
-  put("loss_mse", "1");
-  put("loss_pearson", "0");
-  put("lr", "5e-3");
-  put("optimizer", "adam");
-  put("batch", "8");
-  put("batches_per_epoch", "4");
-  put("epochs", "40");
-  put("threads", "2");
-  put("seed", "3");
+  for (const auto& [k, v] : kv) raw[k] = RawParam{v, {"test", 0}};
   return make_config(raw, "test");
+}
+
+TrainConfig small_config() {
+  return config_of({
+      {"network", "estimator"},
+      {"layer_sizes", "24,24"},
+      {"integral_removal", "none"},
+      {"seq_len", "200"},
+      {"train_stride", "50"},
+      {"validation_stride", "200"},
+      {"skip_steps", "20"},
+      {"loss_mse", "1"},
+      {"loss_pearson", "0"},
+      {"lr", "5e-3"},
+      {"optimizer", "adam"},
+      {"batch", "8"},
+      {"batches_per_epoch", "4"},
+      {"epochs", "40"},
+      {"threads", "2"},
+      {"seed", "3"},
+  });
 }
 
 // A flight of the delay task whose targets are `bad` (far off anything the network outputs) on
@@ -142,13 +150,8 @@ TEST(Training, RefusesInitialParametersOfAnotherKind) {
   snn::Rng rng(1);
   const snn::NetworkParams ctrl = snn::init_params(snn::NetworkKind::controller, rng);
   // WHEN training is set up THEN it stops with an error naming both kinds
-  try {
-    Training run(cfg, delay_task(cfg, 1, 400, 1), delay_task(cfg, 1, 400, 2), ctrl);
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("controller network"));
-    EXPECT_THAT(e.what(), HasSubstr("trains a estimator"));
-  }
+  EXPECT_THAT([&] { Training run(cfg, delay_task(cfg, 1, 400, 1), delay_task(cfg, 1, 400, 2), ctrl); },
+              ThrowsMessage<Error>(AllOf(HasSubstr("controller network"), HasSubstr("trains a estimator"))));
 }
 
 TEST(Training, FrozenTensorsDoNotChange) {
@@ -200,26 +203,25 @@ FlightSet integral_task(const TrainConfig& cfg, int flights, int length, std::ui
 }
 
 TrainConfig integrator_config() {
-  RawParams raw;
-  auto put = [&](const std::string& k, const std::string& v) { raw[k] = RawParam{v, {"test", 0}}; };
-  put("network", "controller");
-  put("layer_sizes", "24");
-  put("integrators", "6");
-  put("integral_removal", "initial");
-  put("integrator_epochs", "30");
-  put("seq_len", "300");
-  put("train_stride", "50");
-  put("validation_stride", "300");
-  put("skip_steps", "10");
-  put("loss_pearson", "0");
-  put("lr", "1e-2");
-  put("optimizer", "adam");
-  put("batch", "8");
-  put("batches_per_epoch", "4");
-  put("epochs", "3");
-  put("threads", "2");
-  put("seed", "5");
-  return make_config(raw, "test");
+  return config_of({
+      {"network", "controller"},
+      {"layer_sizes", "24"},
+      {"integrators", "6"},
+      {"integral_removal", "initial"},
+      {"integrator_epochs", "30"},
+      {"seq_len", "300"},
+      {"train_stride", "50"},
+      {"validation_stride", "300"},
+      {"skip_steps", "10"},
+      {"loss_pearson", "0"},
+      {"lr", "1e-2"},
+      {"optimizer", "adam"},
+      {"batch", "8"},
+      {"batches_per_epoch", "4"},
+      {"epochs", "3"},
+      {"threads", "2"},
+      {"seed", "5"},
+  });
 }
 
 TEST(Training, TheIntegratorPhaseTrainsOnlyTheIntegratorsOnTheIntegralThenEverything) {
@@ -315,30 +317,20 @@ TEST(Training, TheIntegratorPhaseNeedsIntegratorsAndTheSequenceStartRemoval) {
   put("integral_removal", "full");
   put("integrator_epochs", "5");
   // WHEN the recipe is read THEN it is refused, naming the key that fixes it
-  try {
-    make_config(raw, "r.xml");
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("integral_removal=initial"));
-    EXPECT_THAT(e.what(), HasSubstr("r.xml"));
-  }
+  EXPECT_THAT([&] { make_config(raw, "r.xml"); },
+              ThrowsMessage<Error>(AllOf(HasSubstr("integral_removal=initial"), HasSubstr("r.xml"))));
   // AND so does the separate path
   raw.erase("integrator_epochs");
   put("integral_path", "separate");
-  try {
-    make_config(raw, "r.xml");
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("integral_removal=initial"));
-  }
+  EXPECT_THAT([&] { make_config(raw, "r.xml"); },
+              ThrowsMessage<Error>(HasSubstr("integral_removal=initial")));
   // AND a network without integrator neurons is refused when training is set up
   cfg.integrators = 0;
-  try {
-    Training run(cfg, integral_task(cfg, 1, 600, 1), integral_task(cfg, 1, 600, 2), initial_params(cfg));
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("needs integrator neurons"));
-  }
+  EXPECT_THAT(
+      [&] {
+        Training run(cfg, integral_task(cfg, 1, 600, 1), integral_task(cfg, 1, 600, 2), initial_params(cfg));
+      },
+      ThrowsMessage<Error>(HasSubstr("needs integrator neurons")));
 }
 
 TEST(Training, FineTuningKeepsTheNetworksOwnScalesAndSaysWhichDifferedFromTheRecipe) {
