@@ -11,6 +11,7 @@
 //       <double name="airframe.mass_kg" member="mass_kg" default="0.035" unit="kg" min="0.01"
 //               max="0.2" doc="take-off mass"/>
 //       <int name="seed" member="seed" type="std::uint64_t" default="1" min="0" max="9e15" doc="..."/>
+//       (type: the member's C++ type when not int / double, e.g. float)
 //       <bool name="env.ground_enabled" member="ground_enabled" default="true" doc="..."/>
 //       <double name="motor.thrust_scale_m1" member="motor_thrust_scale[0]" .../>   an array element
 //     </group>
@@ -85,7 +86,7 @@ Param read_param(const std::string& path, const tinyxml2::XMLElement* e) {
   const std::set<std::string> common = {"name", "member", "default", "doc"};
   std::set<std::string> allowed = common;
   if (p.kind == "double" || p.kind == "int") allowed.insert({"unit", "min", "max"});
-  if (p.kind == "int") allowed.insert("type");
+  if (p.kind == "int" || p.kind == "double") allowed.insert("type");
   if (p.kind == "string") allowed.insert("choices");
   if (p.kind != "double" && p.kind != "int" && p.kind != "bool" && p.kind != "string")
     throw SchemaError(at(path, e) + ": unknown element <" + p.kind + "> (double, int, bool, string)");
@@ -96,7 +97,7 @@ Param read_param(const std::string& path, const tinyxml2::XMLElement* e) {
   p.unit = attr(path, e, "unit", false, allowed);
   p.min = attr(path, e, "min", false, allowed);
   p.max = attr(path, e, "max", false, allowed);
-  p.ctype = p.kind == "int" ? attr(path, e, "type", false, allowed) : "";
+  p.ctype = p.kind == "int" || p.kind == "double" ? attr(path, e, "type", false, allowed) : "";
   if (p.ctype.empty())
     p.ctype = p.kind == "double" ? "double"
               : p.kind == "int"  ? "int"

@@ -25,17 +25,10 @@
 
 #include "snnpilot/common/params.hpp"
 #include "snnpilot/expert/expert.hpp"
+#include "snnpilot/expert/fallback_rule.hpp"  // FallbackRule, from components/expert/fallback.xml
 #include "snnpilot/types/messages.hpp"
 
 namespace snnpilot::expert {
-
-struct FallbackRule {
-  float limit_dps = 35.0f;  ///< deg/s [1, 2000]: the firmware fork's rate-error limit
-  int engage_steps =
-      25;  ///< 2 ms steps [1, 5000]: consecutive steps over the limit before the expert takes over
-  int release_steps = 250;  ///< 2 ms steps [1, 50000]: consecutive steps under the limit before it hands back
-  bool include_yaw = false;  ///< also watch the yaw-rate error (off: see the header comment)
-};
 
 /// Declarations of the rule's parameters (fallback.limit_dps, …) for components and commands.
 const ParamTable& fallback_param_table();
