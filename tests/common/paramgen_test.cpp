@@ -1,46 +1,28 @@
 // paramgen, the generator of a parameter struct and its binding, run as a real process on schemas
 // written here: what it makes of them, and that a bad schema is named by file and line.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "run_cli.hpp"
+#include "scratch.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
-
-struct Result {
-  int code = -1;
-  std::string out;
-};
+using snnpilot::test::run_command;
 
 class Paramgen : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("paramgen_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  Result generate(const std::string& schema) {
+  snnpilot::test::CliResult generate(const std::string& schema) {
     const fs::path p = dir_ / "s.xml";
     std::ofstream(p) << schema;
-    const std::string cmd = std::string(SNNPILOT_PARAMGEN) + " '" + p.string() + "' '" +
-                            (dir_ / "o.hpp").string() + "' '" + (dir_ / "o.cpp").string() +
-                            "' x/o.hpp x/s.xml 2>&1";
-    Result r;
-    FILE* f = ::popen(cmd.c_str(), "r");
-    std::array<char, 4096> buf;
-    while (std::size_t n = std::fread(buf.data(), 1, buf.size(), f)) r.out.append(buf.data(), n);
-    const int status = ::pclose(f);
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+    fs::remove(dir_ / "o.hpp");
+    return run_command(std::string(SNNPILOT_PARAMGEN) + " '" + p.string() + "' '" +
+                       (dir_ / "o.hpp").string() + "' '" + (dir_ / "o.cpp").string() + "' x/o.hpp x/s.xml");
   }
   std::string read(const char* name) const {
     std::ifstream in(dir_ / name);
@@ -49,14 +31,14 @@ class Paramgen : public ::testing::Test {
     return s.str();
   }
 
-  fs::path dir_;
+  const fs::path dir_ = snnpilot::test::scratch_dir("paramgen");
 };
 
 const char* kHead =
     "<params struct=\"P\" namespace=\"a::b\" binding=\"p_binding\" doc=\"Test parameters.\">\n";
 
 TEST_F(Paramgen, TheStructCarriesTheDefaultsAndTheBindingTheDeclarations) {
-  const Result r = generate(
+  const auto r = generate(
       std::string(kHead) +
       "  <member name=\"g\" type=\"Gains\"/>\n"
       "  <group doc=\"first\">\n"
@@ -110,7 +92,7 @@ TEST_F(Paramgen, ABadSchemaIsNamedByFileAndLine) {
       {"  <double name=\"m\" member=\"m\" default=\"1\" doc=\"d\">\n", "s.xml"},  // not well-formed
   };
   for (const auto& c : cases) {
-    const Result r = generate(std::string(kHead) + c.body + "</params>\n");
+    const auto r = generate(std::string(kHead) + c.body + "</params>\n");
     EXPECT_EQ(r.code, 1) << c.body;
     EXPECT_NE(r.out.find(c.says), std::string::npos) << "wanted: " << c.says << "\ngot: " << r.out;
     EXPECT_FALSE(fs::exists(dir_ / "o.hpp")) << "nothing is written from a schema it refused";

@@ -1,4 +1,5 @@
-// Runs the `snnpilot` binary of this build (SNNPILOT_CLI, set by the test target) as a real process.
+// Runs a command, or the `snnpilot` binary of this build (SNNPILOT_CLI, set by the test target), as a real
+// process.
 #pragma once
 
 #include <sys/wait.h>
@@ -14,9 +15,9 @@ struct CliResult {
   std::string out;  ///< stdout and stderr together
 };
 
-/// `snnpilot ARGS` (ARGS as a shell would split them) with no standard input.
-inline CliResult run_cli(const std::string& args) {
-  const std::string cmd = std::string(SNNPILOT_CLI) + " " + args + " 2>&1 </dev/null";
+/// `command` run by the shell with no standard input; its stdout and stderr together.
+inline CliResult run_command(const std::string& command) {
+  const std::string cmd = command + " 2>&1 </dev/null";
   CliResult r;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -26,5 +27,12 @@ inline CliResult run_cli(const std::string& args) {
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
 }
+
+#ifdef SNNPILOT_CLI
+/// `snnpilot ARGS` (ARGS as a shell would split them) with no standard input.
+inline CliResult run_cli(const std::string& args) {
+  return run_command(std::string(SNNPILOT_CLI) + " " + args);
+}
+#endif
 
 }  // namespace snnpilot::test

@@ -1,47 +1,31 @@
 // idlgen, the generator of the plain structs and their conversions, run as a real process on IDL files
 // written here: what it makes of a type, and that what it cannot read is named by file and line.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "run_cli.hpp"
+#include "scratch.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
-
-struct Result {
-  int code = -1;
-  std::string out;
-};
+using snnpilot::test::run_command;
 
 class Idlgen : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("idlgen_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   std::string write_idl(const std::string& name, const std::string& text) {
     const fs::path p = dir_ / name;
     std::ofstream(p) << text;
     return p.string();
   }
-  Result plain(const std::string& idl) {
-    Result r;
-    const std::string cmd =
-        std::string(SNNPILOT_IDLGEN) + " plain '" + (dir_ / "out.hpp").string() + "' '" + idl + "' 2>&1";
-    FILE* p = ::popen(cmd.c_str(), "r");
-    std::array<char, 4096> buf;
-    while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) r.out.append(buf.data(), n);
-    const int status = ::pclose(p);
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+  snnpilot::test::CliResult plain(const std::string& idl) {
+    fs::remove(dir_ / "out.hpp");
+    return run_command(std::string(SNNPILOT_IDLGEN) + " plain '" + (dir_ / "out.hpp").string() + "' '" + idl +
+                       "'");
   }
   std::string output() const {
     std::ifstream in(dir_ / "out.hpp");
@@ -50,7 +34,7 @@ class Idlgen : public ::testing::Test {
     return s.str();
   }
 
-  fs::path dir_;
+  const fs::path dir_ = snnpilot::test::scratch_dir("idlgen");
 };
 
 TEST_F(Idlgen, APlainStructKeepsNumbersDefaultsAndCommentsAndLeavesStringsToDds) {
@@ -66,7 +50,7 @@ TEST_F(Idlgen, APlainStructKeepsNumbersDefaultsAndCommentsAndLeavesStringsToDds)
                              "  boolean on;\n"
                              "};\n"
                              "}; };\n");
-  const Result r = plain(idl);
+  const auto r = plain(idl);
   ASSERT_EQ(r.code, 0) << r.out;
   const std::string h = output();
   EXPECT_NE(h.find("/// A thing.\n"), std::string::npos) << h;
@@ -94,7 +78,7 @@ TEST_F(Idlgen, WhatItCannotReadIsNamedByFileAndLine) {
        "S.idl:2: expected module, struct, const or enum, found `typedef`"},
   };
   for (const auto& c : cases) {
-    const Result r = plain(write_idl("S.idl", c.idl));
+    const auto r = plain(write_idl("S.idl", c.idl));
     EXPECT_EQ(r.code, 1) << c.idl;
     EXPECT_NE(r.out.find(c.says), std::string::npos) << "wanted: " << c.says << "\ngot: " << r.out;
     EXPECT_FALSE(fs::exists(dir_ / "out.hpp")) << "nothing is written from a file it could not read";

@@ -31,17 +31,15 @@ using RunResult = snnpilot::test::CliResult;
 using pipeline::testing::fresh_dir;
 
 IntegratorTaskOptions tiny() {
-  IntegratorTaskOptions o;
-  o.epochs = 3;
-  o.seeds = 1;
-  o.neurons = 4;
-  o.steps = 60;
-  o.train_sequences = 32;
-  o.validation_sequences = 8;
-  o.batch = 8;
-  o.batches_per_epoch = 2;
-  o.threads = 1;
-  return o;
+  return {.epochs = 3,
+          .seeds = 1,
+          .neurons = 4,
+          .steps = 60,
+          .train_sequences = 32,
+          .validation_sequences = 8,
+          .batch = 8,
+          .batches_per_epoch = 2,
+          .threads = 1};
 }
 
 bool same_bits(const trainer::Vec<float>& a, const trainer::Vec<float>& b) {
@@ -110,14 +108,13 @@ TEST(IntegratorTask, FixedKeepsIntegratorLeaksAndThresholdBitForBitFreeTrainsThe
 
 TEST(IntegratorTask, FixedIntegratorsLearnTheIntegral) {
   // GIVEN a small but real configuration
-  IntegratorTaskOptions o;
-  o.epochs = 60;
-  o.seeds = 1;
-  o.steps = 100;
-  o.lr = 0.02;
-  o.train_sequences = 64;
-  o.validation_sequences = 16;
-  o.threads = 1;
+  const IntegratorTaskOptions o{.epochs = 60,
+                                .seeds = 1,
+                                .steps = 100,
+                                .train_sequences = 64,
+                                .validation_sequences = 16,
+                                .lr = 0.02,
+                                .threads = 1};
   // WHEN trained
   const auto r = pipeline::run_integrator_task(o);
   const auto& fixed = r.runs[0];

@@ -91,15 +91,14 @@ TEST(Loss, GradientMatchesFiniteDifferences) {
   const int T = 20, B = 3;
   Mat<double> y = Mat<double>::NullaryExpr(2, T * B, [&] { return n(rng); });
   const Mat<double> tgt = Mat<double>::NullaryExpr(2, T * B, [&] { return n(rng); });
-  LossOptions o;
-  o.smooth_l1_weight = 0.3;
-  o.smooth_l1_beta = 0.5;
-  o.pearson_weight = 0.7;
-  o.lowpass_weight = 0.9;
-  o.lowpass_tau_ms = 6.0;
-  o.difference_weight = 0.4;
-  o.mse_target_weight = 1.5;
-  o.skip_steps = 3;
+  const LossOptions o{.mse_target_weight = 1.5,
+                      .smooth_l1_weight = 0.3,
+                      .pearson_weight = 0.7,
+                      .smooth_l1_beta = 0.5,
+                      .skip_steps = 3,
+                      .lowpass_weight = 0.9,
+                      .lowpass_tau_ms = 6.0,
+                      .difference_weight = 0.4};
   Mat<double> g;
   // WHEN the analytic gradient is taken, with this batch as the first of a batch of 5 sequences
   sequence_loss<double>(y, tgt, T, B, 5, o, &g);
@@ -254,12 +253,7 @@ TEST(Optimizer, MaskedScalarsNeverMoveAndClippingBoundsTheStep) {
 }
 
 TEST(Schedule, WarmupCosineAndStep) {
-  LrSchedule s;
-  s.lr = 1.0;
-  s.lr_min = 0.1;
-  s.epochs = 11;
-  s.warmup_epochs = 1;
-  s.kind = ScheduleKind::cosine;
+  LrSchedule s{.kind = ScheduleKind::cosine, .lr = 1.0, .lr_min = 0.1, .epochs = 11, .warmup_epochs = 1};
   // GIVEN one warm-up epoch and a cosine to 0.1 at epoch 11 THEN lr(0) = 1 (warm-up 1/1), the midpoint
   // is (1 + 0.1)/2 and the end is 0.1
   EXPECT_NEAR(s.at(0), 1.0, 1e-12);
