@@ -77,10 +77,11 @@ sim::SimParams load_sim(const SimSetup& s, std::uint64_t offset, RawParams* draw
 }
 
 commander::DisturbanceParams disturbance_from(const std::string& mode) {
-  if (mode == "paper") return commander::disturbance_defaults(commander::DisturbanceMode::Paper);
-  if (mode == "firmware") return commander::disturbance_defaults(commander::DisturbanceMode::Firmware);
-  if (mode == "off" || mode.empty()) return commander::disturbance_defaults(commander::DisturbanceMode::Off);
-  throw Error("disturbance `" + mode + "` is unknown; use off, paper or firmware (docs/method.md §6)");
+  if (mode.empty()) return commander::disturbance_defaults(commander::DisturbanceMode::Off);
+  if (const auto m = value_of(commander::kDisturbanceModeNames, mode))
+    return commander::disturbance_defaults(*m);
+  throw Error("disturbance `" + mode + "` is unknown; use " + names_joined(commander::kDisturbanceModeNames) +
+              " (docs/method.md §6)");
 }
 
 namespace {

@@ -44,8 +44,8 @@ InProcessRun run_sim_loop(std::uint64_t seed, const std::string& profile, const 
   const commander::Commander cmd(cp, commander::make_profile(profile, cp), sim.hover_command());
   expert::ExpertController expert;
   flight::SimLoopOptions lo;
-  lo.disturbance = commander::disturbance_defaults(disturbance == "paper" ? commander::DisturbanceMode::Paper
-                                                                          : commander::DisturbanceMode::Off);
+  lo.disturbance = commander::disturbance_defaults(
+      value_of(commander::kDisturbanceModeNames, disturbance).value_or(commander::DisturbanceMode::Off));
   flight::SimLoop loop(sim, cmd, expert, seed, lo);
   InProcessRun r;
   for (int i = 0; i < steps; ++i) {

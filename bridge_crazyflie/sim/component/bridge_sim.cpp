@@ -49,7 +49,7 @@ class BridgeSim : public Component {
         param_int("min_pose_subscribers", 0, "", 0, 100,
                   "start when this many pose subscribers matched (e.g. a commander and a logger)"),
         param_string("disturbance", "off", "disturbance added to the received torque (augmentation)",
-                     {"off", "paper", "firmware"}),
+                     names_list(commander::kDisturbanceModeNames)),
     };
   }
 
@@ -62,9 +62,8 @@ class BridgeSim : public Component {
     sim_.emplace(load_sim_params(files, overrides));
     seed_ = static_cast<std::uint64_t>(params().get_int("seed"));
     const std::string d = params().get_string("disturbance");
-    disturbance_ = commander::disturbance_defaults(d == "paper"      ? commander::DisturbanceMode::Paper
-                                                   : d == "firmware" ? commander::DisturbanceMode::Firmware
-                                                                     : commander::DisturbanceMode::Off);
+    disturbance_ = commander::disturbance_defaults(
+        value_of(commander::kDisturbanceModeNames, d).value_or(commander::DisturbanceMode::Off));
     realtime_ = params().get_string("mode") == "realtime";
     const double seconds = params().get_double("seconds");
     end_step_ = seconds > 0 ? static_cast<std::uint64_t>(std::llround(seconds / 0.002)) : 0;

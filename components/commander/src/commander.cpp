@@ -239,27 +239,6 @@ AttitudeSetpoint Commander::step(CommanderState& s, std::uint64_t seq, const Pos
 
 // ---- disturbances ----------------------------------------------------------------------------------
 
-const ParamTable& disturbance_param_table() {
-  static const ParamTable t = {
-      param_string("disturbance.mode", "off",
-                   "off, paper (docs/method.md §6) or firmware (the fork's variant)",
-                   {"off", "paper", "firmware"}),
-      param_double("disturbance.probability", 0.0, "1/step", 0, 1,
-                   "chance per step to start one (0 = mode default)"),
-      param_int("disturbance.duration_steps", 0, "steps", 0, 10000,
-                "length of one (0 = mode default: 100 / 101)"),
-      param_double("disturbance.max_fraction", 0.5, "", 0, 1,
-                   "paper: largest size as a fraction of max_command"),
-      param_double("disturbance.max_command_roll", 32767, "", 0, 32767,
-                   "paper: the absolute maximum roll command"),
-      param_double("disturbance.max_command_pitch", 32767, "", 0, 32767,
-                   "paper: the absolute maximum pitch command"),
-      param_double("disturbance.max_command_yaw", 32767, "", 0, 32767,
-                   "paper: the absolute maximum yaw command"),
-  };
-  return t;
-}
-
 DisturbanceParams disturbance_defaults(DisturbanceMode mode) {
   DisturbanceParams p;
   p.mode = mode;
@@ -267,22 +246,6 @@ DisturbanceParams disturbance_defaults(DisturbanceMode mode) {
     p.probability_per_step = 0.0075;
     p.duration_steps = 101;
   }
-  return p;
-}
-
-DisturbanceParams disturbance_params_from(const ParamSet& s) {
-  const std::string& m = s.get_string("disturbance.mode");
-  DisturbanceParams p = disturbance_defaults(m == "paper"      ? DisturbanceMode::Paper
-                                             : m == "firmware" ? DisturbanceMode::Firmware
-                                                               : DisturbanceMode::Off);
-  if (s.get_double("disturbance.probability") > 0)
-    p.probability_per_step = s.get_double("disturbance.probability");
-  if (s.get_int("disturbance.duration_steps") > 0)
-    p.duration_steps = int(s.get_int("disturbance.duration_steps"));
-  p.max_fraction = s.get_double("disturbance.max_fraction");
-  p.max_command[0] = s.get_double("disturbance.max_command_roll");
-  p.max_command[1] = s.get_double("disturbance.max_command_pitch");
-  p.max_command[2] = s.get_double("disturbance.max_command_yaw");
   return p;
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "snnpilot/commander/commander_params.hpp"  // CommanderParams, from components/commander/params.xml
+#include "snnpilot/common/enum_names.hpp"
 #include "snnpilot/common/params.hpp"
 #include "snnpilot/expert/pid.hpp"
 #include "snnpilot/types/messages.hpp"
@@ -98,6 +99,10 @@ class Commander {
 /// a 0.2 s disturbance of U(0, 50) % of the maximum command, random sign. Firmware fork: 0.75 % chance,
 /// one event on all axes, U(±7500) roll/pitch and U(±375) yaw for 101 steps.
 enum class DisturbanceMode { Off, Paper, Firmware };
+inline constexpr EnumName<DisturbanceMode> kDisturbanceModeNames[] = {
+    {DisturbanceMode::Off, "off"},
+    {DisturbanceMode::Paper, "paper"},
+    {DisturbanceMode::Firmware, "firmware"}};
 
 struct DisturbanceParams {
   DisturbanceMode mode = DisturbanceMode::Off;
@@ -108,9 +113,7 @@ struct DisturbanceParams {
   double firmware_amplitude[3] = {7500, 7500, 375};
 };
 
-const ParamTable& disturbance_param_table();
-/// `mode` "off" | "paper" | "firmware"; the firmware mode takes its own probability and duration defaults.
-DisturbanceParams disturbance_params_from(const ParamSet& set);
+/// The mode's disturbances: the paper's, or the firmware fork's with its own probability and duration.
 DisturbanceParams disturbance_defaults(DisturbanceMode mode);
 
 struct DisturbanceState {
