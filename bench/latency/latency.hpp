@@ -73,10 +73,6 @@ inline std::string profile_file(const Options& o) {
          (o.transport == "udp" ? "/config/dds_udp.xml" : "/config/dds_default.xml");
 }
 
-inline std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
-}
-
 struct Endpoints {
   explicit Endpoints(std::shared_ptr<Participant> p) : participant(std::move(p)) {}
   std::shared_ptr<Participant> participant;

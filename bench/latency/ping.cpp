@@ -47,7 +47,7 @@ struct AckListener : DataReaderListener {
     while (r->take_next_sample(&t, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       std::lock_guard<std::mutex> lock(m);
-      at_ns.emplace(t.seq(), now_ns());
+      at_ns.emplace(t.seq(), framework::steady_ns());
     }
   }
 };
@@ -177,7 +177,7 @@ Result run_ping(const Options& o, std::shared_ptr<Participant> participant) {
       // or a late wake-up for it); this step's wake-up says nothing about the scheduler then.
       was_behind[static_cast<std::size_t>(k)] = Clock::now() >= next;
       wait_until(next, o.spin_us);
-      woke_ns[static_cast<std::size_t>(k)] = now_ns();
+      woke_ns[static_cast<std::size_t>(k)] = framework::steady_ns();
       due_ns[static_cast<std::size_t>(k)] = next.time_since_epoch().count();
       next += period;
     }
@@ -193,7 +193,7 @@ Result run_ping(const Options& o, std::shared_ptr<Participant> participant) {
           while (Clock::now() < at && !stop_blobs.load())
             std::this_thread::sleep_for(std::chrono::milliseconds(1));
           if (stop_blobs.load()) break;
-          blob_write_ns[i] = now_ns();
+          blob_write_ns[i] = framework::steady_ns();
           blob_w->write(&blobs[i]);
           next_blob = i + 1;
           at += std::chrono::microseconds(static_cast<std::int64_t>(o.blob_every_ms * 1000));

@@ -356,7 +356,7 @@ class Demo {
         o.sim.seed = c_.seed + col.seed_offset;
         o.sim.randomize = randomization_;
         o.running_shadow_targets = c_.dagger_running_targets && c_.hold_shadow_integral;
-        o.fallback = true;  // as the firmware fork: the PID takes over while a rate error exceeds 35 deg/s
+        o.fallback = true;  // as the firmware fork: the PID takes over above the rate-error limit
         o.hold_shadow_integral = c_.hold_shadow_integral;
         o.label = col.label;
         o.first_flight_id = col.first_flight_id;

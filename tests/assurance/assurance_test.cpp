@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "snnpilot/expert/expert.hpp"
+#include "snnpilot/expert/fallback.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/AttitudeSetpoint.h"
 #include "snnpilot/msg/Imu.h"
@@ -88,7 +89,7 @@ TEST(RateError, IsTheLargestAxisErrorWithTheLegacyPitchSign) {
   EXPECT_FLOAT_EQ(expert::rate_error_dps(0, 20, 0, 0, -20, 0), 0.0f);
   EXPECT_FLOAT_EQ(expert::rate_error_dps(10, 0, -5, -30, 0, 3), 40.0f);
   EXPECT_TRUE(std::isnan(expert::rate_error_dps(0, 0, 0, NAN, 0, 0)));
-  EXPECT_FLOAT_EQ(expert::kFallbackRateErrorDps, 35.0f);
+  EXPECT_FLOAT_EQ(expert::FallbackRule{}.limit_dps, 35.0f);  // the firmware fork's limit (docs/method.md §5)
 }
 
 TEST(RateError, TheExpertsRowGivesWhatItsStateGives) {

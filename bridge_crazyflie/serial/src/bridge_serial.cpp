@@ -28,12 +28,6 @@ namespace {
 
 using namespace framework;
 
-std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
-
 int16_t clamp_i16(float v) {
   if (!std::isfinite(v)) return 0;
   return static_cast<int16_t>(std::lround(std::fmax(-32768.f, std::fmin(32767.f, v))));
@@ -138,7 +132,7 @@ class BridgeSerial : public Component {
           out_of_range_++;
           continue;
         }
-        last_frame_ns_ = now_ns();
+        last_frame_ns_ = steady_ns();
         frames_in_++;
         handle_cf_frame(f);
       }
@@ -149,7 +143,7 @@ class BridgeSerial : public Component {
 
   void handle_cf_frame(const SnnDeckCfFrame& f) {
     const std::uint64_t seq = next_seq_++;
-    const std::int64_t stamp = now_ns();
+    const std::int64_t stamp = steady_ns();
     msg::Imu imu;
     imu.seq(seq);
     imu.stamp_ns(stamp);
@@ -226,10 +220,10 @@ class BridgeSerial : public Component {
       SnnDeckReplyFrame r{};
       snn_deck_decode_reply(reply, SNN_DECK_REPLY_FRAME_LEN, &r);
       frames_in_++;
-      last_frame_ns_ = now_ns();
+      last_frame_ns_ = steady_ns();
       msg::TorqueCommand t;
       t.seq(seq);
-      t.stamp_ns(now_ns());
+      t.stamp_ns(steady_ns());
       t.roll(r.torque_x);
       t.pitch(r.torque_y);
       t.yaw(r.torque_z);
@@ -253,7 +247,7 @@ class BridgeSerial : public Component {
     set_status_value("out_of_range", static_cast<double>(out_of_range_.load()));
     set_status_value("late_replies", static_cast<double>(late_replies_.load()));
     const auto silent_ns = params().get_int("silent_timeout_ms") * 1'000'000;
-    const bool silent = last_frame_ns_.load() == 0 || now_ns() - last_frame_ns_.load() > silent_ns;
+    const bool silent = last_frame_ns_.load() == 0 || steady_ns() - last_frame_ns_.load() > silent_ns;
     if (silent != peer_silent_) {
       peer_silent_ = silent;
       if (silent && last_frame_ns_.load() != 0) warn("peer silent on " + port_.name());

@@ -33,12 +33,13 @@ struct HeldGuard {
   Held held;
 };
 
-std::int64_t now_ns() {
+}  // namespace
+
+std::int64_t wall_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
              std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
-}  // namespace
 
 std::int64_t steady_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -323,7 +324,7 @@ void Component::request_shutdown(int exit_code) {
 
 snnpilot::msg::ComponentStatus Component::status() const {
   snnpilot::msg::ComponentStatus s;
-  s.stamp_ns(now_ns());
+  s.stamp_ns(wall_ns());
   s.name(context_.name.substr(0, 64));
   s.type(context_.type.substr(0, 64));
   s.state(state());

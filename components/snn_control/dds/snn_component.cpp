@@ -19,11 +19,6 @@ namespace {
 constexpr auto kStatusFlushPeriod = 200ms;  // status values refresh (the framework publishes at 1 Hz)
 constexpr auto kSubscribePeriod = 2ms;      // how soon after activation the weights reader exists
 
-std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 }  // namespace
 
 ParamTable SnnComponent::common_parameters() {
@@ -157,7 +152,7 @@ void SnnComponent::publish_flying(std::vector<std::uint8_t> bytes, std::uint64_t
   if (!flying_ok_) return;
   msg::WeightBlob b;
   b.seq(++flying_seq_);
-  b.stamp_ns(now_ns());
+  b.stamp_ns(framework::wall_ns());
   b.model_name(name);
   b.kind(std::string(snn::to_string(kind_)));
   b.version(version);
@@ -171,7 +166,7 @@ void SnnComponent::publish_verdict(std::int64_t blob_stamp_ns, std::uint64_t ver
   if (!verdict_ok_) return;
   msg::WeightVerdict v;
   v.seq(++verdict_seq_);
-  v.stamp_ns(now_ns());
+  v.stamp_ns(framework::wall_ns());
   v.receiver(name());
   v.blob_stamp_ns(blob_stamp_ns);
   v.version(version);
@@ -342,7 +337,7 @@ void SnnComponent::check_deadline() {
   ++deadline_misses_;
   enter_stale("imu stream stopped: no sample for " + std::to_string(deadline_ms_) + " ms after seq " +
               std::to_string(last_seq_));
-  if (kind_ != snn::NetworkKind::estimator) publish_neutral(last_seq_, now_ns(), last_thrust_);
+  if (kind_ != snn::NetworkKind::estimator) publish_neutral(last_seq_, framework::wall_ns(), last_thrust_);
 }
 
 void SnnComponent::flush_status() {

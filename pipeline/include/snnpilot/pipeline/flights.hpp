@@ -62,8 +62,8 @@ struct RecordOptions {
   std::string disturbance = "paper";
   std::string out = "data";
   SimSetup sim;
-  /// Fly the shadow expert's command whenever a rate error exceeds 35 deg/s (the firmware fork's switch);
-  /// only meaningful when the flying controller is not the expert.
+  /// Fly the shadow expert's command whenever a rate error exceeds the fallback limit (the firmware fork's
+  /// switch, FallbackRule); only meaningful when the flying controller is not the expert.
   bool fallback = false;
   bool progress = true;  ///< a \r progress line on stderr (rate, ETA)
   /// The shadow expert's attitude integrals held while the SNN flies (flight::SimLoopOptions).
@@ -124,8 +124,9 @@ struct StepTestRun {
   bool crashed = false;
   std::uint64_t fallback_steps = 0;  ///< steps on the PID fallback (or that would have been, fallback off)
   std::uint64_t fallback_engagements = 0;  ///< hand-overs to the expert (expert/fallback.hpp)
-  std::uint64_t rate_error_steps = 0;      ///< steps with a roll/pitch rate error over 35 deg/s (undebounced)
-  int longest_over_steps = 0;              ///< longest stretch over 35 deg/s (the switch engages at 25 steps)
+  std::uint64_t rate_error_steps =
+      0;                       ///< steps with a roll/pitch rate error over the fallback limit (undebounced)
+  int longest_over_steps = 0;  ///< longest stretch over the limit (the switch engages at engage_steps)
   /// The same two figures under the fork's rule (shadow integrals running), on the same flight; equal to
   /// the above when the integrals are not held.
   std::uint64_t fork_engagements = 0;
@@ -142,8 +143,8 @@ struct StepTestResult {
   int crashes = 0;
   std::uint64_t fallback_steps = 0;        ///< steps the runtime-assurance switch was engaged (all runs)
   std::uint64_t fallback_engagements = 0;  ///< hand-overs to the expert (all runs)
-  std::uint64_t rate_error_steps = 0;      ///< steps over 35 deg/s, undebounced (all runs)
-  int longest_over_steps = 0;              ///< the longest stretch over 35 deg/s in any run
+  std::uint64_t rate_error_steps = 0;      ///< steps over the limit, undebounced (all runs)
+  int longest_over_steps = 0;              ///< the longest stretch over the limit in any run
   bool shadow_integrals_held = true;       ///< StepTestOptions::hold_shadow_integral
   std::uint64_t fork_engagements = 0;      ///< StepTestRun::fork_engagements, all runs
   int fork_longest_over_steps = 0;         ///< the longest under the fork's rule in any run

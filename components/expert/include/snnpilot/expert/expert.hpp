@@ -53,9 +53,6 @@ TorqueCommand expert_step_standby(const ExpertParams& p, ExpertState& s, const I
 /// The training-sample row of the last step (timestamp = seq · 2 ms; flight_id left 0).
 TrainingSample expert_sample(const ExpertState& s);
 
-/// The firmware fork's runtime-assurance limit (docs/method.md §5): above it the PID takes over.
-constexpr float kFallbackRateErrorDps = 35.0f;
-
 /// The fork's rate error, deg/s: the largest |rate setpoint − measured rate| over roll and pitch (and yaw
 /// when `include_yaw`), on the rate loop's own inputs (gyro.x, −gyro.y, gyro.z: the legacy pitch sign). The
 /// rate setpoints are the expert's attitude-loop outputs, so this is only defined beside a (shadow) expert.

@@ -25,8 +25,8 @@ struct SimLoopOptions {
   /// training targets (the DAgger collection). Implied by `fallback`.
   bool shadow_expert = false;
   /// Fly the shadow expert's command while the runtime-assurance switch is engaged (expert/fallback.hpp:
-  /// the firmware fork's 35 °/s rate-error rule, roll/pitch, debounced). With a shadow and `fallback` off
-  /// the switch still runs and counts the steps it would have flown the expert.
+  /// the firmware fork's rate-error rule, FallbackRule, roll/pitch, debounced). With a shadow and `fallback`
+  /// off the switch still runs and counts the steps it would have flown the expert.
   bool fallback = false;
   expert::FallbackRule fallback_rule;
   /// Hold the shadow expert's roll and pitch attitude-loop integrals while the flying controller flies:

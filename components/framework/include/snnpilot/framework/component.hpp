@@ -42,6 +42,8 @@ const char* to_string(LifecycleState s);
 
 /// Monotonic clock in ns (watchdogs, timing).
 std::int64_t steady_ns();
+/// Wall clock in ns since the epoch (message stamps).
+std::int64_t wall_ns();
 
 /// What a component is built from: its place in the pipeline and its validated parameters.
 struct ComponentContext {
