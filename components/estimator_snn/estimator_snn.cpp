@@ -2,5 +2,5 @@
 #include "snnpilot/snn_control/snn_component.hpp"
 
 SNNPILOT_REGISTER_SNN_COMPONENT(
-    estimator, /*reads_attitude=*/false, "estimator_snn",
+    estimator, "estimator_snn",
     "estimator SNN: imu + setpoint (thrust-0 reset) -> attitude; hot-swaps `weights`");

@@ -7,11 +7,11 @@ namespace snnpilot::snn {
 NetworkParams merge(const NetworkParams& est, const NetworkParams& ctrl) {
   if (est.kind != NetworkKind::estimator) {
     throw SnnError("merge: the first model is a " + std::string(to_string(est.kind)) +
-                   " network; pass the estimator first: `snnpilot merge EST CTRL --out FILE`");
+                   " network; pass the estimator first and the controller second");
   }
   if (ctrl.kind != NetworkKind::controller) {
     throw SnnError("merge: the second model is a " + std::string(to_string(ctrl.kind)) +
-                   " network; pass the controller second: `snnpilot merge EST CTRL --out FILE`");
+                   " network; pass the estimator first and the controller second");
   }
   est.check();
   ctrl.check();

@@ -118,7 +118,7 @@ std::size_t NetworkParams::parameter_count() const {
 void NetworkParams::check() const {
   const NetworkSpec& sp = spec();
   const std::string fix =
-      "re-create the blob with `snnpilot weights init`, `snnpilot merge` or `snnpilot prune`";
+      "re-create the blob from a network of its kind (initialised, merged or pruned by this version)";
   expect_vector(input_scale, static_cast<long>(sp.inputs.size()), "input_scale", fix);
   expect_vector(output_scale, static_cast<long>(sp.outputs.size()), "output_scale", fix);
   expect_finite(input_scale, "input_scale");

@@ -126,7 +126,7 @@ FlightSet FlightSet::load(const std::string& folder, const ColumnRecipe& recipe)
   if (!fs::is_directory(folder, ec))
     throw Error(SourceLocation{folder, 0},
                 "no such folder (a dataset has Train/, Validation/ and Test/ folders of "
-                "flight CSVs; record one with `snnpilot record --out DIR`)");
+                "flight CSVs, as a recording writes them)");
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(folder, ec))
     if (e.is_regular_file() && e.path().extension() == ".csv") files.push_back(e.path().string());

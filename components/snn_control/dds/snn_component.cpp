@@ -1,5 +1,7 @@
 #include "snnpilot/snn_control/snn_component.hpp"
 
+#include <algorithm>
+
 #include <chrono>
 #include <cstdio>
 
@@ -44,8 +46,16 @@ ParamTable SnnComponent::common_parameters() {
   };
 }
 
-SnnComponent::SnnComponent(snn::NetworkKind kind, bool reads_attitude)
-    : kind_(kind), reads_attitude_(reads_attitude) {}
+namespace {
+// A network whose inputs include the attitude estimate (the controller) subscribes to `attitude`.
+bool takes_attitude(snn::NetworkKind kind) {
+  const auto& inputs = snn::network_spec(kind).inputs;
+  return std::any_of(inputs.begin(), inputs.end(),
+                     [](const snn::ColumnSpec& c) { return c.name.rfind("stateEstimate.", 0) == 0; });
+}
+}  // namespace
+
+SnnComponent::SnnComponent(snn::NetworkKind kind) : kind_(kind), reads_attitude_(takes_attitude(kind)) {}
 
 SnnComponent::~SnnComponent() {
   stop_worker();

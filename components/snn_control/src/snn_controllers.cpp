@@ -86,8 +86,7 @@ std::shared_ptr<const snn::CompiledNetwork> load_network_file(const std::string&
   if (r.contents && r.contents->kind && *r.contents->kind != kind)
     throw Error("`" + path + "` holds the " + std::string(snn::to_string(*r.contents->kind)) +
                 " network, but the " + std::string(snn::to_string(kind)) +
-                " network is needed here; make one with `snnpilot weights init --kind " +
-                std::string(snn::to_string(kind)) + "` (or `snnpilot merge` for merged)");
+                " network is needed here; give a " + std::string(snn::to_string(kind)) + " blob");
   if (!r.ok() || !r.params)
     throw Error("`" + path + "` is not a valid parameter blob: " + r.summary() +
                 " (check it with `snnpilot weights verify " + path + "`)");

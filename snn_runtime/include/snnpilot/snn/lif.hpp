@@ -3,15 +3,18 @@
 // This header is the single definition of what a layer computes. The runtime (dense and event-driven
 // paths) and the trainer (BPTT) both use it, so that what is trained is exactly what runs.
 //
+// clang-format off
 // One step (one 2 ms tick) of neuron k of a layer, in this order:
-//   I_in = W_ff·x + W_in·u + W_rec·s_prev              (no biases; accumulated in that order, columns in
-//   index order) i    ← i·σ(a_i) + I_in v    ← v·σ(a_v)·(1 − s_prev) + i                   (hard reset
-//   through the previous spike) s    = H(v − relu(θ)),   H(x) = 1 only for x > 0
+//   I_in = W_ff·x + W_in·u + W_rec·s_prev     (no biases; accumulated in that order, columns in index order)
+//   i    ← i·σ(a_i) + I_in
+//   v    ← v·σ(a_v)·(1 − s_prev) + i         (hard reset through the previous spike)
+//   s    = H(v − relu(θ)),                   H(x) = 1 only for x > 0
 // Integrator neurons (mask `integrator` = 1): σ(a_i) = σ(a_v) = 1 and θ = 1 regardless of the raw values,
 // soft reset and a floor at zero:
 //   i    ← i + I_in
 //   v    ← max(0, v + i − θ·s_prev)
 //   s    = H(v − θ)
+// clang-format on
 // Both kinds: i and v are clamped to ±kStateLimit (a bound a working network never reaches; it keeps the
 // state finite whatever the weights, so a step never produces NaN/Inf).
 #pragma once

@@ -69,7 +69,8 @@ class SnnComponent : public framework::Component {
   bool stale() const { return stale_.load(); }
 
  protected:
-  SnnComponent(snn::NetworkKind kind, bool reads_attitude);
+  /// `kind`'s network; it subscribes to `attitude` when the network takes the attitude estimate.
+  explicit SnnComponent(snn::NetworkKind kind);
 
   void on_configure() override;
   void on_shutdown() override;
@@ -151,22 +152,22 @@ class SnnComponent : public framework::Component {
   std::atomic<double> last_validation_ms_{0};
 };
 
-/// A registrable *_snn component: the SnnComponent for `Kind` networks (reading the attitude topic or
-/// not), taking the common parameters. SNNPILOT_REGISTER_SNN_COMPONENT registers one.
-template <snn::NetworkKind Kind, bool ReadsAttitude>
+/// A registrable *_snn component: the SnnComponent for `Kind` networks, taking the common parameters.
+/// SNNPILOT_REGISTER_SNN_COMPONENT registers one.
+template <snn::NetworkKind Kind>
 class SnnComponentOf final : public SnnComponent {
  public:
-  SnnComponentOf() : SnnComponent(Kind, ReadsAttitude) {}
+  SnnComponentOf() : SnnComponent(Kind) {}
   static ParamTable parameters() { return common_parameters(); }
 };
 
 }  // namespace snnpilot::snn_control
 
-/// SNNPILOT_REGISTER_SNN_COMPONENT(controller, true, "controller_snn", "what it does"); registers the
-/// SnnComponent for snn::NetworkKind::controller networks, reading attitude, as type "controller_snn".
-/// Put it at namespace scope in the component's .cpp (as SNNPILOT_REGISTER_COMPONENT).
-#define SNNPILOT_REGISTER_SNN_COMPONENT(kind, reads_attitude, type_name, description)                   \
-  [[maybe_unused]] static const int snnpilot_registered_snn_##kind =                                    \
-      ::snnpilot::framework::detail::register_component<                                                \
-          ::snnpilot::snn_control::SnnComponentOf<::snnpilot::snn::NetworkKind::kind, reads_attitude>>( \
-          type_name, description)
+/// SNNPILOT_REGISTER_SNN_COMPONENT(controller, "controller_snn", "what it does"); registers the
+/// SnnComponent for snn::NetworkKind::controller networks as type "controller_snn". Put it at namespace
+/// scope in the component's .cpp (as SNNPILOT_REGISTER_COMPONENT).
+#define SNNPILOT_REGISTER_SNN_COMPONENT(kind, type_name, description)                             \
+  [[maybe_unused]] static const int snnpilot_registered_snn_##kind =                              \
+      ::snnpilot::framework::detail::register_component<                                          \
+          ::snnpilot::snn_control::SnnComponentOf<::snnpilot::snn::NetworkKind::kind>>(type_name, \
+                                                                                       description)

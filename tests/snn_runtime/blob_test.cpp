@@ -163,7 +163,8 @@ TEST(Blob, ShapeMismatchWithTheNetworkIsNamed) {
   EXPECT_EQ(r.problems[0].issue, BlobIssue::shape_mismatch);
   EXPECT_NE(r.summary().find("`est.l2.w_ff` is 150×100 but the network expects 150×150"), std::string::npos)
       << r.summary();
-  EXPECT_NE(r.summary().find("snnpilot merge"), std::string::npos) << r.summary();
+  EXPECT_NE(r.summary().find("re-create the blob from a network of its kind"), std::string::npos)
+      << r.summary();
 }
 
 TEST(Blob, MissingAndUnexpectedTensorsAreNamed) {
