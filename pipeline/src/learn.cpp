@@ -83,16 +83,11 @@ std::string join(const std::vector<std::string>& v, const char* sep) {
   return o;
 }
 
-}  // namespace
-
-TrainResult train_network(const TrainJob& o) {
-  if (o.recipe.empty() || o.out.empty()) throw Error("train: --recipe and --out are required");
-  const char* px = o.prefix.c_str();
-  TrainConfig cfg = load_recipe(o.recipe, o.sets);
-  const std::string ckpt = o.checkpoint.empty() ? o.out + ".ckpt" : o.checkpoint;
-  snn::NetworkParams initial;
+// The network training starts from: --init's (of the recipe's kind, keeping its own scalings, which
+// then become the recipe's), or a fresh one.
+snn::NetworkParams initial_network(const TrainJob& o, TrainConfig& cfg) {
   if (!o.init.empty()) {
-    initial = load_blob_or_explain(o.init);
+    snn::NetworkParams initial = load_blob_or_explain(o.init);
     if (initial.kind != cfg.kind)
       throw Error(SourceLocation{o.init, 0}, "holds a " + std::string(snn::to_string(initial.kind)) +
                                                  " network but the recipe (" + o.recipe + ") trains a " +
@@ -100,10 +95,70 @@ TrainResult train_network(const TrainJob& o) {
     // Its weights were learned on its own scalings: the data is scaled (and the blob written) with them.
     const std::string differ = adopt_scales_of(initial, cfg);
     if (!differ.empty())
-      std::printf("%strain: --init %s keeps its own scales: %s\n", px, o.init.c_str(), differ.c_str());
-  } else {
-    initial = initial_params(cfg);
+      std::printf("%strain: --init %s keeps its own scales: %s\n", o.prefix.c_str(), o.init.c_str(),
+                  differ.c_str());
+    return initial;
   }
+  return initial_params(cfg);
+}
+
+// One epoch's progress line: losses, the validation figures when it validated, speed and ETA.
+std::string epoch_line(const EpochRecord& r, int total_epochs, double per_epoch_s) {
+  std::string line;
+  char b[256];
+  std::snprintf(b, sizeof b, "epoch %4d/%d %s train %.5f", r.epoch, total_epochs,
+                r.integrator_phase ? "[integrators]" : "", r.train_loss);
+  line += b;
+  if (r.validated) {
+    std::snprintf(b, sizeof b, "  val %.5f%s  rmse", r.validation.loss, r.improved ? " *" : "  ");
+    line += b;
+    for (double x : r.validation.rmse) std::snprintf(b, sizeof b, " %.3g", x), line += b;
+    line += "  rho";
+    for (double x : r.validation.rho) std::snprintf(b, sizeof b, " %.3f", x), line += b;
+    std::snprintf(b, sizeof b, "  act %.1f%%", 100.0 * r.validation.spike_rate);
+    line += b;
+  }
+  std::snprintf(b, sizeof b, "  %.1fk sample-steps/s  %s  ETA %s", r.sample_steps_per_s / 1e3,
+                duration(r.elapsed_s).c_str(), duration(per_epoch_s * (total_epochs - r.epoch)).c_str());
+  line += b;
+  return line;
+}
+
+// The --json summary of a finished training.
+void write_train_json(const TrainJob& o, const Training& run, const TrainResult& res, const EpochRecord* best,
+                      double sample_steps_per_s) {
+  const auto& outputs = res.config.columns.outputs;
+  flight::JsonObject j;
+  j.set("command", "train")
+      .set("network", std::string(snn::to_string(res.config.kind)))
+      .set("recipe", o.recipe);
+  j.set("data", join(o.data, ","))
+      .set("out", o.out)
+      .set("epochs", run.epoch())
+      .set("best_epoch", run.best_epoch());
+  j.set("best_val_loss", run.best_loss()).set("train_time_s", res.train_time_s);
+  j.set("sample_steps_per_s", sample_steps_per_s).set("threads", res.config.threads);
+  j.set("train_sequences", static_cast<long long>(run.train_sequences()));
+  j.set("validation_sequences", static_cast<long long>(run.validation_sequences()));
+  if (best) {
+    flight::JsonObject rm, rh;
+    for (std::size_t k = 0; k < outputs.size(); ++k) {
+      rm.set(outputs[k], best->validation.rmse[k]);
+      rh.set(outputs[k], best->validation.rho[k]);
+    }
+    j.set("val_rmse", rm).set("val_pearson", rh).set("val_spike_rate", best->validation.spike_rate);
+  }
+  j.write(o.json);
+}
+
+}  // namespace
+
+TrainResult train_network(const TrainJob& o) {
+  if (o.recipe.empty() || o.out.empty()) throw Error("train: --recipe and --out are required");
+  const char* px = o.prefix.c_str();
+  TrainConfig cfg = load_recipe(o.recipe, o.sets);
+  const std::string ckpt = o.checkpoint.empty() ? o.out + ".ckpt" : o.checkpoint;
+  snn::NetworkParams initial = initial_network(o, cfg);
   FlightSet train = load_union(o.data, cfg.train_folder, cfg.columns);
   FlightSet val = load_union(o.data, cfg.validation_folder, cfg.columns);
   const std::size_t train_samples = train.samples(), val_samples = val.samples();
@@ -149,24 +204,7 @@ TrainResult train_network(const TrainJob& o) {
     if (r.epoch % cfg.checkpoint_every == 0 || run.done()) run.save_checkpoint(ckpt);
     if (!o.quiet) {
       const double per_epoch = (r.elapsed_s - start_elapsed) / double(r.epoch - start_epoch);
-      std::string line = o.prefix;
-      char b[256];
-      std::snprintf(b, sizeof b, "epoch %4d/%d %s train %.5f", r.epoch, run.total_epochs(),
-                    r.integrator_phase ? "[integrators]" : "", r.train_loss);
-      line += b;
-      if (r.validated) {
-        std::snprintf(b, sizeof b, "  val %.5f%s  rmse", r.validation.loss, r.improved ? " *" : "  ");
-        line += b;
-        for (double x : r.validation.rmse) std::snprintf(b, sizeof b, " %.3g", x), line += b;
-        line += "  rho";
-        for (double x : r.validation.rho) std::snprintf(b, sizeof b, " %.3f", x), line += b;
-        std::snprintf(b, sizeof b, "  act %.1f%%", 100.0 * r.validation.spike_rate);
-        line += b;
-      }
-      std::snprintf(b, sizeof b, "  %.1fk sample-steps/s  %s  ETA %s", r.sample_steps_per_s / 1e3,
-                    duration(r.elapsed_s).c_str(),
-                    duration(per_epoch * (run.total_epochs() - r.epoch)).c_str());
-      line += b;
+      const std::string line = o.prefix + epoch_line(r, run.total_epochs(), per_epoch);
       std::puts(line.c_str());
       std::fflush(stdout);
     }
@@ -202,27 +240,7 @@ TrainResult train_network(const TrainJob& o) {
   res.history = run.history();
   res.best_epoch = run.best_epoch();
   res.best_loss = run.best_loss();
-  if (!o.json.empty()) {
-    flight::JsonObject j;
-    j.set("command", "train").set("network", std::string(snn::to_string(cfg.kind))).set("recipe", o.recipe);
-    j.set("data", join(o.data, ","))
-        .set("out", o.out)
-        .set("epochs", run.epoch())
-        .set("best_epoch", run.best_epoch());
-    j.set("best_val_loss", run.best_loss()).set("train_time_s", res.train_time_s);
-    j.set("sample_steps_per_s", sps_n ? sps_sum / sps_n : 0.0).set("threads", cfg.threads);
-    j.set("train_sequences", static_cast<long long>(run.train_sequences()));
-    j.set("validation_sequences", static_cast<long long>(run.validation_sequences()));
-    if (best) {
-      flight::JsonObject rm, rh;
-      for (std::size_t k = 0; k < outputs.size(); ++k) {
-        rm.set(outputs[k], best->validation.rmse[k]);
-        rh.set(outputs[k], best->validation.rho[k]);
-      }
-      j.set("val_rmse", rm).set("val_pearson", rh).set("val_spike_rate", best->validation.spike_rate);
-    }
-    j.write(o.json);
-  }
+  if (!o.json.empty()) write_train_json(o, run, res, best, sps_n ? sps_sum / sps_n : 0.0);
   return res;
 }
 
