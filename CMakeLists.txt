@@ -34,11 +34,13 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(CTest)
 include(SnnpilotHelpers)
+include(SnnpilotLayers)
 
 # Where tests and apps find repo files (configs, pipelines, recipes).
 set(SNNPILOT_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
-# Modules, lowest layer first. Arrows point one way (docs/architecture.md): snn_runtime knows nothing of DDS.
+# Modules. The layers their libraries form, and the check that no library links a higher one, are in
+# cmake/SnnpilotLayers.cmake.
 set(SNNPILOT_MODULES
   common
   idl
@@ -57,3 +59,4 @@ foreach(module IN LISTS SNNPILOT_MODULES)
     add_subdirectory(${module})
   endif()
 endforeach()
+snnpilot_check_layers()
