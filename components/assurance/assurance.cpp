@@ -14,6 +14,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "snnpilot/expert/expert.hpp"
 #include "snnpilot/expert/fallback.hpp"
 #include "snnpilot/framework/registry.hpp"
@@ -190,16 +192,13 @@ class Assurance : public Component {
     ++unlogged_switches_;
     if (now - last_log_ < kLogPeriod) return;
     last_log_ = now;
-    char line[200];
-    if (to_expert)
-      std::snprintf(line, sizeof line,
-                    "rate error %.1f deg/s > %.0f at seq %llu: the shadow expert flies (%llu switches since "
-                    "the last line)",
-                    last_rate_error_, rule_.limit_dps, static_cast<unsigned long long>(seq),
-                    static_cast<unsigned long long>(unlogged_switches_));
-    else
-      std::snprintf(line, sizeof line, "rate error %.1f deg/s at seq %llu: the SNN flies again",
-                    last_rate_error_, static_cast<unsigned long long>(seq));
+    const std::string line =
+        to_expert
+            ? fmt::format(
+                  "rate error {:.1f} deg/s > {:.0f} at seq {}: the shadow expert flies ({} switches since "
+                  "the last line)",
+                  last_rate_error_, rule_.limit_dps, seq, unlogged_switches_)
+            : fmt::format("rate error {:.1f} deg/s at seq {}: the SNN flies again", last_rate_error_, seq);
     unlogged_switches_ = 0;
     warn(line);
     flush_status();

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/deploy/teensy.hpp"
 
@@ -76,15 +78,11 @@ bool field(const std::string& line, const std::string& key, double& v) {
 }
 
 std::string kb(std::uint64_t bytes) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.1f KB", static_cast<double>(bytes) / 1024.0);
-  return b;
+  return fmt::format("{:.1f} KB", static_cast<double>(bytes) / 1024.0);
 }
 
 std::string pct(double part, double whole) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.1f %%", 100.0 * part / whole);
-  return b;
+  return fmt::format("{:.1f} %", 100.0 * part / whole);
 }
 
 }  // namespace
@@ -205,33 +203,22 @@ std::string Report::table() const {
   o << "| dense float step (bench only) .text + .rodata | " << kb(dense.text + dense.rodata) << " | |\n";
   o << "| synaptic additions per step, dense | " << dense_ops << " | |\n";
   if (qemu.ran) {
-    char b[512];
-    std::snprintf(b, sizeof b, "| synaptic additions per step, event-driven (mean, %d steps) | %.0f | |\n",
-                  qemu.steps, qemu.event_ops);
-    o << b;
-    std::snprintf(b, sizeof b,
-                  "| activity (mean fraction of neurons spiking per step, on the ARM) | %.1f %% | |\n",
-                  100.0 * qemu.activity);
-    o << b;
-    std::snprintf(b, sizeof b,
-                  "| instructions per step, event-driven (mean / max) | %.0f / %.0f | %s of the 1.2 M-cycle "
-                  "500 Hz budget |\n",
-                  qemu.event_mean, qemu.event_max, pct(qemu.event_mean, kStepBudgetCycles).c_str());
-    o << b;
-    std::snprintf(b, sizeof b, "| instructions per step, dense float (mean / max) | %.0f / %.0f | %s |\n",
-                  qemu.dense_mean, qemu.dense_max, pct(qemu.dense_mean, kStepBudgetCycles).c_str());
-    o << b;
-    std::snprintf(b, sizeof b, "| dense / event-driven | %.1f× | |\n", qemu.dense_mean / qemu.event_mean);
-    o << b;
-    std::snprintf(b, sizeof b, "| steps where dense and event outputs differ (ARM) | %llu | |\n",
-                  static_cast<unsigned long long>(qemu.mismatches));
-    o << b;
-    std::snprintf(
-        b, sizeof b,
-        "counted in qemu-system-arm -M mps2-an500 -icount shift=0,sleep=off: SysTick on the processor "
-        "clock, %.2f instructions per tick (calibrated with a 2,000,000-instruction loop)\n",
+    o << fmt::format("| synaptic additions per step, event-driven (mean, {} steps) | {:.0f} | |\n",
+                     qemu.steps, qemu.event_ops);
+    o << fmt::format("| activity (mean fraction of neurons spiking per step, on the ARM) | {:.1f} % | |\n",
+                     100.0 * qemu.activity);
+    o << fmt::format(
+        "| instructions per step, event-driven (mean / max) | {:.0f} / {:.0f} | {} of the 1.2 M-cycle 500 Hz "
+        "budget |\n",
+        qemu.event_mean, qemu.event_max, pct(qemu.event_mean, kStepBudgetCycles));
+    o << fmt::format("| instructions per step, dense float (mean / max) | {:.0f} / {:.0f} | {} |\n",
+                     qemu.dense_mean, qemu.dense_max, pct(qemu.dense_mean, kStepBudgetCycles));
+    o << fmt::format("| dense / event-driven | {:.1f}× | |\n", qemu.dense_mean / qemu.event_mean);
+    o << fmt::format("| steps where dense and event outputs differ (ARM) | {} | |\n", qemu.mismatches);
+    o << fmt::format(
+        "counted in qemu-system-arm -M mps2-an500 -icount shift=0,sleep=off: SysTick on the processor clock, "
+        "{:.2f} instructions per tick (calibrated with a 2,000,000-instruction loop)\n",
         qemu.instructions_per_tick);
-    o << b;
   }
   return o.str();
 }

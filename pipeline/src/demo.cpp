@@ -456,11 +456,11 @@ class Demo {
     o << "\n";
     for (std::size_t k = 0; k < scores.size(); ++k) {
       o << "| " << k << (int(k) == best ? " (chosen)" : "") << " | " << scores[k].crashes << " | "
-        << scores[k].excess_engagements << " | " << fmt("%.3f", scores[k].mean_ratio) << " |";
+        << scores[k].excess_engagements << " | " << cell("%.3f", scores[k].mean_ratio) << " |";
       for (const auto& r : rows[k])
         if (r.controller != "PID")
-          o << " " << fmt("%.3f", r.ratio_to_pid) << " / " << r.engagements << " / "
-            << fmt("%.2f", r.plateau_max_abs_deg) << " |";
+          o << " " << cell("%.3f", r.ratio_to_pid) << " / " << r.engagements << " / "
+            << cell("%.2f", r.plateau_max_abs_deg) << " |";
       o << "\n";
     }
     o << "\n(per condition: ratio to the PID / fallback engagements / largest plateau [deg])\n";

@@ -61,7 +61,7 @@ void write_steptest_figures(const std::vector<Eval>& evals, const Paths& p) {
     s.push_back({"setpoint", runs[0].roll.t_s, runs[0].roll.setpoint_deg, "#555555", 1.5, 1.0, true});
     const std::string title = std::string(1, letters[k]) + ") " + evals[k].label + ": roll step response, " +
                               std::to_string(runs.size()) + " runs (RMSE " +
-                              fmt("%.2f", evals[k].step.metrics.est_roll.rmse_deg) + " deg)";
+                              cell("%.2f", evals[k].step.metrics.est_roll.rmse_deg) + " deg)";
     panels.push_back(flight::svg_line_plot(s, time_panel(title, "roll [deg]", -18, 18)));
     write_text((p.report / ("steptest_" + std::to_string(k) + ".svg")).string(), panels.back());
   }
@@ -131,7 +131,7 @@ std::string write_delay_analysis(const Paths& p, int max_shift) {
     jv.set("mean_r_unaveraged", d_raw.mean).set("best_shift_unaveraged", d_raw.best_shift);
     j.set(v.key, jv);
     txt << v.label << ": best shift " << d.best_shift << " steps (" << 2 * d.best_shift << " ms), r";
-    for (double r : d.mean) txt << " " << fmt("%.3f", r);
+    for (double r : d.mean) txt << " " << cell("%.3f", r);
     txt << "\n";
     if (v.key == "baseline") {
       base_out = moving_mean(out, kDelayAverageSteps);

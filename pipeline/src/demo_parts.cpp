@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include <fmt/printf.h>
+
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/file.hpp"
 
@@ -40,11 +42,8 @@ void require(const std::string& file, const std::string& stage) {
                 "` stage (run `snnpilot demo --from " + stage + "` or without --from)");
 }
 
-std::string fmt(const char* f, double v) {
-  char b[64];
-  if (!std::isfinite(v)) return "n/a";
-  std::snprintf(b, sizeof b, f, v);
-  return b;
+std::string cell(const char* printf_format, double v) {
+  return std::isfinite(v) ? fmt::sprintf(printf_format, v) : "n/a";
 }
 
 bool held(const StepTestRun& r) {

@@ -70,7 +70,7 @@ std::int64_t dense_ops(const snn::NetworkParams& p);
 /// Throws naming the stage that writes `file` when it is missing.
 void require(const std::string& file, const std::string& stage);
 /// printf of one number; "n/a" when it is not finite.
-std::string fmt(const char* f, double v);
+std::string cell(const char* printf_format, double v);
 /// The position test's pass rule: no crash, |x_end| < 0.25 m, |x − x_sp| < 1.5 m.
 bool held(const StepTestRun& r);
 void write_text(const std::string& path, const std::string& text);

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "demo_parts.hpp"
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/table.hpp"
@@ -55,7 +57,6 @@ std::string write_table(const flight::Json& json, const DemoConfig& c, const Pat
   res.targets_met = f.crashes == 0 && f.engagements == 0 && ratio <= 1.15 && held == pos_runs;
 
   std::ostringstream t, md, html;
-  char b[512];
   t << "Table I — roll step test (0 / +10 / -10 / 0 deg), " << c.runs
     << " runs each, ours beside the paper's (real drone).\n"
     << "RMSE and avg SD on the estimated roll (the expert's complementary filter, as on the paper's "
@@ -88,30 +89,29 @@ std::string write_table(const flight::Json& json, const DemoConfig& c, const Pat
                {"additions/step (event)", 8, "adds/st", "additions/step"},
                {"additions/step (dense)", 0, "", "dense additions/step"}});
   for (const auto& r : rows)
-    table.add_row({r.label, fmt("%.2f", r.rmse), fmt("%.2f", r.p_rmse), fmt("%.3f", r.rmse / pid),
-                   fmt("%.2f", r.sd), fmt("%.2f", r.p_sd), fmt("%.0f", r.rt), fmt("%.0f", r.t50),
-                   fmt("%.0f", r.p_rt), fmt("%.2f", r.rmse_true), fmt("%.0f", r.crashes),
-                   fmt("%.0f", r.engagements), fmt("%.0f", r.longest), fmt("%.0f", r.fork),
-                   fmt("%.1f", 100 * r.act), fmt("%.0f", r.adds), fmt("%.0f", r.dense)});
+    table.add_row({r.label, cell("%.2f", r.rmse), cell("%.2f", r.p_rmse), cell("%.3f", r.rmse / pid),
+                   cell("%.2f", r.sd), cell("%.2f", r.p_sd), cell("%.0f", r.rt), cell("%.0f", r.t50),
+                   cell("%.0f", r.p_rt), cell("%.2f", r.rmse_true), cell("%.0f", r.crashes),
+                   cell("%.0f", r.engagements), cell("%.0f", r.longest), cell("%.0f", r.fork),
+                   cell("%.1f", 100 * r.act), cell("%.0f", r.adds), cell("%.0f", r.dense)});
   t << table.text();
   md << table.markdown();
   html << table.html();
-  std::snprintf(
-      b, sizeof b,
-      "final SNN / PID RMSE: %.3f (paper 3.03 / 2.67 = 1.13; target <= 1.15, aim 1.05); crashes %0.f "
-      "of %d runs; PID fallback would engage %.0f times (integrals %s; %.0f with them running); position "
-      "step held in %.0f/%.0f runs -> targets %s\n",
+  const std::string verdict = fmt::format(
+      "final SNN / PID RMSE: {:.3f} (paper 3.03 / 2.67 = 1.13; target <= 1.15, aim 1.05); crashes {:.0f} of "
+      "{} "
+      "runs; PID fallback would engage {:.0f} times (integrals {}; {:.0f} with them running); position step "
+      "held in {:.0f}/{:.0f} runs -> targets {}\n",
       ratio, f.crashes, c.runs, f.engagements, held_rule ? "held" : "running", f.fork, held, pos_runs,
       res.targets_met ? "MET" : "NOT MET");
-  t << b;
-  md << "\n" << b;
-  html << "<p>" << b << "</p>\n";
-  std::snprintf(
-      b, sizeof b,
-      "paper: 42,500 additions per step dense, about 7,500 at 15-20 %% activity (150-150-130 trained, "
-      "150-100-80 deployed)\n");
-  t << b;
-  md << "\n" << b;
+  t << verdict;
+  md << "\n" << verdict;
+  html << "<p>" << verdict << "</p>\n";
+  const char* const paper_cost =
+      "paper: 42,500 additions per step dense, about 7,500 at 15-20 % activity (150-150-130 trained, "
+      "150-100-80 deployed)\n";
+  t << paper_cost;
+  md << "\n" << paper_cost;
   res.table = t.str();
   std::printf("\n%s", res.table.c_str());
   write_text((p.report / "table.txt").string(), res.table);
@@ -221,7 +221,7 @@ void write_index(const DemoConfig& c, const Paths& p, DemoResult& res, const std
          "LIF "
          "(every parameter trained), from the same start (<a href=\"integrator_task.csv\">CSV</a>).</p>\n";
   h << "<h2>Stage wall times</h2><pre>";
-  for (const auto& s : res.stages) h << s.stage << ": " << fmt("%.1f", s.wall_s) << " s\n";
+  for (const auto& s : res.stages) h << s.stage << ": " << cell("%.1f", s.wall_s) << " s\n";
   h << "report: (this stage)</pre>\n</body></html>\n";
   res.report_index = (p.report / "index.html").string();
   write_text(res.report_index, h.str());

@@ -12,6 +12,8 @@
 #include <random>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/file.hpp"
 #include "snnpilot/flight/svg_plot.hpp"
@@ -27,9 +29,7 @@ namespace {
 
 void require(bool ok, const std::string& option, const std::string& range, double value) {
   if (ok) return;
-  char b[64];
-  std::snprintf(b, sizeof b, "%g", value);
-  throw Error(option + " is " + b + "; it must be " + range);
+  throw Error(fmt::format("{} is {:g}; it must be {}", option, value, range));
 }
 
 // Copies sequences `idx` of a data set (layout t·count + b) into a batch (layout t·B + j).
@@ -98,33 +98,24 @@ Stats stats_of(const std::vector<double>& v) {
 
 std::string format_table(const IntegratorTaskResult& r) {
   const IntegratorTaskOptions& o = r.options;
-  std::string t;
-  char b[512];
-  std::snprintf(b, sizeof b,
-                "integrator task: %d channels, %d steps, %d neurons; %d epochs x %d batches x %d sequences "
-                "(RAdam, lr %g); %d seeds; validation %d sequences, target variance %.4g\n",
-                o.channels, o.steps, o.neurons, o.epochs, o.batches_per_epoch, o.batch, o.lr, o.seeds,
-                o.validation_sequences, r.target_variance);
-  t += b;
-  std::snprintf(b, sizeof b,
-                "validation MSE: final and best epoch, mean [min-max] over seeds; reach: first epoch "
-                "with MSE <= %.4g (R^2 >= %.2f), mean [min-max]\n",
-                r.reach_level, 1.0 - o.reach_fraction);
-  t += b;
-  std::snprintf(b, sizeof b, "%-7s %-9s %-28s %-28s %s\n", "variant", "initial", "final", "best", "reach");
-  t += b;
+  std::string t = fmt::format(
+      "integrator task: {} channels, {} steps, {} neurons; {} epochs x {} batches x {} sequences (RAdam, lr "
+      "{:g}); {} seeds; validation {} sequences, target variance {:.4g}\n",
+      o.channels, o.steps, o.neurons, o.epochs, o.batches_per_epoch, o.batch, o.lr, o.seeds,
+      o.validation_sequences, r.target_variance);
+  t += fmt::format(
+      "validation MSE: final and best epoch, mean [min-max] over seeds; reach: first epoch with MSE <= "
+      "{:.4g} "
+      "(R^2 >= {:.2f}), mean [min-max]\n",
+      r.reach_level, 1.0 - o.reach_fraction);
+  t += fmt::format("{:<7} {:<9} {:<28} {:<28} {}\n", "variant", "initial", "final", "best", "reach");
   for (const auto& s : r.summary) {
-    char fin[64], best[64], reach[96];
-    std::snprintf(fin, sizeof fin, "%.4g [%.4g-%.4g]", s.final_mean, s.final_min, s.final_max);
-    std::snprintf(best, sizeof best, "%.4g [%.4g-%.4g]", s.best_mean, s.best_min, s.best_max);
-    if (s.reached == 0)
-      std::snprintf(reach, sizeof reach, "never (0/%d seeds)", o.seeds);
-    else
-      std::snprintf(reach, sizeof reach, "%.1f [%d-%d] (%d/%d seeds)", s.reach_mean, s.reach_min, s.reach_max,
-                    s.reached, o.seeds);
-    std::snprintf(b, sizeof b, "%-7s %-9.4g %-28s %-28s %s\n", s.variant.c_str(), s.initial_mean, fin, best,
-                  reach);
-    t += b;
+    const std::string fin = fmt::format("{:.4g} [{:.4g}-{:.4g}]", s.final_mean, s.final_min, s.final_max);
+    const std::string best = fmt::format("{:.4g} [{:.4g}-{:.4g}]", s.best_mean, s.best_min, s.best_max);
+    const std::string reach = s.reached == 0 ? fmt::format("never (0/{} seeds)", o.seeds)
+                                             : fmt::format("{:.1f} [{}-{}] ({}/{} seeds)", s.reach_mean,
+                                                           s.reach_min, s.reach_max, s.reached, o.seeds);
+    t += fmt::format("{:<7} {:<9.4g} {:<28} {:<28} {}\n", s.variant, s.initial_mean, fin, best, reach);
   }
   return t;
 }
@@ -132,12 +123,10 @@ std::string format_table(const IntegratorTaskResult& r) {
 void write_csv(const std::string& path, const IntegratorTaskResult& r) {
   std::ostringstream f;
   f << "epoch,variant,seed,val_mse\n";
-  char b[64];
   for (int e = 0; e <= r.options.epochs; ++e)
     for (const auto& run : r.runs) {
       const double v = e == 0 ? run.initial_mse : run.val_mse[static_cast<std::size_t>(e - 1)];
-      std::snprintf(b, sizeof b, "%.9g", v);
-      f << e << "," << run.variant << "," << run.seed << "," << b << "\n";
+      f << e << "," << run.variant << "," << run.seed << "," << fmt::format("{:.9g}", v) << "\n";
     }
   files::write_file_atomically(path, f.str());
 }
@@ -184,11 +173,9 @@ void write_svg(const std::string& path, const IntegratorTaskResult& r) {
   reach.y = {r.reach_level, r.reach_level};
   series.push_back(std::move(reach));
   flight::PlotOptions po;
-  char title[256];
-  std::snprintf(title, sizeof title,
-                "Integration task: %d neurons, %d channels, %d-step sequences, %d seeds (thin: each seed)",
-                r.options.neurons, r.options.channels, r.options.steps, r.options.seeds);
-  po.title = title;
+  po.title =
+      fmt::format("Integration task: {} neurons, {} channels, {}-step sequences, {} seeds (thin: each seed)",
+                  r.options.neurons, r.options.channels, r.options.steps, r.options.seeds);
   po.x_label = "epoch";
   po.y_label = "validation MSE";
   po.log_y = true;

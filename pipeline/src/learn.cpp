@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/flight/json.hpp"
 #include "snnpilot/flight/svg_plot.hpp"
@@ -28,14 +30,10 @@ std::string stem_of(const std::string& out) {
 }
 
 std::string duration(double s) {
-  char b[32];
   if (!std::isfinite(s) || s < 0) return "?";
   const long t = std::lround(s);
-  if (t >= 3600)
-    std::snprintf(b, sizeof b, "%ldh%02ldm", t / 3600, (t / 60) % 60);
-  else
-    std::snprintf(b, sizeof b, "%ldm%02lds", t / 60, t % 60);
-  return b;
+  return t >= 3600 ? fmt::format("{}h{:02}m", t / 3600, (t / 60) % 60)
+                   : fmt::format("{}m{:02}s", t / 60, t % 60);
 }
 
 void save_blob_atomically(const std::string& path, const snn::NetworkParams& p) {
@@ -104,23 +102,17 @@ snn::NetworkParams initial_network(const TrainJob& o, TrainConfig& cfg) {
 
 // One epoch's progress line: losses, the validation figures when it validated, speed and ETA.
 std::string epoch_line(const EpochRecord& r, int total_epochs, double per_epoch_s) {
-  std::string line;
-  char b[256];
-  std::snprintf(b, sizeof b, "epoch %4d/%d %s train %.5f", r.epoch, total_epochs,
-                r.integrator_phase ? "[integrators]" : "", r.train_loss);
-  line += b;
+  std::string line = fmt::format("epoch {:4}/{} {} train {:.5f}", r.epoch, total_epochs,
+                                 r.integrator_phase ? "[integrators]" : "", r.train_loss);
   if (r.validated) {
-    std::snprintf(b, sizeof b, "  val %.5f%s  rmse", r.validation.loss, r.improved ? " *" : "  ");
-    line += b;
-    for (double x : r.validation.rmse) std::snprintf(b, sizeof b, " %.3g", x), line += b;
+    line += fmt::format("  val {:.5f}{}  rmse", r.validation.loss, r.improved ? " *" : "  ");
+    for (double x : r.validation.rmse) line += fmt::format(" {:.3g}", x);
     line += "  rho";
-    for (double x : r.validation.rho) std::snprintf(b, sizeof b, " %.3f", x), line += b;
-    std::snprintf(b, sizeof b, "  act %.1f%%", 100.0 * r.validation.spike_rate);
-    line += b;
+    for (double x : r.validation.rho) line += fmt::format(" {:.3f}", x);
+    line += fmt::format("  act {:.1f}%", 100.0 * r.validation.spike_rate);
   }
-  std::snprintf(b, sizeof b, "  %.1fk sample-steps/s  %s  ETA %s", r.sample_steps_per_s / 1e3,
-                duration(r.elapsed_s).c_str(), duration(per_epoch_s * (total_epochs - r.epoch)).c_str());
-  line += b;
+  line += fmt::format("  {:.1f}k sample-steps/s  {}  ETA {}", r.sample_steps_per_s / 1e3,
+                      duration(r.elapsed_s), duration(per_epoch_s * (total_epochs - r.epoch)));
   return line;
 }
 

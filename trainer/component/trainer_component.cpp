@@ -16,6 +16,8 @@
 #include <memory>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/TrainingSample.h"
 #include "snnpilot/msg/WeightBlob.h"
@@ -297,14 +299,12 @@ class TrainerComponent : public framework::Component {
     const bool better = std::isfinite(v.candidate) && v.candidate < v.flying;
     const bool safe = a.crashes <= b.crashes && a.fallback_engagements <= b.fallback_engagements;
     v.accepted = better && safe;
-    char line[256];
-    std::snprintf(line, sizeof line,
-                  "step test (%d seeded runs from %llu): RMSE %.3f deg against the flying network's %.3f, "
-                  "crashes %d / %d, fallback engagements %llu / %llu",
-                  check_runs_, static_cast<unsigned long long>(check_seed_), v.candidate, v.flying, a.crashes,
-                  b.crashes, static_cast<unsigned long long>(a.fallback_engagements),
-                  static_cast<unsigned long long>(b.fallback_engagements));
-    v.reason = line;
+    v.reason = fmt::format(
+        "step test ({} seeded runs from {}): RMSE {:.3f} deg against the flying network's {:.3f}, crashes {} "
+        "/ {}, "
+        "fallback engagements {} / {}",
+        check_runs_, check_seed_, v.candidate, v.flying, a.crashes, b.crashes, a.fallback_engagements,
+        b.fallback_engagements);
     if (!better) v.reason += ": not better";
     if (!safe) v.reason += ": more crashes or fallback engagements";
     return v;

@@ -11,6 +11,8 @@
 #include <limits>
 #include <regex>
 
+#include <fmt/format.h>
+
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/file.hpp"
 #include "snnpilot/recorder/csv.hpp"
@@ -328,12 +330,10 @@ void OnlineTrainer::round() {
     if (r.validated && !r.integrator_phase && r.validation.loss < best) best = r.validation.loss;
   }
   ev.validation_loss = best;
-  char line[256];
   if (!(best < ev.base_validation_loss)) {
-    std::snprintf(line, sizeof line,
-                  "validation loss %.6g is not below %.6g, the starting network's (v%llu), on the same data",
-                  best, ev.base_validation_loss, static_cast<unsigned long long>(ev.base_version));
-    ev.reason = line;
+    ev.reason = fmt::format(
+        "validation loss {:.6g} is not below {:.6g}, the starting network's (v{}), on the same data", best,
+        ev.base_validation_loss, ev.base_version);
     if (on_round_) on_round_(ev);
     return;
   }
@@ -347,9 +347,8 @@ void OnlineTrainer::round() {
     }
   }
   candidate.version = std::max(base.version, version_.load()) + 1;
-  std::snprintf(line, sizeof line, "validation loss %.6g below %.6g, the starting network's (v%llu)", best,
-                ev.base_validation_loss, static_cast<unsigned long long>(ev.base_version));
-  ev.reason = line;
+  ev.reason = fmt::format("validation loss {:.6g} below {:.6g}, the starting network's (v{})", best,
+                          ev.base_validation_loss, ev.base_version);
   if (ev.closed_loop) ev.reason += "; " + ev.closed_loop->reason;
   ev.accepted = true;
   ev.blob = snn::write_blob(candidate);

@@ -10,6 +10,8 @@
 #include <limits>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/file.hpp"
 #include "snnpilot/snn/blob.hpp"
@@ -79,10 +81,8 @@ std::string adopt_scales_of(const snn::NetworkParams& p, TrainConfig& cfg) {
     for (int k = 0; k < have.size(); ++k) {
       const auto i = static_cast<std::size_t>(k);
       if (i < recipe.size() && recipe[i] != have[k]) {
-        char one[160];
-        std::snprintf(one, sizeof one, "%s%s %g (recipe %g)", note.empty() ? "" : ", ",
-                      i < names.size() ? names[i].c_str() : "?", have[k], recipe[i]);
-        note += one;
+        note += fmt::format("{}{} {:g} (recipe {:g})", note.empty() ? "" : ", ",
+                            i < names.size() ? names[i] : "?", have[k], recipe[i]);
       }
     }
     recipe.assign(have.data(), have.data() + have.size());
