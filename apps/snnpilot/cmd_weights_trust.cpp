@@ -105,11 +105,13 @@ void run_push(const PushOptions& o) {
     throw Error("cannot create a writer on " + name +
                 " (with DDS Security: may this participant publish it?)");
 
-  // The receivers' answers (msg::WeightVerdict), read from before the write so none is missed.
+  // The receivers' answers (msg::WeightVerdict), read from before the write. Status QoS (TRANSIENT_LOCAL,
+  // keep-last 1): a receiver whose verdict writer matches this reader only after it answered still
+  // delivers its last verdict, the one for this blob.
   const std::string verdict_name = framework::dds_topic_name(o.vehicle, o.topic + "_verdict");
   auto* verdict_topic = participant.topic<msg::WeightVerdictPubSubType>(verdict_name);
   auto* reader = participant.subscriber()->create_datareader(
-      verdict_topic, participant.reader_qos(framework::QosProfile::Command));
+      verdict_topic, participant.reader_qos(framework::QosProfile::Status));
   if (!reader) throw Error("cannot create a reader on " + verdict_name);
 
   // Wait for subscribers so the one-shot write is not only for late joiners, and for their verdict

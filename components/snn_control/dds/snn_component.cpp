@@ -122,7 +122,7 @@ void SnnComponent::on_configure() {
     report_error(std::string("the flown blob is not published on `weights_flying`: ") + e.what());
   }
   try {
-    verdict_pub_ = create_publisher<msg::WeightVerdict>("weights_verdict", QosProfile::Command);
+    verdict_pub_ = create_publisher<msg::WeightVerdict>("weights_verdict", QosProfile::Status);
     verdict_ok_ = true;
   } catch (const std::exception& e) {
     report_error(std::string("no verdicts on `weights_verdict` (a push cannot learn what became of it): ") +
