@@ -8,9 +8,10 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "cli.hpp"
 #include "snnpilot/commander/commander.hpp"
@@ -249,11 +250,6 @@ void run_steptest(const StepTestOptions& o) {
       "steptest: controller %s, %d runs (seeds %llu..%llu), roll 0 / +10 / -10 / 0 deg, %.2f s wall\n",
       std::string(controller->name()).c_str(), o.runs, static_cast<unsigned long long>(first_seed),
       static_cast<unsigned long long>(first_seed + o.runs - 1), wall);
-  auto num = [](const char* format, double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, format, v);
-    return std::string(b);
-  };
   Table table({{"roll", -16},
                {"RMSE[deg]", 10},
                {"avg SD", 10},
@@ -261,9 +257,9 @@ void run_steptest(const StepTestOptions& o) {
                {"t50 [ms]", 12},
                {"overshoot[%]", 12}});
   for (const auto& [name, s] : {std::pair{"estimated", m.est_roll}, std::pair{"true", m.true_roll}})
-    table.add_row({name, num("%.2f", s.rmse_deg), num("%.2f", s.avg_sd_deg),
-                   num("%.0f", 1000 * s.rise_time_s), num("%.0f", 1000 * s.time_to_half_s),
-                   num("%.1f", s.overshoot_pct)});
+    table.add_row({name, fmt::format("{:.2f}", s.rmse_deg), fmt::format("{:.2f}", s.avg_sd_deg),
+                   fmt::format("{:.0f}", 1000 * s.rise_time_s),
+                   fmt::format("{:.0f}", 1000 * s.time_to_half_s), fmt::format("{:.1f}", s.overshoot_pct)});
   std::printf("%s", table.text("  ").c_str());
   std::printf("  paper, PID on the real drone (estimated roll): RMSE 2.67, avg SD 0.23, rise 125 ms\n");
   std::printf(
@@ -496,10 +492,10 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
     add_flight_options(c, o->f, "off");
     o->f.controller = "snn";
     add_dataset_options(c, *o);
-    std::ostringstream fallback_help;
-    fallback_help << "fly the PID while a rate error exceeds " << expert::FallbackRule{}.limit_dps
-                  << " deg/s, as the firmware fork (default on)";
-    c->add_flag("--fallback,!--no-fallback", o->fallback, fallback_help.str());
+    c->add_flag(
+        "--fallback,!--no-fallback", o->fallback,
+        fmt::format("fly the PID while a rate error exceeds {} deg/s, as the firmware fork (default on)",
+                    expert::FallbackRule{}.limit_dps));
     c->add_option(
         "--commander-set", o->commander_sets,
         "override a commander parameter, e.g. manual.max_bw_radps=60 (repeatable; components/commander)");

@@ -1,5 +1,7 @@
 #include "snnpilot/common/table.hpp"
 
+#include "snnpilot/common/markup.hpp"
+
 #include <cstdlib>
 #include <stdexcept>
 
@@ -13,7 +15,9 @@ std::string padded(const std::string& s, int width) {
   return width < 0 ? s + pad : pad + s;
 }
 
-std::string escaped(const std::string& s) {
+}  // namespace
+
+std::string markup_escape(const std::string& s) {
   std::string out;
   for (const char c : s) {
     switch (c) {
@@ -35,8 +39,6 @@ std::string escaped(const std::string& s) {
   }
   return out;
 }
-
-}  // namespace
 
 Table::Table(std::vector<TableColumn> columns) : columns_(std::move(columns)) {}
 
@@ -81,11 +83,11 @@ std::string Table::markdown() const {
 std::string Table::html() const {
   std::string out = "<table><tr>";
   for (const auto& c : columns_)
-    out += "<th>" + escaped(c.html_header.empty() ? c.header : c.html_header) + "</th>";
+    out += "<th>" + markup_escape(c.html_header.empty() ? c.header : c.html_header) + "</th>";
   out += "</tr>\n";
   for (const auto& r : rows_) {
     out += "<tr>";
-    for (const auto& cell : r) out += "<td>" + escaped(cell) + "</td>";
+    for (const auto& cell : r) out += "<td>" + markup_escape(cell) + "</td>";
     out += "</tr>\n";
   }
   return out + "</table>\n";

@@ -12,7 +12,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 
 #include <fmt/format.h>
 
@@ -233,13 +232,11 @@ class Assurance : public Component {
 
 }  // namespace
 
-const std::string kDescription = [] {
-  std::ostringstream d;
-  d << "runtime assurance: the shadow expert's torque replaces the SNN's while the rate error exceeds "
-    << expert::FallbackRule{}.limit_dps
-    << " deg/s; subscribes torque_snn, torque_expert, sample; publishes torque";
-  return d.str();
-}();
+const std::string kDescription = fmt::format(
+    "runtime assurance: the shadow expert's torque replaces the SNN's while the rate error exceeds {} deg/s; "
+    "subscribes torque_snn, torque_expert, sample; publishes torque",
+    expert::FallbackRule{}.limit_dps);
+
 SNNPILOT_REGISTER_COMPONENT(Assurance, "assurance", kDescription.c_str());
 
 }  // namespace snnpilot::assurance

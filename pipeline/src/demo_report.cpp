@@ -10,6 +10,7 @@
 
 #include "demo_parts.hpp"
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/markup.hpp"
 #include "snnpilot/common/table.hpp"
 #include "snnpilot/expert/fallback.hpp"
 #include "snnpilot/flight/json.hpp"
@@ -205,15 +206,15 @@ void write_index(const DemoConfig& c, const Paths& p, DemoResult& res, const std
     << "<h2>Loss curves</h2><img src=\"loss.svg\" width=\"900\">\n";
   if (fs::exists(p.report / "robustness.md"))
     h << "<h2>Robustness: the final SNN and the PID on other airframes</h2><pre>"
-      << flight::markup_escape(read_text((p.report / "robustness.md").string()))
+      << markup_escape(read_text((p.report / "robustness.md").string()))
       << "</pre><p>Also as <a href=\"robustness.md\">Markdown</a>, <a "
          "href=\"robustness.json\">JSON</a>.</p>\n";
   if (fs::exists(p.report / "selection.md"))
     h << "<h2>Model selection: the final controller's candidates on validation seeds</h2><pre>"
-      << flight::markup_escape(read_text((p.report / "selection.md").string())) << "</pre>\n";
+      << markup_escape(read_text((p.report / "selection.md").string())) << "</pre>\n";
   if (fs::exists(p.report / "teensy.md"))
     h << "<h2>The final network on the Teensy 4.0</h2><pre>"
-      << flight::markup_escape(read_text((p.report / "teensy.md").string())) << "</pre>\n";
+      << markup_escape(read_text((p.report / "teensy.md").string())) << "</pre>\n";
   if (fs::exists(p.report / "integrator_task.svg"))
     h << "<h2>Integrator neurons: the integration task (Fig. 5)</h2><img src=\"integrator_task.svg\" "
          "width=\"900\"><p>Validation loss of one layer learning running integrals, with the integrator "

@@ -1,4 +1,4 @@
-snnpilot_add_gtest(NAME common_tests SOURCES enum_names_test.cpp file_test.cpp params_test.cpp param_binding_test.cpp
+snnpilot_add_gtest(NAME common_tests SOURCES enum_names_test.cpp file_test.cpp params_test.cpp param_binding_test.cpp table_test.cpp
                    paramgen_test.cpp LIBS snnpilot::common)
 target_compile_definitions(common_tests PRIVATE SNNPILOT_PARAMGEN="$<TARGET_FILE:snnpilot_paramgen>")
 add_dependencies(common_tests snnpilot_paramgen)

@@ -11,31 +11,9 @@
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/file.hpp"
+#include "snnpilot/common/markup.hpp"
 
 namespace snnpilot::flight {
-
-std::string markup_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '&':
-        o += "&amp;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
-}
 
 namespace {
 std::string num(double v) {

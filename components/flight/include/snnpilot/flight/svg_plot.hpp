@@ -41,7 +41,4 @@ std::vector<double> nice_ticks(double lo, double hi, int target = 6);
 std::string stack_svgs(const std::vector<std::string>& panels, int width, int height,
                        std::vector<int> heights = {});
 
-/// Text made safe inside SVG, XML or HTML markup and attribute values (& < > ").
-std::string markup_escape(const std::string& s);
-
 }  // namespace snnpilot::flight
