@@ -48,8 +48,9 @@ set(SNNPILOT_MODULES
   types
   snn_runtime
   bridge_crazyflie
-  components
+  flight
   trainer
+  components
   pipeline
   deploy_teensy
   apps

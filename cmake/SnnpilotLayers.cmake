@@ -2,18 +2,18 @@
 # libraries of its own layer or below, never above. The top-level README draws them.
 #   base       plain types and plumbing, no maths, no middleware
 #   runtime    the networks (snn_runtime)
-#   libraries  what runs without DDS: training, the simulator and the bridges' backends, the expert, the
-#              commander, the dataset, the in-process flight loop, the SNN controllers, the firmware generator
+#   libraries  what runs without DDS: training, the simulator and the bridges' backends, the flight stack
+#              (expert, commander, dataset, SNN controllers, in-process loop), the flight stages (record,
+#              step tests), the firmware generator
 #   dds        the topic types, the component framework and every component
-#   pipeline   the paper's method as stages (the demo, the step test, the robustness table), and the online
-#              trainer component, which flies its candidate networks through the pipeline's step test
+#   pipeline   the paper's method as stages over files (the demo, the robustness table, the report)
 set(SNNPILOT_LAYERS base runtime libraries dds pipeline)
 set(SNNPILOT_LAYER_base snnpilot_common snnpilot_plain_msgs snnpilot_types snnpilot_protocol)
 set(SNNPILOT_LAYER_runtime snnpilot_snn_runtime)
 set(SNNPILOT_LAYER_libraries snnpilot_trainer snnpilot_sim snnpilot_replay snnpilot_serial snnpilot_expert
-    snnpilot_commander snnpilot_recorder snnpilot_flight snnpilot_snn_control snnpilot_deploy_teensy)
+    snnpilot_commander snnpilot_recorder snnpilot_flight snnpilot_snn_control snnpilot_flights snnpilot_deploy_teensy)
 set(SNNPILOT_LAYER_dds snnpilot_msgs snnpilot_framework snnpilot_snn_component)
-set(SNNPILOT_LAYER_pipeline snnpilot_pipeline snnpilot_trainer_component)
+set(SNNPILOT_LAYER_pipeline snnpilot_pipeline)
 
 # snnpilot_check_layers(): run after every module is added. Fails the configure step naming the library,
 # its layer, the library it links and that one's layer; and names a project library that has no layer.

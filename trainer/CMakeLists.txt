@@ -1,6 +1,6 @@
 # trainer: BPTT over snn_runtime's layers, losses, optimisers, datasets from flight CSVs, recipes and the
-# training loop. Eigen, snn_runtime, common and the recorder's CSV reader; no DDS (the component is in
-# component/).
+# training loop. Eigen, snn_runtime, common and the recorder's CSV reader; no DDS (the component is
+# components/trainer).
 add_library(snnpilot_trainer STATIC
   src/bptt.cpp
   src/data.cpp
@@ -27,7 +27,3 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   set_source_files_properties(src/gemm.cpp PROPERTIES COMPILE_DEFINITIONS SNNPILOT_GEMM_X86)
 endif()
 snnpilot_expose(snnpilot_trainer)
-
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/component/CMakeLists.txt)
-  add_subdirectory(component)
-endif()

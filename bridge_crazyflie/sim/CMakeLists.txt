@@ -1,4 +1,4 @@
-# The simulated Crazyflie: a plain library, no DDS (the DDS bridge component wraps it later).
+# The simulated Crazyflie: a plain library, no DDS (the bridge_sim component is components/bridge_sim).
 add_library(snnpilot_sim STATIC src/lpf2p.cpp src/mixer.cpp src/params.cpp src/randomize.cpp
             src/simulator.cpp)
 add_library(snnpilot::sim ALIAS snnpilot_sim)
@@ -8,7 +8,3 @@ target_link_libraries(snnpilot_sim PUBLIC snnpilot::types snnpilot::common Eigen
 # config_files() finds config/crazyflie_teensy.xml in the source tree.
 target_compile_definitions(snnpilot_sim PRIVATE SNNPILOT_SOURCE_DIR="${SNNPILOT_SOURCE_DIR}")
 snnpilot_expose(snnpilot_sim)
-
-# The DDS component (lockstep / realtime bridge). The library above stays free of DDS.
-snnpilot_add_component(NAME snnpilot_bridge_sim SOURCES component/bridge_sim.cpp
-                       LIBS snnpilot::sim snnpilot::commander)

@@ -1,11 +1,2 @@
-# The expert (Crazyflie complementary filter + cascaded PID) as a plain library; the DDS component
-# wrapper comes later.
-add_library(snnpilot_expert STATIC src/pid.cpp src/sensfusion6.cpp src/expert.cpp src/fallback.cpp)
-add_library(snnpilot::expert ALIAS snnpilot_expert)
-target_include_directories(snnpilot_expert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-snnpilot_param_schema(TARGET snnpilot_expert SCHEMA fallback.xml HEADER snnpilot/expert/fallback_rule.hpp)
-target_link_libraries(snnpilot_expert PUBLIC snnpilot::types snnpilot::common)
-snnpilot_expose(snnpilot_expert)
-
-# The DDS component.
-snnpilot_add_component(NAME snnpilot_expert_component SOURCES component/expert_component.cpp LIBS snnpilot::expert)
+# expert: the Crazyflie flight stack (flight/expert) as a DDS component.
+snnpilot_add_component(NAME snnpilot_expert_component SOURCES expert_component.cpp LIBS snnpilot::expert)

@@ -1,11 +1,2 @@
-# The recorder as a plain library: training samples to CSV (Crazyflie log names), and readers for
-# such files (ours and real logs). The DDS component wrapper comes later.
-add_library(snnpilot_recorder STATIC src/csv.cpp src/dataset.cpp)
-add_library(snnpilot::recorder ALIAS snnpilot_recorder)
-target_include_directories(snnpilot_recorder PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(snnpilot_recorder PUBLIC snnpilot::types snnpilot::common)
-snnpilot_expose(snnpilot_recorder)
-
-# The DDS component.
-snnpilot_add_component(NAME snnpilot_recorder_component SOURCES component/recorder_component.cpp
-                       LIBS snnpilot::recorder)
+# recorder: training samples to the dataset's CSV files (flight/recorder) as a DDS component.
+snnpilot_add_component(NAME snnpilot_recorder_component SOURCES recorder_component.cpp LIBS snnpilot::recorder)

@@ -253,7 +253,7 @@ TEST(Commander, ManualDwellBoundsHowLongTheStickRestsOnATarget) {
 }
 
 TEST(CommanderParams, TheStructsDefaultsAreTheTablesDefaults) {
-  // Both come from components/commander/params.xml, nested PID gains included.
+  // Both come from flight/commander/params.xml, nested PID gains included.
   const CommanderParams d = default_commander_params();
   EXPECT_TRUE(CommanderParams{} == d);
   EXPECT_FLOAT_EQ(d.vel_z.ki, 15.0f);

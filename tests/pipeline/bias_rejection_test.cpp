@@ -18,7 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The expert's loops (components/expert): rate error e = 6·(setpoint − estimate) − measured rate, on
+// The expert's loops (flight/expert): rate error e = 6·(setpoint − estimate) − measured rate, on
 // (gyro.x, −gyro.y, gyro.z) with yaw on its rate setpoint; output = 250·e + 500·∫e dt (roll, pitch),
 // 120·e (yaw). In the network's scaled inputs x (controller.roll/pitch/yawRate, gyro.x/y/z × 0.03,
 // stateEstimate.pitch/roll × 0.05), each axis's e is a linear row.

@@ -20,7 +20,7 @@ struct PidIntegralOptions {
   int pairs = 1;                ///< pairs per built integral (all five: 10 × this neurons); [1, 16]
   double attitude_range = 4.0;  ///< full scale of an attitude-integral pair [deg·s]; (0, 1e3]
   double rate_range = 12.0;     ///< full scale of a rate-integral pair [deg]; (0, 1e3]
-  /// The expert's gains (components/expert, its parameters' defaults), roll and pitch alike.
+  /// The expert's gains (flight/expert, its parameters' defaults), roll and pitch alike.
   double attitude_kp = 6.0, attitude_ki = 3.0, rate_kp = 250.0, rate_ki = 500.0, yaw_rate_ki = 16.7;
 };
 

@@ -1,5 +1,5 @@
 // Online training: an append-only dataset on disk fed one sample at a time, and a background trainer
-// that retrains when enough new data has arrived. No DDS here; trainer/component/ wires these to topics.
+// that retrains when enough new data has arrived. No DDS here; components/trainer/ wires these to topics.
 //
 // Dataset layout (the paper's format, readable by `snnpilot train --data DIR`):
 //   DIR/Train/f<flight>_c<chunk>.csv, DIR/Validation/f<flight>_c<chunk>.csv

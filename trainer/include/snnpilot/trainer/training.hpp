@@ -1,6 +1,6 @@
 // The training loop: random batches of training sequences, BPTT, the optimiser, validation on every
 // validation sequence, the best model by validation loss, and resumable checkpoints. No printing and
-// no DDS: the command (apps/snnpilot/cmd_train.cpp) and the component (trainer/component/) drive it.
+// no DDS: the command (apps/snnpilot/cmd_train.cpp) and the component (components/trainer/) drive it.
 //
 //   TrainConfig cfg = load_recipe("trainer/recipes/controller.xml", {"epochs=50"});
 //   FlightSet train = FlightSet::load("data/Train", cfg.columns), val = FlightSet::load("data/Validation",

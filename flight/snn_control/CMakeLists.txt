@@ -1,5 +1,5 @@
-# snn_control: snn_runtime networks behind snnpilot::Controller (no DDS), weight-blob trust (Ed25519,
-# libsodium), and the DDS body the *_snn components share (dds/).
+# snn_control: snn_runtime networks behind snnpilot::Controller and weight-blob trust (Ed25519, libsodium).
+# No DDS: the body the *_snn components share is components/snn_component.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 
@@ -9,8 +9,3 @@ target_include_directories(snnpilot_snn_control PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(snnpilot_snn_control PUBLIC snnpilot::snn_runtime snnpilot::types snnpilot::common
                                            PRIVATE PkgConfig::SODIUM)
 snnpilot_expose(snnpilot_snn_control)
-
-add_library(snnpilot_snn_component STATIC dds/snn_component.cpp)
-add_library(snnpilot::snn_component ALIAS snnpilot_snn_component)
-target_include_directories(snnpilot_snn_component PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/dds/include)
-target_link_libraries(snnpilot_snn_component PUBLIC snnpilot::framework snnpilot::snn_control)

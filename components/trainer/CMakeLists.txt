@@ -1,5 +1,5 @@
 # The trainer component: `sample` → append-only dataset on disk → background training → `weights`.
-# The closed-loop check of a candidate flies the in-process simulator's step test (snnpilot::pipeline).
+# The closed-loop check of a candidate flies the in-process simulator's step test (snnpilot::flights, pipeline/flights).
 snnpilot_add_component(NAME snnpilot_trainer_component SOURCES trainer_component.cpp
-                       LIBS snnpilot::trainer snnpilot::pipeline snnpilot::snn_control)
+                       LIBS snnpilot::trainer snnpilot::flights snnpilot::snn_control)
 target_compile_definitions(snnpilot_trainer_component PRIVATE SNNPILOT_SOURCE_DIR="${SNNPILOT_SOURCE_DIR}")

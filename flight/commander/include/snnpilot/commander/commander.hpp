@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "snnpilot/commander/commander_params.hpp"  // CommanderParams, from components/commander/params.xml
+#include "snnpilot/commander/commander_params.hpp"  // CommanderParams, from flight/commander/params.xml
 #include "snnpilot/common/enum_names.hpp"
 #include "snnpilot/common/params.hpp"
 #include "snnpilot/expert/pid.hpp"

@@ -25,7 +25,7 @@
 
 #include "snnpilot/common/params.hpp"
 #include "snnpilot/expert/expert.hpp"
-#include "snnpilot/expert/fallback_rule.hpp"  // FallbackRule, from components/expert/fallback.xml
+#include "snnpilot/expert/fallback_rule.hpp"  // FallbackRule, from flight/expert/fallback.xml
 #include "snnpilot/types/messages.hpp"
 
 namespace snnpilot::expert {

@@ -1,0 +1,2 @@
+# bridge_serial: the UART link to the deck (bridge_crazyflie/serial) as a DDS component.
+snnpilot_add_component(NAME snnpilot_bridge_serial SOURCES bridge_serial.cpp LIBS snnpilot::serial)

@@ -1,0 +1,2 @@
+# bridge_sim: the simulated Crazyflie (bridge_crazyflie/sim) as a DDS component, lockstep or realtime.
+snnpilot_add_component(NAME snnpilot_bridge_sim SOURCES bridge_sim.cpp LIBS snnpilot::sim snnpilot::commander)
