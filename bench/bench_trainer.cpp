@@ -2,7 +2,7 @@
 // sample-step = one 2 ms step of one sequence), for the paper's estimator (6 → 150 LIF → 150
 // recurrent LIF → 2) and controller (8 → 130 recurrent LIF with 10 integrators → 3), at batch 32,
 // 500 steps and 2 threads: the shape of the PyTorch reference run it is compared with (a plain PyTorch
-// BPTT of the same layers; not shipped, trainer/README.md). Loss MSE + 0.5·(1 − ρ) as the reference's;
+// BPTT of the same layers, not shipped). Loss MSE + 0.5·(1 − ρ) as the reference's;
 // inputs synthetic.
 //
 //   snnpilot_bench --benchmark_filter=Bptt

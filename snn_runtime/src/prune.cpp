@@ -127,7 +127,7 @@ Eigen::MatrixXd readers_of(const NetworkParams& params, std::size_t l) {
 // cheapest, downdate P, repeat. What is minimised: every row that reads the layer counts alike, including
 // rows of neurons pruned elsewhere (the next layer's, the layer's own removed ones) and with the readout's
 // few rows unweighted. Kept simple on purpose: the refit fits each row on its own, so only the choice is
-// affected, and on the demo's networks this choice already kept the flights (pipeline/README.md). λ here
+// affected, and on the demo's networks this choice already kept the flights. λ here
 // uses the full layer's mean diagonal, the final refit the kept neurons' (the same at 10⁻³, within noise).
 std::vector<int> select_by_refit(const Eigen::MatrixXd& gram, const Eigen::MatrixXd& readers, int size,
                                  double ridge, const Vector& integrator) {

@@ -4,14 +4,14 @@
      and rate, yaw rate), held by 20 integrator neurons in pairs set by hand from the expert's gains and
      never trained (pid_integral_pairs; docs/method.md §9). The other neurons learn the rate-PID output
      minus the share of it the PID's integrals give (integral_columns), the pairs' readout is added when the
-     network flies (integral_path=separate). pipeline/README.md compares the pairs with the attitude
+     network flies (integral_path=separate). docs/results.md ("The integrator pairs") compares the pairs with the attitude
      integrals alone (pid_rate_ki=0 pid_yaw_rate_ki=0). controller_shifted.xml is the time-shifted variant
-     (targets 8 steps ahead). Keys: trainer/README.md; override any with
+     (targets 8 steps ahead). Keys: `snnpilot train --list-keys`; override any with
      `snnpilot train --set key=value`. -->
 <recipe name="controller">
   <param name="network" value="controller"/>
   <!-- 200 neurons, not the paper's 130: with 130, on a slower airframe the rate error stays over the
-       35 deg/s fallback limit longer than the PID's does; with 200, about as long (pipeline/README.md,
+       35 deg/s fallback limit longer than the PID's does; with 200, about as long (docs/results.md,
        "Network size") -->
   <param name="layer_sizes" value="200"/>
   <param name="inputs" value="controller.roll, controller.pitch, controller.yawRate, gyro.x, gyro.y, gyro.z,

@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- The time-shifted variant of controller.xml (targets 8 steps ahead, as the demo's time-shifted
      variants; the paper's ≈6), with the same hand-set pairs for the PID's integrals (controller.xml
-     says why). Keys: trainer/README.md; override any with `snnpilot train --set key=value`. -->
+     says why). Keys: `snnpilot train --list-keys`; override any with `snnpilot train --set key=value`. -->
 <recipe name="controller_shifted">
   <param name="network" value="controller"/>
   <!-- 200 neurons, as controller.xml (it says why) -->
@@ -20,7 +20,7 @@
   <!-- 2 pairs per integral, the expert's gains (pid_attitude_ki, pid_rate_ki, pid_yaw_rate_ki): the last 20
        neurons -->
   <param name="pid_integral_pairs" value="2"/>
-  <!-- the paper: ≈6; with 8 the validation airframes engage the fallback less (pipeline/README.md,
+  <!-- the paper: ≈6; with 8 the validation airframes engage the fallback less (docs/results.md,
        "Target shift") -->
   <param name="target_shift" value="8"/>
   <!-- the rate PID's D part (on the measured rate), taken derivative_shift steps ahead instead of
@@ -28,7 +28,7 @@
        predict, so it learns too little of the PID's high-frequency lead (docs/method.md "The target
        shift") -->
   <param name="derivative_columns" value="pid_rate.roll_outD, pid_rate.pitch_outD, pid_rate.yaw_outD"/>
-  <param name="derivative_shift" value="3"/>        <!-- the D part 3 steps ahead, not 8 (pipeline/README.md, "The D part's shift") -->
+  <param name="derivative_shift" value="3"/>        <!-- the D part 3 steps ahead, not 8 (docs/results.md, "The D part's shift") -->
   <param name="integrators" value="10"/>            <!-- the paper's 10; the pairs take their place -->
   <param name="seq_len" value="1000"/>
   <param name="train_stride" value="250"/>

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- The attitude estimator of the paper (docs/method.md §2): 6 IMU columns → 150 LIF → 150 recurrent LIF →
-     pitch, roll. Keys: trainer/README.md (or `snnpilot train --list-keys`); override any with
+     pitch, roll. Keys: `snnpilot train --list-keys`; override any with
      `snnpilot train --set key=value`. -->
 <recipe name="estimator">
   <param name="network" value="estimator"/>

@@ -34,11 +34,11 @@ struct DemoConfig {
   double flight_minutes = 0.5;  ///< one CSV per flight; Validation and Test get ≈10 % of flights each
   /// The second collection (the merged SNN flying, expert in shadow), simulated minutes. With
   /// retrain_epochs 200 it engaged the fallback once in 40 validation runs, where 4 and 100 did 5 times
-  /// (pipeline/README.md).
+  /// (docs/results.md, "The second collection").
   double dagger_minutes = 8;
   /// The shadow expert's roll/pitch attitude integrals held while the SNN flies, in the second collection
-  /// and the step tests (flight::SimLoopOptions::hold_shadow_attitude_integral; pipeline/README.md says
-  /// why). false: they run all the time, as in the firmware fork.
+  /// and the step tests (flight::SimLoopOptions::hold_shadow_attitude_integral; docs/results.md, "The
+  /// held fallback rule", says why). false: they run all the time, as in the firmware fork.
   bool hold_shadow_integral = true;
   /// The second collection's step pilot (0: none): the SNN flies the step pilot's manoeuvre
   /// (step_pilot_commander_sets) for this many more minutes, added to the augmented controllers' round 2.
@@ -54,7 +54,7 @@ struct DemoConfig {
   bool dagger_running_targets = false;
   /// A third recording for the estimator only (0: none): the same pilot with a slower stick (and the
   /// disturbances), so attitudes held for a second or more — as in the step test — are in its data. Off by
-  /// default: it did not measurably help (pipeline/README.md has the figures).
+  /// default.
   double slow_minutes = 0;
   std::vector<std::string> slow_commander_sets{"manual.min_bw_radps=0.5", "manual.max_bw_radps=5"};
   /// Two more recordings for the controllers (0: none): a pilot who flicks the stick and rests on the new
@@ -62,8 +62,7 @@ struct DemoConfig {
   /// a new segment may cut it short) — the step test's manoeuvre, at random amplitudes on both axes — with
   /// the disturbances (added to the augmented variants' data) and without (the clean variants'). The manual
   /// pilot's fast stick rests for a fraction of a second only, so its data hardly has a sharp edge followed
-  /// by a hold. Off by default: with 15 minutes the final controller's own margin to the PID fallback
-  /// widened, but the final SNN engaged the switch more often (pipeline/README.md has the figures).
+  /// by a hold. Off by default.
   double step_pilot_minutes = 0;
   std::vector<std::string> step_pilot_commander_sets{"manual.min_bw_radps=15", "manual.max_bw_radps=60",
                                                      "manual.min_dwell_s=1.0"};
@@ -80,12 +79,11 @@ struct DemoConfig {
   int threads = 2;
   std::vector<std::string> estimator_sets, controller_sets;  ///< extra key=value overrides
   /// Merged layers after pruning, at most (smaller ones stay): the paper's 150-100 estimator, and 150 of
-  /// the controller recipes' 200 (the paper's 80 gave up the larger layer's margin; pipeline/README.md).
+  /// the controller recipes' 200 (docs/results.md, "Network size").
   std::vector<int> prune_sizes{150, 100, 150};
   int prune_steps = 6000;  ///< at most this many steps of each Test flight for the contributions
   /// Which neurons stay (snn/prune.hpp): refit = backward elimination on the refit's residual;
-  /// contribution = the paper's ranking. Measured on a demo's final merged network (pipeline/README.md): the
-  /// ranking's 150-100 estimator layer let the roll estimate fail while the position test pitched ≈20°.
+  /// contribution = the paper's ranking (snn_runtime/README.md, "Prune").
   snn::PruneSelection prune_selection = snn::PruneSelection::refit;
 
   /// Model selection: the final controller's round 2 is trained this many times with different seeds,
@@ -109,12 +107,12 @@ struct DemoConfig {
   int integrator_task_epochs = 120;
   int delay_max_shift = 12;
   /// The time-shifted variants' target shift, 2 ms steps (the paper: ≈6). Chosen on the model selection's
-  /// validation seeds and airframes (pipeline/README.md, "Target shift"): 8 engaged the fallback
+  /// validation seeds and airframes (docs/results.md, "Target shift"): 8 engaged the fallback
   /// least.
   int shift = 8;
   /// The time-shifted variants' shift of the rate PID's D part (the recipes' derivative_columns), 2 ms
   /// steps: the rest of the target leads by `shift`, the D part by this (docs/method.md "The target
-  /// shift"; chosen as `shift` was, pipeline/README.md "The D part's shift"). The other variants take
+  /// shift"; chosen as `shift` was, docs/results.md "The D part's shift"). The other variants take
   /// both at 0.
   int derivative_shift = 3;
 

@@ -86,7 +86,7 @@ struct BlobTensor {
   std::size_t offset = 0;  ///< byte offset of the data in the blob
 };
 
-/// An Ed25519 signature section (a later issue signs with libsodium; this module only carries it).
+/// An Ed25519 signature section (flight/snn_control's weights_check signs and verifies it with libsodium; this module only carries it).
 struct BlobSignature {
   static constexpr std::uint16_t kEd25519 = 1;
   std::uint16_t algorithm = kEd25519;

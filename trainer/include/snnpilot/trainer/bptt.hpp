@@ -1,7 +1,7 @@
 // Backpropagation through time for any stack of snn_runtime's CUBA-LIF layers (lif.hpp), batched over
 // sequences. The forward pass is the runtime's step (in float it calls snn::lif_neuron_update itself);
 // the backward pass replaces the spike's derivative by the arctan surrogate h / (1 + (s·x)²),
-// x = v − θ (docs/method.md §1). trainer/README.md derives every line of the backward pass.
+// x = v − θ (docs/method.md §1). docs/method.md, "The backward pass", derives every line.
 //
 // Layout: a batch of B sequences of T steps is a matrix with one column per (step, sequence), column
 // t·B + b; layer states are N × T·B matrices of the same layout. The feed-forward projections, the
