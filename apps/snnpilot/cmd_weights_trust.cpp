@@ -52,6 +52,8 @@ void run_sign(const SignOptions& o) {
   const snn::BlobReport r = snn::validate_blob(bytes);
   if (!r.ok())
     throw Error("`" + o.file + "` is not a valid parameter blob, refusing to sign it: " + r.summary());
+  if (!std::filesystem::exists(o.key))
+    throw Error("key file `" + o.key + "` does not exist; make a key pair with `snnpilot keygen --out NAME`");
   const auto key = snn_control::load_secret_key(o.key);
   const auto signed_blob = snn_control::sign_blob(bytes, key);
   const std::string out = o.out.empty() ? o.file : o.out;

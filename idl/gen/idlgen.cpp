@@ -11,7 +11,6 @@
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -63,7 +62,6 @@ struct IdlFile {
   std::vector<std::string> namespaces;  // module path of its structs
   std::vector<Struct> structs;
   std::vector<Constant> constants;
-  std::set<std::string> enums;
 };
 
 std::string read_whole(const std::string& path) {
@@ -195,7 +193,7 @@ class Parser {
       f.constants.push_back(c);
       last_definition_line_ = line;
     } else if (t.text == "enum") {
-      f.enums.insert(identifier());
+      identifier();  // enum types are DDS-only (ComponentStatus): no plain struct uses one
       expect("{");
       while (next().text != "}") {
       }

@@ -324,7 +324,7 @@ TEST(Weights, WithAKeyOnlyABlobSignedByItPasses) {
   auto v = check_weights(b, NetworkKind::merged, &running, key);
   EXPECT_FALSE(v.ok);
   EXPECT_EQ(v.issue, "unsigned");
-  EXPECT_THAT(v.reason, HasSubstr("snnpilot weights sign"));
+  EXPECT_THAT(v.reason, HasSubstr("sign it with the secret key"));
   // signed by another key: refused, both key ids named
   v = check_weights(sign_blob(b, other), NetworkKind::merged, &running, key);
   EXPECT_FALSE(v.ok);

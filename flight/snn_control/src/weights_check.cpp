@@ -26,10 +26,10 @@ template <std::size_t N>
 std::array<std::uint8_t, N> read_key_line(const std::string& path, const char* tag) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec))
-    throw Error("cannot open key file `" + path + "`; make one with `snnpilot keygen --out NAME`");
+    throw Error("cannot open key file `" + path + "`: it does not exist");
   files::check_input_file(path, files::kMaxKeyBytes, "a key file");
   std::ifstream f(path);
-  if (!f) throw Error("cannot open key file `" + path + "`; make one with `snnpilot keygen --out NAME`");
+  if (!f) throw Error("cannot open key file `" + path + "`: not readable");
   std::string t, hex;
   f >> t >> hex;
   if (t.starts_with("\xEF\xBB\xBF")) t.erase(0, 3);  // a UTF-8 byte-order mark, as the CSV reader drops it
@@ -111,7 +111,7 @@ std::optional<std::string> signature_problem(std::span<const std::uint8_t> blob,
   ensure_sodium();
   if (!c.signature)
     return "the blob is unsigned, but this component requires a signature by key " + to_hex(key.id) +
-           "; sign it with `snnpilot weights sign FILE --key KEY.key`";
+           "; sign it with the secret key that goes with it";
   const auto& s = *c.signature;
   if (s.algorithm != snn::BlobSignature::kEd25519)
     return "signature algorithm " + std::to_string(s.algorithm) + " is not Ed25519 (1)";
