@@ -70,11 +70,12 @@ std::string Table::text(const std::string& indent) const {
 
 std::string Table::markdown() const {
   std::string head = "|", rule = "|";
-  for (const auto& c : columns_) head += " " + c.header + " |", rule += "---|";
+  auto cell_of = [](const std::string& s) { return s.empty() ? std::string(" |") : " " + s + " |"; };
+  for (const auto& c : columns_) head += cell_of(c.header), rule += "---|";
   std::string out = head + "\n" + rule + "\n";
   for (const auto& r : rows_) {
     out += "|";
-    for (const auto& cell : r) out += " " + cell + " |";
+    for (const auto& cell : r) out += cell_of(cell);
     out += "\n";
   }
   return out;

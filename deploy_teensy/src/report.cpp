@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/table.hpp"
 #include "snnpilot/deploy/teensy.hpp"
 
 namespace snnpilot::deploy {
@@ -193,28 +194,31 @@ std::string Report::table() const {
   }
   const std::uint64_t flash = net.flash() + deck.flash(), ram = net.ram() + deck.ram();
   o << "model \"" << model << "\" " << sz << ", Cortex-M7 (" << join_flags() << ")\n";
-  o << "| | bytes | of the Teensy 4.0's |\n|---|---|---|\n";
-  o << "| flash (firmware step + deck: .text " << kb(net.text + deck.text) << ", weights .rodata "
-    << kb(net.rodata) << ", .data " << kb(net.data + deck.data) << ") | " << kb(flash) << " | "
-    << pct(double(flash), kTeensyFlashBytes) << " of 2 MB |\n";
-  o << "| RAM (.rodata copied to DTCM + .data + .bss " << kb(net.bss + deck.bss) << ") | " << kb(ram) << " | "
-    << pct(double(ram), kTeensyRamBytes) << " of 1 MB, " << pct(double(ram), kTeensyTcmBytes)
-    << " of 512 KB TCM |\n";
-  o << "| dense float step (bench only) .text + .rodata | " << kb(dense.text + dense.rodata) << " | |\n";
-  o << "| synaptic additions per step, dense | " << dense_ops << " | |\n";
+  Table t({{""}, {"bytes"}, {"of the Teensy 4.0's"}});
+  t.add_row({"flash (firmware step + deck: .text " + kb(net.text + deck.text) + ", weights .rodata " +
+                 kb(net.rodata) + ", .data " + kb(net.data + deck.data) + ")",
+             kb(flash), pct(double(flash), kTeensyFlashBytes) + " of 2 MB"});
+  t.add_row({"RAM (.rodata copied to DTCM + .data + .bss " + kb(net.bss + deck.bss) + ")", kb(ram),
+             pct(double(ram), kTeensyRamBytes) + " of 1 MB, " + pct(double(ram), kTeensyTcmBytes) +
+                 " of 512 KB TCM"});
+  t.add_row({"dense float step (bench only) .text + .rodata", kb(dense.text + dense.rodata), ""});
+  t.add_row({"synaptic additions per step, dense", std::to_string(dense_ops), ""});
   if (qemu.ran) {
-    o << fmt::format("| synaptic additions per step, event-driven (mean, {} steps) | {:.0f} | |\n",
-                     qemu.steps, qemu.event_ops);
-    o << fmt::format("| activity (mean fraction of neurons spiking per step, on the ARM) | {:.1f} % | |\n",
-                     100.0 * qemu.activity);
-    o << fmt::format(
-        "| instructions per step, event-driven (mean / max) | {:.0f} / {:.0f} | {} of the 1.2 M-cycle 500 Hz "
-        "budget |\n",
-        qemu.event_mean, qemu.event_max, pct(qemu.event_mean, kStepBudgetCycles));
-    o << fmt::format("| instructions per step, dense float (mean / max) | {:.0f} / {:.0f} | {} |\n",
-                     qemu.dense_mean, qemu.dense_max, pct(qemu.dense_mean, kStepBudgetCycles));
-    o << fmt::format("| dense / event-driven | {:.1f}× | |\n", qemu.dense_mean / qemu.event_mean);
-    o << fmt::format("| steps where dense and event outputs differ (ARM) | {} | |\n", qemu.mismatches);
+    t.add_row({fmt::format("synaptic additions per step, event-driven (mean, {} steps)", qemu.steps),
+               fmt::format("{:.0f}", qemu.event_ops), ""});
+    t.add_row({"activity (mean fraction of neurons spiking per step, on the ARM)",
+               fmt::format("{:.1f} %", 100.0 * qemu.activity), ""});
+    t.add_row({"instructions per step, event-driven (mean / max)",
+               fmt::format("{:.0f} / {:.0f}", qemu.event_mean, qemu.event_max),
+               pct(qemu.event_mean, kStepBudgetCycles) + " of the 1.2 M-cycle 500 Hz budget"});
+    t.add_row({"instructions per step, dense float (mean / max)",
+               fmt::format("{:.0f} / {:.0f}", qemu.dense_mean, qemu.dense_max),
+               pct(qemu.dense_mean, kStepBudgetCycles)});
+    t.add_row({"dense / event-driven", fmt::format("{:.1f}×", qemu.dense_mean / qemu.event_mean), ""});
+    t.add_row({"steps where dense and event outputs differ (ARM)", std::to_string(qemu.mismatches), ""});
+  }
+  o << t.markdown();
+  if (qemu.ran) {
     o << fmt::format(
         "counted in qemu-system-arm -M mps2-an500 -icount shift=0,sleep=off: SysTick on the processor clock, "
         "{:.2f} instructions per tick (calibrated with a 2,000,000-instruction loop)\n",

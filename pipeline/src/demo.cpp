@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <sstream>
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/file.hpp"
@@ -443,28 +442,7 @@ class Demo {
 
   void write_selection(const std::vector<std::vector<RobustnessRow>>& rows,
                        const std::vector<ValidationScore>& scores, int best, const RobustnessOptions& ro) {
-    std::ostringstream o;
-    o << "The final controller's round 2, trained " << scores.size()
-      << " times with different seeds; each merged, pruned and flown on validation seeds " << ro.base_seed
-      << "..." << ro.base_seed + ro.runs - 1
-      << " under each condition. The chosen one has the fewest crashes, then the fewest fallback "
-         "engagements beyond the PID's, then the lowest mean RMSE ratio to the PID.\n\n"
-         "| candidate | crashes | engagements beyond the PID's | mean / PID |";
-    for (const auto& c : ro.conditions) o << " " << c.name << " |";
-    o << "\n|---|---|---|---|";
-    for (std::size_t i = 0; i < ro.conditions.size(); ++i) o << "---|";
-    o << "\n";
-    for (std::size_t k = 0; k < scores.size(); ++k) {
-      o << "| " << k << (int(k) == best ? " (chosen)" : "") << " | " << scores[k].crashes << " | "
-        << scores[k].excess_engagements << " | " << cell("%.3f", scores[k].mean_ratio) << " |";
-      for (const auto& r : rows[k])
-        if (r.controller != "PID")
-          o << " " << cell("%.3f", r.ratio_to_pid) << " / " << r.engagements << " / "
-            << cell("%.2f", r.plateau_max_abs_deg) << " |";
-      o << "\n";
-    }
-    o << "\n(per condition: ratio to the PID / fallback engagements / largest plateau [deg])\n";
-    write_text((p_.report / "selection.md").string(), o.str());
+    write_text((p_.report / "selection.md").string(), selection_markdown(rows, scores, best, ro));
   }
 
   // 5. The attitude step test for the four SNNs and the PID, the position test, the delay analysis.

@@ -8,6 +8,7 @@
 
 #include "snnpilot/commander/commander.hpp"
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/table.hpp"
 #include "snnpilot/expert/expert.hpp"
 #include "snnpilot/expert/fallback.hpp"
 #include "snnpilot/flight/sim_loop.hpp"
@@ -204,14 +205,14 @@ std::vector<TorqueStepSummary> run_torque_steps(Controller& network, const std::
 }
 
 std::string torque_step_markdown(const std::vector<TorqueStepSummary>& s, const TorqueStepOptions& o) {
-  std::ostringstream m;
-  m << "| torque step | controller | crashes | error 3 s after, mean [deg] | worst [deg] "
-       "|\n|---|---|---|---|---|\n";
+  Table t({{"torque step"}, {"controller"}, {"crashes"}, {"error 3 s after, mean [deg]"}, {"worst [deg]"}});
   for (const auto& r : s)
-    m << "| hover | " << r.controller << " | " << r.crashes << "/" << r.runs << " | " << fixed(r.mean_deg, 2)
-      << " | " << fixed(r.worst_deg, 2) << " |\n";
-  m << "\nHovering level, a constant body torque of " << o.roll_nm << " N*m roll and " << o.pitch_nm
-    << " N*m pitch steps in at " << fixed(o.onset_s, 1) << " s; the error is the larger of |estimated roll - "
+    t.add_row({"hover", r.controller, std::to_string(r.crashes) + "/" + std::to_string(r.runs),
+               fixed(r.mean_deg, 2), fixed(r.worst_deg, 2)});
+  std::ostringstream m;
+  m << t.markdown() << "\nHovering level, a constant body torque of " << o.roll_nm << " N*m roll and "
+    << o.pitch_nm << " N*m pitch steps in at " << fixed(o.onset_s, 1)
+    << " s; the error is the larger of |estimated roll - "
     << "setpoint| and |pitch - setpoint|, averaged over " << fixed(o.after_s, 1) << "-"
     << fixed(o.after_s + o.window_s, 1) << " s after the step, per run.\n";
   return m.str();
@@ -253,19 +254,25 @@ ValidationScore validation_score(const std::vector<RobustnessRow>& rows, const s
 }
 
 std::string robustness_markdown(const std::vector<RobustnessRow>& rows, const std::vector<Condition>& conds) {
-  std::ostringstream o;
-  o << "| condition | controller | RMSE [deg] | / PID | crashes | fallback (fork) | longest | plateau per "
-       "hold "
-       "[deg] | max abs |\n|---|---|---|---|---|---|---|---|---|\n";
+  Table t({{"condition"},
+           {"controller"},
+           {"RMSE [deg]"},
+           {"/ PID"},
+           {"crashes"},
+           {"fallback (fork)"},
+           {"longest"},
+           {"plateau per hold [deg]"},
+           {"max abs"}});
   for (const auto& r : rows) {
     std::string holds;
     for (double p : r.plateau_per_hold_deg) holds += (holds.empty() ? "" : " / ") + fixed(p, 2);
-    o << "| " << r.condition << " | " << r.controller << " | " << fixed(r.rmse_deg, 2) << " | "
-      << fixed(r.ratio_to_pid, 3) << " | " << r.crashes << "/" << r.runs << " | " << r.engagements << " ("
-      << r.fork_engagements << ") | " << r.longest_over_steps << " | " << holds << " | "
-      << fixed(r.plateau_max_abs_deg, 2) << " |\n";
+    t.add_row({r.condition, r.controller, fixed(r.rmse_deg, 2), fixed(r.ratio_to_pid, 3),
+               std::to_string(r.crashes) + "/" + std::to_string(r.runs),
+               std::to_string(r.engagements) + " (" + std::to_string(r.fork_engagements) + ")",
+               std::to_string(r.longest_over_steps), holds, fixed(r.plateau_max_abs_deg, 2)});
   }
-  o << "\n";
+  std::ostringstream o;
+  o << t.markdown() << "\n";
   for (const auto& c : conds) o << "- `" << c.name << "`: " << c.what << "\n";
   o << "\nRMSE and plateau on the estimated roll (the shadow expert's complementary filter); the plateau is "
        "the mean "
@@ -277,6 +284,33 @@ std::string robustness_markdown(const std::vector<RobustnessRow>& rows, const st
        "longest stretch over "
     << expert::FallbackRule{}.limit_dps << " deg/s in any run (it engages at "
     << expert::FallbackRule{}.engage_steps << " steps).\n";
+  return o.str();
+}
+
+std::string selection_markdown(const std::vector<std::vector<RobustnessRow>>& rows,
+                               const std::vector<ValidationScore>& scores, int best,
+                               const RobustnessOptions& ro) {
+  std::vector<TableColumn> cols = {
+      {"candidate"}, {"crashes"}, {"engagements beyond the PID's"}, {"mean / PID"}};
+  for (const auto& c : ro.conditions) cols.push_back({c.name});
+  Table t(std::move(cols));
+  for (std::size_t k = 0; k < scores.size(); ++k) {
+    std::vector<std::string> cells = {
+        std::to_string(k) + (int(k) == best ? " (chosen)" : ""), std::to_string(scores[k].crashes),
+        std::to_string(scores[k].excess_engagements), fixed(scores[k].mean_ratio, 3)};
+    for (const auto& r : rows[k])
+      if (r.controller != "PID")
+        cells.push_back(fixed(r.ratio_to_pid, 3) + " / " + std::to_string(r.engagements) + " / " +
+                        fixed(r.plateau_max_abs_deg, 2));
+    t.add_row(std::move(cells));
+  }
+  std::ostringstream o;
+  o << "The final controller's round 2, trained " << scores.size()
+    << " times with different seeds; each merged, pruned and flown on validation seeds " << ro.base_seed
+    << "..." << ro.base_seed + ro.runs - 1
+    << " under each condition. The chosen one has the fewest crashes, then the fewest fallback "
+       "engagements beyond the PID's, then the lowest mean RMSE ratio to the PID.\n\n"
+    << t.markdown() << "\n(per condition: ratio to the PID / fallback engagements / largest plateau [deg])\n";
   return o.str();
 }
 

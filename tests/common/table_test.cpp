@@ -28,7 +28,13 @@ TEST(Table, TextPadsToTheWidthsAndLeavesOutWidthZero) {
 TEST(Table, MarkdownHasTheHeaderTheRuleAndEveryColumn) {
   EXPECT_EQ(
       sample().markdown(),
-      "| name | value [deg] | note |\n|---|---|---|\n| PID | 2.72 | x & y |\n| longer-name | 10.5 |  |\n");
+      "| name | value [deg] | note |\n|---|---|---|\n| PID | 2.72 | x & y |\n| longer-name | 10.5 | |\n");
+}
+
+TEST(Table, MarkdownWritesAnEmptyHeaderOrCellAsOneSpace) {
+  Table t({{""}, {"bytes"}});
+  t.add_row({"flash", ""});
+  EXPECT_EQ(t.markdown(), "| | bytes |\n|---|---|\n| flash | |\n");
 }
 
 TEST(Table, HtmlEscapesHeadersAndCells) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <sstream>
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/expert/expert.hpp"
@@ -172,6 +173,137 @@ TEST(Robustness, TheTorqueStepMeasuresTheErrorThreeSecondsAfterTheTorqueStepsIn)
   EXPECT_FALSE(calm.crashed || hit.crashed);
   EXPECT_GT(hit.max_abs_deg(), calm.max_abs_deg());
   EXPECT_THAT(torque_step_markdown(s, o), HasSubstr("| hover | expert | 0/2 |"));
+}
+
+RobustnessRow table_row(const std::string& condition, const std::string& controller, double rmse,
+                        double ratio, int runs, int crashes, std::uint64_t engagements, std::uint64_t fork,
+                        int longest, std::vector<double> holds, double plateau_max) {
+  RobustnessRow r = row(condition, controller, ratio, crashes, engagements);
+  r.rmse_deg = rmse;
+  r.runs = runs;
+  r.fork_engagements = fork;
+  r.longest_over_steps = longest;
+  r.plateau_per_hold_deg = std::move(holds);
+  r.plateau_max_abs_deg = plateau_max;
+  return r;
+}
+
+TEST(Robustness, TheMarkdownIsATableOfEveryRowThenTheLegend) {
+  // GIVEN two conditions, the network's second crashed in every run (no figures, no holds)
+  const std::vector<Condition> conds = {{"nominal", {}, "the step test's airframe"},
+                                        {"light", {"light.xml"}, "-20 % mass"}};
+  const std::vector<RobustnessRow> rows = {
+      table_row("nominal", "net", 2.92, 1.0714, 10, 0, 0, 0, 19, {0.41, -0.41, -0.11}, 0.41),
+      table_row("nominal", "PID", 2.72, 1.0, 10, 0, 0, 0, 13, {0.22, -0.14, -0.06}, 0.22),
+      table_row("light", "net", NAN, NAN, 2, 2, 3, 5, 40, {}, NAN),
+      table_row("light", "PID", 2.73, 1.0, 2, 0, 0, 0, 11, {0.25}, 0.25)};
+  // WHEN it is written
+  const std::string md = robustness_markdown(rows, conds);
+  // THEN a row per condition and controller ("n/a" for what was not measured), the conditions, the legend
+  std::ostringstream legend;
+  legend
+      << "\nRMSE and plateau on the estimated roll (the shadow expert's complementary filter); the plateau "
+         "is the mean error over each hold's last 0.5 s (+10, -10, 0 deg), averaged over the runs; fallback "
+         "= engagements of the "
+      << expert::FallbackRule{}.limit_dps
+      << " deg/s switch with the shadow's attitude integrals held (fork: with them running); longest = "
+         "the longest stretch over "
+      << expert::FallbackRule{}.limit_dps << " deg/s in any run (it engages at "
+      << expert::FallbackRule{}.engage_steps << " steps).\n";
+  EXPECT_EQ(
+      md,
+      "| condition | controller | RMSE [deg] | / PID | crashes | fallback (fork) | longest | plateau per "
+      "hold [deg] | max abs |\n"
+      "|---|---|---|---|---|---|---|---|---|\n"
+      "| nominal | net | 2.92 | 1.071 | 0/10 | 0 (0) | 19 | 0.41 / -0.41 / -0.11 | 0.41 |\n"
+      "| nominal | PID | 2.72 | 1.000 | 0/10 | 0 (0) | 13 | 0.22 / -0.14 / -0.06 | 0.22 |\n"
+      "| light | net | n/a | n/a | 2/2 | 3 (5) | 40 | | n/a |\n"
+      "| light | PID | 2.73 | 1.000 | 0/2 | 0 (0) | 11 | 0.25 | 0.25 |\n"
+      "\n"
+      "- `nominal`: the step test's airframe\n"
+      "- `light`: -20 % mass\n" +
+          legend.str());
+}
+
+TEST(Robustness, TheTorqueStepMarkdownIsATableOfTheSummariesThenWhatWasFlown) {
+  // GIVEN a network that flew 2 of 3 runs and a PID that crashed in all
+  TorqueStepOptions o;
+  o.roll_nm = 7e-4;
+  o.pitch_nm = -4e-4;
+  TorqueStepSummary net{"net", 3, 1, 0.224, 0.381}, pid{"PID", 3, 3, NAN, NAN};
+  // WHEN the summaries are written
+  // THEN a row each, "n/a" where no run flew, then the torque, its onset and the window
+  EXPECT_EQ(
+      torque_step_markdown({net, pid}, o),
+      "| torque step | controller | crashes | error 3 s after, mean [deg] | worst [deg] |\n"
+      "|---|---|---|---|---|\n"
+      "| hover | net | 1/3 | 0.22 | 0.38 |\n"
+      "| hover | PID | 3/3 | n/a | n/a |\n"
+      "\n"
+      "Hovering level, a constant body torque of 0.0007 N*m roll and -0.0004 N*m pitch steps in at 2.0 s; "
+      "the error is the larger of |estimated roll - setpoint| and |pitch - setpoint|, averaged over "
+      "3.0-3.5 s after the step, per run.\n");
+}
+
+TEST(Robustness, TheSelectionIsATableOfTheCandidatesScoresAndFiguresPerCondition) {
+  // GIVEN three candidates flown on five validation conditions, seeds 50001…50005, with their scores
+  RobustnessOptions ro;
+  ro.runs = 5;
+  ro.base_seed = 50001;
+  ro.conditions.clear();
+  for (const char* n : {"nominal", "heavier", "lighter", "gyro_bias_2", "torque"})
+    ro.conditions.push_back({n, {}, ""});
+  const double figures[3][5][3] = {
+      {{1.085, 0, 0.54}, {1.077, 0, 0.52}, {1.095, 2, 0.35}, {1.088, 0, 0.43}, {1.079, 0, 0.41}},
+      {{1.071, 0, 0.43}, {1.066, 0, 0.44}, {1.087, 0, 0.34}, {1.074, 0, 0.44}, {1.067, 0, 0.46}},
+      {{1.068, 0, 0.46}, {1.058, 0, 0.42}, {1.082, 1, 0.32}, {1.073, 0, 0.42}, {1.066, 0, 0.47}}};
+  const double mean_ratio[3] = {1.085, 1.073, 1.070};
+  const std::uint64_t excess[3] = {2, 0, 1};
+  std::vector<std::vector<RobustnessRow>> rows(3);
+  std::vector<ValidationScore> scores(3);
+  for (int k = 0; k < 3; ++k) {
+    for (int c = 0; c < 5; ++c) {
+      RobustnessRow n = row(ro.conditions[c].name, "candidate " + std::to_string(k), figures[k][c][0], 0,
+                            static_cast<std::uint64_t>(figures[k][c][1]));
+      n.plateau_max_abs_deg = figures[k][c][2];
+      rows[k].push_back(n);
+      rows[k].push_back(row(ro.conditions[c].name, "PID", 1.0, 0, 0));
+    }
+    scores[k].excess_engagements = excess[k];
+    scores[k].mean_ratio = mean_ratio[k];
+  }
+  // WHEN the selection is written with candidate 1 chosen
+  const std::string md = selection_markdown(rows, scores, 1, ro);
+  // THEN the seeds and the rule, a row per candidate with its score, and per condition the network's figures
+  EXPECT_EQ(
+      md,
+      "The final controller's round 2, trained 3 times with different seeds; each merged, pruned and "
+      "flown on validation seeds 50001...50005 under each condition. The chosen one has the fewest "
+      "crashes, then the fewest fallback engagements beyond the PID's, then the lowest mean RMSE ratio "
+      "to the PID.\n"
+      "\n"
+      "| candidate | crashes | engagements beyond the PID's | mean / PID | nominal | heavier | lighter | "
+      "gyro_bias_2 | torque |\n"
+      "|---|---|---|---|---|---|---|---|---|\n"
+      "| 0 | 0 | 2 | 1.085 | 1.085 / 0 / 0.54 | 1.077 / 0 / 0.52 | 1.095 / 2 / 0.35 | 1.088 / 0 / 0.43 | "
+      "1.079 / 0 / 0.41 |\n"
+      "| 1 (chosen) | 0 | 0 | 1.073 | 1.071 / 0 / 0.43 | 1.066 / 0 / 0.44 | 1.087 / 0 / 0.34 | 1.074 / 0 / "
+      "0.44 | 1.067 / 0 / 0.46 |\n"
+      "| 2 | 0 | 1 | 1.070 | 1.068 / 0 / 0.46 | 1.058 / 0 / 0.42 | 1.082 / 1 / 0.32 | 1.073 / 0 / 0.42 | "
+      "1.066 / 0 / 0.47 |\n"
+      "\n"
+      "(per condition: ratio to the PID / fallback engagements / largest plateau [deg])\n");
+  // AND a figure that was not measured reads n/a
+  RobustnessOptions one = ro;
+  one.conditions.resize(1);
+  const std::vector<std::vector<RobustnessRow>> crashed = {{row("nominal", "c", NAN, 5, 0)}};
+  ValidationScore s;
+  s.crashes = 5;
+  s.mean_ratio = 1.5;
+  EXPECT_THAT(selection_markdown(crashed, {s}, 0, one),
+              HasSubstr("| candidate | crashes | engagements beyond the PID's | mean / PID | nominal |\n"
+                        "|---|---|---|---|---|\n"
+                        "| 0 (chosen) | 5 | 0 | 1.500 | n/a / 0 / 0.00 |\n"));
 }
 
 TEST(Robustness, AConditionIsNameEqualsFiles) {

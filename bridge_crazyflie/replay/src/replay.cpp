@@ -2,10 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <sstream>
+
+#include <fmt/format.h>
 
 #include "snnpilot/common/error.hpp"
+#include "snnpilot/common/table.hpp"
 
 namespace snnpilot::replay {
 namespace {
@@ -171,23 +172,17 @@ DelayAnalysis delay_analysis(const snn::Matrix& outputs, const snn::Matrix& targ
 }
 
 std::string DelayAnalysis::table() const {
-  std::ostringstream o;
-  o << "| shift (steps, 2 ms) |";
-  for (auto& n : outputs) o << " r " << n << " |";
-  o << " mean |\n|---|";
-  for (std::size_t k = 0; k <= outputs.size(); ++k) o << "---|";
-  o << "\n";
-  char b[64];
+  std::vector<TableColumn> columns{{"shift (steps, 2 ms)"}};
+  for (const auto& n : outputs) columns.push_back({"r " + n});
+  columns.push_back({"mean"});
+  Table t(std::move(columns));
   for (std::size_t s = 0; s < shifts.size(); ++s) {
-    o << "| " << shifts[s] << (int(s) == best_shift ? " (best)" : "") << " |";
-    for (double v : r[s]) {
-      std::snprintf(b, sizeof b, " %.3f |", v);
-      o << b;
-    }
-    std::snprintf(b, sizeof b, " %.3f |\n", mean[s]);
-    o << b;
+    std::vector<std::string> cells{std::to_string(shifts[s]) + (int(s) == best_shift ? " (best)" : "")};
+    for (double v : r[s]) cells.push_back(fmt::format("{:.3f}", v));
+    cells.push_back(fmt::format("{:.3f}", mean[s]));
+    t.add_row(std::move(cells));
   }
-  return o.str();
+  return t.markdown();
 }
 
 }  // namespace snnpilot::replay

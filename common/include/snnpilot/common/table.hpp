@@ -30,7 +30,7 @@ class Table {
   /// The header and the rows, columns padded to their widths and separated by one space, each line
   /// starting with `indent`; columns of width 0 are left out.
   std::string text(const std::string& indent = "") const;
-  /// `| a | b |`, the `|---|` rule, then a line per row.
+  /// `| a | b |`, the `|---|` rule, then a line per row; an empty cell or header is `| |`.
   std::string markdown() const;
   /// `<table>` with a header row and a row per row; cells and headers escaped.
   std::string html() const;

@@ -107,6 +107,13 @@ struct ValidationScore {
 /// condition has no PID row.
 ValidationScore validation_score(const std::vector<RobustnessRow>& rows, const std::string& network_label);
 
+/// The model selection's Markdown (the demo's report/selection.md): the candidates, the seeds and the rule,
+/// then a row per candidate k (scores[k], `best` marked chosen) with, per condition of `ro`, the network's
+/// ratio to the PID / fallback engagements / largest plateau from rows[k] (run_robustness's, on ro).
+std::string selection_markdown(const std::vector<std::vector<RobustnessRow>>& rows,
+                               const std::vector<ValidationScore>& scores, int best,
+                               const RobustnessOptions& ro);
+
 /// The table as Markdown (one row per condition and controller) with a legend of the conditions.
 std::string robustness_markdown(const std::vector<RobustnessRow>& rows, const std::vector<Condition>& conds);
 /// The rows as JSON: {condition: {controller: {rmse_deg, ratio_to_pid, …}}}.
