@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- UDPv4 only (a real link) with a flow controller on the weights writer, so that a weight blob
      (100 KB - 1 MB) goes out in slices and never holds the 500 Hz topics (imu, setpoint, torque) back.
-     64 KiB every 4 ms = 16 MiB/s: a 336 KiB merged blob is on the wire in ~21 ms (issue 7: < 50 ms), and
+     64 KiB every 4 ms = 16 MiB/s: a 336 KiB merged blob is on the wire in ~21 ms (under 50 ms), and
      no slice is larger than what a 500 Hz period can absorb next to the streams. Fast DDS 2.9 syntax:
      a throughputController on the data_writer profile (checked: libfastrtps 2.9.1 parses it, not the
      newer flow_controller_descriptor_list).

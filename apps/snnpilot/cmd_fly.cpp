@@ -453,7 +453,7 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
         ->check(cli::finite_range(0.002, 1e6));
     c->add_option("--log", o->log, "write the flight as a training log (Crazyflie column names)");
     c->add_option("--commander-set", o->commander_sets,
-                  "override a commander parameter, e.g. step.t0_s=7 (repeatable; components/commander)");
+                  "override a commander parameter, e.g. step.t0_s=7 (repeatable; flight/commander)");
     c->callback([o] { run_fly(*o); });
   }
   {
@@ -465,7 +465,7 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
     c->add_option("--svg", o->svg, "step-response plot (all runs, the mean bold)");
     c->add_option("--commander-set", o->commander_sets,
                   "override a commander parameter, e.g. step.t0_s=7: level flight for 7 s before the first "
-                  "step (repeatable; components/commander)");
+                  "step (repeatable; flight/commander)");
     c->callback([o] { run_steptest(*o); });
   }
   {
@@ -476,7 +476,7 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
     add_dataset_options(c, *o);
     c->add_option(
         "--commander-set", o->commander_sets,
-        "override a commander parameter, e.g. manual.max_bw_radps=5 (repeatable; components/commander)");
+        "override a commander parameter, e.g. manual.max_bw_radps=5 (repeatable; flight/commander)");
     c->callback([o] { run_record(*o); });
   }
   {
@@ -498,7 +498,7 @@ SNNPILOT_CLI_COMMANDS(20, "flight", [](CLI::App& root) {
                     expert::FallbackRule{}.limit_dps));
     c->add_option(
         "--commander-set", o->commander_sets,
-        "override a commander parameter, e.g. manual.max_bw_radps=60 (repeatable; components/commander)");
+        "override a commander parameter, e.g. manual.max_bw_radps=60 (repeatable; flight/commander)");
     c->add_option("--shadow-targets", o->shadow_targets,
                   "with held shadow integrals, whose rows are the targets: held (the shadow that judges the "
                   "fallback) or running (a second shadow whose attitude integrals run: they respond to what "

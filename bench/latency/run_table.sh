@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The issue-7 latency benchmark, whole: per transport (intra, shm and udp in two processes), at 500 Hz and
+# The latency benchmark, whole: per transport (intra, shm and udp in two processes), at 500 Hz and
 # flat out, a raw Fast DDS ping-pong of the same messages and the merged_snn pipeline; the 10 kHz loss
 # check; a weight blob pushed during a 500 Hz stream. Writes OUT.md and OUT.json (bench/README.md).
 #

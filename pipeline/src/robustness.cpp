@@ -6,6 +6,8 @@
 #include <map>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "snnpilot/commander/commander.hpp"
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/table.hpp"
@@ -274,16 +276,14 @@ std::string robustness_markdown(const std::vector<RobustnessRow>& rows, const st
   std::ostringstream o;
   o << t.markdown() << "\n";
   for (const auto& c : conds) o << "- `" << c.name << "`: " << c.what << "\n";
-  o << "\nRMSE and plateau on the estimated roll (the shadow expert's complementary filter); the plateau is "
-       "the mean "
-       "error over each hold's last 0.5 s (+10, -10, 0 deg), averaged over the runs; fallback = engagements "
-       "of "
-       "the "
-    << expert::FallbackRule{}.limit_dps
-    << " deg/s switch with the shadow's attitude integrals held (fork: with them running); longest = the "
-       "longest stretch over "
-    << expert::FallbackRule{}.limit_dps << " deg/s in any run (it engages at "
-    << expert::FallbackRule{}.engage_steps << " steps).\n";
+  const expert::FallbackRule rule;
+  o << fmt::format(
+      "\nRMSE and plateau on the estimated roll (the shadow expert's complementary filter); the plateau is "
+      "the "
+      "mean error over each hold's last 0.5 s (+10, -10, 0 deg), averaged over the runs; fallback = "
+      "engagements of the {0} deg/s switch with the shadow's attitude integrals held (fork: with them "
+      "running); longest = the longest stretch over {0} deg/s in any run (it engages at {1} steps).\n",
+      rule.limit_dps, rule.engage_steps);
   return o.str();
 }
 

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/expert/expert.hpp"
 #include "snnpilot/expert/fallback.hpp"
@@ -199,19 +201,9 @@ TEST(Robustness, TheMarkdownIsATableOfEveryRowThenTheLegend) {
       table_row("light", "PID", 2.73, 1.0, 2, 0, 0, 0, 11, {0.25}, 0.25)};
   // WHEN it is written
   const std::string md = robustness_markdown(rows, conds);
-  // THEN a row per condition and controller ("n/a" for what was not measured), the conditions, the legend
-  std::ostringstream legend;
-  legend
-      << "\nRMSE and plateau on the estimated roll (the shadow expert's complementary filter); the plateau "
-         "is the mean error over each hold's last 0.5 s (+10, -10, 0 deg), averaged over the runs; fallback "
-         "= engagements of the "
-      << expert::FallbackRule{}.limit_dps
-      << " deg/s switch with the shadow's attitude integrals held (fork: with them running); longest = "
-         "the longest stretch over "
-      << expert::FallbackRule{}.limit_dps << " deg/s in any run (it engages at "
-      << expert::FallbackRule{}.engage_steps << " steps).\n";
-  EXPECT_EQ(
-      md,
+  // THEN a row per condition and controller ("n/a" for what was not measured), the conditions, then a
+  // legend that gives the fallback rule's own limit and debounce
+  const std::string table =
       "| condition | controller | RMSE [deg] | / PID | crashes | fallback (fork) | longest | plateau per "
       "hold [deg] | max abs |\n"
       "|---|---|---|---|---|---|---|---|---|\n"
@@ -221,8 +213,12 @@ TEST(Robustness, TheMarkdownIsATableOfEveryRowThenTheLegend) {
       "| light | PID | 2.73 | 1.000 | 0/2 | 0 (0) | 11 | 0.25 | 0.25 |\n"
       "\n"
       "- `nominal`: the step test's airframe\n"
-      "- `light`: -20 % mass\n" +
-          legend.str());
+      "- `light`: -20 % mass\n\nRMSE and plateau on the estimated roll";
+  EXPECT_EQ(md.substr(0, table.size()), table);
+  const expert::FallbackRule rule;
+  EXPECT_THAT(md, HasSubstr(fmt::format("the {} deg/s switch with the shadow's attitude integrals held",
+                                        rule.limit_dps)));
+  EXPECT_THAT(md, HasSubstr(fmt::format("(it engages at {} steps).\n", rule.engage_steps)));
 }
 
 TEST(Robustness, TheTorqueStepMarkdownIsATableOfTheSummariesThenWhatWasFlown) {

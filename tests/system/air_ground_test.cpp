@@ -1,4 +1,4 @@
-// The air/ground deployment with real processes (issue 7):
+// The air/ground deployment with real processes:
 //  - hot reload: 100 blobs pushed from a second process during a 500 Hz lockstep flight;
 //  - two hosts (network namespaces, UDP only): pipelines/air.xml and pipelines/ground.xml across the veth
 //    link, a step-test flight, the link cut for 5 s and restored, the ground's record complete;

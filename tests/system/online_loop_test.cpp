@@ -20,10 +20,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path work_dir(const std::string& name) {
-  return fresh_dir("snnpilot_online_loop_", name);
-}
-
 // The step test's figures on seeds 1..10 (not the trainer's check seeds, 50001...).
 struct StepFigures {
   double rmse = -1;
@@ -67,7 +63,7 @@ class OnlineLoop : public ::testing::Test {
  protected:
   // The weak first-round network, made once (scripts/first-round-network: about half a minute).
   static void SetUpTestSuite() {
-    const fs::path dir = work_dir("first_round").parent_path() / "first_round_net";
+    const fs::path dir = fresh_dir("snnpilot_online_loop_", "first_round").parent_path() / "first_round_net";
     fs::remove_all(dir);
     Process p({source_path("scripts/first-round-network"), dir.string()}, (dir.string() + "_log"),
               {"SNNPILOT=" + snnpilot_binary()});
@@ -92,7 +88,7 @@ std::string OnlineLoop::first_round_;
 }  // namespace
 
 TEST_F(OnlineLoop, TheGroundTrainerImprovesTheNetworkTheDroneFliesAndItIsSwappedInWithoutAMissedStep) {
-  const fs::path dir = work_dir("one");
+  const fs::path dir = fresh_dir("snnpilot_online_loop_", "one");
   const std::string vehicle = unique_vehicle("loop");
   const StepFigures start = steptest(first_round_, dir, "start");
   ASSERT_GT(start.rmse, 0);
@@ -133,7 +129,7 @@ TEST_F(OnlineLoop, TheGroundTrainerImprovesTheNetworkTheDroneFliesAndItIsSwapped
 }
 
 TEST_F(OnlineLoop, TwoVehiclesFeedOneTrainerAndBothFlyTheFleetModel) {
-  const fs::path dir = work_dir("fleet");
+  const fs::path dir = fresh_dir("snnpilot_online_loop_", "fleet");
   const std::string a = unique_vehicle("fla"), b = unique_vehicle("flb");
   const StepFigures start = steptest(first_round_, dir, "start");
   // GIVEN one ground for two vehicles: ground.xml on vehicle a with its trainer serving a and b (a fleet
