@@ -7,7 +7,7 @@
 <randomize>
   <!-- 26-46 g (35 g nominal: -25 % to +30 %, a bare frame to one with a heavy deck and battery); the inertia
        below also scales with mass (inertia_ref_mass_kg 29 g). It contains the robustness test's heavy and
-       light airframes (config/airframes/), so those are no longer airframes the network never saw. -->
+       light airframes (config/airframes/): the network has seen airframes like them, not them. -->
   <param name="airframe.mass_kg" lo="0.026" hi="0.046"/>
   <!-- reference inertias +-20 % (Foerster 2015: 16.57e-6, 16.66e-6, 29.26e-6) -->
   <param name="airframe.inertia_ref_xx" lo="1.33e-05" hi="1.99e-05"/>
