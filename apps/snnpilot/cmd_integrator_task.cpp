@@ -12,6 +12,8 @@
 #include <memory>
 #include <string>
 
+#include <fmt/format.h>
+
 #include "cli.hpp"
 #include "snnpilot/pipeline/integrator_task.hpp"
 
@@ -20,11 +22,9 @@ namespace {
 using namespace snnpilot;
 
 std::string duration(double s) {
-  char b[32];
   if (!std::isfinite(s) || s < 0) return "?";
   const long t = std::lround(s);
-  std::snprintf(b, sizeof b, "%ldm%02lds", t / 60, t % 60);
-  return b;
+  return fmt::format("{}m{:02}s", t / 60, t % 60);
 }
 
 struct IntegratorTaskCli {

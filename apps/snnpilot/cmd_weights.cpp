@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <fmt/format.h>
+
 #include "cli.hpp"
 #include "snnpilot/common/file.hpp"
 #include "snnpilot/pipeline/learn.hpp"
@@ -29,9 +31,7 @@ constexpr int kPruneSequences = 4;         // synthetic test sequences for pruni
 constexpr int kPruneSteps = 2000;          // steps per sequence (4 s at 500 Hz)
 
 std::string hex32(std::uint32_t v) {
-  char b[16];
-  std::snprintf(b, sizeof b, "0x%08x", v);
-  return b;
+  return fmt::format("0x{:08x}", v);
 }
 
 std::string join(const std::vector<std::string>& v, const char* sep = " ") {

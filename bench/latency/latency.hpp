@@ -34,6 +34,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <fmt/format.h>
+
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/framework/container.hpp"
 #include "snnpilot/framework/registry.hpp"
@@ -143,9 +145,7 @@ struct Result {
 
 inline std::string num(double v, int prec = 1) {
   if (std::isnan(v)) return "null";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", prec, v);
-  return b;
+  return fmt::format("{:.{}f}", v, prec);
 }
 
 inline std::string rate_name(double hz) {

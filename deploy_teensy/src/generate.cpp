@@ -12,6 +12,8 @@
 #include <string_view>
 #include <vector>
 
+#include <fmt/printf.h>
+
 #include "firmware_templates.hpp"
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/file.hpp"
@@ -28,9 +30,7 @@ using snn::NetworkParams;
 // Shortest decimal that reads back as the same float (9 significant digits always do), as a C float
 // literal.
 std::string flit(float v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.9g", static_cast<double>(v));
-  std::string s = b;
+  std::string s = fmt::sprintf("%.9g", static_cast<double>(v));
   if (s.find_first_of(".e") == std::string::npos) s += ".0";
   return s + "f";
 }

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <fmt/format.h>
+
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/params.hpp"
 #include "snnpilot/expert/expert.hpp"
@@ -204,8 +206,7 @@ RecordResult record_dataset(Controller& flying, const RecordOptions& o) {
     (split == recorder::Split::Train        ? res.train
      : split == recorder::Split::Validation ? res.validation
                                             : res.test)++;
-    char name[64];
-    std::snprintf(name, sizeof name, "flight_%03d.csv", o.first_flight_id + k);
+    const std::string name = fmt::format("flight_{:03d}.csv", o.first_flight_id + k);
     const std::string path = (std::filesystem::path(o.out) / recorder::split_folder(split) / name).string();
     if (airframes.is_open()) {
       airframes << recorder::split_folder(split) << "/" << name << "," << sp.seed;

@@ -40,9 +40,7 @@ RobustnessRow row_of(const StepTestResult& r, const std::string& condition, cons
 
 std::string fixed(double v, int digits) {
   if (!std::isfinite(v)) return "n/a";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.*f", digits, v);
-  return b;
+  return fmt::format("{:.{}f}", v, digits);
 }
 
 }  // namespace

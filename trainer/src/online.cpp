@@ -97,8 +97,7 @@ void OnlineDataset::close_all() {
 
 std::string OnlineDataset::chunk_path(std::uint32_t flight, int chunk) const {
   const bool val = chunk % validation_period_ == validation_period_ - 1;
-  char name[64];
-  std::snprintf(name, sizeof name, "f%05u_c%04d.csv", flight, chunk);
+  const std::string name = fmt::format("f{:05}_c{:04}.csv", flight, chunk);
   return (fs::path(dir_) / (val ? "Validation" : "Train") / name).string();
 }
 

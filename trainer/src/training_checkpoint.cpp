@@ -4,6 +4,8 @@
 #include <sstream>
 #include <string>
 
+#include <fmt/printf.h>
+
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/file.hpp"
 #include "snnpilot/snn/blob.hpp"
@@ -182,11 +184,7 @@ void write_history_csv(const std::string& path, const std::vector<EpochRecord>& 
   for (const auto& n : names) f << ",val_rmse_" << n;
   for (const auto& n : names) f << ",val_rho_" << n;
   f << "\n";
-  char buf[64];
-  auto num = [&](double x) {
-    std::snprintf(buf, sizeof buf, "%.8g", x);
-    return std::string(buf);
-  };
+  auto num = [](double x) { return fmt::sprintf("%.8g", x); };
   for (const auto& r : history) {
     f << r.epoch << "," << num(r.train_loss) << "," << (r.validated ? num(r.validation.loss) : "") << ","
       << num(r.lr) << "," << num(r.grad_norm) << "," << num(r.sample_steps_per_s) << "," << num(r.elapsed_s)

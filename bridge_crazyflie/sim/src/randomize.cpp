@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include <fmt/printf.h>
+
 #include "snnpilot/common/xml.hpp"
 #include "snnpilot/sim/params.hpp"
 #include "snnpilot/types/rng.hpp"
@@ -102,9 +104,7 @@ RawParams draw_randomization(const Randomization& r, std::uint64_t seed) {
       double v = rr.log_uniform ? std::exp(std::log(rr.lo) + u * (std::log(rr.hi) - std::log(rr.lo)))
                                 : rr.lo + u * (rr.hi - rr.lo);
       v = std::clamp(v, rr.lo, rr.hi);
-      char buf[32];
-      std::snprintf(buf, sizeof buf, "%.17g", v);
-      text = buf;
+      text = fmt::sprintf("%.17g", v);
     }
     out[rr.name] = RawParam{text, rr.where};
   }

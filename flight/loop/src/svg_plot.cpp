@@ -9,6 +9,8 @@
 #include <limits>
 #include <sstream>
 
+#include <fmt/printf.h>
+
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/file.hpp"
 #include "snnpilot/common/markup.hpp"
@@ -128,10 +130,9 @@ void write_axes(std::ostringstream& os, const PlotFrame& f) {
     os << "<line x1=\"" << ml << "\" y1=\"" << num(f.py(t)) << "\" x2=\"" << ml + pw << "\" y2=\""
        << num(f.py(t)) << "\" stroke=\"white\"/>\n";
     const double label = f.log_y ? std::pow(10.0, t) : t;
-    char lb[32];
-    std::snprintf(lb, sizeof lb, "%.3g", label);  // log ticks fall between decades: 3 digits are enough
+    // log ticks fall between decades: 3 digits are enough
     os << "<text x=\"" << ml - 6 << "\" y=\"" << num(f.py(t) + 4) << "\" text-anchor=\"end\">"
-       << (f.log_y ? std::string(lb) : num(label)) << "</text>\n";
+       << (f.log_y ? fmt::sprintf("%.3g", label) : num(label)) << "</text>\n";
   }
 }
 
@@ -175,9 +176,7 @@ void write_series(std::ostringstream& os, const PlotFrame& f, const PlotOptions&
     have_last = true;
     last_x = X;
     last_y = Y;
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.1f,%.1f ", X, Y);
-    pts << buf;
+    pts << fmt::format("{:.1f},{:.1f} ", X, Y);
   }
   flush();
 }
