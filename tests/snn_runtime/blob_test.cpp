@@ -94,7 +94,7 @@ TEST(Blob, HeaderAndTableFollowTheDocumentedLayout) {
   // GIVEN a controller blob
   const NetworkParams p = small_params();
   const Bytes b = write_blob(p);
-  // WHEN its bytes are read by offset (README.md "Blob format")
+  // WHEN its bytes are read by offset (docs/method.md, "The `.snnw` blob")
   // THEN magic, version, kind, count, model version, body size, name, table and CRC are where documented
   EXPECT_EQ(std::memcmp(b.data(), "SNNW\r\n\x1a\n", 8), 0);
   EXPECT_EQ(b[8] | (b[9] << 8), 1);

@@ -1,5 +1,6 @@
 // The `.snnw` parameter blob (docs/architecture.md): the same bytes are a file on disk and the payload of a
-// WeightBlob message. Little-endian throughout. Layout (README.md has the byte-by-byte table):
+// WeightBlob message. Little-endian throughout. Layout (docs/method.md, "The `.snnw` blob", has the
+// byte-by-byte table):
 //
 //   header (64 B) | tensor table (80 B per tensor) | tensor data (float32, each 16-B aligned) |
 //   CRC-32 of everything before it (4 B) | optional signature section (80 B)
@@ -86,7 +87,8 @@ struct BlobTensor {
   std::size_t offset = 0;  ///< byte offset of the data in the blob
 };
 
-/// An Ed25519 signature section (flight/snn_control's weights_check signs and verifies it with libsodium; this module only carries it).
+/// An Ed25519 signature section (flight/snn_control's weights_check signs and verifies it with libsodium;
+/// this module only carries it).
 struct BlobSignature {
   static constexpr std::uint16_t kEd25519 = 1;
   std::uint16_t algorithm = kEd25519;
