@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <functional>
 #include <iomanip>
 #include <sstream>
 
@@ -14,11 +15,27 @@ namespace {
 constexpr EnumName<ParamType> kParamTypeNames[] = {{ParamType::Bool, "bool"},
                                                    {ParamType::Int, "int"},
                                                    {ParamType::Double, "double"},
-                                                   {ParamType::String, "string"}};
+                                                   {ParamType::String, "string"},
+                                                   {ParamType::IntList, "int list"},
+                                                   {ParamType::DoubleList, "double list"},
+                                                   {ParamType::StringList, "string list"}};
 }  // namespace
 
 const char* to_string(ParamType t) {
   return name_of(kParamTypeNames, t);
+}
+
+ParamType element_type(ParamType t) {
+  switch (t) {
+    case ParamType::IntList:
+      return ParamType::Int;
+    case ParamType::DoubleList:
+      return ParamType::Double;
+    case ParamType::StringList:
+      return ParamType::String;
+    default:
+      return t;
+  }
 }
 
 namespace {
@@ -55,6 +72,23 @@ ParamSpec param_string(std::string name, std::string def, std::string descriptio
   s.choices = std::move(choices);
   return s;
 }
+ParamSpec param_int_list(std::string name, std::vector<std::int64_t> def, std::string unit,
+                         std::optional<double> min, std::optional<double> max, std::string description) {
+  return make_spec(std::move(name), ParamType::IntList, std::move(def), std::move(unit), min, max,
+                   std::move(description));
+}
+ParamSpec param_double_list(std::string name, std::vector<double> def, std::string unit,
+                            std::optional<double> min, std::optional<double> max, std::string description) {
+  return make_spec(std::move(name), ParamType::DoubleList, std::move(def), std::move(unit), min, max,
+                   std::move(description));
+}
+ParamSpec param_string_list(std::string name, std::vector<std::string> def, std::string description,
+                            std::vector<std::string> choices) {
+  ParamSpec s =
+      make_spec(std::move(name), ParamType::StringList, std::move(def), "", {}, {}, std::move(description));
+  s.choices = std::move(choices);
+  return s;
+}
 ParamSpec param_required(std::string name, ParamType type, std::string description) {
   ParamValue def;
   switch (type) {
@@ -70,28 +104,48 @@ ParamSpec param_required(std::string name, ParamType type, std::string descripti
     case ParamType::String:
       def = std::string();
       break;
+    case ParamType::IntList:
+      def = std::vector<std::int64_t>();
+      break;
+    case ParamType::DoubleList:
+      def = std::vector<double>();
+      break;
+    case ParamType::StringList:
+      def = std::vector<std::string>();
+      break;
   }
   ParamSpec s = make_spec(std::move(name), type, def, "", {}, {}, std::move(description));
   s.required = true;
   return s;
 }
 
+namespace {
+// A value as text, a list's items joined by ", ".
+struct FormatValue {
+  std::string operator()(bool b) const { return b ? "true" : "false"; }
+  std::string operator()(std::int64_t i) const { return std::to_string(i); }
+  std::string operator()(double d) const {
+    std::ostringstream os;
+    os << std::setprecision(10) << d;
+    return os.str();
+  }
+  std::string operator()(const std::string& s) const { return s; }
+  template <class T>
+  std::string operator()(const std::vector<T>& items) const {
+    std::string out;
+    for (std::size_t k = 0; k < items.size(); ++k) out += (k ? ", " : "") + (*this)(items[k]);
+    return out;
+  }
+};
+}  // namespace
+
 std::string format_value(const ParamValue& v) {
-  struct V {
-    std::string operator()(bool b) const { return b ? "true" : "false"; }
-    std::string operator()(std::int64_t i) const { return std::to_string(i); }
-    std::string operator()(double d) const {
-      std::ostringstream os;
-      os << std::setprecision(10) << d;
-      return os.str();
-    }
-    std::string operator()(const std::string& s) const { return s; }
-  };
-  return std::visit(V{}, v);
+  return std::visit(FormatValue{}, v);
 }
 
 namespace {
 
+// The allowed range of `s`'s values, or of each item of a list.
 std::string range_text(const ParamSpec& s) {
   std::ostringstream os;
   if (s.min && s.max) {
@@ -101,7 +155,7 @@ std::string range_text(const ParamSpec& s) {
   } else if (s.max) {
     os << "<= " << *s.max;
   } else {
-    os << "any " << to_string(s.type);
+    os << "any " << to_string(element_type(s.type));
   }
   if (!s.unit.empty()) os << " " << s.unit;
   return os.str();
@@ -114,26 +168,38 @@ std::string trim(const std::string& s) {
   return s.substr(b, e - b + 1);
 }
 
-ParamValue parse_value(const ParamSpec& spec, const RawParam& raw, const std::string& context) {
-  const std::string text = trim(raw.text);
-  auto fail = [&](const std::string& why) -> Error {
-    return Error(raw.where, context + ": parameter `" + spec.name + "` = \"" + raw.text + "\": " + why);
-  };
-  switch (spec.type) {
+// An integer in decimal, with an optional sign ('+' as strtol takes it).
+bool parse_int(const std::string& text, std::int64_t& v) {
+  const char* b = text.data();
+  const char* e = text.data() + text.size();
+  if (b != e && *b == '+' && e - b > 1 && b[1] != '-') ++b;
+  auto [p, ec] = std::from_chars(b, e, v);
+  return ec == std::errc() && p == e && b != e;
+}
+
+// `text` (trimmed) as a scalar of `type` (Bool, Int, Double or String), checked against `spec`'s range or
+// choices. Returns why it is refused ("" when accepted; `out` then holds it).
+std::string parse_scalar(const ParamSpec& spec, ParamType type, const std::string& text, ParamValue& out) {
+  switch (type) {
     case ParamType::Bool: {
-      if (text == "true" || text == "1" || text == "yes" || text == "on") return true;
-      if (text == "false" || text == "0" || text == "no" || text == "off") return false;
-      throw fail("expected a bool (true/false)");
+      if (text == "true" || text == "1" || text == "yes" || text == "on") {
+        out = true;
+        return "";
+      }
+      if (text == "false" || text == "0" || text == "no" || text == "off") {
+        out = false;
+        return "";
+      }
+      return "expected a bool (true/false)";
     }
     case ParamType::Int: {
       std::int64_t v = 0;
-      auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-      if (ec != std::errc() || p != text.data() + text.size() || text.empty())
-        throw fail("expected an integer, allowed " + range_text(spec));
+      if (!parse_int(text, v)) return "expected an integer, allowed " + range_text(spec);
       if ((spec.min && static_cast<double>(v) < *spec.min) ||
           (spec.max && static_cast<double>(v) > *spec.max))
-        throw fail("out of range, allowed " + range_text(spec));
-      return v;
+        return "out of range, allowed " + range_text(spec);
+      out = v;
+      return "";
     }
     case ParamType::Double: {
       double v = 0;
@@ -143,23 +209,77 @@ ParamValue parse_value(const ParamSpec& spec, const RawParam& raw, const std::st
       } catch (...) {
         used = 0;
       }
-      if (used == 0 || used != text.size()) throw fail("expected a number, allowed " + range_text(spec));
-      if (!std::isfinite(v)) throw fail("not a finite number");
+      if (used == 0 || used != text.size()) return "expected a number, allowed " + range_text(spec);
+      if (!std::isfinite(v)) return "not a finite number";
       if ((spec.min && v < *spec.min) || (spec.max && v > *spec.max))
-        throw fail("out of range, allowed " + range_text(spec));
-      return v;
+        return "out of range, allowed " + range_text(spec);
+      out = v;
+      return "";
     }
     case ParamType::String: {
       if (!spec.choices.empty() &&
           std::find(spec.choices.begin(), spec.choices.end(), text) == spec.choices.end()) {
         std::string list;
         for (auto& c : spec.choices) list += (list.empty() ? "" : ", ") + c;
-        throw fail("expected one of: " + list);
+        return "expected one of: " + list;
       }
-      return text;
+      out = text;
+      return "";
+    }
+    default:
+      return "unknown type";
+  }
+}
+
+// `text` split at commas, each item trimmed; "" is no items.
+std::vector<std::string> split_items(const std::string& text) {
+  std::vector<std::string> out;
+  if (text.empty()) return out;
+  std::size_t b = 0;
+  for (;;) {
+    const std::size_t comma = text.find(',', b);
+    out.push_back(trim(text.substr(b, comma == std::string::npos ? std::string::npos : comma - b)));
+    if (comma == std::string::npos) return out;
+    b = comma + 1;
+  }
+}
+
+template <class T>
+ParamValue parse_list(const ParamSpec& spec, const std::string& text,
+                      const std::function<Error(const std::string&)>& fail) {
+  const std::vector<std::string> items = split_items(text);
+  std::vector<T> out;
+  out.reserve(items.size());
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    ParamValue item;
+    const std::string why = parse_scalar(spec, element_type(spec.type), items[k], item);
+    if (!why.empty())
+      throw fail("item " + std::to_string(k + 1) + " of " + std::to_string(items.size()) + ", `" + items[k] +
+                 "`: " + why);
+    out.push_back(std::get<T>(std::move(item)));
+  }
+  return out;
+}
+
+ParamValue parse_value(const ParamSpec& spec, const RawParam& raw, const std::string& context) {
+  const std::string text = trim(raw.text);
+  const std::function<Error(const std::string&)> fail = [&](const std::string& why) {
+    return Error(raw.where, context + ": parameter `" + spec.name + "` = \"" + raw.text + "\": " + why);
+  };
+  switch (spec.type) {
+    case ParamType::IntList:
+      return parse_list<std::int64_t>(spec, text, fail);
+    case ParamType::DoubleList:
+      return parse_list<double>(spec, text, fail);
+    case ParamType::StringList:
+      return parse_list<std::string>(spec, text, fail);
+    default: {
+      ParamValue v;
+      const std::string why = parse_scalar(spec, spec.type, text, v);
+      if (!why.empty()) throw fail(why);
+      return v;
     }
   }
-  throw fail("unknown type");
 }
 
 }  // namespace
@@ -182,6 +302,15 @@ double ParamSet::get_double(const std::string& name) const {
 }
 const std::string& ParamSet::get_string(const std::string& name) const {
   return std::get<std::string>(at(name));
+}
+const std::vector<std::int64_t>& ParamSet::get_int_list(const std::string& name) const {
+  return std::get<std::vector<std::int64_t>>(at(name));
+}
+const std::vector<double>& ParamSet::get_double_list(const std::string& name) const {
+  return std::get<std::vector<double>>(at(name));
+}
+const std::vector<std::string>& ParamSet::get_string_list(const std::string& name) const {
+  return std::get<std::vector<std::string>>(at(name));
 }
 SourceLocation ParamSet::where(const std::string& name) const {
   auto it = given_.find(name);
@@ -228,8 +357,12 @@ std::pair<std::string, RawParam> parse_key_value(const std::string& kv, const st
 
 std::string describe_params(const ParamTable& table) {
   std::ostringstream os;
+  int type_width = 7;
+  for (const auto& s : table)
+    type_width = std::max(type_width, static_cast<int>(std::string(to_string(s.type)).size()));
   for (const auto& s : table) {
-    os << "  " << std::left << std::setw(24) << s.name << " " << std::setw(7) << to_string(s.type) << " ";
+    os << "  " << std::left << std::setw(24) << s.name << " " << std::setw(type_width) << to_string(s.type)
+       << " ";
     if (s.required) {
       os << std::setw(14) << "(required)";
     } else {

@@ -46,7 +46,55 @@ const ParamBinding<Airframe>& binding() {
   return b;
 }
 
+struct Net {
+  std::vector<int> layers = {-1};
+  std::vector<std::int64_t> seeds = {-1};
+  std::vector<double> taus = {-1};
+  std::vector<float> gains = {-1};
+  std::vector<std::string> freeze = {"?"};
+};
+
+const ParamBinding<Net>& net_binding() {
+  static const ParamBinding<Net> b =
+      ParamBinding<Net>()
+          .bind(&Net::layers, param_int_list("layers", {200, 100}, "neurons", 1, 1000, "layer sizes"))
+          .bind(&Net::seeds, param_int_list("seeds", {}, "", 0, {}, "seeds"))
+          .bind(&Net::taus, param_double_list("taus", {4.0}, "ms", 4.0, 1e6, "time constants"))
+          .bind(&Net::gains, param_double_list("gains", {0.5}, "", {}, {}, "gains"))
+          .bind(&Net::freeze, param_string_list("freeze", {}, "tensors not trained"));
+  return b;
+}
+
 }  // namespace
+
+TEST(ParamBinding, ListMembersTakeListParameters) {
+  // GIVEN no values THEN every list member holds its default (an empty default empties the member)
+  const Net d = net_binding().resolve({}, "net");
+  EXPECT_EQ(d.layers, (std::vector<int>{200, 100}));
+  EXPECT_TRUE(d.seeds.empty());
+  EXPECT_EQ(d.taus, (std::vector<double>{4.0}));
+  EXPECT_EQ(d.gains, (std::vector<float>{0.5f}));
+  EXPECT_TRUE(d.freeze.empty());
+  // WHEN lists are given THEN they go to their members, converted to the member's element type
+  const RawParams raw = {{"layers", {"20, 10, 5", {"n.xml", 2}}},
+                         {"seeds", {"9000000000000", {"n.xml", 3}}},
+                         {"taus", {"4, 3000", {"n.xml", 4}}},
+                         {"gains", {"0.1", {"n.xml", 5}}},
+                         {"freeze", {"readout.w, leak_i", {"n.xml", 6}}}};
+  const Net n = net_binding().resolve(raw, "net");
+  EXPECT_EQ(n.layers, (std::vector<int>{20, 10, 5}));
+  EXPECT_EQ(n.seeds, (std::vector<std::int64_t>{9000000000000}));
+  EXPECT_EQ(n.taus, (std::vector<double>{4.0, 3000.0}));
+  EXPECT_EQ(n.gains, (std::vector<float>{0.1f}));
+  EXPECT_EQ(n.freeze, (std::vector<std::string>{"readout.w", "leak_i"}));
+  // AND a bad item fails in resolve with its file, line and position
+  EXPECT_THAT(
+      [] {
+        net_binding().resolve({{"layers", {"20, 0", {"n.xml", 7}}}}, "net");
+      },
+      ::testing::ThrowsMessage<Error>(
+          ::testing::AllOf(HasSubstr("n.xml:7"), HasSubstr("item 2 of 2, `0`"), HasSubstr("[1, 1000]"))));
+}
 
 TEST(ParamBinding, DefaultsFillEveryBoundMember) {
   const Airframe a = binding().resolve({}, "airframe");
@@ -103,4 +151,26 @@ TEST(ParamBinding, ADeclarationOfAnotherTypeThanItsMemberIsRefused) {
   EXPECT_THROW(ParamBinding<Airframe>().bind_enum(&Airframe::layout, param_int("layout", 0, "", 0, 1, ""),
                                                   kLayoutNames),
                std::logic_error);
+}
+
+TEST(ParamBinding, AListDeclarationOfAnotherTypeThanItsMemberIsRefused) {
+  // a list of another element type, a scalar for a list member and a list for a scalar member
+  EXPECT_THROW(ParamBinding<Net>().bind(&Net::layers, param_double_list("layers", {}, "", {}, {}, "")),
+               std::logic_error);
+  EXPECT_THROW(ParamBinding<Net>().bind(&Net::taus, param_int_list("taus", {}, "", {}, {}, "")),
+               std::logic_error);
+  EXPECT_THROW(ParamBinding<Net>().bind(&Net::freeze, param_string("freeze", "", "")), std::logic_error);
+  EXPECT_THROW(ParamBinding<Net>().bind(&Net::gains, param_string_list("gains", {}, "")), std::logic_error);
+  EXPECT_THROW(
+      ParamBinding<Airframe>().bind(&Airframe::mass_kg, param_double_list("mass_kg", {}, "", {}, {}, "")),
+      std::logic_error);
+  EXPECT_THROW(ParamBinding<Airframe>().bind(&Airframe::name, param_string_list("name", {}, "")),
+               std::logic_error);
+  // AND the message names both types
+  try {
+    ParamBinding<Net>().bind(&Net::layers, param_string_list("layers", {}, ""));
+    FAIL() << "a string list bound to std::vector<int>";
+  } catch (const std::logic_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("`layers` is declared string list but its member is int list"));
+  }
 }

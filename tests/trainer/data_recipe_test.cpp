@@ -257,15 +257,86 @@ TEST(Recipe, BadValuesNameFileLineAndRange) {
   EXPECT_THAT([&] { load_recipe(p.string(), {"inputs=gyro.x,gyro.y,gyro.z,acc.x,acc.y,acc.q"}); },
               ThrowsMessage<Error>(AllOf(HasSubstr("acc.q"), HasSubstr("acc.z"))));
   // GIVEN synaptic time constants that are not `lo, hi` THEN the error names the key and the form
-  for (const char* bad :
-       {"synapse_tau_ms=100", "synapse_tau_ms=2,100", "synapse_tau_ms=300,100", "synapse_tau_ms=4,x"}) {
+  for (const char* bad : {"synapse_tau_ms=100", "synapse_tau_ms=300,100", "synapse_tau_ms=4, 5, 6"}) {
     EXPECT_THAT([&] { load_recipe(p.string(), {bad}); }, ThrowsMessage<Error>(HasSubstr("`lo, hi`"))) << bad;
   }
+  // AND a time constant out of range or not a number is named by its position, text and range
+  EXPECT_THAT([&] { load_recipe(p.string(), {"synapse_tau_ms=2,100"}); },
+              ThrowsMessage<Error>(AllOf(HasSubstr("--set synapse_tau_ms=2,100"),
+                                         HasSubstr("item 1 of 2, `2`"), HasSubstr("[4, 1e+06] ms"))));
+  EXPECT_THAT([&] { load_recipe(p.string(), {"synapse_tau_ms=4,x"}); },
+              ThrowsMessage<Error>(AllOf(HasSubstr("item 2 of 2, `x`"), HasSubstr("expected a number"))));
   // GIVEN layers too large for a blob to hold THEN they are refused by size before anything is allocated
   EXPECT_THAT([&] { load_recipe(p.string(), {"layer_sizes=100000,100000"}); },
               ThrowsMessage<Error>(HasSubstr("more than the 64 MiB a blob can hold")));
   // AND large ones that fit are accepted
   EXPECT_EQ(load_recipe(p.string(), {"layer_sizes=1000,1000"}).layer_sizes, (std::vector<int>{1000, 1000}));
+}
+
+TEST(Recipe, ABadListItemIsNamedWithFileLineAndPosition) {
+  TempDir d;
+  const fs::path p = d.path / "r.xml";
+  auto write = [&](const std::string& key, const std::string& value) {
+    std::ofstream f(p);
+    f << "<recipe>\n  <param name=\"network\" value=\"estimator\"/>\n  <param name=\"" << key << "\" value=\""
+      << value << "\"/>\n</recipe>\n";
+  };
+  auto error = [&](const std::vector<std::string>& sets = {}) {
+    try {
+      load_recipe(p.string(), sets);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  // GIVEN a layer size of 0 on line 3 THEN the error names the file, line 3, the key, the item and the range
+  write("layer_sizes", "150, 0");
+  EXPECT_THAT(error(), AllOf(HasSubstr("r.xml:3"), HasSubstr("`layer_sizes`"), HasSubstr("item 2 of 2, `0`"),
+                             HasSubstr("[1, 100000] neurons")));
+  // AND one that is not a whole number
+  write("layer_sizes", "150,\n     1.5");
+  EXPECT_THAT(error(),
+              AllOf(HasSubstr("r.xml:3"), HasSubstr("item 2 of 2, `1.5`"), HasSubstr("expected an integer")));
+  // GIVEN an input scale that is not a number THEN its position and text are named
+  write("input_scales", "0.2, 0.2, x, 1.0, 1.0, 0.3");
+  EXPECT_THAT(error(), AllOf(HasSubstr("r.xml:3"), HasSubstr("`input_scales`"), HasSubstr("item 3 of 6, `x`"),
+                             HasSubstr("expected a number")));
+  // AND a scale of 0 (a number, but no scale) names its position and the column it scales
+  write("input_scales", "0.2, 0.2, 0, 1.0, 1.0, 0.3");
+  EXPECT_THAT(error(), AllOf(HasSubstr("r.xml:3"), HasSubstr("item 3 (column `gyro.z`) is 0")));
+  // AND too few scales for the network's columns are counted
+  write("output_scales", "0.05");
+  EXPECT_THAT(error(),
+              AllOf(HasSubstr("r.xml:3"), HasSubstr("`output_scales` has 1 values but the network has 2")));
+  // GIVEN a bad item from the command line THEN the error names the override
+  write("layer_sizes", "150, 150");
+  EXPECT_THAT(error({"layer_sizes=20,x"}),
+              AllOf(HasSubstr("--set layer_sizes=20,x"), HasSubstr("item 2 of 2, `x`")));
+  EXPECT_THAT(error({"input_scales=1,1,1,1,1,1e999"}), HasSubstr("item 6 of 6, `1e999`"));
+}
+
+TEST(Recipe, ListKeysReadAsTheyAreWritten) {
+  TempDir d;
+  const fs::path p = d.path / "r.xml";
+  {
+    std::ofstream f(p);
+    f << "<recipe>\n  <param name=\"network\" value=\"estimator\"/>\n"
+         "  <param name=\"input_scales\" value=\"0.2,0.2, 0.2,\n     1.0 , 1.0,\t0.3\"/>\n"
+         "  <param name=\"freeze\" value=\" readout.w , leak_i\"/>\n</recipe>\n";
+  }
+  // GIVEN items with spaces, tabs and newlines around them THEN each is read trimmed
+  const TrainConfig c = load_recipe(p.string(), {"layer_sizes= 20 , +10 ", "synapse_tau_ms=4, 100"});
+  EXPECT_EQ(c.layer_sizes, (std::vector<int>{20, 10}));
+  EXPECT_EQ(c.synapse_tau_ms, (std::vector<double>{4.0, 100.0}));
+  EXPECT_EQ(c.freeze, (std::vector<std::string>{"readout.w", "leak_i"}));
+  EXPECT_EQ(c.columns.input_scales, (std::vector<float>{0.2f, 0.2f, 0.2f, 1.0f, 1.0f, 0.3f}));
+  // AND empty values are the network's defaults and no frozen tensors
+  const TrainConfig e = load_recipe(p.string(), {"input_scales=", "freeze= ", "layer_sizes="});
+  EXPECT_TRUE(e.freeze.empty());
+  EXPECT_TRUE(e.layer_sizes.empty());
+  EXPECT_TRUE(e.synapse_tau_ms.empty());
+  ASSERT_EQ(e.columns.input_scales.size(), snn::network_spec(snn::NetworkKind::estimator).inputs.size());
+  EXPECT_EQ(e.columns.input_scales[0], snn::network_spec(snn::NetworkKind::estimator).inputs[0].scale);
 }
 
 TEST(Recipe, HandSetPairsAreRefusedWhereTheyCannotBeWithTheFix) {

@@ -34,8 +34,9 @@ void bind_network(ParamBinding<TrainConfig>& b) {
               param_string("network", "controller", "network kind (snn_runtime/spec.hpp)"),
               snn::kNetworkKindNames)
       .declare(param_string("model_name", "", "name stored in the blob (empty: the network kind)"))
-      .declare(
-          param_string("layer_sizes", "", "neurons per hidden layer, comma-separated (empty: the paper's)"))
+      .bind(&TrainConfig::layer_sizes,
+            param_int_list("layer_sizes", {}, "neurons", 1, 100000,
+                           "neurons per hidden layer, comma-separated (empty: the paper's)"))
       .bind(
           &TrainConfig::integrators,
           param_int("integrators", -1, "neurons", -1, 1000,
@@ -86,33 +87,35 @@ void bind_network(ParamBinding<TrainConfig>& b) {
           &TrainConfig::init_activity,
           param_double("init_activity", 0.0, "fraction", 0.0, 0.9,
                        "scale the initial weights so each layer spikes this often on training data (0: off)"))
-      .declare(param_string(
-          "synapse_tau_ms", "",
-          "initial synaptic-current time constants `lo, hi` in ms, spread log-uniformly over each "
-          "layer's LIF neurons (empty: the raw leaks ~ N(2, std) of snn_runtime, ≈16 ms)"))
-      .bind_with(
-          param_string("freeze", "",
-                       "tensors not trained, comma-separated: names (ctrl.l1.w_rec) or members (leak_i)"),
-          [](TrainConfig& c, const ParamValue& v) { c.freeze = split_list(std::get<std::string>(v)); });
+      .bind(&TrainConfig::synapse_tau_ms,
+            param_double_list(
+                "synapse_tau_ms", {}, "ms", 4.0, 1.0e6,
+                "initial synaptic-current time constants `lo, hi` in ms, spread log-uniformly over each "
+                "layer's LIF neurons (empty: the raw leaks ~ N(2, std) of snn_runtime, ≈16 ms)"))
+      .bind(&TrainConfig::freeze,
+            param_string_list(
+                "freeze", {},
+                "tensors not trained, comma-separated: names (ctrl.l1.w_rec) or members (leak_i)"));
 }
 
 // Data: folders, columns, sequences.
 void bind_data(ParamBinding<TrainConfig>& b) {
-  b.declare(param_string("inputs", "", "input columns in network order (empty: the network's, spec.hpp)"))
-      .declare(param_string("input_scales", "",
-                            "network input = column × scale, per input (empty: docs/method.md §2)"))
-      .declare(param_string("outputs", "", "target columns in network order (empty: the network's)"))
-      .declare(param_string("output_scales", "",
-                            "network output = column × scale, per output (empty: docs/method.md §2)"))
-      .declare(
-          param_string("integral_columns", "",
-                       "per output, the PID integral: a column or a sum of `gain * column` terms joined by + "
-                       "(empty: the network's target_subtract)"))
-      .declare(
-          param_string("derivative_columns", "",
-                       "per output, terms of the target taken derivative_shift steps ahead instead of "
-                       "target_shift (the rate PID's D part; a column or `gain * column` terms joined by +; "
-                       "empty: none)"))
+  b.declare(
+       param_string_list("inputs", {}, "input columns in network order (empty: the network's, spec.hpp)"))
+      .declare(param_double_list("input_scales", {}, "", {}, {},
+                                 "network input = column × scale, per input (empty: docs/method.md §2)"))
+      .declare(param_string_list("outputs", {}, "target columns in network order (empty: the network's)"))
+      .declare(param_double_list("output_scales", {}, "", {}, {},
+                                 "network output = column × scale, per output (empty: docs/method.md §2)"))
+      .declare(param_string_list(
+          "integral_columns", {},
+          "per output, the PID integral: a column or a sum of `gain * column` terms joined by + "
+          "(empty: the network's target_subtract)"))
+      .declare(param_string_list(
+          "derivative_columns", {},
+          "per output, terms of the target taken derivative_shift steps ahead instead of "
+          "target_shift (the rate PID's D part; a column or `gain * column` terms joined by +; "
+          "empty: none)"))
       .bind(&TrainConfig::columns, &ColumnRecipe::derivative_shift,
             param_int("derivative_shift", 0, "steps", 0, 100,
                       "how far ahead the derivative_columns terms are taken (docs/method.md \"The target "
@@ -291,14 +294,14 @@ void read_columns(const RecipeValues& r, const snn::NetworkSpec& spec, TrainConf
   auto where = [&](const std::string& key) { return r.where(key); };
   auto names = [&](const std::string& key, const std::vector<std::string>& expected,
                    const std::string& what) {
-    std::vector<std::string> v = p.get_string(key).empty() ? expected : split_list(p.get_string(key));
+    std::vector<std::string> v = p.get_string_list(key).empty() ? expected : p.get_string_list(key);
     if (v.size() != expected.size())
       throw Error(where(key), "`" + key + "` lists " + std::to_string(v.size()) + " columns but a " +
                                   std::string(snn::to_string(c.kind)) + " network has " +
                                   std::to_string(expected.size()) + " " + what);
     for (std::size_t k = 0; k < v.size(); ++k)
       if (v[k] != expected[k])
-        throw Error(where(key), "`" + key + "` names `" + v[k] + "` at position " + std::to_string(k) +
+        throw Error(where(key), "`" + key + "` names `" + v[k] + "` as item " + std::to_string(k + 1) +
                                     " but a " + std::string(snn::to_string(c.kind)) + " network takes `" +
                                     expected[k] + "` there (the runtime feeds its " + what +
                                     " in that order)");
@@ -306,20 +309,19 @@ void read_columns(const RecipeValues& r, const snn::NetworkSpec& spec, TrainConf
   };
   auto scales = [&](const std::string& key, const std::vector<snn::ColumnSpec>& cols) {
     std::vector<float> s;
-    if (p.get_string(key).empty()) {
+    const std::vector<double>& items = p.get_double_list(key);  // each finite (resolve_params)
+    if (items.empty()) {
       for (const auto& col : cols) s.push_back(col.scale);
       return s;
     }
-    const auto items = split_list(p.get_string(key));
     if (items.size() != cols.size())
       throw Error(where(key), "`" + key + "` has " + std::to_string(items.size()) +
                                   " values but the network has " + std::to_string(cols.size()) + " columns");
-    for (const auto& it : items) {
-      char* end = nullptr;
-      const double x = std::strtod(it.c_str(), &end);
-      if (it.empty() || *end != '\0' || !std::isfinite(x) || x == 0.0)
-        throw Error(where(key), "`" + key + "`: `" + it + "` is not a finite non-zero number");
-      s.push_back(static_cast<float>(x));
+    for (std::size_t k = 0; k < items.size(); ++k) {
+      if (items[k] == 0.0)
+        throw Error(where(key), "`" + key + "`: item " + std::to_string(k + 1) + " (column `" + cols[k].name +
+                                    "`) is 0; a scale is a finite non-zero number");
+      s.push_back(static_cast<float>(items[k]));
     }
     return s;
   };
@@ -343,13 +345,11 @@ void read_columns(const RecipeValues& r, const snn::NetworkSpec& spec, TrainConf
     }
     return entries;
   };
-  c.columns.subtract =
-      per_output_terms("integral_columns", p.get_string("integral_columns").empty()
-                                               ? spec.target_subtract
-                                               : split_list(p.get_string("integral_columns")));
-  if (!p.get_string("derivative_columns").empty())
-    c.columns.derivative =
-        per_output_terms("derivative_columns", split_list(p.get_string("derivative_columns")));
+  c.columns.subtract = per_output_terms("integral_columns", p.get_string_list("integral_columns").empty()
+                                                                ? spec.target_subtract
+                                                                : p.get_string_list("integral_columns"));
+  if (!p.get_string_list("derivative_columns").empty())
+    c.columns.derivative = per_output_terms("derivative_columns", p.get_string_list("derivative_columns"));
 }
 
 // Values that are each in range but do not go together.
@@ -407,26 +407,10 @@ void check_combination(const RecipeValues& r, TrainConfig& c) {
 void read_network_shape(const RecipeValues& r, const snn::NetworkSpec& spec, TrainConfig& c) {
   const ParamSet& p = r.p;
   auto where = [&](const std::string& key) { return r.where(key); };
-  if (const auto taus = split_list(p.get_string("synapse_tau_ms")); !taus.empty()) {
-    double v[2] = {0, 0};
-    bool ok = taus.size() == 2;
-    for (std::size_t k = 0; ok && k < 2; ++k) {
-      char* end = nullptr;
-      v[k] = std::strtod(taus[k].c_str(), &end);
-      ok = !taus[k].empty() && *end == '\0' && v[k] >= 4.0 && v[k] <= 1.0e6;
-    }
-    if (!ok || v[0] > v[1])
-      throw Error(where("synapse_tau_ms"), "`synapse_tau_ms`: `" + p.get_string("synapse_tau_ms") +
-                                               "` is not `lo, hi` with 4 <= lo <= hi <= 1e6 (milliseconds)");
-    c.synapse_tau_ms = {v[0], v[1]};
-  }
-  for (const auto& s : split_list(p.get_string("layer_sizes"))) {
-    char* end = nullptr;
-    const long n = std::strtol(s.c_str(), &end, 10);
-    if (s.empty() || *end != '\0' || n < 1 || n > 100000)
-      throw Error(where("layer_sizes"), "`layer_sizes`: `" + s + "` is not a neuron count in [1, 100000]");
-    c.layer_sizes.push_back(static_cast<int>(n));
-  }
+  // synapse_tau_ms and layer_sizes are bound, each item in range (resolve_params).
+  if (const auto& taus = c.synapse_tau_ms; !taus.empty() && (taus.size() != 2 || taus[0] > taus[1]))
+    throw Error(where("synapse_tau_ms"), "`synapse_tau_ms`: `" + format_value(taus) +
+                                             "` is not `lo, hi` with 4 <= lo <= hi <= 1e6 (milliseconds)");
   if (!c.layer_sizes.empty() && c.layer_sizes.size() != spec.layers.size())
     throw Error(where("layer_sizes"), "`layer_sizes` lists " + std::to_string(c.layer_sizes.size()) +
                                           " layers but a " + std::string(snn::to_string(c.kind)) +
@@ -446,7 +430,7 @@ void read_network_shape(const RecipeValues& r, const snn::NetworkSpec& spec, Tra
     floats += prev * spec.outputs.size();
     if (4 * floats > snn::blob_format::kMaxBlobBytes)
       throw Error(where("layer_sizes"),
-                  "`layer_sizes` " + p.get_string("layer_sizes") + " makes a network of " +
+                  "`layer_sizes` " + format_value(p.value("layer_sizes")) + " makes a network of " +
                       std::to_string(floats) + " parameters (" + std::to_string((4 * floats) >> 20) +
                       " MiB), more than the 64 MiB a blob can hold: choose smaller layers");
   }

@@ -25,6 +25,13 @@
 
 namespace snnpilot {
 
+namespace detail {
+template <class T>
+inline constexpr bool is_vector_v = false;
+template <class T, class A>
+inline constexpr bool is_vector_v<std::vector<T, A>> = true;
+}  // namespace detail
+
 template <class S>
 class ParamBinding {
  public:
@@ -32,7 +39,9 @@ class ParamBinding {
   using Store = std::function<void(S&, const ParamValue&)>;
 
   /// `spec`'s value goes into `member`: a floating-point member takes a Double, an integer an Int, a bool
-  /// a Bool and a std::string a String. A mismatch is a programming error (std::logic_error).
+  /// a Bool and a std::string a String; a std::vector of floating-point numbers takes a DoubleList, of
+  /// integers (not bool) an IntList and of std::string a StringList. A mismatch is a programming error
+  /// (std::logic_error).
   template <class M>
   ParamBinding& bind(M S::*member, ParamSpec spec) {
     return bind_ref<M>(std::move(spec), [member](S& s) -> M& { return s.*member; });
@@ -111,7 +120,17 @@ class ParamBinding {
   template <class M>
   static void check_type(const ParamSpec& spec) {
     ParamType want;
-    if constexpr (std::is_same_v<M, bool>)
+    if constexpr (detail::is_vector_v<M>) {
+      using T = typename M::value_type;
+      if constexpr (std::is_same_v<T, std::string>)
+        want = ParamType::StringList;
+      else if constexpr (std::is_floating_point_v<T>)
+        want = ParamType::DoubleList;
+      else if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>)
+        want = ParamType::IntList;
+      else
+        static_assert(std::is_same_v<T, std::string>, "bind: a list member holds numbers or strings");
+    } else if constexpr (std::is_same_v<M, bool>)
       want = ParamType::Bool;
     else if constexpr (std::is_same_v<M, std::string>)
       want = ParamType::String;
@@ -128,7 +147,19 @@ class ParamBinding {
 
   template <class M>
   static M as(const ParamValue& v) {
-    if constexpr (std::is_same_v<M, bool> || std::is_same_v<M, std::string>)
+    if constexpr (detail::is_vector_v<M>) {
+      using T = typename M::value_type;
+      if constexpr (std::is_same_v<T, std::string>) {
+        return std::get<std::vector<std::string>>(v);
+      } else {
+        using Item = std::conditional_t<std::is_floating_point_v<T>, double, std::int64_t>;
+        const auto& items = std::get<std::vector<Item>>(v);
+        M out;
+        out.reserve(items.size());
+        for (const Item x : items) out.push_back(static_cast<T>(x));
+        return out;
+      }
+    } else if constexpr (std::is_same_v<M, bool> || std::is_same_v<M, std::string>)
       return std::get<M>(v);
     else if constexpr (std::is_floating_point_v<M>)
       return static_cast<M>(std::get<double>(v));
