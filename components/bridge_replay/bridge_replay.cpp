@@ -4,8 +4,11 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdint>
+#include <string>
 #include <thread>
 
+#include "snnpilot/common/param_binding.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/convert.hpp"
 #include "snnpilot/replay/replay.hpp"
@@ -15,24 +18,46 @@ namespace {
 
 using namespace framework;
 
+struct ReplayParams {
+  std::string file;                     // flight log (CSV)
+  double speed = 1.0;                   // x the log's rate; 0: as fast as possible
+  int wait_for_subscribers = 0;         // readers per topic to wait for
+  std::int64_t wait_timeout_ms = 2000;  // longest wait for them
+  std::int64_t start_delay_ms = 0;      // pause after the wait
+  bool shutdown_when_done = false;
+};
+
+const ParamBinding<ReplayParams>& replay_binding() {
+  static const ReplayParams d;
+  static const auto b =
+      ParamBinding<ReplayParams>()
+          .bind(&ReplayParams::file,
+                param_required("file", ParamType::String, "flight log (CSV, Crazyflie log names)"))
+          .bind(&ReplayParams::speed, param_double("speed", d.speed, "x", 0.0, 1000.0,
+                                                   "1: the log's own rate; 0: as fast as possible"))
+          .bind(&ReplayParams::wait_for_subscribers,
+                param_int("wait_for_subscribers", d.wait_for_subscribers, "", 0, 64,
+                          "start only when this many readers matched each topic (or after wait_timeout_ms)"))
+          .bind(&ReplayParams::wait_timeout_ms, param_int("wait_timeout_ms", d.wait_timeout_ms, "ms", 0,
+                                                          600000, "longest wait for the subscribers"))
+          .bind(
+              &ReplayParams::start_delay_ms,
+              param_int("start_delay_ms", d.start_delay_ms, "ms", 0, 600000,
+                        "pause after the wait (a writer can see a reader matched before the reader sees it)"))
+          .bind(&ReplayParams::shutdown_when_done,
+                param_bool("shutdown_when_done", d.shutdown_when_done,
+                           "end the run (exit code 0) after the last row"));
+  return b;
+}
+
 class BridgeReplay : public Component {
  public:
-  static ParamTable parameters() {
-    return {
-        param_required("file", ParamType::String, "flight log (CSV, Crazyflie log names)"),
-        param_double("speed", 1.0, "x", 0.0, 1000.0, "1: the log's own rate; 0: as fast as possible"),
-        param_int("wait_for_subscribers", 0, "", 0, 64,
-                  "start only when this many readers matched each topic (or after wait_timeout_ms)"),
-        param_int("wait_timeout_ms", 2000, "ms", 0, 600000, "longest wait for the subscribers"),
-        param_int("start_delay_ms", 0, "ms", 0, 600000,
-                  "pause after the wait (a writer can see a reader matched before the reader sees it)"),
-        param_bool("shutdown_when_done", false, "end the run (exit code 0) after the last row"),
-    };
-  }
+  static ParamTable parameters() { return replay_binding().table(); }
 
  protected:
   void on_configure() override {
-    steps_ = load_log(params().get_string("file"), &report_);  // errors name file, line, column
+    p_ = replay_binding().read(params());
+    steps_ = load_log(p_.file, &report_);  // errors name file, line, column
     rows_total_ = steps_.size();
     imu_pub_ = create_publisher<msg::Imu>("imu", QosProfile::Sensor);
     setpoint_pub_ = create_publisher<msg::AttitudeSetpoint>("setpoint", QosProfile::Command);
@@ -59,10 +84,9 @@ class BridgeReplay : public Component {
   }
 
   void play() {
-    const auto want = static_cast<int>(params().get_int("wait_for_subscribers"));
+    const int want = p_.wait_for_subscribers;
     if (want > 0) {  // every topic: a volatile sample published before its reader matched is lost
-      const auto until =
-          std::chrono::steady_clock::now() + std::chrono::milliseconds(params().get_int("wait_timeout_ms"));
+      const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(p_.wait_timeout_ms);
       const auto left = [&] {
         return std::max(std::chrono::milliseconds(0), std::chrono::duration_cast<std::chrono::milliseconds>(
                                                           until - std::chrono::steady_clock::now()));
@@ -72,8 +96,8 @@ class BridgeReplay : public Component {
       attitude_pub_.wait_for_matched(want, left());
       torque_pub_.wait_for_matched(want, left());
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(params().get_int("start_delay_ms")));
-    const double speed = params().get_double("speed");
+    std::this_thread::sleep_for(std::chrono::milliseconds(p_.start_delay_ms));
+    const double speed = p_.speed;
     const auto t0 = std::chrono::steady_clock::now();
     const std::int64_t stamp0 = steps_.empty() ? 0 : steps_.front().imu.stamp_ns;
     for (const ReplayStep& s : steps_) {
@@ -90,9 +114,10 @@ class BridgeReplay : public Component {
       imu_pub_.publish(to_msg(s.imu));
       played_++;
     }
-    if (params().get_bool("shutdown_when_done")) request_shutdown(0);
+    if (p_.shutdown_when_done) request_shutdown(0);
   }
 
+  ReplayParams p_;
   std::vector<ReplayStep> steps_;
   recorder::ReadReport report_;
   std::size_t rows_total_ = 0;

@@ -13,9 +13,11 @@
 // The deck's reply delay (torque_delay_steps) is inside the simulator, as in SimLoop.
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <string>
 
 #include "snnpilot/commander/commander.hpp"
+#include "snnpilot/common/param_binding.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/Imu.h"
 #include "snnpilot/msg/Pose.h"
@@ -30,45 +32,75 @@ namespace {
 using namespace framework;
 using Clock = std::chrono::steady_clock;
 
+// lockstep: a step advances when its torque arrived (or after deadline_ms); realtime: every 2 ms.
+enum class Mode { lockstep, realtime };
+constexpr EnumName<Mode> kModeNames[] = {{Mode::lockstep, "lockstep"}, {Mode::realtime, "realtime"}};
+
+struct BridgeSimParams {
+  std::string sim_config;  // simulator XML over config/crazyflie_teensy.xml ("": that file alone)
+  std::uint64_t seed = 1;
+  Mode mode = Mode::lockstep;
+  double seconds = 10.0;          // simulated time, then the run ends (0: until stopped)
+  double deadline_ms = 200.0;     // lockstep: wait for a torque, then hold the last one
+  double start_timeout_s = 10.0;  // wait for the subscribers below, then start anyway
+  int min_imu_subscribers = 1;
+  int min_pose_subscribers = 0;
+  commander::DisturbanceMode disturbance = commander::DisturbanceMode::Off;
+};
+
+const ParamBinding<BridgeSimParams>& bridge_sim_binding() {
+  static const BridgeSimParams d;
+  static const auto b =
+      ParamBinding<BridgeSimParams>()
+          .bind(&BridgeSimParams::sim_config,
+                param_string("sim_config", d.sim_config,
+                             "simulator XML over config/crazyflie_teensy.xml (empty: that file alone)"))
+          .bind(&BridgeSimParams::seed,
+                param_int("seed", d.seed, "", 0, 1e15,
+                          "seed of sensor noise, biases, turbulence and disturbances"))
+          .bind_enum(&BridgeSimParams::mode,
+                     param_string("mode", name_of(kModeNames, d.mode),
+                                  "lockstep: advance when step t's torque arrived; realtime: every 2 ms"),
+                     kModeNames)
+          .bind(&BridgeSimParams::seconds,
+                param_double("seconds", d.seconds, "s", 0, 1e7,
+                             "simulated time, then end the run (0: until stopped)"))
+          .bind(&BridgeSimParams::deadline_ms,
+                param_double("deadline_ms", d.deadline_ms, "ms", 0.1, 60000,
+                             "lockstep: wait this long for a torque, then hold the last one (a miss)"))
+          .bind(&BridgeSimParams::start_timeout_s,
+                param_double("start_timeout_s", d.start_timeout_s, "s", 0, 3600,
+                             "wait this long for the subscribers below before starting anyway"))
+          .bind(&BridgeSimParams::min_imu_subscribers,
+                param_int("min_imu_subscribers", d.min_imu_subscribers, "", 0, 100,
+                          "start when this many imu subscribers matched"))
+          .bind(&BridgeSimParams::min_pose_subscribers,
+                param_int("min_pose_subscribers", d.min_pose_subscribers, "", 0, 100,
+                          "start when this many pose subscribers matched (e.g. a commander and a logger)"))
+          .bind_enum(&BridgeSimParams::disturbance,
+                     param_string("disturbance", name_of(commander::kDisturbanceModeNames, d.disturbance),
+                                  "disturbance added to the received torque (augmentation)"),
+                     commander::kDisturbanceModeNames);
+  return b;
+}
+
 class BridgeSim : public Component {
  public:
-  static ParamTable parameters() {
-    return {
-        param_string("sim_config", "",
-                     "simulator XML over config/crazyflie_teensy.xml (empty: that file alone)"),
-        param_int("seed", 1, "", 0, 1e15, "seed of sensor noise, biases, turbulence and disturbances"),
-        param_string("mode", "lockstep",
-                     "lockstep: advance when step t's torque arrived; realtime: every 2 ms",
-                     {"lockstep", "realtime"}),
-        param_double("seconds", 10.0, "s", 0, 1e7, "simulated time, then end the run (0: until stopped)"),
-        param_double("deadline_ms", 200.0, "ms", 0.1, 60000,
-                     "lockstep: wait this long for a torque, then hold the last one (a miss)"),
-        param_double("start_timeout_s", 10.0, "s", 0, 3600,
-                     "wait this long for the subscribers below before starting anyway"),
-        param_int("min_imu_subscribers", 1, "", 0, 100, "start when this many imu subscribers matched"),
-        param_int("min_pose_subscribers", 0, "", 0, 100,
-                  "start when this many pose subscribers matched (e.g. a commander and a logger)"),
-        param_string("disturbance", "off", "disturbance added to the received torque (augmentation)",
-                     names_list(commander::kDisturbanceModeNames)),
-    };
-  }
+  static ParamTable parameters() { return bridge_sim_binding().table(); }
 
  protected:
   void on_configure() override {
-    const auto files = config_files({params().get_string("sim_config")});
+    p_ = bridge_sim_binding().read(params());
+    const auto files = config_files({p_.sim_config});
     RawParams overrides;
-    overrides["seed"] = RawParam{std::to_string(params().get_int("seed")), params().where("seed")};
+    // The seed reaches the simulator with the place it was written, which its errors name.
+    overrides["seed"] = RawParam{std::to_string(p_.seed), params().where("seed")};
     if (overrides["seed"].where.file.empty()) overrides["seed"].where.file = "bridge_sim seed";
     sim_.emplace(load_sim_params(files, overrides));
-    seed_ = static_cast<std::uint64_t>(params().get_int("seed"));
-    const std::string d = params().get_string("disturbance");
-    disturbance_ = commander::disturbance_defaults(
-        value_of(commander::kDisturbanceModeNames, d).value_or(commander::DisturbanceMode::Off));
-    realtime_ = params().get_string("mode") == "realtime";
-    const double seconds = params().get_double("seconds");
-    end_step_ = seconds > 0 ? static_cast<std::uint64_t>(std::llround(seconds / 0.002)) : 0;
-    deadline_ =
-        std::chrono::microseconds(static_cast<std::int64_t>(params().get_double("deadline_ms") * 1000));
+    disturbance_ = commander::disturbance_defaults(p_.disturbance);
+    realtime_ = p_.mode == Mode::realtime;
+    end_step_ = p_.seconds > 0 ? static_cast<std::uint64_t>(std::llround(p_.seconds / 0.002)) : 0;
+    deadline_ = std::chrono::microseconds(static_cast<std::int64_t>(p_.deadline_ms * 1000));
 
     imu_pub_ = create_publisher<msg::Imu>("imu", QosProfile::Sensor);
     pose_pub_ = create_publisher<msg::Pose>("pose", QosProfile::Sensor);
@@ -80,8 +112,8 @@ class BridgeSim : public Component {
   }
 
   void on_activate() override {
-    state_ = sim_->initial_state(seed_);
-    disturbance_state_ = commander::disturbance_initial_state(seed_);
+    state_ = sim_->initial_state(p_.seed);
+    disturbance_state_ = commander::disturbance_initial_state(p_.seed);
     last_torque_ = TorqueCommand{};
     have_torque_ = fresh_ = false;
     late_flown_ = hold_run_ = longest_hold_ = 0;
@@ -94,11 +126,9 @@ class BridgeSim : public Component {
  private:
   // Start once the peers are there (lockstep would otherwise count the discovery time as misses).
   bool ready() {
-    if (imu_pub_.matched() >= params().get_int("min_imu_subscribers") &&
-        pose_pub_.matched() >= params().get_int("min_pose_subscribers"))
+    if (imu_pub_.matched() >= p_.min_imu_subscribers && pose_pub_.matched() >= p_.min_pose_subscribers)
       return true;
-    return Clock::now() - activated_at_ >
-           std::chrono::duration<double>(params().get_double("start_timeout_s"));
+    return Clock::now() - activated_at_ > std::chrono::duration<double>(p_.start_timeout_s);
   }
 
   void on_timer() {
@@ -135,8 +165,7 @@ class BridgeSim : public Component {
     update_status();
     report_error("lockstep: " + std::to_string(peers_at_start_ - now) +
                  " of the imu subscribers the run started with went away at step " +
-                 std::to_string(steps_done_) + " (no torque for " +
-                 std::to_string(params().get_double("deadline_ms")) +
+                 std::to_string(steps_done_) + " (no torque for " + std::to_string(p_.deadline_ms) +
                  " ms); a lockstep run waits on its controller, so it ends here");
     request_shutdown(4);
     return true;
@@ -211,9 +240,9 @@ class BridgeSim : public Component {
     }
   }
 
+  BridgeSimParams p_;
   std::optional<Simulator> sim_;
   State state_;
-  std::uint64_t seed_ = 1;
   commander::DisturbanceParams disturbance_;
   commander::DisturbanceState disturbance_state_;
   bool realtime_ = false;

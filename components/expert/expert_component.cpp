@@ -2,7 +2,9 @@
 // imu and the setpoint of that seq are both here; publishes torque, attitude and the training sample.
 #include <array>
 #include <optional>
+#include <string>
 
+#include "snnpilot/common/param_binding.hpp"
 #include "snnpilot/expert/expert.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/AttitudeEstimate.h"
@@ -17,33 +19,65 @@ namespace {
 
 using namespace framework;
 
+// The roll/pitch attitude integrals in shadow: integrating on every step, or held while another
+// controller flies (expert/fallback.hpp).
+enum class ShadowIntegrals { running, held };
+constexpr EnumName<ShadowIntegrals> kShadowIntegralsNames[] = {{ShadowIntegrals::running, "running"},
+                                                               {ShadowIntegrals::held, "held"}};
+
+struct ExpertComponentParams {
+  std::string flown_by = "expert";  // recorded as flown_by in samples
+  double sample_drain_s = 5.0;      // on stop, the longest wait for every sample's acknowledgment
+  ShadowIntegrals shadow_integrals = ShadowIntegrals::running;
+  /// The gains: expert_param_table(), read by expert_params_from.
+  ExpertParams expert;
+};
+
+const ParamBinding<ExpertComponentParams>& expert_component_binding() {
+  static const ExpertComponentParams d;
+  static const ParamBinding<ExpertComponentParams> b = [] {
+    ParamBinding<ExpertComponentParams> t;
+    t.bind(
+         &ExpertComponentParams::flown_by,
+         param_string("flown_by", d.flown_by,
+                      "recorded as flown_by in samples: `expert`, or the flying model's name when in shadow"))
+        .bind(
+            &ExpertComponentParams::sample_drain_s,
+            param_double("sample_drain_s", d.sample_drain_s, "s", 0.0, 600.0,
+                         "on stop, wait up to this long for the recorder/trainer to acknowledge every sample "
+                         "(a ground station still catching up after a cut link)"))
+        .bind_enum(
+            &ExpertComponentParams::shadow_integrals,
+            param_string("shadow_integrals", name_of(kShadowIntegralsNames, d.shadow_integrals),
+                         "`running`: the roll/pitch attitude integrals integrate on every step (the expert "
+                         "flying, or the firmware fork's shadow); `held`: in shadow, they integrate only on "
+                         "steps after one the expert flew, read from `flown` (the assurance's `torque`: "
+                         "flagged expert fallback or source `expert`)"),
+            kShadowIntegralsNames);
+    for (const auto& spec : expert_param_table()) t.declare(spec);
+    return t;
+  }();
+  return b;
+}
+
+/// Every parameter, the gains through expert_params_from.
+ExpertComponentParams read_params(const ParamSet& set) {
+  ExpertComponentParams p = expert_component_binding().read(set);
+  p.expert = expert_params_from(set);
+  return p;
+}
+
 class ExpertComponent : public Component {
  public:
-  static ParamTable parameters() {
-    ParamTable t = {
-        param_string("flown_by", "expert",
-                     "recorded as flown_by in samples: `expert`, or the flying model's name when in shadow"),
-        param_double("sample_drain_s", 5.0, "s", 0.0, 600.0,
-                     "on stop, wait up to this long for the recorder/trainer to acknowledge every sample "
-                     "(a ground station still catching up after a cut link)"),
-        param_string("shadow_integrals", "running",
-                     "`running`: the roll/pitch attitude integrals integrate on every step (the expert "
-                     "flying, or the firmware fork's shadow); `held`: in shadow, they integrate only on "
-                     "steps after one the expert flew, read from `flown` (the assurance's `torque`: "
-                     "flagged expert fallback or source `expert`)",
-                     {"running", "held"}),
-    };
-    for (const auto& p : expert_param_table()) t.push_back(p);
-    return t;
-  }
+  static ParamTable parameters() { return expert_component_binding().table(); }
 
  protected:
   void on_configure() override {
-    expert_params_ = expert_params_from(params());
+    p_ = read_params(params());
     torque_pub_ = create_publisher<msg::TorqueCommand>("torque", QosProfile::Command);
     attitude_pub_ = create_publisher<msg::AttitudeEstimate>("attitude", QosProfile::Sensor);
     sample_pub_ = create_publisher<msg::TrainingSample>("sample", QosProfile::Record);
-    hold_ = params().get_string("shadow_integrals") == "held";
+    hold_ = p_.shadow_integrals == ShadowIntegrals::held;
     create_subscription<msg::Imu>("imu", QosProfile::Sensor, [this](const msg::Imu& m) {
       const Imu imu = from_msg(m);
       imus_[imu.seq % kRing] = imu;
@@ -77,11 +111,10 @@ class ExpertComponent : public Component {
                          std::to_string(skipped_) + " seqs not stepped: no setpoint within " +
                          std::to_string(kRing) + " steps of their imu)"
                    : std::string()));
-    const auto drain =
-        std::chrono::milliseconds(static_cast<std::int64_t>(params().get_double("sample_drain_s") * 1e3));
+    const auto drain = std::chrono::milliseconds(static_cast<std::int64_t>(p_.sample_drain_s * 1e3));
     if (drain.count() > 0 && !sample_pub_.wait_for_acknowledgments(drain))
       warn("stopping with samples not acknowledged by every reader after " +
-           std::to_string(params().get_double("sample_drain_s")) + " s");
+           std::to_string(p_.sample_drain_s) + " s");
   }
   void on_activate() override {
     state_ = ExpertState{};
@@ -148,15 +181,15 @@ class ExpertComponent : public Component {
     last_seq_ = imu.seq;
     if (hold_) last_by_expert_ = *expert_flew;
     const TorqueCommand cmd = hold_ && !*expert_flew  // a standby: another controller flew the step before
-                                  ? expert_step_standby(expert_params_, state_, imu, setpoint)
-                                  : expert_step(expert_params_, state_, imu, setpoint);
+                                  ? expert_step_standby(p_.expert, state_, imu, setpoint)
+                                  : expert_step(p_.expert, state_, imu, setpoint);
     torque_pub_.publish(to_msg(cmd, "expert"));
     AttitudeEstimate est = state_.estimate;  // refreshed at 250 Hz; published every step with this seq
     est.seq = imu.seq;
     est.stamp_ns = imu.stamp_ns;
     attitude_pub_.publish(to_msg(est, "expert"));
     // Counted only when written (a step racing the deactivation is not published).
-    if (sample_pub_.publish(to_msg(expert_sample(state_), params().get_string("flown_by")))) {
+    if (sample_pub_.publish(to_msg(expert_sample(state_), p_.flown_by))) {
       if (samples_ == 0) first_seq_ = imu.seq;
       if (samples_ > 0 && previous && imu.seq > *previous + 1) skipped_ += imu.seq - *previous - 1;
       last_published_ = imu.seq;
@@ -164,7 +197,7 @@ class ExpertComponent : public Component {
     }
   }
 
-  ExpertParams expert_params_;
+  ExpertComponentParams p_;
   ExpertState state_;
   std::array<std::optional<Imu>, kRing> imus_{};
   std::optional<AttitudeSetpoint> setpoint_;

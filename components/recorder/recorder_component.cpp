@@ -1,8 +1,11 @@
 // recorder: writes `sample`s to CSV flight logs with the Crazyflie column names (the paper's dataset
 // format), one file per flight, into <out>/<split>/. A flight ends when the seq goes back (a new run) or
 // the flight id changes; files are flushed and closed on stop, so a stopped recording is a complete file.
+#include <cstddef>
 #include <filesystem>
+#include <string>
 
+#include "snnpilot/common/param_binding.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/TrainingSample.h"
 #include "snnpilot/msg/convert.hpp"
@@ -14,20 +17,38 @@ namespace {
 using namespace framework;
 namespace fs = std::filesystem;
 
+struct RecorderParams {
+  std::string out = "data";       // dataset folder
+  Split split = Split::Train;     // its subfolder the flights go to
+  std::string prefix = "flight";  // file name prefix: <prefix>_NNN.csv
+  std::size_t flush_every = 500;  // rows
+};
+
+const ParamBinding<RecorderParams>& recorder_binding() {
+  static const RecorderParams d;
+  static const auto b =
+      ParamBinding<RecorderParams>()
+          .bind(&RecorderParams::out,
+                param_string("out", d.out, "dataset folder (Train/, Validation/, Test/ are made inside)"))
+          .bind_enum(&RecorderParams::split,
+                     param_string("split", name_of(kSplitNames, d.split), "which folder the flights go to"),
+                     kSplitNames)
+          .bind(&RecorderParams::prefix,
+                param_string("prefix", d.prefix,
+                             "file name prefix: <prefix>_NNN.csv, NNN the next free number"))
+          .bind(&RecorderParams::flush_every, param_int("flush_every", d.flush_every, "rows", 1, 1e7,
+                                                        "flush the file after this many rows"));
+  return b;
+}
+
 class RecorderComponent : public Component {
  public:
-  static ParamTable parameters() {
-    return {
-        param_string("out", "data", "dataset folder (Train/, Validation/, Test/ are made inside)"),
-        param_string("split", "Train", "which folder the flights go to", names_list(kSplitNames)),
-        param_string("prefix", "flight", "file name prefix: <prefix>_NNN.csv, NNN the next free number"),
-        param_int("flush_every", 500, "rows", 1, 1e7, "flush the file after this many rows"),
-    };
-  }
+  static ParamTable parameters() { return recorder_binding().table(); }
 
  protected:
   void on_configure() override {
-    dir_ = fs::path(params().get_string("out")) / params().get_string("split");
+    p_ = recorder_binding().read(params());
+    dir_ = fs::path(p_.out) / name_of(kSplitNames, p_.split);
     fs::create_directories(dir_);
     create_subscription<msg::TrainingSample>("sample", QosProfile::Record,
                                              [this](const msg::TrainingSample& m) { on_sample(m); });
@@ -45,12 +66,12 @@ class RecorderComponent : public Component {
     }
     last_seq_ = m.seq();
     writer_.write(from_msg(m));
-    if (writer_.rows() % static_cast<std::size_t>(params().get_int("flush_every")) == 0) writer_.flush();
+    if (writer_.rows() % p_.flush_every == 0) writer_.flush();
     set_status_value("rows", static_cast<double>(writer_.rows()));
   }
 
   void open_flight() {
-    const std::string prefix = params().get_string("prefix");
+    const std::string& prefix = p_.prefix;
     for (int n = 0;; ++n) {
       char name[64];
       std::snprintf(name, sizeof(name), "%s_%03d.csv", prefix.c_str(), n);
@@ -71,6 +92,7 @@ class RecorderComponent : public Component {
     writer_.close();
   }
 
+  RecorderParams p_;
   fs::path dir_;
   FlightCsvWriter writer_;
   std::uint64_t last_seq_ = 0;

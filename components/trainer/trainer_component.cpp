@@ -11,13 +11,16 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <sstream>
+#include <string>
 
 #include <fmt/format.h>
 
+#include "snnpilot/common/param_binding.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/TrainingSample.h"
 #include "snnpilot/msg/WeightBlob.h"
@@ -65,65 +68,107 @@ std::string find_recipe(const std::string& path) {
               ") nor in the project (" + std::string(SNNPILOT_SOURCE_DIR) + "); give its path");
 }
 
+// Where the first round starts: the network on `weights_flying`, or the last model in dataset_dir.
+enum class StartFrom { flying, last };
+constexpr EnumName<StartFrom> kStartFromNames[] = {{StartFrom::flying, "flying"}, {StartFrom::last, "last"}};
+
+// With several vehicles: one model for all, or one each.
+enum class Fleet { shared, per_vehicle };
+constexpr EnumName<Fleet> kFleetNames[] = {{Fleet::shared, "shared"}, {Fleet::per_vehicle, "per_vehicle"}};
+
+struct TrainerParams {
+  std::string dataset_dir;
+  std::string recipe;                     // training recipe XML
+  std::string set;                        // recipe overrides, `key=value;key=value` (split_overrides)
+  std::uint64_t min_new_samples = 15000;  // new samples that start a round
+  int chunk_samples = 3000;               // rows per dataset file
+  int validation_period = 5;              // chunks: every this-many-th is validation data
+  StartFrom start_from = StartFrom::flying;
+  int check_runs = 10;               // seeded step tests before a candidate goes up (0: none)
+  std::uint64_t check_seed = 50001;  // of the first check run
+  std::string private_key;           // Ed25519 secret key file ("": blobs unsigned)
+  std::string vehicles;              // `cf1, cf2` (parse_vehicles); "": the pipeline's own vehicle
+  Fleet fleet = Fleet::shared;
+};
+
+const ParamBinding<TrainerParams>& trainer_binding() {
+  static const TrainerParams d;
+  static const auto b =
+      ParamBinding<TrainerParams>()
+          .bind(&TrainerParams::dataset_dir,
+                param_required("dataset_dir", ParamType::String,
+                               "folder of the append-only dataset (Train/, Validation/; with `vehicles`, one "
+                               "subfolder per vehicle)"))
+          .bind(&TrainerParams::recipe,
+                param_required(
+                    "recipe", ParamType::String,
+                    "training recipe XML (a relative path not found from here is looked up in the project: "
+                    "trainer/recipes/*.xml)"))
+          .bind(&TrainerParams::set,
+                param_string("set", d.set,
+                             "recipe overrides, `key=value;key=value` (epochs is per training round)"))
+          .bind(&TrainerParams::min_new_samples,
+                param_int("min_new_samples", d.min_new_samples, "samples", 1, 1e9,
+                          "retrain after this many new samples (30 s at 500 Hz; a fleet model counts every "
+                          "vehicle's)"))
+          .bind(&TrainerParams::chunk_samples,
+                param_int("chunk_samples", d.chunk_samples, "samples", 100, 1e9,
+                          "rows per dataset file (6 s at 500 Hz: validation data from the first 30 s)"))
+          .bind(&TrainerParams::validation_period,
+                param_int("validation_period", d.validation_period, "chunks", 2, 1000,
+                          "every this-many-th chunk is validation data"))
+          .bind_enum(&TrainerParams::start_from,
+                     param_string(
+                         "start_from", name_of(kStartFromNames, d.start_from),
+                         "flying: wait for the network on `weights_flying` and fine-tune it; last: the last "
+                         "published model in dataset_dir, else a fresh network"),
+                     kStartFromNames)
+          .bind(&TrainerParams::check_runs,
+                param_int(
+                    "check_runs", d.check_runs, "runs", 0, 100,
+                    "seeded attitude step tests the candidate and the flying network fly before a candidate "
+                    "goes up (0: validation loss alone; an estimator trainer needs 0)"))
+          .bind(&TrainerParams::check_seed, param_int("check_seed", d.check_seed, "", 0, 1e9,
+                                                      "seed of the first check run (then +1, +2, ...)"))
+          .bind(&TrainerParams::private_key,
+                param_string("private_key", d.private_key,
+                             "Ed25519 secret key file (snnpilot keygen): published blobs are signed with it"))
+          .bind(&TrainerParams::vehicles,
+                param_string(
+                    "vehicles", d.vehicles,
+                    "the vehicles this trainer serves, `cf1, cf2` (their rt/<vehicle>/sample, weights_flying "
+                    "and weights); empty: the pipeline's own vehicle"))
+          .bind_enum(
+              &TrainerParams::fleet,
+              param_string(
+                  "fleet", name_of(kFleetNames, d.fleet),
+                  "with several vehicles: shared (one model from every vehicle's samples, sent to all) or "
+                  "per_vehicle (one model each, from its own samples)"),
+              kFleetNames);
+  return b;
+}
+
 class TrainerComponent : public framework::Component {
  public:
-  static ParamTable parameters() {
-    return {
-        param_required("dataset_dir", ParamType::String,
-                       "folder of the append-only dataset (Train/, Validation/; with `vehicles`, one "
-                       "subfolder per vehicle)"),
-        param_required(
-            "recipe", ParamType::String,
-            "training recipe XML (a relative path not found from here is looked up in the project: "
-            "trainer/recipes/*.xml)"),
-        param_string("set", "", "recipe overrides, `key=value;key=value` (epochs is per training round)"),
-        param_int(
-            "min_new_samples", 15000, "samples", 1, 1e9,
-            "retrain after this many new samples (30 s at 500 Hz; a fleet model counts every vehicle's)"),
-        param_int("chunk_samples", 3000, "samples", 100, 1e9,
-                  "rows per dataset file (6 s at 500 Hz: validation data from the first 30 s)"),
-        param_int("validation_period", 5, "chunks", 2, 1000, "every this-many-th chunk is validation data"),
-        param_string("start_from", "flying",
-                     "flying: wait for the network on `weights_flying` and fine-tune it; last: the last "
-                     "published model in dataset_dir, else a fresh network",
-                     {"flying", "last"}),
-        param_int("check_runs", 10, "runs", 0, 100,
-                  "seeded attitude step tests the candidate and the flying network fly before a candidate "
-                  "goes up (0: validation loss alone; an estimator trainer needs 0)"),
-        param_int("check_seed", 50001, "", 0, 1e9, "seed of the first check run (then +1, +2, ...)"),
-        param_string("private_key", "",
-                     "Ed25519 secret key file (snnpilot keygen): published blobs are signed with it"),
-        param_string(
-            "vehicles", "",
-            "the vehicles this trainer serves, `cf1, cf2` (their rt/<vehicle>/sample, weights_flying "
-            "and weights); empty: the pipeline's own vehicle"),
-        param_string("fleet", "shared",
-                     "with several vehicles: shared (one model from every vehicle's samples, sent to all) or "
-                     "per_vehicle (one model each, from its own samples)",
-                     {"shared", "per_vehicle"}),
-    };
-  }
+  static ParamTable parameters() { return trainer_binding().table(); }
 
  protected:
   void on_configure() override {
-    const std::string dir = params().get_string("dataset_dir");
-    base_config_ =
-        load_recipe(find_recipe(params().get_string("recipe")), split_overrides(params().get_string("set")));
+    p_ = trainer_binding().read(params());
+    const std::string& dir = p_.dataset_dir;
+    base_config_ = load_recipe(find_recipe(p_.recipe), split_overrides(p_.set));
     kind_ = base_config_.kind;
-    check_runs_ = static_cast<int>(params().get_int("check_runs"));
-    check_seed_ = static_cast<std::uint64_t>(params().get_int("check_seed"));
-    if (kind_ == snn::NetworkKind::estimator && check_runs_ > 0)
-      throw Error("check_runs=" + std::to_string(check_runs_) +
+    if (kind_ == snn::NetworkKind::estimator && p_.check_runs > 0)
+      throw Error("check_runs=" + std::to_string(p_.check_runs) +
                   ": an estimator does not fly alone, so its candidates cannot fly the step test; set "
                   "check_runs=0 (validation loss alone) or train a merged network");
-    const std::string key = params().get_string("private_key");
-    if (!key.empty()) key_ = snn_control::load_secret_key(key);
-    start_from_flying_ = params().get_string("start_from") == "flying";
+    if (!p_.private_key.empty()) key_ = snn_control::load_secret_key(p_.private_key);
+    start_from_flying_ = p_.start_from == StartFrom::flying;
 
     // Lanes: one model each. The pipeline's own vehicle (relative topics, dataset_dir itself); or every
     // vehicle of `vehicles` (absolute topics, dataset_dir/<vehicle>) in one shared lane or one lane each.
-    const std::vector<std::string> vehicles = parse_vehicles(params().get_string("vehicles"));
-    const bool per_vehicle = params().get_string("fleet") == "per_vehicle";
+    const std::vector<std::string> vehicles = parse_vehicles(p_.vehicles);
+    const bool per_vehicle = p_.fleet == Fleet::per_vehicle;
     if (vehicles.empty()) {
       add_lane("", {{"", dir}}, dir + "/model.snnw");
     } else if (per_vehicle) {
@@ -183,19 +228,17 @@ class TrainerComponent : public framework::Component {
     std::vector<OnlineDataset*> sets;
     for (const auto& [vehicle, folder] : feeds) {
       l->vehicles.push_back(vehicle);
-      l->data.push_back(
-          std::make_unique<OnlineDataset>(folder, static_cast<int>(params().get_int("chunk_samples")),
-                                          static_cast<int>(params().get_int("validation_period"))));
+      l->data.push_back(std::make_unique<OnlineDataset>(folder, p_.chunk_samples, p_.validation_period));
       sets.push_back(l->data.back().get());
       if (l->data.back()->restored())
         info("continuing from " + std::to_string(l->data.back()->restored()) + " samples in " + folder);
     }
     OnlineOptions o;
     o.config = base_config_;
-    o.min_new_samples = static_cast<std::uint64_t>(params().get_int("min_new_samples"));
+    o.min_new_samples = p_.min_new_samples;
     o.model_path = model_path;
     o.start_from_flying = start_from_flying_;
-    if (check_runs_ > 0)
+    if (p_.check_runs > 0)
       o.closed_loop = [this, l](const snn::NetworkParams& candidate, const snn::NetworkParams& flying) {
         return closed_loop_check(*l, candidate, flying);
       };
@@ -282,8 +325,8 @@ class TrainerComponent : public framework::Component {
   ClosedLoopVerdict closed_loop_check(Lane& l, const snn::NetworkParams& candidate,
                                       const snn::NetworkParams& flying) {
     pipeline::StepTestOptions so;
-    so.runs = check_runs_;
-    so.sim.seed = check_seed_;
+    so.runs = p_.check_runs;
+    so.sim.seed = p_.check_seed;
     so.sim.seed_given = true;
     auto fly = [&](const snn::NetworkParams& p) {
       auto c = pipeline::make_controller(snn::CompiledNetwork::compile(p));
@@ -303,7 +346,7 @@ class TrainerComponent : public framework::Component {
         "step test ({} seeded runs from {}): RMSE {:.3f} deg against the flying network's {:.3f}, crashes {} "
         "/ {}, "
         "fallback engagements {} / {}",
-        check_runs_, check_seed_, v.candidate, v.flying, a.crashes, b.crashes, a.fallback_engagements,
+        p_.check_runs, p_.check_seed, v.candidate, v.flying, a.crashes, b.crashes, a.fallback_engagements,
         b.fallback_engagements);
     if (!better) v.reason += ": not better";
     if (!safe) v.reason += ": more crashes or fallback engagements";
@@ -357,12 +400,11 @@ class TrainerComponent : public framework::Component {
     publish_status_now();
   }
 
+  TrainerParams p_;
   TrainConfig base_config_;
   bool start_from_flying_ = true;
   std::vector<std::unique_ptr<Lane>> lanes_;
   std::uint64_t accepted_ = 0, rejected_ = 0;
-  int check_runs_ = 0;
-  std::uint64_t check_seed_ = 0;
   std::optional<snn_control::SecretKey> key_;
   snn::NetworkKind kind_ = snn::NetworkKind::controller;
 };

@@ -302,3 +302,46 @@ TEST_F(DdsFixture, GroundLinkForwardsHoldsAndFailsSafeWhenTheGroundGoesQuiet) {
   EXPECT_EQ(out.got().back().roll_deg(), -10);
   link->shutdown();
 }
+
+TEST_F(DdsFixture, GroundLinkOnLossLastFliesTheLastGroundSetpointWhileTheGroundIsLost) {
+  // GIVEN the ground link with on_loss=last (hold after 20 ms, lost after 150 ms)
+  auto link = make("ground_link", {{"hold_after_ms", RawParam{"20", {}}},
+                                   {"lost_after_ms", RawParam{"150", {}}},
+                                   {"on_loss", RawParam{"last", {}}}});
+  test::Collector<msg::AttitudeSetpoint> out(QosProfile::Command, "setpoint");
+  test::Sender<msg::Pose> bridge(QosProfile::Sensor, "pose");
+  test::Sender<msg::AttitudeSetpoint> ground(QosProfile::Command, "setpoint_ground");
+  up(out, "out");
+  up(bridge, "bridge");
+  up(ground, "ground");
+  ASSERT_TRUE(link->activate().ok);
+  ASSERT_TRUE(bridge.pub.wait_for_matched(1, 10s) && ground.pub.wait_for_matched(1, 10s));
+  msg::Pose pose;
+  msg::AttitudeSetpoint sp;
+  sp.roll_deg(10);
+  sp.pitch_deg(-5);
+  sp.yaw_rate_dps(30);
+  sp.thrust(41000);
+  // WHEN the ground answers pose 0, then stays silent for poses 1..
+  bridge.send(pose);
+  ground.send(sp);
+  ASSERT_TRUE(test::eventually([&] { return out.count() == 1; }, 5s));
+  for (std::uint64_t k = 1; k < 120; ++k) {
+    pose.seq(k);
+    bridge.send(pose);
+    std::this_thread::sleep_for(2ms);
+  }
+  // THEN the ground is reported lost, and every pose got the last ground setpoint, not levelled
+  ASSERT_TRUE(test::eventually([&] { return out.count() == 120; }, 5s)) << out.count();
+  EXPECT_EQ(status_value(*link, "ground_lost"), 1.0);
+  EXPECT_THAT(std::string(link->status().last_error()), HasSubstr("flying the last setpoint"));
+  const auto got = out.got();
+  for (std::uint64_t k = 0; k < got.size(); ++k) {
+    EXPECT_EQ(got[k].seq(), k);
+    EXPECT_EQ(got[k].roll_deg(), 10) << k;
+    EXPECT_EQ(got[k].pitch_deg(), -5) << k;
+    EXPECT_EQ(got[k].yaw_rate_dps(), 30) << k;
+    EXPECT_EQ(got[k].thrust(), 41000) << k;
+  }
+  link->shutdown();
+}

@@ -227,6 +227,40 @@ TEST(SnnComponents, MergedStepsOncePerSeqWhicheverInputComesFirstAndMatchesTheLi
               status_value(c, "step_us_mean"), status_value(c, "step_us_max"));
 }
 
+TEST(SnnComponents, StepModeDenseFliesTheLibrarysDenseTorquesAddingEveryWeight) {
+  // GIVEN two merged_snn flying the same blob: one with step_mode=dense, one on the default event path
+  // (its torque on another topic)
+  const auto model = merged_v1_file("dense");
+  Rig rig({snn_spec("merged_snn", "dense", model, {"step_mode=dense"}),
+           component_from_args("merged_snn", "event", {"model=" + model, "imu_deadline_ms=0"},
+                               {"torque=torque_event"})});
+  rig.start(2, 2);
+  // WHEN 200 seqs arrive
+  constexpr std::uint64_t kN = 200;
+  for (std::uint64_t s = 0; s < kN; ++s) rig.send(s);
+  ASSERT_TRUE(eventually([&] { return rig.torque.count() >= kN; }));
+  Component* dense = rig.container.find("dense");
+  Component* event = rig.container.find("event");
+  ASSERT_TRUE(eventually([&] {
+    return status_value(dense, "steps") == double(kN) && status_value(event, "steps") == double(kN);
+  }));
+  std::this_thread::sleep_for(300ms);  // a status flush after the last step
+  // THEN the dense one's torques are the library's dense step's, one per seq ...
+  const auto got = rig.torque.got();
+  expect_every_seq_once(got, kN);
+  snn_control::MergedSnnController ref(snn_control::load_network_file(model, NetworkKind::merged),
+                                       snn::StepMode::dense);
+  for (std::uint64_t s = 0; s < kN; ++s) {
+    const TorqueCommand r = ref.step(imu_at(s), setpoint_at(s));
+    ASSERT_EQ(got[s].roll(), r.roll) << s;
+    ASSERT_EQ(got[s].pitch(), r.pitch) << s;
+    ASSERT_EQ(got[s].yaw(), r.yaw) << s;
+  }
+  // ... and it adds every weight on every step, more than the event path touches
+  EXPECT_GT(status_value(dense, "synaptic_ops_per_step"), status_value(event, "synaptic_ops_per_step"));
+  EXPECT_GT(status_value(event, "synaptic_ops_per_step"), 0.0);
+}
+
 TEST(SnnComponents, SplitPipelineFliesEstimatorIntoControllerOverTheAttitudeTopic) {
   // GIVEN estimator_snn → attitude → controller_snn
   const std::string dir = test::temp_dir("split");

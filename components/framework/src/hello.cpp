@@ -2,29 +2,45 @@
 // messages on `chatter`; the listener prints what it received (a sequence number not above the last one is
 // counted as repeated, not received) and ends the run after `expect` messages.
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <string>
 
+#include "snnpilot/common/param_binding.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/Imu.h"
 
 namespace snnpilot::framework {
 namespace {
 
+struct TalkerParams {
+  double rate_hz = 10.0;
+  std::uint64_t count = 0;  // messages, then it stops publishing (0: until stopped)
+  std::string topic = "chatter";
+};
+
+const ParamBinding<TalkerParams>& talker_binding() {
+  static const TalkerParams d;
+  static const auto b =
+      ParamBinding<TalkerParams>()
+          .bind(&TalkerParams::rate_hz,
+                param_double("rate_hz", d.rate_hz, "Hz", 0.1, 10000.0, "how often to publish"))
+          .bind(&TalkerParams::count,
+                param_int("count", d.count, "", 0, 1e9,
+                          "messages to publish, then stop publishing (0: until stopped)"))
+          .bind(&TalkerParams::topic, param_string("topic", d.topic, "topic to publish on"));
+  return b;
+}
+
 class HelloTalker : public Component {
  public:
-  static ParamTable parameters() {
-    return {
-        param_double("rate_hz", 10.0, "Hz", 0.1, 10000.0, "how often to publish"),
-        param_int("count", 0, "", 0, 1e9, "messages to publish, then stop publishing (0: until stopped)"),
-        param_string("topic", "chatter", "topic to publish on"),
-    };
-  }
+  static ParamTable parameters() { return talker_binding().table(); }
 
  protected:
   void on_configure() override {
-    pub_ = create_publisher<msg::Imu>(params().get_string("topic"), QosProfile::Command);
-    const auto period =
-        std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / params().get_double("rate_hz")));
+    p_ = talker_binding().read(params());
+    pub_ = create_publisher<msg::Imu>(p_.topic, QosProfile::Command);
+    const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / p_.rate_hz));
     create_timer(period, [this] { tick(); });
   }
 
@@ -35,7 +51,7 @@ class HelloTalker : public Component {
 
  private:
   void tick() {
-    const auto count = static_cast<std::uint64_t>(params().get_int("count"));
+    const std::uint64_t count = p_.count;
     if (count != 0 && seq_ >= count) return;
     msg::Imu m;
     m.seq(seq_);
@@ -49,32 +65,47 @@ class HelloTalker : public Component {
     set_status_value("sent", static_cast<double>(seq_));
   }
 
+  TalkerParams p_;
   Publisher<msg::Imu> pub_;
   std::uint64_t seq_ = 0;
 };
 
+struct ListenerParams {
+  std::uint64_t expect = 10;  // messages, then the run ends (0: never)
+  double timeout_s = 0.0;     // not done by then: the run ends with exit code 3 (0: never)
+  bool quiet = false;
+  std::string topic = "chatter";
+};
+
+const ParamBinding<ListenerParams>& listener_binding() {
+  static const ListenerParams d;
+  static const auto b =
+      ParamBinding<ListenerParams>()
+          .bind(&ListenerParams::expect,
+                param_int("expect", d.expect, "", 0, 1e9, "messages to receive, then end the run (0: never)"))
+          .bind(&ListenerParams::timeout_s,
+                param_double("timeout_s", d.timeout_s, "s", 0.0, 1e6,
+                             "end the run with exit code 3 if not done by then (0: never)"))
+          .bind(&ListenerParams::quiet, param_bool("quiet", d.quiet, "do not print each message"))
+          .bind(&ListenerParams::topic, param_string("topic", d.topic, "topic to listen on"));
+  return b;
+}
+
 class HelloListener : public Component {
  public:
-  static ParamTable parameters() {
-    return {
-        param_int("expect", 10, "", 0, 1e9, "messages to receive, then end the run (0: never)"),
-        param_double("timeout_s", 0.0, "s", 0.0, 1e6,
-                     "end the run with exit code 3 if not done by then (0: never)"),
-        param_bool("quiet", false, "do not print each message"),
-        param_string("topic", "chatter", "topic to listen on"),
-    };
-  }
+  static ParamTable parameters() { return listener_binding().table(); }
 
  protected:
   void on_configure() override {
-    create_subscription<msg::Imu>(params().get_string("topic"), QosProfile::Command,
+    p_ = listener_binding().read(params());
+    create_subscription<msg::Imu>(p_.topic, QosProfile::Command,
                                   [this](const msg::Imu& m) { on_message(m); });
-    const double timeout = params().get_double("timeout_s");
+    const double timeout = p_.timeout_s;
     if (timeout > 0) {
       create_timer(std::chrono::nanoseconds(static_cast<std::int64_t>(timeout * 1e9)), [this] {
         if (!done_) {
-          report_error("timed out after " + std::to_string(got_) + " of " +
-                       std::to_string(params().get_int("expect")) + " messages");
+          report_error("timed out after " + std::to_string(got_) + " of " + std::to_string(p_.expect) +
+                       " messages");
           request_shutdown(3);
         }
       });
@@ -93,12 +124,12 @@ class HelloListener : public Component {
     last_seq_ = m.seq();
     ++got_;
     set_status_value("received", static_cast<double>(got_));
-    if (!params().get_bool("quiet")) {
+    if (!p_.quiet) {
       std::printf("%s: received seq=%llu gyro.x=%.3f deg/s acc.z=%.2f g\n", name().c_str(),
                   static_cast<unsigned long long>(m.seq()), m.gyro_x_dps(), m.acc_z_g());
       std::fflush(stdout);
     }
-    const auto expect = static_cast<std::uint64_t>(params().get_int("expect"));
+    const std::uint64_t expect = p_.expect;
     if (!done_ && expect != 0 && got_ >= expect) {
       done_ = true;
       std::printf("%s: received %llu messages, done\n", name().c_str(),
@@ -108,6 +139,7 @@ class HelloListener : public Component {
     }
   }
 
+  ListenerParams p_;
   std::uint64_t got_ = 0, last_seq_ = 0, repeated_ = 0;
   bool done_ = false;
 };

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <string>
 
+#include "snnpilot/common/param_binding.hpp"
+
 namespace snnpilot::expert {
 
 namespace {
@@ -32,6 +34,7 @@ float saturate_int16(float v, bool& saturated) {
 
 struct AxisDefaults {
   const char* axis;
+  PidGains ExpertParams::*gains;
   double kp, ki, kd, ilimit;
 };
 
@@ -44,14 +47,16 @@ struct PidLoopParams {
   double gain_max;
   const char* kp_meaning;
 };
-}  // namespace
 
-const ParamTable& expert_param_table() {
-  static const ParamTable table = [] {
-    ParamTable t;
+// Every gain declared once and bound to its member of ExpertParams.
+const ParamBinding<ExpertParams>& expert_binding() {
+  static const ParamBinding<ExpertParams> binding = [] {
+    ParamBinding<ExpertParams> b;
     const PidLoopParams loops[] = {
         {"rate",
-         {{"roll", 250, 500, 2.5, 33.3}, {"pitch", 250, 500, 2.5, 33.3}, {"yaw", 120, 16.7, 0, 166.7}},
+         {{"roll", &ExpertParams::roll_rate, 250, 500, 2.5, 33.3},
+          {"pitch", &ExpertParams::pitch_rate, 250, 500, 2.5, 33.3},
+          {"yaw", &ExpertParams::yaw_rate, 120, 16.7, 0, 166.7}},
          "1/(deg/s)",
          "1/deg",
          "s/(deg/s)",
@@ -59,7 +64,9 @@ const ParamTable& expert_param_table() {
          1e5,
          "mixer units per deg/s"},
         {"attitude",
-         {{"roll", 6, 3, 0, 20}, {"pitch", 6, 3, 0, 20}, {"yaw", 6, 1, 0.35, 360}},
+         {{"roll", &ExpertParams::roll, 6, 3, 0, 20},
+          {"pitch", &ExpertParams::pitch, 6, 3, 0, 20},
+          {"yaw", &ExpertParams::yaw, 6, 1, 0.35, 360}},
          "1/s",
          "1/s^2",
          "",
@@ -71,43 +78,34 @@ const ParamTable& expert_param_table() {
       for (const auto& a : loop.axes) {
         const std::string n = std::string(loop.name) + "." + a.axis;
         const std::string what = std::string(a.axis) + " " + loop.name;
-        t.push_back(param_double(n + "_kp", a.kp, loop.kp_unit, 0, loop.gain_max,
-                                 what + " P gain (" + loop.kp_meaning + ")"));
-        t.push_back(param_double(n + "_ki", a.ki, loop.ki_unit, 0, loop.gain_max, what + " I gain"));
-        t.push_back(
-            param_double(n + "_kd", a.kd, loop.kd_unit, 0, 1e3, what + " D gain (on the measurement)"));
-        t.push_back(
-            param_double(n + "_ilimit", a.ilimit, loop.ilimit_unit, 0, 1e5, what + " integral bound"));
+        b.bind(a.gains, &PidGains::kp,
+               param_double(n + "_kp", a.kp, loop.kp_unit, 0, loop.gain_max,
+                            what + " P gain (" + loop.kp_meaning + ")"))
+            .bind(a.gains, &PidGains::ki,
+                  param_double(n + "_ki", a.ki, loop.ki_unit, 0, loop.gain_max, what + " I gain"))
+            .bind(a.gains, &PidGains::kd,
+                  param_double(n + "_kd", a.kd, loop.kd_unit, 0, 1e3, what + " D gain (on the measurement)"))
+            .bind(a.gains, &PidGains::i_limit,
+                  param_double(n + "_ilimit", a.ilimit, loop.ilimit_unit, 0, 1e5, what + " integral bound"));
       }
     }
-    t.push_back(
-        param_double("mahony.two_kp", 0.8, "1/s", 0, 100, "complementary filter proportional gain (2·Kp)"));
-    t.push_back(
-        param_double("mahony.two_ki", 0.002, "1/s^2", 0, 100, "complementary filter integral gain (2·Ki)"));
-    return t;
+    b.bind(&ExpertParams::mahony, &MahonyGains::two_kp,
+           param_double("mahony.two_kp", 0.8, "1/s", 0, 100, "complementary filter proportional gain (2·Kp)"))
+        .bind(&ExpertParams::mahony, &MahonyGains::two_ki,
+              param_double("mahony.two_ki", 0.002, "1/s^2", 0, 100,
+                           "complementary filter integral gain (2·Ki)"));
+    return b;
   }();
-  return table;
+  return binding;
+}
+}  // namespace
+
+const ParamTable& expert_param_table() {
+  return expert_binding().table();
 }
 
 ExpertParams expert_params_from(const ParamSet& s) {
-  auto gains = [&](const std::string& prefix) {
-    PidGains g;
-    g.kp = float(s.get_double(prefix + "_kp"));
-    g.ki = float(s.get_double(prefix + "_ki"));
-    g.kd = float(s.get_double(prefix + "_kd"));
-    g.i_limit = float(s.get_double(prefix + "_ilimit"));
-    return g;
-  };
-  ExpertParams p;
-  p.roll_rate = gains("rate.roll");
-  p.pitch_rate = gains("rate.pitch");
-  p.yaw_rate = gains("rate.yaw");
-  p.roll = gains("attitude.roll");
-  p.pitch = gains("attitude.pitch");
-  p.yaw = gains("attitude.yaw");
-  p.mahony.two_kp = float(s.get_double("mahony.two_kp"));
-  p.mahony.two_ki = float(s.get_double("mahony.two_ki"));
-  return p;
+  return expert_binding().read(s);
 }
 
 ExpertParams default_expert_params() {
