@@ -14,10 +14,18 @@
 //       (type: the member's C++ type when not int / double, e.g. float)
 //       <bool name="env.ground_enabled" member="ground_enabled" default="true" doc="..."/>
 //       <double name="motor.thrust_scale_m1" member="motor_thrust_scale[0]" .../>   an array element
+//       <string name="device" member="device" required="true" doc="..."/>   no default: must be given
+//       <int name="baud" member="baud" default_constant="SNN_DECK_BAUD" min="9600" .../>  a constant of an
+//       include
+//                                                   (its range is a static_assert of the generated source)
 //     </group>
+//     <enumtype name="Role" values="deck|crazyflie" doc="..."/>   enum class Role and its kRoleNames table
+//     <enum name="role" member="role" type="Role" names="kRoleNames" default="deck" doc="..."/>
+//                                                   (names: any EnumName table the includes declare)
 //   </params>
 #include <tinyxml2.h>
 
+#include <cctype>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
@@ -35,9 +43,11 @@ struct SchemaError : std::runtime_error {
 };
 
 struct Param {
-  std::string kind;  // double | int | bool | string
-  std::string name, member, ctype, def, unit, min, max, doc, choices;
-  std::string group_doc;  // the comment of the <group> this parameter opens
+  std::string kind;  // double | int | bool | string | enum
+  std::string name, member, ctype, def, unit, min, max, doc, choices, names;
+  bool required = false;
+  bool def_is_constant = false;  // def names a constant of the includes
+  std::string group_doc;         // the comment of the <group> this parameter opens
   int line = 0;
 };
 
@@ -48,9 +58,17 @@ struct Field {
   bool is_array = false, is_struct = false;
 };
 
+// An enum the schema declares: `enum class name { values... }` and its EnumName table k<name>Names.
+struct EnumType {
+  std::string name, doc;
+  std::vector<std::string> values;
+};
+
 struct Schema {
   std::string path, struct_name, ns, binding, doc;
+  std::string shown;  // the path the generated files name (the schema's place in the source tree)
   std::vector<std::string> includes;
+  std::vector<EnumType> enums;
   std::map<std::string, std::pair<std::string, std::string>> struct_members;  // name → (type, doc)
   std::vector<Param> params;
 };
@@ -69,6 +87,22 @@ std::string attr(const std::string& path, const tinyxml2::XMLElement* e, const c
   return v ? v : "";
 }
 
+std::vector<std::string> split_on(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, sep)) out.push_back(item);
+  return out;
+}
+
+// A C++ name (`SNN_DECK_BAUD`, `proto::kBaud`) standing for a constant the includes declare.
+bool is_identifier(const std::string& t) {
+  if (t.empty() || !(std::isalpha(static_cast<unsigned char>(t[0])) || t[0] == '_')) return false;
+  for (const char c : t)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == ':')) return false;
+  return true;
+}
+
 void check_number(const std::string& where, const std::string& field, const std::string& text, bool integer) {
   if (text.empty()) return;
   char* end = nullptr;
@@ -85,19 +119,42 @@ Param read_param(const std::string& path, const tinyxml2::XMLElement* e) {
   p.line = e->GetLineNum();
   const std::set<std::string> common = {"name", "member", "default", "doc"};
   std::set<std::string> allowed = common;
-  if (p.kind == "double" || p.kind == "int") allowed.insert({"unit", "min", "max"});
+  if (p.kind == "double" || p.kind == "int") allowed.insert({"unit", "min", "max", "default_constant"});
   if (p.kind == "int" || p.kind == "double") allowed.insert("type");
   if (p.kind == "string") allowed.insert("choices");
-  if (p.kind != "double" && p.kind != "int" && p.kind != "bool" && p.kind != "string")
-    throw SchemaError(at(path, e) + ": unknown element <" + p.kind + "> (double, int, bool, string)");
+  if (p.kind == "enum") allowed.insert({"type", "names"});
+  if (p.kind != "bool" && p.kind != "enum") allowed.insert("required");
+  if (p.kind != "double" && p.kind != "int" && p.kind != "bool" && p.kind != "string" && p.kind != "enum")
+    throw SchemaError(at(path, e) + ": unknown element <" + p.kind + "> (double, int, bool, string, enum)");
   p.name = attr(path, e, "name", true, allowed);
   p.member = attr(path, e, "member", true, allowed);
-  p.def = attr(path, e, "default", true, allowed);
+  const std::string required = attr(path, e, "required", false, allowed);
+  if (!required.empty() && required != "true" && required != "false")
+    throw SchemaError(at(path, e) + ": `" + p.name + "`: required is `" + required + "`, not true or false");
+  p.required = required == "true";
+  const std::string constant =
+      p.kind == "double" || p.kind == "int" ? attr(path, e, "default_constant", false, allowed) : "";
+  p.def = attr(path, e, "default", !p.required && constant.empty(), allowed);
+  if ((p.required || !constant.empty()) && !p.def.empty())
+    throw SchemaError(at(path, e) + ": `" + p.name + "` has " +
+                      (p.required ? "required=\"true\"" : "default_constant") + " and a default");
+  if (!constant.empty()) {
+    if (p.required)
+      throw SchemaError(at(path, e) + ": `" + p.name + "` is required and has a default_constant");
+    if (!is_identifier(constant))
+      throw SchemaError(at(path, e) + ": `" + p.name + "`: default_constant `" + constant +
+                        "` is not a C++ name");
+    p.def = constant;
+    p.def_is_constant = true;
+  }
   p.doc = attr(path, e, "doc", true, allowed);
   p.unit = attr(path, e, "unit", false, allowed);
   p.min = attr(path, e, "min", false, allowed);
   p.max = attr(path, e, "max", false, allowed);
-  p.ctype = p.kind == "int" || p.kind == "double" ? attr(path, e, "type", false, allowed) : "";
+  p.ctype = p.kind == "int" || p.kind == "double" || p.kind == "enum"
+                ? attr(path, e, "type", p.kind == "enum", allowed)
+                : "";
+  p.names = p.kind == "enum" ? attr(path, e, "names", true, allowed) : "";
   if (p.ctype.empty())
     p.ctype = p.kind == "double" ? "double"
               : p.kind == "int"  ? "int"
@@ -105,7 +162,7 @@ Param read_param(const std::string& path, const tinyxml2::XMLElement* e) {
                                  : "std::string";
   p.choices = attr(path, e, "choices", false, allowed);
   const std::string where = at(path, e) + ": `" + p.name + "`";
-  if (p.kind == "double" || p.kind == "int") {
+  if ((p.kind == "double" || p.kind == "int") && !p.required && !p.def_is_constant) {
     check_number(where, "default", p.def, p.kind == "int");
     check_number(where, "min", p.min, p.kind == "int");
     check_number(where, "max", p.max, p.kind == "int");
@@ -113,6 +170,9 @@ Param read_param(const std::string& path, const tinyxml2::XMLElement* e) {
     if ((!p.min.empty() && d < std::strtod(p.min.c_str(), nullptr)) ||
         (!p.max.empty() && d > std::strtod(p.max.c_str(), nullptr)))
       throw SchemaError(where + ": default " + p.def + " lies outside [" + p.min + ", " + p.max + "]");
+  } else if (p.kind == "double" || p.kind == "int") {
+    check_number(where, "min", p.min, p.kind == "int");
+    check_number(where, "max", p.max, p.kind == "int");
   }
   if (p.kind == "bool" && p.def != "true" && p.def != "false")
     throw SchemaError(where + ": default `" + p.def + "` is not true or false");
@@ -147,6 +207,15 @@ Schema read_schema(const std::string& path) {
       const std::set<std::string> a = {"name", "type", "doc"};
       s.struct_members[attr(path, e, "name", true, a)] = {attr(path, e, "type", true, a),
                                                           attr(path, e, "doc", false, a)};
+    } else if (tag == "enumtype") {
+      const std::set<std::string> a = {"name", "values", "doc"};
+      EnumType t{attr(path, e, "name", true, a), attr(path, e, "doc", true, a), {}};
+      for (const auto& v : split_on(attr(path, e, "values", true, a), '|')) {
+        if (!is_identifier(v) || v.find(':') != std::string::npos)
+          throw SchemaError(at(path, e) + ": enum value `" + v + "` is not a C++ name");
+        t.values.push_back(v);
+      }
+      s.enums.push_back(t);
     } else if (tag == "group") {
       const std::string doc = attr(path, e, "doc", true, {"doc"});
       for (const auto* c = e->FirstChildElement(); c; c = c->NextSiblingElement())
@@ -169,14 +238,6 @@ std::string cpp_string(const std::string& text) {
 
 std::string number(const std::string& text) {
   return text.empty() ? "std::nullopt" : text;
-}
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, sep)) out.push_back(item);
-  return out;
 }
 
 // The fields of the struct in first-use order; `base` of a member path: `a` of `a.b`, `m` of `m[2]`.
@@ -225,7 +286,16 @@ std::string header(const Schema& s, const std::vector<Field>& fs, const std::str
   o << banner << "#pragma once\n\n#include <array>\n#include <cstdint>\n#include <string>\n\n"
     << "#include \"snnpilot/common/param_binding.hpp\"\n";
   for (const auto& i : s.includes) o << "#include \"" << i << "\"\n";
-  o << "\nnamespace " << s.ns << " {\n\n/// " << s.doc << "\n/// Every member's default, unit and range: the"
+  o << "\nnamespace " << s.ns << " {\n\n";
+  for (const auto& t : s.enums) {
+    o << "/// " << t.doc << "\nenum class " << t.name << " {";
+    for (std::size_t k = 0; k < t.values.size(); ++k) o << (k ? ", " : " ") << t.values[k];
+    o << " };\ninline constexpr EnumName<" << t.name << "> k" << t.name << "Names[] = {";
+    for (std::size_t k = 0; k < t.values.size(); ++k)
+      o << (k ? ", " : "") << "{" << t.name << "::" << t.values[k] << ", " << cpp_string(t.values[k]) << "}";
+    o << "};\n\n";
+  }
+  o << "/// " << s.doc << "\n/// Every member's default, unit and range: the"
     << " table of " << s.binding << "().\nstruct " << s.struct_name << " {\n";
   for (const auto& f : fs) {
     if (!f.group_doc.empty()) o << "  // " << f.group_doc << "\n";
@@ -245,8 +315,13 @@ std::string header(const Schema& s, const std::vector<Field>& fs, const std::str
       if (!f.doc.empty()) o << "  ///< " << f.doc;
       o << "\n";
     } else {
-      const std::string def = p.kind == "string" ? cpp_string(p.def) : p.def;
+      const std::string def = p.kind == "enum"
+                                  ? "*snnpilot::value_of(" + p.names + ", " + cpp_string(p.def) + ")"
+                              : p.required ? (p.kind == "string" ? std::string("{}") : std::string("0"))
+                              : p.kind == "string" ? cpp_string(p.def)
+                                                   : p.def;
       o << "  " << f.type << " " << f.name << " = " << def << ";  ///< ";
+      if (p.required) o << "required: ";
       if (p.kind == "double" || p.kind == "int")
         o << p.unit << (p.unit.empty() ? "" : " ") << "[" << p.min << ", " << p.max << "]: ";
       o << p.doc << "\n";
@@ -260,14 +335,43 @@ std::string header(const Schema& s, const std::vector<Field>& fs, const std::str
   return o.str();
 }
 
+// What the compiler checks of the schema: a constant default lies in its range, an enum default is a name
+// of its table.
+std::string compile_checks(const Schema& s) {
+  std::string out;
+  for (const auto& p : s.params) {
+    if (p.def_is_constant) {
+      std::string cond;
+      if (!p.min.empty()) cond += p.def + " >= " + p.min;
+      if (!p.max.empty()) cond += (cond.empty() ? "" : " && ") + p.def + " <= " + p.max;
+      if (!cond.empty())
+        out += "static_assert(" + cond + ", " +
+               cpp_string(s.shown + ": `" + p.name + "`: default " + p.def + " outside [" + p.min + ", " +
+                          p.max + "]") +
+               ");\n";
+    }
+    if (p.kind == "enum")
+      out += "static_assert(snnpilot::value_of(" + p.names + ", " + cpp_string(p.def) + ").has_value(), " +
+             cpp_string(s.shown + ": `" + p.name + "`: default `" + p.def + "` is not a name of " + p.names) +
+             ");\n";
+  }
+  return out.empty() ? out : out + "\n";
+}
+
 std::string source(const Schema& s, const std::string& banner, const std::string& include) {
   std::ostringstream o;
-  o << banner << "#include \"" << include << "\"\n\nnamespace " << s.ns << " {\n\nconst ParamBinding<"
-    << s.struct_name << ">& " << s.binding << "() {\n  using S = " << s.struct_name
+  o << banner << "#include \"" << include << "\"\n\nnamespace " << s.ns << " {\n\n"
+    << compile_checks(s) << "const ParamBinding<" << s.struct_name << ">& " << s.binding
+    << "() {\n  using S = " << s.struct_name
     << ";\n  static const ParamBinding<S> binding = ParamBinding<S>()\n";
   for (const auto& p : s.params) {
     std::string spec;
-    if (p.kind == "double")
+    if (p.required) {
+      const std::string type = p.kind == "double" ? "Double" : p.kind == "int" ? "Int" : "String";
+      spec = "param_required(" + cpp_string(p.name) + ", ParamType::" + type + ", " + cpp_string(p.doc) + ")";
+    } else if (p.kind == "enum")
+      spec = "param_string(" + cpp_string(p.name) + ", " + cpp_string(p.def) + ", " + cpp_string(p.doc) + ")";
+    else if (p.kind == "double")
       spec = "param_double(" + cpp_string(p.name) + ", " + p.def + ", " + cpp_string(p.unit) + ", " +
              number(p.min) + ", " + number(p.max) + ", " + cpp_string(p.doc) + ")";
     else if (p.kind == "int")
@@ -277,12 +381,17 @@ std::string source(const Schema& s, const std::string& banner, const std::string
       spec = "param_bool(" + cpp_string(p.name) + ", " + p.def + ", " + cpp_string(p.doc) + ")";
     else {
       std::string choices;
-      for (const auto& c : split(p.choices, '|')) choices += (choices.empty() ? "" : ", ") + cpp_string(c);
+      for (const auto& c : split_on(p.choices, '|')) choices += (choices.empty() ? "" : ", ") + cpp_string(c);
       spec = "param_string(" + cpp_string(p.name) + ", " + cpp_string(p.def) + ", " + cpp_string(p.doc) +
              ", {" + choices + "})";
     }
     const auto dot = p.member.find('.');
-    if (p.member.find('[') != std::string::npos) {
+    if (p.kind == "enum") {
+      if (dot != std::string::npos || p.member.find('[') != std::string::npos)
+        throw SchemaError(s.path + ":" + std::to_string(p.line) + ": `" + p.member +
+                          "`: an enum goes into a plain member");
+      o << "      .bind_enum(&S::" << p.member << ", " << spec << ", " << p.names << ")\n";
+    } else if (p.member.find('[') != std::string::npos) {
       const std::string get = p.kind == "double" ? "double"
                               : p.kind == "int"  ? "std::int64_t"
                               : p.kind == "bool" ? "bool"
@@ -320,7 +429,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const Schema s = read_schema(argv[1]);
+    Schema s = read_schema(argv[1]);
+    s.shown = argv[5];
     const std::vector<Field> fs = fields(s);
     const std::string banner = "// Generated by common/gen/paramgen from " + std::string(argv[5]) +
                                ". Do not edit: change the schema.\n";

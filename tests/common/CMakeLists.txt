@@ -2,6 +2,9 @@ snnpilot_add_gtest(NAME common_tests SOURCES enum_names_test.cpp file_test.cpp p
                    paramgen_test.cpp LIBS snnpilot::common)
 target_compile_definitions(common_tests PRIVATE SNNPILOT_PARAMGEN="$<TARGET_FILE:snnpilot_paramgen>")
 add_dependencies(common_tests snnpilot_paramgen)
+# A schema of every kind of declaration, generated and compiled into the tests (paramgen_test.cpp).
+snnpilot_param_schema(TARGET common_tests SCHEMA paramgen_sample.xml HEADER snnpilot/test/sample_params.hpp)
+target_compile_definitions(common_tests PRIVATE SNNPILOT_TEST_RETRIES=3)
 
 snnpilot_add_fuzz(NAME common.xml_fuzz
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/xml_fuzz.cpp ${CMAKE_SOURCE_DIR}/common/src/xml.cpp

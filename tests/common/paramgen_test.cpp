@@ -9,6 +9,8 @@
 
 #include "run_cli.hpp"
 #include "scratch.hpp"
+#include "snnpilot/common/error.hpp"
+#include "snnpilot/test/sample_params.hpp"
 
 namespace {
 
@@ -65,6 +67,36 @@ TEST_F(Paramgen, TheStructCarriesTheDefaultsAndTheBindingTheDeclarations) {
   EXPECT_NE(c.find("s.s[1] ="), std::string::npos) << c;
 }
 
+TEST(ParamgenSample, RequiredConstantAndEnumDeclarationsCompileAndBind) {
+  using snnpilot::test::Role;
+  using snnpilot::test::SampleParams;
+  // GIVEN the compiled sample schema (paramgen_sample.xml): a required string, a default from a constant,
+  // an enum the schema declares
+  const SampleParams d;
+  EXPECT_EQ(d.retries, 3);
+  EXPECT_EQ(d.role, Role::crazyflie);
+  const auto& b = snnpilot::test::sample_binding();
+  // WHEN it resolves values given by a user
+  const snnpilot::RawParams raw = {{"device", {"/dev/tty0", {"p.xml", 4}}}, {"role", {"deck", {"p.xml", 5}}}};
+  const SampleParams p = b.resolve(raw, "sample");
+  // THEN each lands in its member, and the table says what the schema says
+  EXPECT_EQ(p.device, "/dev/tty0");
+  EXPECT_EQ(p.role, Role::deck);
+  EXPECT_EQ(p.retries, 3);
+  EXPECT_DOUBLE_EQ(p.gain, 0.5);
+  ASSERT_EQ(b.table().size(), 4u);
+  EXPECT_TRUE(b.table()[0].required);
+  EXPECT_EQ(b.table()[2].choices, (std::vector<std::string>{"deck", "crazyflie"}));
+  // AND a missing required value or an unknown name is refused with where it was written
+  EXPECT_THROW(b.resolve({}, "sample"), snnpilot::Error);
+  try {
+    b.resolve({{"device", {"x", {"p.xml", 4}}}, {"role", {"ground", {"p.xml", 9}}}}, "sample");
+    ADD_FAILURE() << "an unknown enum name was taken";
+  } catch (const snnpilot::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("p.xml:9"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(Paramgen, ABadSchemaIsNamedByFileAndLine) {
   const struct {
     std::string body;
@@ -89,6 +121,12 @@ TEST_F(Paramgen, ABadSchemaIsNamedByFileAndLine) {
        "s.xml:2: `g.kp` needs a <member name=\"g\""},
       {"  <double name=\"m\" member=\"s[1]\" default=\"1\" doc=\"d\"/>\n",
        "s.xml:2: `s[1]`: elements go in order"},
+      {"  <string name=\"m\" member=\"m\" required=\"true\" default=\"x\" doc=\"d\"/>\n",
+       "s.xml:2: `m` has required=\"true\" and a default"},
+      {"  <string name=\"m\" member=\"m\" required=\"yes\" doc=\"d\"/>\n", "required is `yes`"},
+      {"  <enum name=\"m\" member=\"m\" default=\"a\" doc=\"d\"/>\n", "s.xml:2: <enum> needs `type`"},
+      {"  <enumtype name=\"E\" values=\"a|b c\" doc=\"d\"/>\n",
+       "s.xml:2: enum value `b c` is not a C++ name"},
       {"  <double name=\"m\" member=\"m\" default=\"1\" doc=\"d\">\n", "s.xml"},  // not well-formed
   };
   for (const auto& c : cases) {
