@@ -47,10 +47,17 @@ class DdsFixture : public ::testing::Test {
     EXPECT_TRUE(c->configure(ctx(type, type, std::move(raw))).ok);
     return c;
   }
-  template <class C>
-  void up(C& c, const std::string& name) {
+  /// Configures and activates test endpoints: up(a, "a", b, "b", ...).
+  template <class C, class... More>
+  void up(C& c, const std::string& name, More&... more) {
     ASSERT_TRUE(c.configure(ctx(name)).ok);
     ASSERT_TRUE(c.activate().ok);
+    if constexpr (sizeof...(more) > 0) up(more...);
+  }
+  /// True once every sender's writer has matched one reader (10 s each at most).
+  template <class... S>
+  static bool matched(S&... senders) {
+    return (senders.pub.wait_for_matched(1, std::chrono::seconds(10)) && ...);
   }
   std::shared_ptr<Participant> participant_ = std::make_shared<Participant>(DdsConfig{});
   std::string vehicle_ = test::unique_vehicle("ra");
@@ -122,13 +129,9 @@ TEST_F(DdsFixture, AssuranceHandsTheStepToTheExpertAboveTheLimitAndSaysSo) {
   test::Sender<msg::TorqueCommand> snn(QosProfile::Command, "torque_snn");
   test::Sender<msg::TorqueCommand> shadow(QosProfile::Command, "torque_expert");
   test::Sender<msg::TrainingSample> rows(QosProfile::Record, "sample");
-  up(out, "out");
-  up(snn, "snn");
-  up(shadow, "shadow");
-  up(rows, "rows");
+  up(out, "out", snn, "snn", shadow, "shadow", rows, "rows");
   ASSERT_TRUE(sw->activate().ok);
-  ASSERT_TRUE(snn.pub.wait_for_matched(1, 10s) && shadow.pub.wait_for_matched(1, 10s) &&
-              rows.pub.wait_for_matched(1, 10s));
+  ASSERT_TRUE(matched(snn, shadow, rows));
   // WHEN step 0 has a rate error of 34.9 deg/s, step 1 of 50 (pitch, legacy sign), step 2 of 10 with its
   // inputs in another order
   snn.send(torque(0, 100, "merged", 7));
@@ -175,10 +178,9 @@ TEST_F(DdsFixture, AssuranceLetsTheSnnFlyUncheckedWhenTheShadowIsMissing) {
   auto sw = make("assurance", {{"expert_timeout_ms", RawParam{"30", {}}}});
   test::Collector<msg::TorqueCommand> out(QosProfile::Command, "torque");
   test::Sender<msg::TorqueCommand> snn(QosProfile::Command, "torque_snn");
-  up(out, "out");
-  up(snn, "snn");
+  up(out, "out", snn, "snn");
   ASSERT_TRUE(sw->activate().ok);
-  ASSERT_TRUE(snn.pub.wait_for_matched(1, 10s));
+  ASSERT_TRUE(matched(snn));
   // WHEN the SNN's torque arrives
   snn.send(torque(0, 5, "merged", 3));
   // THEN it goes out after the timeout, and the missing shadow is reported
@@ -196,13 +198,9 @@ TEST_F(DdsFixture, AHeldShadowExpertWaitsForWhoFlewTheStepBeforeButNotForever) {
   test::Sender<msg::Imu> imu(QosProfile::Sensor, "imu");
   test::Sender<msg::AttitudeSetpoint> setpoint(QosProfile::Command, "setpoint");
   test::Sender<msg::TorqueCommand> flown(QosProfile::Command, "flown");
-  up(out, "out");
-  up(imu, "imu");
-  up(setpoint, "setpoint");
-  up(flown, "flown");
+  up(out, "out", imu, "imu", setpoint, "setpoint", flown, "flown");
   ASSERT_TRUE(ex->activate().ok);
-  ASSERT_TRUE(imu.pub.wait_for_matched(1, 10s) && setpoint.pub.wait_for_matched(1, 10s) &&
-              flown.pub.wait_for_matched(1, 10s) && out.count() == 0);
+  ASSERT_TRUE(matched(imu, setpoint, flown) && out.count() == 0);
   auto send_step = [&](std::uint64_t seq, bool with_setpoint) {
     msg::Imu m;
     m.seq(seq);
@@ -248,11 +246,9 @@ TEST_F(DdsFixture, GroundLinkForwardsHoldsAndFailsSafeWhenTheGroundGoesQuiet) {
   test::Collector<msg::AttitudeSetpoint> out(QosProfile::Command, "setpoint");
   test::Sender<msg::Pose> bridge(QosProfile::Sensor, "pose");
   test::Sender<msg::AttitudeSetpoint> ground(QosProfile::Command, "setpoint_ground");
-  up(out, "out");
-  up(bridge, "bridge");
-  up(ground, "ground");
+  up(out, "out", bridge, "bridge", ground, "ground");
   ASSERT_TRUE(link->activate().ok);
-  ASSERT_TRUE(bridge.pub.wait_for_matched(1, 10s) && ground.pub.wait_for_matched(1, 10s));
+  ASSERT_TRUE(matched(bridge, ground));
   auto pose = [](std::uint64_t seq) {
     msg::Pose p;
     p.seq(seq);
@@ -311,11 +307,9 @@ TEST_F(DdsFixture, GroundLinkOnLossLastFliesTheLastGroundSetpointWhileTheGroundI
   test::Collector<msg::AttitudeSetpoint> out(QosProfile::Command, "setpoint");
   test::Sender<msg::Pose> bridge(QosProfile::Sensor, "pose");
   test::Sender<msg::AttitudeSetpoint> ground(QosProfile::Command, "setpoint_ground");
-  up(out, "out");
-  up(bridge, "bridge");
-  up(ground, "ground");
+  up(out, "out", bridge, "bridge", ground, "ground");
   ASSERT_TRUE(link->activate().ok);
-  ASSERT_TRUE(bridge.pub.wait_for_matched(1, 10s) && ground.pub.wait_for_matched(1, 10s));
+  ASSERT_TRUE(matched(bridge, ground));
   msg::Pose pose;
   msg::AttitudeSetpoint sp;
   sp.roll_deg(10);
