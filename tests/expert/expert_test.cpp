@@ -17,12 +17,7 @@ Imu level_imu(std::uint64_t seq, float gx = 0, float gy = 0, float gz = 0) {
   return m;
 }
 AttitudeSetpoint sp(float roll, float pitch, float yaw_rate, float thrust = 40000) {
-  AttitudeSetpoint s;
-  s.roll_deg = roll;
-  s.pitch_deg = pitch;
-  s.yaw_rate_dps = yaw_rate;
-  s.thrust = thrust;
-  return s;
+  return {.roll_deg = roll, .pitch_deg = pitch, .yaw_rate_dps = yaw_rate, .thrust = thrust};
 }
 }  // namespace
 
