@@ -8,7 +8,7 @@
 #include <string>
 #include <thread>
 
-#include "snnpilot/common/param_binding.hpp"
+#include "snnpilot/bridge_replay/bridge_replay_params.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/convert.hpp"
 #include "snnpilot/replay/replay.hpp"
@@ -18,45 +18,9 @@ namespace {
 
 using namespace framework;
 
-struct ReplayParams {
-  std::string file;                     // flight log (CSV)
-  double speed = 1.0;                   // x the log's rate; 0: as fast as possible
-  int wait_for_subscribers = 0;         // readers per topic to wait for
-  std::int64_t wait_timeout_ms = 2000;  // longest wait for them
-  std::int64_t start_delay_ms = 0;      // pause after the wait
-  bool shutdown_when_done = false;
-};
-
-const ParamBinding<ReplayParams>& replay_binding() {
-  static const ReplayParams d;
-  static const auto b =
-      ParamBinding<ReplayParams>()
-          .bind(&ReplayParams::file,
-                param_required("file", ParamType::String, "flight log (CSV, Crazyflie log names)"))
-          .bind(&ReplayParams::speed, param_double("speed", d.speed, "x", 0.0, 1000.0,
-                                                   "1: the log's own rate; 0: as fast as possible"))
-          .bind(&ReplayParams::wait_for_subscribers,
-                param_int("wait_for_subscribers", d.wait_for_subscribers, "", 0, 64,
-                          "start only when this many readers matched each topic (or after wait_timeout_ms)"))
-          .bind(&ReplayParams::wait_timeout_ms, param_int("wait_timeout_ms", d.wait_timeout_ms, "ms", 0,
-                                                          600000, "longest wait for the subscribers"))
-          .bind(
-              &ReplayParams::start_delay_ms,
-              param_int("start_delay_ms", d.start_delay_ms, "ms", 0, 600000,
-                        "pause after the wait (a writer can see a reader matched before the reader sees it)"))
-          .bind(&ReplayParams::shutdown_when_done,
-                param_bool("shutdown_when_done", d.shutdown_when_done,
-                           "end the run (exit code 0) after the last row"));
-  return b;
-}
-
-class BridgeReplay : public Component {
- public:
-  static ParamTable parameters() { return replay_binding().table(); }
-
+class BridgeReplay : public ComponentWith<ReplayParams, replay_binding> {
  protected:
   void on_configure() override {
-    p_ = replay_binding().read(params());
     steps_ = load_log(p_.file, &report_);  // errors name file, line, column
     rows_total_ = steps_.size();
     imu_pub_ = create_publisher<msg::Imu>("imu", QosProfile::Sensor);
@@ -117,7 +81,6 @@ class BridgeReplay : public Component {
     if (p_.shutdown_when_done) request_shutdown(0);
   }
 
-  ReplayParams p_;
   std::vector<ReplayStep> steps_;
   recorder::ReadReport report_;
   std::size_t rows_total_ = 0;

@@ -17,7 +17,7 @@
 #include <string>
 #include <thread>
 
-#include "snnpilot/common/param_binding.hpp"
+#include "snnpilot/bridge_serial/bridge_serial_params.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/AttitudeSetpoint.h"
 #include "snnpilot/msg/Imu.h"
@@ -35,54 +35,9 @@ int16_t clamp_i16(float v) {
   return static_cast<int16_t>(std::lround(std::fmax(-32768.f, std::fmin(32767.f, v))));
 }
 
-// Which end of the UART link the host plays.
-enum class Role { deck, crazyflie };
-constexpr EnumName<Role> kRoleNames[] = {{Role::deck, "deck"}, {Role::crazyflie, "crazyflie"}};
-
-struct SerialBridgeParams {
-  std::string device;  // serial device (or a pty)
-  int baud = SNN_DECK_BAUD;
-  Role role = Role::deck;
-  std::int64_t reply_timeout_us = 1500;  // a step's wait for its torque (deck) or the reply (crazyflie)
-  std::int64_t silent_timeout_ms = 200;  // no valid frame for this long: the peer is silent
-  double max_gyro_dps = 2000;            // a decoded gyro beyond this is out of range
-  double max_acc_g = 16;                 // a decoded accelerometer beyond this is out of range
-};
-
-const ParamBinding<SerialBridgeParams>& serial_binding() {
-  static const SerialBridgeParams d;
-  static const auto b =
-      ParamBinding<SerialBridgeParams>()
-          .bind(&SerialBridgeParams::device,
-                param_required("device", ParamType::String,
-                               "serial device, e.g. /dev/ttyUSB0 (or a pty for tests)"))
-          .bind(&SerialBridgeParams::baud,
-                param_int("baud", d.baud, "baud", 9600, 3000000, "UART rate (the deck uses 460800)"))
-          .bind_enum(&SerialBridgeParams::role,
-                     param_string("role", name_of(kRoleNames, d.role), "which end the host plays"),
-                     kRoleNames)
-          .bind(&SerialBridgeParams::reply_timeout_us,
-                param_int("reply_timeout_us", d.reply_timeout_us, "us", 100, 100000,
-                          "how long a step waits for its torque (deck) or the deck's reply (crazyflie)"))
-          .bind(&SerialBridgeParams::silent_timeout_ms,
-                param_int("silent_timeout_ms", d.silent_timeout_ms, "ms", 10, 60000,
-                          "no valid frame for this long: the peer is silent"))
-          .bind(&SerialBridgeParams::max_gyro_dps,
-                param_double("max_gyro_dps", d.max_gyro_dps, "deg/s", 1, 1e5,
-                             "a decoded gyro beyond this is refused as out of range"))
-          .bind(&SerialBridgeParams::max_acc_g,
-                param_double("max_acc_g", d.max_acc_g, "g", 0.1, 1e3,
-                             "a decoded accelerometer beyond this is refused"));
-  return b;
-}
-
-class BridgeSerial : public Component {
- public:
-  static ParamTable parameters() { return serial_binding().table(); }
-
+class BridgeSerial : public ComponentWith<SerialBridgeParams, serial_binding> {
  protected:
   void on_configure() override {
-    p_ = serial_binding().read(params());
     port_ = SerialPort(p_.device, p_.baud);
     deck_role_ = p_.role == Role::deck;
     reply_timeout_ = std::chrono::microseconds(p_.reply_timeout_us);
@@ -287,7 +242,6 @@ class BridgeSerial : public Component {
     set_status_value("peer_silent", silent ? 1.0 : 0.0);
   }
 
-  SerialBridgeParams p_;
   SerialPort port_;
   bool deck_role_ = true;
   std::chrono::microseconds reply_timeout_{1500};

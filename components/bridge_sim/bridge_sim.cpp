@@ -16,8 +16,8 @@
 #include <cstdint>
 #include <string>
 
+#include "snnpilot/bridge_sim/bridge_sim_params.hpp"
 #include "snnpilot/commander/commander.hpp"
-#include "snnpilot/common/param_binding.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/Imu.h"
 #include "snnpilot/msg/Pose.h"
@@ -32,65 +32,9 @@ namespace {
 using namespace framework;
 using Clock = std::chrono::steady_clock;
 
-// lockstep: a step advances when its torque arrived (or after deadline_ms); realtime: every 2 ms.
-enum class Mode { lockstep, realtime };
-constexpr EnumName<Mode> kModeNames[] = {{Mode::lockstep, "lockstep"}, {Mode::realtime, "realtime"}};
-
-struct BridgeSimParams {
-  std::string sim_config;  // simulator XML over config/crazyflie_teensy.xml ("": that file alone)
-  std::uint64_t seed = 1;
-  Mode mode = Mode::lockstep;
-  double seconds = 10.0;          // simulated time, then the run ends (0: until stopped)
-  double deadline_ms = 200.0;     // lockstep: wait for a torque, then hold the last one
-  double start_timeout_s = 10.0;  // wait for the subscribers below, then start anyway
-  int min_imu_subscribers = 1;
-  int min_pose_subscribers = 0;
-  commander::DisturbanceMode disturbance = commander::DisturbanceMode::Off;
-};
-
-const ParamBinding<BridgeSimParams>& bridge_sim_binding() {
-  static const BridgeSimParams d;
-  static const auto b =
-      ParamBinding<BridgeSimParams>()
-          .bind(&BridgeSimParams::sim_config,
-                param_string("sim_config", d.sim_config,
-                             "simulator XML over config/crazyflie_teensy.xml (empty: that file alone)"))
-          .bind(&BridgeSimParams::seed,
-                param_int("seed", d.seed, "", 0, 1e15,
-                          "seed of sensor noise, biases, turbulence and disturbances"))
-          .bind_enum(&BridgeSimParams::mode,
-                     param_string("mode", name_of(kModeNames, d.mode),
-                                  "lockstep: advance when step t's torque arrived; realtime: every 2 ms"),
-                     kModeNames)
-          .bind(&BridgeSimParams::seconds,
-                param_double("seconds", d.seconds, "s", 0, 1e7,
-                             "simulated time, then end the run (0: until stopped)"))
-          .bind(&BridgeSimParams::deadline_ms,
-                param_double("deadline_ms", d.deadline_ms, "ms", 0.1, 60000,
-                             "lockstep: wait this long for a torque, then hold the last one (a miss)"))
-          .bind(&BridgeSimParams::start_timeout_s,
-                param_double("start_timeout_s", d.start_timeout_s, "s", 0, 3600,
-                             "wait this long for the subscribers below before starting anyway"))
-          .bind(&BridgeSimParams::min_imu_subscribers,
-                param_int("min_imu_subscribers", d.min_imu_subscribers, "", 0, 100,
-                          "start when this many imu subscribers matched"))
-          .bind(&BridgeSimParams::min_pose_subscribers,
-                param_int("min_pose_subscribers", d.min_pose_subscribers, "", 0, 100,
-                          "start when this many pose subscribers matched (e.g. a commander and a logger)"))
-          .bind_enum(&BridgeSimParams::disturbance,
-                     param_string("disturbance", name_of(commander::kDisturbanceModeNames, d.disturbance),
-                                  "disturbance added to the received torque (augmentation)"),
-                     commander::kDisturbanceModeNames);
-  return b;
-}
-
-class BridgeSim : public Component {
- public:
-  static ParamTable parameters() { return bridge_sim_binding().table(); }
-
+class BridgeSim : public ComponentWith<BridgeSimParams, bridge_sim_binding> {
  protected:
   void on_configure() override {
-    p_ = bridge_sim_binding().read(params());
     const auto files = config_files({p_.sim_config});
     RawParams overrides;
     // The seed reaches the simulator with the place it was written, which its errors name.
@@ -240,7 +184,6 @@ class BridgeSim : public Component {
     }
   }
 
-  BridgeSimParams p_;
   std::optional<Simulator> sim_;
   State state_;
   commander::DisturbanceParams disturbance_;

@@ -12,3 +12,7 @@ snnpilot_expose(snnpilot_framework)
 
 # Hello components: the smallest pipeline (pipelines/hello.xml), and a test fixture for the framework.
 snnpilot_add_component(NAME snnpilot_hello SOURCES src/hello.cpp)
+snnpilot_param_schema(TARGET snnpilot_hello SCHEMA hello_talker_params.xml
+                      HEADER snnpilot/framework/hello_talker_params.hpp)
+snnpilot_param_schema(TARGET snnpilot_hello SCHEMA hello_listener_params.xml
+                      HEADER snnpilot/framework/hello_listener_params.hpp)

@@ -18,8 +18,8 @@
 #include <cstdio>
 #include <optional>
 
-#include "snnpilot/common/param_binding.hpp"
 #include "snnpilot/framework/registry.hpp"
+#include "snnpilot/ground_link/ground_link_params.hpp"
 #include "snnpilot/msg/AttitudeSetpoint.h"
 #include "snnpilot/msg/Pose.h"
 #include "snnpilot/msg/convert.hpp"
@@ -30,47 +30,12 @@ namespace {
 using namespace framework;
 using Clock = std::chrono::steady_clock;
 
-// The setpoint flown while the ground is lost.
-enum class OnLoss { level, last };
-constexpr EnumName<OnLoss> kOnLossNames[] = {{OnLoss::level, "level"}, {OnLoss::last, "last"}};
-
-struct GroundLinkParams {
-  double hold_after_ms = 5.0;    // a pose's wait for the ground's setpoint of its seq
-  double lost_after_ms = 250.0;  // no ground setpoint for this long while poses come: lost
-  OnLoss on_loss = OnLoss::level;
-};
-
-const ParamBinding<GroundLinkParams>& ground_link_binding() {
-  static const GroundLinkParams d;
-  static const auto b =
-      ParamBinding<GroundLinkParams>()
-          .bind(&GroundLinkParams::hold_after_ms,
-                param_double(
-                    "hold_after_ms", d.hold_after_ms, "ms", 0.1, 10000.0,
-                    "while the ground is present, a pose waits this long for the ground's setpoint of its "
-                    "seq, then the last one is held for that step"))
-          .bind(&GroundLinkParams::lost_after_ms,
-                param_double("lost_after_ms", d.lost_after_ms, "ms", 1.0, 60000.0,
-                             "no ground setpoint for this long while poses keep coming: the ground is lost"))
-          .bind_enum(&GroundLinkParams::on_loss,
-                     param_string(
-                         "on_loss", name_of(kOnLossNames, d.on_loss),
-                         "setpoint flown while the ground is lost: level (roll 0, pitch 0, yaw rate 0, last "
-                         "thrust) or last (the last ground setpoint)"),
-                     kOnLossNames);
-  return b;
-}
-
-class GroundLink : public Component {
- public:
-  static ParamTable parameters() { return ground_link_binding().table(); }
-
+class GroundLink : public ComponentWith<GroundLinkParams, ground_link_binding> {
  protected:
   void on_configure() override {
-    const GroundLinkParams p = ground_link_binding().read(params());
-    hold_after_ = std::chrono::microseconds(static_cast<std::int64_t>(p.hold_after_ms * 1e3));
-    lost_after_ = std::chrono::microseconds(static_cast<std::int64_t>(p.lost_after_ms * 1e3));
-    level_on_loss_ = p.on_loss == OnLoss::level;
+    hold_after_ = std::chrono::microseconds(static_cast<std::int64_t>(p_.hold_after_ms * 1e3));
+    lost_after_ = std::chrono::microseconds(static_cast<std::int64_t>(p_.lost_after_ms * 1e3));
+    level_on_loss_ = p_.on_loss == OnLoss::level;
     out_ = create_publisher<msg::AttitudeSetpoint>("setpoint", QosProfile::Command);
     create_subscription<msg::Pose>("pose", QosProfile::Sensor, [this](const msg::Pose& p) { on_pose(p); });
     create_subscription<msg::AttitudeSetpoint>("setpoint_ground", QosProfile::Command,

@@ -1,2 +1,4 @@
 # recorder: training samples to the dataset's CSV files (flight/recorder) as a DDS component.
 snnpilot_add_component(NAME snnpilot_recorder_component SOURCES recorder_component.cpp LIBS snnpilot::recorder)
+snnpilot_param_schema(TARGET snnpilot_recorder_component SCHEMA params.xml
+                      HEADER snnpilot/recorder/recorder_component_params.hpp)

@@ -5,11 +5,11 @@
 #include <filesystem>
 #include <string>
 
-#include "snnpilot/common/param_binding.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/TrainingSample.h"
 #include "snnpilot/msg/convert.hpp"
 #include "snnpilot/recorder/dataset.hpp"
+#include "snnpilot/recorder/recorder_component_params.hpp"
 
 namespace snnpilot::recorder {
 namespace {
@@ -17,37 +17,9 @@ namespace {
 using namespace framework;
 namespace fs = std::filesystem;
 
-struct RecorderParams {
-  std::string out = "data";       // dataset folder
-  Split split = Split::Train;     // its subfolder the flights go to
-  std::string prefix = "flight";  // file name prefix: <prefix>_NNN.csv
-  std::size_t flush_every = 500;  // rows
-};
-
-const ParamBinding<RecorderParams>& recorder_binding() {
-  static const RecorderParams d;
-  static const auto b =
-      ParamBinding<RecorderParams>()
-          .bind(&RecorderParams::out,
-                param_string("out", d.out, "dataset folder (Train/, Validation/, Test/ are made inside)"))
-          .bind_enum(&RecorderParams::split,
-                     param_string("split", name_of(kSplitNames, d.split), "which folder the flights go to"),
-                     kSplitNames)
-          .bind(&RecorderParams::prefix,
-                param_string("prefix", d.prefix,
-                             "file name prefix: <prefix>_NNN.csv, NNN the next free number"))
-          .bind(&RecorderParams::flush_every, param_int("flush_every", d.flush_every, "rows", 1, 1e7,
-                                                        "flush the file after this many rows"));
-  return b;
-}
-
-class RecorderComponent : public Component {
- public:
-  static ParamTable parameters() { return recorder_binding().table(); }
-
+class RecorderComponent : public ComponentWith<RecorderParams, recorder_binding> {
  protected:
   void on_configure() override {
-    p_ = recorder_binding().read(params());
     dir_ = fs::path(p_.out) / name_of(kSplitNames, p_.split);
     fs::create_directories(dir_);
     create_subscription<msg::TrainingSample>("sample", QosProfile::Record,
@@ -92,7 +64,6 @@ class RecorderComponent : public Component {
     writer_.close();
   }
 
-  RecorderParams p_;
   fs::path dir_;
   FlightCsvWriter writer_;
   std::uint64_t last_seq_ = 0;

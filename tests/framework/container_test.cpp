@@ -155,7 +155,7 @@ TEST(Container, MissingRequiredParameterPointsAtTheComponent) {
   struct NeedsModel : Component {
     static ParamTable parameters() { return {param_required("model", ParamType::String, "the .snnw file")}; }
   };
-  static const int once = detail::register_component<NeedsModel>("test_needs_model", "test");
+  static const int once = framework::detail::register_component<NeedsModel>("test_needs_model", "test");
   (void)once;
   const auto path = write_file("missing.xml",
                                "<pipeline>\n\n  <component type=\"test_needs_model\" name=\"snn\">\n"
@@ -222,7 +222,7 @@ TEST(Container, ConfigureFailureStopsEverythingAndNamesTheComponent) {
     static ParamTable parameters() { return {}; }
     void on_configure() override { throw Error("cannot open /dev/ttyNOPE"); }
   };
-  static const int once = detail::register_component<Broken>("test_broken", "test");
+  static const int once = framework::detail::register_component<Broken>("test_broken", "test");
   (void)once;
   const std::string vehicle = test::unique_vehicle("broken");
   const auto path =

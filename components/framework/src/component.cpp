@@ -86,6 +86,7 @@ Transition Component::configure(ComponentContext context) {
     executor_.start();
     bulk_.start();
     executor_.add_timer(kStatusPeriod, [this] { publish_status(); });
+    on_parameters();
     on_configure();
   } catch (const std::exception& e) {
     // Undo what was made so a later configure starts clean; say why on status and in the log.

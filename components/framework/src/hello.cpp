@@ -6,39 +6,17 @@
 #include <cstdio>
 #include <string>
 
-#include "snnpilot/common/param_binding.hpp"
+#include "snnpilot/framework/hello_listener_params.hpp"
+#include "snnpilot/framework/hello_talker_params.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/Imu.h"
 
 namespace snnpilot::framework {
 namespace {
 
-struct TalkerParams {
-  double rate_hz = 10.0;
-  std::uint64_t count = 0;  // messages, then it stops publishing (0: until stopped)
-  std::string topic = "chatter";
-};
-
-const ParamBinding<TalkerParams>& talker_binding() {
-  static const TalkerParams d;
-  static const auto b =
-      ParamBinding<TalkerParams>()
-          .bind(&TalkerParams::rate_hz,
-                param_double("rate_hz", d.rate_hz, "Hz", 0.1, 10000.0, "how often to publish"))
-          .bind(&TalkerParams::count,
-                param_int("count", d.count, "", 0, 1e9,
-                          "messages to publish, then stop publishing (0: until stopped)"))
-          .bind(&TalkerParams::topic, param_string("topic", d.topic, "topic to publish on"));
-  return b;
-}
-
-class HelloTalker : public Component {
- public:
-  static ParamTable parameters() { return talker_binding().table(); }
-
+class HelloTalker : public ComponentWith<TalkerParams, talker_binding> {
  protected:
   void on_configure() override {
-    p_ = talker_binding().read(params());
     pub_ = create_publisher<msg::Imu>(p_.topic, QosProfile::Command);
     const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / p_.rate_hz));
     create_timer(period, [this] { tick(); });
@@ -65,39 +43,13 @@ class HelloTalker : public Component {
     set_status_value("sent", static_cast<double>(seq_));
   }
 
-  TalkerParams p_;
   Publisher<msg::Imu> pub_;
   std::uint64_t seq_ = 0;
 };
 
-struct ListenerParams {
-  std::uint64_t expect = 10;  // messages, then the run ends (0: never)
-  double timeout_s = 0.0;     // not done by then: the run ends with exit code 3 (0: never)
-  bool quiet = false;
-  std::string topic = "chatter";
-};
-
-const ParamBinding<ListenerParams>& listener_binding() {
-  static const ListenerParams d;
-  static const auto b =
-      ParamBinding<ListenerParams>()
-          .bind(&ListenerParams::expect,
-                param_int("expect", d.expect, "", 0, 1e9, "messages to receive, then end the run (0: never)"))
-          .bind(&ListenerParams::timeout_s,
-                param_double("timeout_s", d.timeout_s, "s", 0.0, 1e6,
-                             "end the run with exit code 3 if not done by then (0: never)"))
-          .bind(&ListenerParams::quiet, param_bool("quiet", d.quiet, "do not print each message"))
-          .bind(&ListenerParams::topic, param_string("topic", d.topic, "topic to listen on"));
-  return b;
-}
-
-class HelloListener : public Component {
- public:
-  static ParamTable parameters() { return listener_binding().table(); }
-
+class HelloListener : public ComponentWith<ListenerParams, listener_binding> {
  protected:
   void on_configure() override {
-    p_ = listener_binding().read(params());
     create_subscription<msg::Imu>(p_.topic, QosProfile::Command,
                                   [this](const msg::Imu& m) { on_message(m); });
     const double timeout = p_.timeout_s;
@@ -139,7 +91,6 @@ class HelloListener : public Component {
     }
   }
 
-  ListenerParams p_;
   std::uint64_t got_ = 0, last_seq_ = 0, repeated_ = 0;
   bool done_ = false;
 };

@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "snnpilot/common/param_binding.hpp"
 #include "snnpilot/common/params.hpp"
 #include "snnpilot/framework/executor.hpp"
 #include "snnpilot/framework/log.hpp"
@@ -158,6 +159,9 @@ class Component {
   // What a concrete component implements. Throwing Error (or any std::exception) from on_configure
   // fails the transition with its message.
   virtual void on_configure() {}
+  /// Called by configure() with the parameters resolved, before on_configure() (ComponentWith reads them
+  /// into its struct here).
+  virtual void on_parameters() {}
   virtual void on_activate() {}
   virtual void on_deactivate() {}
   virtual void on_shutdown() {}
@@ -251,6 +255,22 @@ class Component {
   std::string last_error_;
   std::vector<std::pair<std::string, double>> values_;
   std::uint64_t status_seq_ = 0;
+};
+
+/// A component whose parameters are one struct declared by a ParamBinding (a parameter schema's generated
+/// binding, common/gen/paramgen.cpp): parameters() is the binding's table, and p_ holds the values, read at
+/// each configure before on_configure() runs.
+///   class BridgeSerial : public ComponentWith<SerialBridgeParams, serial_binding> { ... p_.device ... };
+template <class P, const ParamBinding<P>& (*Binding)()>
+class ComponentWith : public Component {
+ public:
+  static ParamTable parameters() { return Binding().table(); }
+
+ protected:
+  P p_{};
+
+ private:
+  void on_parameters() final { p_ = Binding().read(params()); }
 };
 
 // ----------------------------------------------------------------------------------------------------

@@ -1,0 +1,11 @@
+<?xml version="1.0"?>
+<!-- The recorder component's parameters: paramgen (common/gen) makes RecorderParams and its declaration
+     table from this file. -->
+<params struct="RecorderParams" namespace="snnpilot::recorder" binding="recorder_binding"
+        doc="What the recorder component is configured with: where the flights go and how often they are flushed.">
+  <include header="snnpilot/recorder/dataset.hpp"/>
+  <string name="out" member="out" default="data" doc="dataset folder (Train/, Validation/, Test/ are made inside)"/>
+  <enum name="split" member="split" type="Split" names="kSplitNames" default="Train" doc="which folder the flights go to"/>
+  <string name="prefix" member="prefix" default="flight" doc="file name prefix: &lt;prefix&gt;_NNN.csv, NNN the next free number"/>
+  <int name="flush_every" member="flush_every" type="std::size_t" default="500" unit="rows" min="1" max="1e7" doc="flush the file after this many rows"/>
+</params>
