@@ -22,6 +22,7 @@
 #include "snnpilot/msg/AttitudeSetpoint.h"
 #include "snnpilot/msg/Imu.h"
 #include "snnpilot/msg/TorqueCommand.h"
+#include "snnpilot/msg/convert.hpp"
 #include "snnpilot/protocol/deck_uart.h"
 #include "snnpilot/serial/serial_port.hpp"
 
@@ -130,24 +131,21 @@ class BridgeSerial : public ComponentWith<SerialBridgeParams, serial_binding> {
   void handle_cf_frame(const SnnDeckCfFrame& f) {
     const std::uint64_t seq = next_seq_++;
     const std::int64_t stamp = steady_ns();
-    msg::Imu imu;
-    imu.seq(seq);
-    imu.stamp_ns(stamp);
-    imu.gyro_x_dps(f.gyro_x_dps);
-    imu.gyro_y_dps(f.gyro_y_dps);
-    imu.gyro_z_dps(f.gyro_z_dps);
-    imu.acc_x_g(f.acc_x_g);
-    imu.acc_y_g(f.acc_y_g);
-    imu.acc_z_g(f.acc_z_g);
-    msg::AttitudeSetpoint sp;
-    sp.seq(seq);
-    sp.stamp_ns(stamp);
-    sp.roll_deg(f.roll_deg);
-    sp.pitch_deg(f.pitch_deg);
-    sp.yaw_rate_dps(f.yaw_rate_dps);
-    sp.thrust(f.thrust);
-    setpoint_pub_.publish(sp);
-    imu_pub_.publish(imu);
+    const Imu imu{.seq = seq,
+                  .stamp_ns = stamp,
+                  .gyro_x_dps = f.gyro_x_dps,
+                  .gyro_y_dps = f.gyro_y_dps,
+                  .gyro_z_dps = f.gyro_z_dps,
+                  .acc_x_g = f.acc_x_g,
+                  .acc_y_g = f.acc_y_g,
+                  .acc_z_g = f.acc_z_g};
+    setpoint_pub_.publish(to_msg(AttitudeSetpoint{.seq = seq,
+                                                  .stamp_ns = stamp,
+                                                  .roll_deg = f.roll_deg,
+                                                  .pitch_deg = f.pitch_deg,
+                                                  .yaw_rate_dps = f.yaw_rate_dps,
+                                                  .thrust = f.thrust}));
+    imu_pub_.publish(to_msg(imu));
     // Wait for this step's torque; an older one is never sent in its place.
     std::optional<msg::TorqueCommand> t;
     {
