@@ -15,7 +15,7 @@
 
 #include <fmt/format.h>
 
-#include "snnpilot/common/param_binding.hpp"
+#include "snnpilot/assurance/assurance_params.hpp"  // AssuranceParams, from params.xml
 #include "snnpilot/expert/expert.hpp"
 #include "snnpilot/expert/fallback.hpp"
 #include "snnpilot/framework/registry.hpp"
@@ -33,44 +33,12 @@ constexpr std::size_t kRing = 32;  // seqs awaiting their other inputs (64 ms at
 constexpr auto kLogPeriod = std::chrono::seconds(1);
 constexpr auto kStatusPeriod = std::chrono::milliseconds(200);
 
-struct AssuranceParams {
-  double expert_timeout_ms = 20.0;  // an SNN torque's wait for its step's expert torque and sample
-  /// The switch: fallback_param_table() (`fallback.*`), read by fallback_rule_from.
-  expert::FallbackRule fallback;
-};
-
-const ParamBinding<AssuranceParams>& assurance_binding() {
-  static const AssuranceParams d;
-  static const ParamBinding<AssuranceParams> b = [] {
-    ParamBinding<AssuranceParams> t;
-    t.bind(
-        &AssuranceParams::expert_timeout_ms,
-        param_double("expert_timeout_ms", d.expert_timeout_ms, "ms", 0.1, 10000.0,
-                     "an SNN torque waits this long for the shadow expert's torque and sample of its step, "
-                     "then goes out unchecked (counted as unchecked_steps)"));
-    for (const auto& spec : expert::fallback_param_table()) t.declare(spec);
-    return t;
-  }();
-  return b;
-}
-
-/// Every parameter, the rule through fallback_rule_from.
-AssuranceParams read_params(const ParamSet& set) {
-  AssuranceParams p = assurance_binding().read(set);
-  p.fallback = expert::fallback_rule_from(set);
-  return p;
-}
-
-class Assurance : public Component {
- public:
-  static ParamTable parameters() { return assurance_binding().table(); }
-
+class Assurance : public ComponentWith<AssuranceParams, assurance_binding, expert::fallback_param_table> {
  protected:
   void on_configure() override {
-    const AssuranceParams p = read_params(params());
-    rule_ = p.fallback;
+    rule_ = expert::fallback_rule_from(params());
     monitor_.reset();
-    timeout_ = std::chrono::microseconds(static_cast<std::int64_t>(p.expert_timeout_ms * 1000.0));
+    timeout_ = std::chrono::microseconds(static_cast<std::int64_t>(p_.expert_timeout_ms * 1000.0));
     out_ = create_publisher<msg::TorqueCommand>("torque", QosProfile::Command);
     create_subscription<msg::TorqueCommand>("torque_snn", QosProfile::Command,
                                             [this](const msg::TorqueCommand& m) { on_snn(m); });

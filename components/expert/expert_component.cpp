@@ -4,8 +4,8 @@
 #include <optional>
 #include <string>
 
-#include "snnpilot/common/param_binding.hpp"
 #include "snnpilot/expert/expert.hpp"
+#include "snnpilot/expert/expert_component_params.hpp"  // ExpertComponentParams, from params.xml
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/AttitudeEstimate.h"
 #include "snnpilot/msg/AttitudeSetpoint.h"
@@ -19,61 +19,11 @@ namespace {
 
 using namespace framework;
 
-// The roll/pitch attitude integrals in shadow: integrating on every step, or held while another
-// controller flies (expert/fallback.hpp).
-enum class ShadowIntegrals { running, held };
-constexpr EnumName<ShadowIntegrals> kShadowIntegralsNames[] = {{ShadowIntegrals::running, "running"},
-                                                               {ShadowIntegrals::held, "held"}};
-
-struct ExpertComponentParams {
-  std::string flown_by = "expert";  // recorded as flown_by in samples
-  double sample_drain_s = 5.0;      // on stop, the longest wait for every sample's acknowledgment
-  ShadowIntegrals shadow_integrals = ShadowIntegrals::running;
-  /// The gains: expert_param_table(), read by expert_params_from.
-  ExpertParams expert;
-};
-
-const ParamBinding<ExpertComponentParams>& expert_component_binding() {
-  static const ExpertComponentParams d;
-  static const ParamBinding<ExpertComponentParams> b = [] {
-    ParamBinding<ExpertComponentParams> t;
-    t.bind(
-         &ExpertComponentParams::flown_by,
-         param_string("flown_by", d.flown_by,
-                      "recorded as flown_by in samples: `expert`, or the flying model's name when in shadow"))
-        .bind(
-            &ExpertComponentParams::sample_drain_s,
-            param_double("sample_drain_s", d.sample_drain_s, "s", 0.0, 600.0,
-                         "on stop, wait up to this long for the recorder/trainer to acknowledge every sample "
-                         "(a ground station still catching up after a cut link)"))
-        .bind_enum(
-            &ExpertComponentParams::shadow_integrals,
-            param_string("shadow_integrals", name_of(kShadowIntegralsNames, d.shadow_integrals),
-                         "`running`: the roll/pitch attitude integrals integrate on every step (the expert "
-                         "flying, or the firmware fork's shadow); `held`: in shadow, they integrate only on "
-                         "steps after one the expert flew, read from `flown` (the assurance's `torque`: "
-                         "flagged expert fallback or source `expert`)"),
-            kShadowIntegralsNames);
-    for (const auto& spec : expert_param_table()) t.declare(spec);
-    return t;
-  }();
-  return b;
-}
-
-/// Every parameter, the gains through expert_params_from.
-ExpertComponentParams read_params(const ParamSet& set) {
-  ExpertComponentParams p = expert_component_binding().read(set);
-  p.expert = expert_params_from(set);
-  return p;
-}
-
-class ExpertComponent : public Component {
- public:
-  static ParamTable parameters() { return expert_component_binding().table(); }
-
+class ExpertComponent
+    : public ComponentWith<ExpertComponentParams, expert_component_binding, expert_param_table> {
  protected:
   void on_configure() override {
-    p_ = read_params(params());
+    gains_ = expert_params_from(params());
     torque_pub_ = create_publisher<msg::TorqueCommand>("torque", QosProfile::Command);
     attitude_pub_ = create_publisher<msg::AttitudeEstimate>("attitude", QosProfile::Sensor);
     sample_pub_ = create_publisher<msg::TrainingSample>("sample", QosProfile::Record);
@@ -181,8 +131,8 @@ class ExpertComponent : public Component {
     last_seq_ = imu.seq;
     if (hold_) last_by_expert_ = *expert_flew;
     const TorqueCommand cmd = hold_ && !*expert_flew  // a standby: another controller flew the step before
-                                  ? expert_step_standby(p_.expert, state_, imu, setpoint)
-                                  : expert_step(p_.expert, state_, imu, setpoint);
+                                  ? expert_step_standby(gains_, state_, imu, setpoint)
+                                  : expert_step(gains_, state_, imu, setpoint);
     torque_pub_.publish(to_msg(cmd, "expert"));
     AttitudeEstimate est = state_.estimate;  // refreshed at 250 Hz; published every step with this seq
     est.seq = imu.seq;
@@ -197,7 +147,7 @@ class ExpertComponent : public Component {
     }
   }
 
-  ExpertComponentParams p_;
+  ExpertParams gains_;
   ExpertState state_;
   std::array<std::optional<Imu>, kRing> imus_{};
   std::optional<AttitudeSetpoint> setpoint_;

@@ -6,9 +6,9 @@
 #include <cstdio>
 
 #include "snnpilot/common/error.hpp"
-#include "snnpilot/common/param_binding.hpp"
 #include "snnpilot/msg/convert.hpp"
 #include "snnpilot/snn/blob.hpp"
+#include "snnpilot/snn_control/snn_component_params.hpp"  // SnnParams, from params.xml
 
 namespace snnpilot::snn_control {
 
@@ -21,57 +21,6 @@ using framework::QosProfile;
 namespace {
 constexpr auto kStatusFlushPeriod = 200ms;  // status values refresh (the framework publishes at 1 Hz)
 constexpr auto kSubscribePeriod = 2ms;      // how soon after activation the weights reader exists
-
-constexpr EnumName<snn::StepMode> kStepModeNames[] = {{snn::StepMode::event, "event"},
-                                                      {snn::StepMode::dense, "dense"}};
-
-// What every *_snn component is configured with.
-struct SnnParams {
-  std::string model;       // the .snnw flown from configure
-  std::string public_key;  // Ed25519 public key file ("": signatures not checked)
-  snn::StepMode step_mode = snn::StepMode::event;
-  bool inline_inputs = true;         // step on the delivering thread
-  double imu_deadline_ms = 50.0;     // a silent imu stream is stale input after this (0: no deadline)
-  double max_abs_gyro_dps = 2100.0;  // |gyro| above this is stale input
-  double max_abs_acc_g = 16.8;       // |acc| above this is stale input
-};
-
-const ParamBinding<SnnParams>& snn_binding() {
-  static const SnnParams d;
-  static const auto b =
-      ParamBinding<SnnParams>()
-          .bind(&SnnParams::model,
-                param_required(
-                    "model", ParamType::String,
-                    "the .snnw weights flown from configure until a newer blob arrives on `weights`"))
-          .bind(&SnnParams::public_key,
-                param_string(
-                    "public_key", d.public_key,
-                    "Ed25519 public key file (snnpilot keygen): when set, every blob (the model file too) "
-                    "must be signed by it; empty: signatures are not checked"))
-          .bind_enum(&SnnParams::step_mode,
-                     param_string("step_mode", name_of(kStepModeNames, d.step_mode),
-                                  "inference path: event (spiking columns only) or dense"),
-                     kStepModeNames)
-          .bind(
-              &SnnParams::inline_inputs,
-              param_bool("inline_inputs", d.inline_inputs,
-                         "step on the thread that delivers imu/setpoint/attitude (saves a thread wake-up per "
-                         "message, ~10-80 us); false: queue them to the component's executor thread"))
-          .bind(&SnnParams::imu_deadline_ms,
-                param_double(
-                    "imu_deadline_ms", d.imu_deadline_ms, "ms", 0.0, 10000.0,
-                    "an imu stream silent this long (after it started) is stale input; 0: no deadline"))
-          .bind(&SnnParams::max_abs_gyro_dps,
-                param_double(
-                    "max_abs_gyro_dps", d.max_abs_gyro_dps, "deg/s", 1.0, 1e5,
-                    "|gyro| above this is stale input (MPU-9250 full range 2000 deg/s + 5 %: saturation "
-                    "flies)"))
-          .bind(&SnnParams::max_abs_acc_g,
-                param_double("max_abs_acc_g", d.max_abs_acc_g, "g", 0.1, 1e4,
-                             "|acc| above this is stale input (MPU-9250 full range 16 g + 5 %)"));
-  return b;
-}
 }  // namespace
 
 ParamTable SnnComponent::common_parameters() {
@@ -109,7 +58,8 @@ void SnnComponent::on_configure() {
   }
   WeightsVerdict v = check_weights(bytes, kind_, nullptr, key_ ? &*key_ : nullptr);
   if (!v.ok) throw Error("model `" + model + "`: " + v.reason);
-  stage_ = std::make_unique<SnnStage>(v.network, p.step_mode);
+  stage_ = std::make_unique<SnnStage>(
+      v.network, p.step_mode == StepMode::dense ? snn::StepMode::dense : snn::StepMode::event);
   source_ = v.network->params().name;
   source_version_ = v.network->version();
 

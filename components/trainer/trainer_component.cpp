@@ -20,7 +20,6 @@
 
 #include <fmt/format.h>
 
-#include "snnpilot/common/param_binding.hpp"
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/TrainingSample.h"
 #include "snnpilot/msg/WeightBlob.h"
@@ -28,6 +27,7 @@
 #include "snnpilot/pipeline/flights.hpp"
 #include "snnpilot/snn_control/weights_check.hpp"
 #include "snnpilot/trainer/online.hpp"
+#include "snnpilot/trainer/trainer_component_params.hpp"  // TrainerParams, from params.xml
 
 namespace snnpilot::trainer {
 namespace {
@@ -66,86 +66,6 @@ std::string find_recipe(const std::string& path) {
   if (fs::exists(shipped)) return shipped.string();
   throw Error("recipe `" + path + "`: no such file here (" + fs::current_path().string() +
               ") nor in the project (" + std::string(SNNPILOT_SOURCE_DIR) + "); give its path");
-}
-
-// Where the first round starts: the network on `weights_flying`, or the last model in dataset_dir.
-enum class StartFrom { flying, last };
-constexpr EnumName<StartFrom> kStartFromNames[] = {{StartFrom::flying, "flying"}, {StartFrom::last, "last"}};
-
-// With several vehicles: one model for all, or one each.
-enum class Fleet { shared, per_vehicle };
-constexpr EnumName<Fleet> kFleetNames[] = {{Fleet::shared, "shared"}, {Fleet::per_vehicle, "per_vehicle"}};
-
-struct TrainerParams {
-  std::string dataset_dir;
-  std::string recipe;                     // training recipe XML
-  std::string set;                        // recipe overrides, `key=value;key=value` (split_overrides)
-  std::uint64_t min_new_samples = 15000;  // new samples that start a round
-  int chunk_samples = 3000;               // rows per dataset file
-  int validation_period = 5;              // chunks: every this-many-th is validation data
-  StartFrom start_from = StartFrom::flying;
-  int check_runs = 10;               // seeded step tests before a candidate goes up (0: none)
-  std::uint64_t check_seed = 50001;  // of the first check run
-  std::string private_key;           // Ed25519 secret key file ("": blobs unsigned)
-  std::string vehicles;              // `cf1, cf2` (parse_vehicles); "": the pipeline's own vehicle
-  Fleet fleet = Fleet::shared;
-};
-
-const ParamBinding<TrainerParams>& trainer_binding() {
-  static const TrainerParams d;
-  static const auto b =
-      ParamBinding<TrainerParams>()
-          .bind(&TrainerParams::dataset_dir,
-                param_required("dataset_dir", ParamType::String,
-                               "folder of the append-only dataset (Train/, Validation/; with `vehicles`, one "
-                               "subfolder per vehicle)"))
-          .bind(&TrainerParams::recipe,
-                param_required(
-                    "recipe", ParamType::String,
-                    "training recipe XML (a relative path not found from here is looked up in the project: "
-                    "trainer/recipes/*.xml)"))
-          .bind(&TrainerParams::set,
-                param_string("set", d.set,
-                             "recipe overrides, `key=value;key=value` (epochs is per training round)"))
-          .bind(&TrainerParams::min_new_samples,
-                param_int("min_new_samples", d.min_new_samples, "samples", 1, 1e9,
-                          "retrain after this many new samples (30 s at 500 Hz; a fleet model counts every "
-                          "vehicle's)"))
-          .bind(&TrainerParams::chunk_samples,
-                param_int("chunk_samples", d.chunk_samples, "samples", 100, 1e9,
-                          "rows per dataset file (6 s at 500 Hz: validation data from the first 30 s)"))
-          .bind(&TrainerParams::validation_period,
-                param_int("validation_period", d.validation_period, "chunks", 2, 1000,
-                          "every this-many-th chunk is validation data"))
-          .bind_enum(&TrainerParams::start_from,
-                     param_string(
-                         "start_from", name_of(kStartFromNames, d.start_from),
-                         "flying: wait for the network on `weights_flying` and fine-tune it; last: the last "
-                         "published model in dataset_dir, else a fresh network"),
-                     kStartFromNames)
-          .bind(&TrainerParams::check_runs,
-                param_int(
-                    "check_runs", d.check_runs, "runs", 0, 100,
-                    "seeded attitude step tests the candidate and the flying network fly before a candidate "
-                    "goes up (0: validation loss alone; an estimator trainer needs 0)"))
-          .bind(&TrainerParams::check_seed, param_int("check_seed", d.check_seed, "", 0, 1e9,
-                                                      "seed of the first check run (then +1, +2, ...)"))
-          .bind(&TrainerParams::private_key,
-                param_string("private_key", d.private_key,
-                             "Ed25519 secret key file (snnpilot keygen): published blobs are signed with it"))
-          .bind(&TrainerParams::vehicles,
-                param_string(
-                    "vehicles", d.vehicles,
-                    "the vehicles this trainer serves, `cf1, cf2` (their rt/<vehicle>/sample, weights_flying "
-                    "and weights); empty: the pipeline's own vehicle"))
-          .bind_enum(
-              &TrainerParams::fleet,
-              param_string(
-                  "fleet", name_of(kFleetNames, d.fleet),
-                  "with several vehicles: shared (one model from every vehicle's samples, sent to all) or "
-                  "per_vehicle (one model each, from its own samples)"),
-              kFleetNames);
-  return b;
 }
 
 class TrainerComponent : public framework::Component {

@@ -259,12 +259,17 @@ class Component {
 
 /// A component whose parameters are one struct declared by a ParamBinding (a parameter schema's generated
 /// binding, common/gen/paramgen.cpp): parameters() is the binding's table, and p_ holds the values, read at
-/// each configure before on_configure() runs.
+/// each configure before on_configure() runs. `Library`, when given, appends a library's own table (the
+/// expert's gains, the fallback rule), which the component reads with that library's reader.
 ///   class BridgeSerial : public ComponentWith<SerialBridgeParams, serial_binding> { ... p_.device ... };
-template <class P, const ParamBinding<P>& (*Binding)()>
+template <class P, const ParamBinding<P>& (*Binding)(), const ParamTable& (*Library)() = nullptr>
 class ComponentWith : public Component {
  public:
-  static ParamTable parameters() { return Binding().table(); }
+  static ParamTable parameters() {
+    ParamTable t = Binding().table();
+    if constexpr (Library != nullptr) t.insert(t.end(), Library().begin(), Library().end());
+    return t;
+  }
 
  protected:
   P p_{};
