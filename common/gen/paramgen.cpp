@@ -25,6 +25,7 @@
 //   </params>
 #include <tinyxml2.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cstdlib>
 #include <fstream>
@@ -138,6 +139,11 @@ Param read_param(const std::string& path, const tinyxml2::XMLElement* e) {
   if ((p.required || !constant.empty()) && !p.def.empty())
     throw SchemaError(at(path, e) + ": `" + p.name + "` has " +
                       (p.required ? "required=\"true\"" : "default_constant") + " and a default");
+  if (p.required)
+    for (const char* a : {"unit", "min", "max", "choices", "type"})
+      if (e->Attribute(a))
+        throw SchemaError(at(path, e) + ": `" + p.name + "` is required: `" + a +
+                          "` would not be checked (give the value's checks to the code that reads it)");
   if (!constant.empty()) {
     if (p.required)
       throw SchemaError(at(path, e) + ": `" + p.name + "` is required and has a default_constant");
@@ -210,9 +216,14 @@ Schema read_schema(const std::string& path) {
     } else if (tag == "enumtype") {
       const std::set<std::string> a = {"name", "values", "doc"};
       EnumType t{attr(path, e, "name", true, a), attr(path, e, "doc", true, a), {}};
-      for (const auto& v : split_on(attr(path, e, "values", true, a), '|')) {
-        if (!is_identifier(v) || v.find(':') != std::string::npos)
-          throw SchemaError(at(path, e) + ": enum value `" + v + "` is not a C++ name");
+      const std::string values = attr(path, e, "values", true, a);
+      static const std::set<std::string> keywords = {"auto", "default", "delete", "new",   "class", "enum",
+                                                     "int",  "bool",    "true",   "false", "this",  "return"};
+      for (const auto& v : split_on(values + "|", '|')) {
+        if (!is_identifier(v) || v.find(':') != std::string::npos || keywords.count(v))
+          throw SchemaError(at(path, e) + ": enum value `" + v + "` of `" + values + "` is not a C++ name");
+        if (std::find(t.values.begin(), t.values.end(), v) != t.values.end())
+          throw SchemaError(at(path, e) + ": enum value `" + v + "` is given twice");
         t.values.push_back(v);
       }
       s.enums.push_back(t);
@@ -346,13 +357,14 @@ std::string compile_checks(const Schema& s) {
       if (!p.max.empty()) cond += (cond.empty() ? "" : " && ") + p.def + " <= " + p.max;
       if (!cond.empty())
         out += "static_assert(" + cond + ", " +
-               cpp_string(s.shown + ": `" + p.name + "`: default " + p.def + " outside [" + p.min + ", " +
-                          p.max + "]") +
+               cpp_string(s.shown + ":" + std::to_string(p.line) + ": `" + p.name + "`: default " + p.def +
+                          " outside [" + p.min + ", " + p.max + "]") +
                ");\n";
     }
     if (p.kind == "enum")
       out += "static_assert(snnpilot::value_of(" + p.names + ", " + cpp_string(p.def) + ").has_value(), " +
-             cpp_string(s.shown + ": `" + p.name + "`: default `" + p.def + "` is not a name of " + p.names) +
+             cpp_string(s.shown + ":" + std::to_string(p.line) + ": `" + p.name + "`: default `" + p.def +
+                        "` is not a name of " + p.names) +
              ");\n";
   }
   return out.empty() ? out : out + "\n";

@@ -5,5 +5,5 @@
         doc="What the commander component is configured with besides CommanderParams.">
   <string name="profile" member="profile" default="hover" doc="step | hover | manual | position | a CSV file t,roll,pitch,yaw_rate[,thrust]"/>
   <int name="seed" member="seed" type="std::uint64_t" default="1" min="0" max="1e15" doc="seed of the manual pilot"/>
-  <string name="sim_config" member="sim_config" default="" doc="simulator XML whose hover thrust is the base thrust when thrust_base is 0 (empty: config/crazyflie_teensy.xml)"/>
+  <string name="sim_config" member="sim_config" default="" doc="simulator XML whose hover thrust is the base thrust when thrust.base is 0 (empty: config/crazyflie_teensy.xml)"/>
 </params>

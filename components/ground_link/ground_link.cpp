@@ -15,8 +15,9 @@
 // Before the first ground setpoint nothing is published (there is nothing safe to hold).
 #include <chrono>
 #include <cstdint>
-#include <cstdio>
 #include <optional>
+
+#include <fmt/format.h>
 
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/ground_link/ground_link_params.hpp"
@@ -93,13 +94,10 @@ class GroundLink : public ComponentWith<GroundLinkParams, ground_link_binding> {
       lost_ = true;
       ++lost_episodes_;
       lost_steps_ = 0;
-      char why[240];
-      std::snprintf(why, sizeof why,
-                    "ground lost: no setpoint for %.0f ms after seq %llu; flying the %s setpoint until it "
-                    "comes back",
-                    std::chrono::duration<double, std::milli>(now - last_ground_at_).count(),
-                    static_cast<unsigned long long>(last_->seq()),
-                    level_on_loss_ ? "level failsafe" : "last");
+      const std::string why = fmt::format(
+          "ground lost: no setpoint for {:.0f} ms after seq {}; flying the {} setpoint until it comes back",
+          std::chrono::duration<double, std::milli>(now - last_ground_at_).count(), last_->seq(),
+          level_on_loss_ ? "level failsafe" : "last");
       set_status_value("ground_lost", 1);
       flush_status();
       report_error(why);

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <string>
 
+#include <fmt/format.h>
+
 #include "snnpilot/framework/registry.hpp"
 #include "snnpilot/msg/TrainingSample.h"
 #include "snnpilot/msg/convert.hpp"
@@ -45,8 +47,7 @@ class RecorderComponent : public ComponentWith<RecorderParams, recorder_binding>
   void open_flight() {
     const std::string& prefix = p_.prefix;
     for (int n = 0;; ++n) {
-      char name[64];
-      std::snprintf(name, sizeof(name), "%s_%03d.csv", prefix.c_str(), n);
+      const std::string name = fmt::format("{}_{:03d}.csv", prefix, n);
       const fs::path p = dir_ / name;
       if (!fs::exists(p)) {
         writer_.open(p.string());

@@ -3,7 +3,8 @@
 #include <algorithm>
 
 #include <chrono>
-#include <cstdio>
+
+#include <fmt/format.h>
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/msg/convert.hpp"
@@ -420,8 +421,7 @@ void SnnComponent::validation_loop() {
           running_version, flown = std::move(flown), blob_stamp = job.stamp_ns,
           blob_version = job.version]() mutable {
       publish_verdict(blob_stamp, blob_version, ok, running_version, ok ? "" : issue, ok ? "" : reason);
-      char t[32];
-      std::snprintf(t, sizeof t, "%.2f", ms);
+      const std::string t = fmt::format("{:.2f}", ms);
       if (ok) {
         info("weights \"" + name + "\" v" + std::to_string(version) + " swapped in (validated in " + t +
              " ms)");

@@ -126,7 +126,12 @@ TEST_F(Paramgen, ABadSchemaIsNamedByFileAndLine) {
       {"  <string name=\"m\" member=\"m\" required=\"yes\" doc=\"d\"/>\n", "required is `yes`"},
       {"  <enum name=\"m\" member=\"m\" default=\"a\" doc=\"d\"/>\n", "s.xml:2: <enum> needs `type`"},
       {"  <enumtype name=\"E\" values=\"a|b c\" doc=\"d\"/>\n",
-       "s.xml:2: enum value `b c` is not a C++ name"},
+       "s.xml:2: enum value `b c` of `a|b c` is not a C++ name"},
+      {"  <enumtype name=\"E\" values=\"a|b|a\" doc=\"d\"/>\n", "s.xml:2: enum value `a` is given twice"},
+      {"  <enumtype name=\"E\" values=\"\" doc=\"d\"/>\n", "s.xml:2: enum value `` of `` is not a C++ name"},
+      {"  <enumtype name=\"E\" values=\"a|default\" doc=\"d\"/>\n", "enum value `default` of `a|default`"},
+      {"  <double name=\"m\" member=\"m\" required=\"true\" min=\"0\" doc=\"d\"/>\n",
+       "s.xml:2: `m` is required: `min` would not be checked"},
       {"  <double name=\"m\" member=\"m\" default=\"1\" doc=\"d\">\n", "s.xml"},  // not well-formed
   };
   for (const auto& c : cases) {

@@ -25,12 +25,12 @@
 
 namespace snnpilot {
 
-namespace detail {
+namespace param_binding_detail {
 template <class T>
 inline constexpr bool is_vector_v = false;
 template <class T, class A>
 inline constexpr bool is_vector_v<std::vector<T, A>> = true;
-}  // namespace detail
+}  // namespace param_binding_detail
 
 template <class S>
 class ParamBinding {
@@ -120,7 +120,7 @@ class ParamBinding {
   template <class M>
   static void check_type(const ParamSpec& spec) {
     ParamType want;
-    if constexpr (detail::is_vector_v<M>) {
+    if constexpr (param_binding_detail::is_vector_v<M>) {
       using T = typename M::value_type;
       if constexpr (std::is_same_v<T, std::string>)
         want = ParamType::StringList;
@@ -147,7 +147,7 @@ class ParamBinding {
 
   template <class M>
   static M as(const ParamValue& v) {
-    if constexpr (detail::is_vector_v<M>) {
+    if constexpr (param_binding_detail::is_vector_v<M>) {
       using T = typename M::value_type;
       if constexpr (std::is_same_v<T, std::string>) {
         return std::get<std::vector<std::string>>(v);

@@ -77,7 +77,7 @@ struct TorqueStepResult {
 /// read from the file), the other fields at their defaults.
 TorqueStepOptions torque_step_options();
 
-/// Flies `c` through the hover profile with the torque stepping in (pipeline/README.md, "Robustness").
+/// Flies `c` through the hover profile with the torque stepping in (pipeline/README.md, "Other commands").
 TorqueStepResult run_torque_step(Controller& c, const TorqueStepOptions& o);
 
 /// The torque step over `runs` seeds (o.sim.seed + k) for a network and for the PID.

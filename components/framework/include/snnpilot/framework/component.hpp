@@ -24,6 +24,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -267,7 +268,14 @@ class ComponentWith : public Component {
  public:
   static ParamTable parameters() {
     ParamTable t = Binding().table();
-    if constexpr (Library != nullptr) t.insert(t.end(), Library().begin(), Library().end());
+    if constexpr (Library != nullptr)
+      for (const auto& spec : Library()) {
+        for (const auto& own : Binding().table())
+          if (own.name == spec.name)
+            throw std::logic_error("ComponentWith: `" + spec.name +
+                                   "` is both the component's and its library's");
+        t.push_back(spec);
+      }
     return t;
   }
 
