@@ -59,8 +59,7 @@ void SnnComponent::on_configure() {
   }
   WeightsVerdict v = check_weights(bytes, kind_, nullptr, key_ ? &*key_ : nullptr);
   if (!v.ok) throw Error("model `" + model + "`: " + v.reason);
-  stage_ = std::make_unique<SnnStage>(
-      v.network, p.step_mode == StepMode::dense ? snn::StepMode::dense : snn::StepMode::event);
+  stage_ = std::make_unique<SnnStage>(v.network, p.step_mode);
   source_ = v.network->params().name;
   source_version_ = v.network->version();
 

@@ -239,16 +239,27 @@ TEST_F(DdsFixture, AHeldShadowExpertWaitsForWhoFlewTheStepBeforeButNotForever) {
   ex->shutdown();
 }
 
-TEST_F(DdsFixture, GroundLinkForwardsHoldsAndFailsSafeWhenTheGroundGoesQuiet) {
-  // GIVEN the ground link (hold after 20 ms, lost after 150 ms) between a pose source and a "ground"
-  auto link =
-      make("ground_link", {{"hold_after_ms", RawParam{"20", {}}}, {"lost_after_ms", RawParam{"150", {}}}});
-  test::Collector<msg::AttitudeSetpoint> out(QosProfile::Command, "setpoint");
-  test::Sender<msg::Pose> bridge(QosProfile::Sensor, "pose");
-  test::Sender<msg::AttitudeSetpoint> ground(QosProfile::Command, "setpoint_ground");
-  up(out, "out", bridge, "bridge", ground, "ground");
-  ASSERT_TRUE(link->activate().ok);
-  ASSERT_TRUE(matched(bridge, ground));
+// The ground link (hold after 20 ms, lost after 150 ms) between a pose source and a "ground", its output
+// observed.
+class GroundLinkTest : public DdsFixture {
+ protected:
+  void start(RawParams more = {}) {
+    more.emplace("hold_after_ms", RawParam{"20", {}});
+    more.emplace("lost_after_ms", RawParam{"150", {}});
+    link = make("ground_link", std::move(more));
+    up(out, "out", bridge, "bridge", ground, "ground");
+    ASSERT_TRUE(link->activate().ok);
+    ASSERT_TRUE(matched(bridge, ground));
+  }
+  std::unique_ptr<Component> link;
+  test::Collector<msg::AttitudeSetpoint> out{QosProfile::Command, "setpoint"};
+  test::Sender<msg::Pose> bridge{QosProfile::Sensor, "pose"};
+  test::Sender<msg::AttitudeSetpoint> ground{QosProfile::Command, "setpoint_ground"};
+};
+
+TEST_F(GroundLinkTest, ForwardsHoldsAndFailsSafeWhenTheGroundGoesQuiet) {
+  // GIVEN the ground link with its default on_loss (level)
+  start();
   auto pose = [](std::uint64_t seq) {
     msg::Pose p;
     p.seq(seq);
@@ -299,17 +310,9 @@ TEST_F(DdsFixture, GroundLinkForwardsHoldsAndFailsSafeWhenTheGroundGoesQuiet) {
   link->shutdown();
 }
 
-TEST_F(DdsFixture, GroundLinkOnLossLastFliesTheLastGroundSetpointWhileTheGroundIsLost) {
-  // GIVEN the ground link with on_loss=last (hold after 20 ms, lost after 150 ms)
-  auto link = make("ground_link", {{"hold_after_ms", RawParam{"20", {}}},
-                                   {"lost_after_ms", RawParam{"150", {}}},
-                                   {"on_loss", RawParam{"last", {}}}});
-  test::Collector<msg::AttitudeSetpoint> out(QosProfile::Command, "setpoint");
-  test::Sender<msg::Pose> bridge(QosProfile::Sensor, "pose");
-  test::Sender<msg::AttitudeSetpoint> ground(QosProfile::Command, "setpoint_ground");
-  up(out, "out", bridge, "bridge", ground, "ground");
-  ASSERT_TRUE(link->activate().ok);
-  ASSERT_TRUE(matched(bridge, ground));
+TEST_F(GroundLinkTest, OnLossLastFliesTheLastGroundSetpointWhileTheGroundIsLost) {
+  // GIVEN the ground link with on_loss=last
+  start({{"on_loss", RawParam{"last", {}}}});
   msg::Pose pose;
   msg::AttitudeSetpoint sp;
   sp.roll_deg(10);

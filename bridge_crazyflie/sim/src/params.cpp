@@ -20,7 +20,7 @@ SimParams sim_params_from(const ParamSet& s) {
 }
 
 SimParams default_sim_params() {
-  return sim_params_from(resolve_params(sim_param_table(), {}, "simulator"));
+  return sim_param_binding().resolve({}, "simulator");
 }
 
 RawParams read_sim_config(const std::string& path) {

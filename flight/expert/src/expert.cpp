@@ -109,7 +109,7 @@ ExpertParams expert_params_from(const ParamSet& s) {
 }
 
 ExpertParams default_expert_params() {
-  return expert_params_from(resolve_params(expert_param_table(), {}, "expert"));
+  return expert_binding().resolve({}, "expert");
 }
 
 TorqueCommand expert_step(const ExpertParams& p, ExpertState& s, const Imu& imu, const AttitudeSetpoint& sp) {

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "snnpilot/common/enum_names.hpp"
 #include "snnpilot/snn/lif.hpp"
 #include "snnpilot/snn/spec.hpp"
 
@@ -189,5 +190,8 @@ class CompiledNetwork {
 };
 
 enum class StepMode { dense, event };
+/// The paths by name (the event-driven one first: it is the default wherever a path is chosen).
+inline constexpr EnumName<StepMode> kStepModeNames[] = {{StepMode::event, "event"},
+                                                        {StepMode::dense, "dense"}};
 
 }  // namespace snnpilot::snn
