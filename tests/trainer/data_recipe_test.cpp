@@ -219,14 +219,19 @@ TEST(Recipe, RepositoryRecipesLoadWithReferenceValues) {
   EXPECT_EQ(cs.pid_integral.pairs, 2);
   EXPECT_EQ(c.columns.target_shift, 0);
   EXPECT_EQ(cs.columns.target_shift, 8);  // the demo's time-shifted variants'
-  // AND the rate PID's D part has its own shift: 0 in the baseline, 3 in the time-shifted variant
+  // AND the rate PID's D part has its own shift: 0 in the baseline, 5 in the time-shifted variant
   ASSERT_EQ(cs.columns.derivative.size(), 3u);
   EXPECT_EQ(cs.columns.derivative[0], "pid_rate.roll_outD");
   EXPECT_EQ(cs.columns.derivative[1], "pid_rate.pitch_outD");
   EXPECT_EQ(c.columns.derivative, cs.columns.derivative);
   EXPECT_EQ(c.columns.derivative_shift, 0);
-  EXPECT_EQ(cs.columns.derivative_shift, 3);
+  EXPECT_EQ(cs.columns.derivative_shift, 5);
   EXPECT_EQ(c.loss.pearson_weight, 0.5);
+  // AND both weigh the error's slow part
+  for (const TrainConfig* r : {&c, &cs}) {
+    EXPECT_EQ(r->loss.lowpass_weight, 3.0);
+    EXPECT_EQ(r->loss.lowpass_tau_ms, 300.0);
+  }
   EXPECT_EQ(c.integrators, 10);
   // WHEN a key is overridden from the command line THEN the override wins
   const TrainConfig o = load_recipe(dir + "controller.xml", {"epochs=3", "lr=0.01"});

@@ -42,6 +42,11 @@
   <param name="skip_steps" value="100"/>
   <param name="loss_mse" value="1"/>                <!-- paper: MSE + 0.5·(1 − ρ) -->
   <param name="loss_pearson" value="0.5"/>
+  <!-- the error's slow part (a 300 ms low-pass), weighed 3 times: per step the gyro's vibration in the
+       target swamps a torque error held for a second, which a closed loop does not filter out (it shows as
+       a wandering hold and a slow answer to a constant torque; docs/results.md, "The slow error") -->
+  <param name="loss_lowpass" value="3"/>
+  <param name="lowpass_ms" value="300"/>
   <param name="surrogate_height" value="1"/>
   <param name="surrogate_slope" value="7.746"/>     <!-- public config: k = s² = 60 -->
   <param name="optimizer" value="radam"/>

@@ -28,7 +28,7 @@
        predict, so it learns too little of the PID's high-frequency lead (docs/method.md "The target
        shift") -->
   <param name="derivative_columns" value="pid_rate.roll_outD, pid_rate.pitch_outD, pid_rate.yaw_outD"/>
-  <param name="derivative_shift" value="3"/>        <!-- the D part 3 steps ahead, not 8 (docs/results.md, "The D part's shift") -->
+  <param name="derivative_shift" value="5"/>        <!-- the D part 5 steps ahead, not 8 (docs/results.md, "The slow error") -->
   <param name="integrators" value="10"/>            <!-- the paper's 10; the pairs take their place -->
   <param name="seq_len" value="1000"/>
   <param name="train_stride" value="250"/>
@@ -36,6 +36,11 @@
   <param name="skip_steps" value="100"/>
   <param name="loss_mse" value="1"/>                <!-- paper: MSE + 0.5·(1 − ρ) -->
   <param name="loss_pearson" value="0.5"/>
+  <!-- the error's slow part (a 300 ms low-pass), weighed 3 times: per step the gyro's vibration in the
+       target swamps a torque error held for a second, which a closed loop does not filter out (it shows as
+       a wandering hold and a slow answer to a constant torque; docs/results.md, "The slow error") -->
+  <param name="loss_lowpass" value="3"/>
+  <param name="lowpass_ms" value="300"/>
   <param name="surrogate_height" value="1"/>
   <param name="surrogate_slope" value="7.746"/>     <!-- public config: k = s² = 60 -->
   <param name="optimizer" value="radam"/>

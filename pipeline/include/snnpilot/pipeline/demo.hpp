@@ -112,9 +112,9 @@ struct DemoConfig {
   int shift = 8;
   /// The time-shifted variants' shift of the rate PID's D part (the recipes' derivative_columns), 2 ms
   /// steps: the rest of the target leads by `shift`, the D part by this (docs/method.md "The target
-  /// shift"; chosen as `shift` was, docs/results.md "The D part's shift"). The other variants take
-  /// both at 0.
-  int derivative_shift = 3;
+  /// shift"; chosen with the recipes' low-pass error term, docs/results.md "The slow error"). The other
+  /// variants take both at 0.
+  int derivative_shift = 5;
 
   /// The paper's sizes, sequence length and epochs (docs/method.md §2): 20 min of data, seq 2000, 400 epochs.
   static DemoConfig full();
