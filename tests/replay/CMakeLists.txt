@@ -3,8 +3,8 @@
 # Like snnpilot_add_gtest, plus RUN_SERIAL: with another DDS test process starting beside it, in-process
 # discovery sometimes lost the first samples (or a whole as-fast-as-possible run); these tests take ~2 s.
 add_executable(replay_tests replay_test.cpp)
-target_link_libraries(replay_tests PRIVATE snnpilot_bridge_replay snnpilot::replay snnpilot::recorder GTest::gtest
-                                           GTest::gtest_main Threads::Threads)
+target_link_libraries(replay_tests PRIVATE snnpilot_bridge_replay snnpilot::replay snnpilot::recorder GTest::gtest GTest::gmock
+                                           GTest::gtest_main nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(replay_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/framework)
 add_dependencies(replay_tests snnpilot)
 target_compile_definitions(replay_tests PRIVATE SNNPILOT_CLI="$<TARGET_FILE:snnpilot>"

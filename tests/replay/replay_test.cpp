@@ -1,4 +1,5 @@
 // bridge_replay and the delay analysis.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +10,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/framework/container.hpp"
@@ -22,6 +25,8 @@
 using namespace snnpilot;
 using namespace snnpilot::framework;
 using namespace std::chrono_literals;
+using ::testing::HasSubstr;
+using ::testing::Not;
 namespace fs = std::filesystem;
 
 namespace {
@@ -303,4 +308,111 @@ TEST(Replay, CliWritesOutputsBesideTargetsPerRow) {
                          &out),
             0);
   EXPECT_NE(out.find("no/such/o.csv"), std::string::npos) << out;
+}
+
+TEST(Replay, BenchStepsEveryFlyingRowAndCountsWhatEachPathDoes) {
+  // GIVEN a merged network and a flight of 300 rows with the motors off for 20 of them
+  snn::Rng rng(2);
+  const auto net = snn::CompiledNetwork::compile(snn::init_params(snn::NetworkKind::merged, rng));
+  std::vector<TrainingSample> rows;
+  for (int k = 0; k < 300; ++k) {
+    TrainingSample s = row(k);
+    s.gyro_x = static_cast<float>(80 * std::sin(0.07 * k));
+    s.gyro_y = static_cast<float>(60 * std::cos(0.05 * k));
+    s.controller_actuatorThrust = (k >= 100 && k < 120) ? 0.0f : 30000.0f;
+    rows.push_back(s);
+  }
+  // AND the activity and additions of the same flight stepped by hand as the deck steps it
+  const auto by_hand = [&](snn::StepMode mode) {
+    const snn::Matrix in = replay::logged_inputs(net->params().spec(), rows);
+    snn::NetworkState st = net->make_state();
+    std::vector<float> y(static_cast<std::size_t>(net->n_outputs()));
+    bool primed = false;
+    for (std::size_t t = 0; t < rows.size(); ++t) {
+      if (!(rows[t].controller_actuatorThrust > 0.0f)) {
+        st.reset();
+        primed = false;
+        continue;
+      }
+      const std::span<const float> x(in.col(static_cast<Eigen::Index>(t)).data(),
+                                     static_cast<std::size_t>(net->n_inputs()));
+      if (!primed) net->prime(st, x, y, snn::kTakeoffPrimeSteps);
+      primed = true;
+      mode == snn::StepMode::dense ? net->step_dense(st, x, y) : net->step_event(st, x, y);
+    }
+    return st.totals;
+  };
+  // WHEN each path is benchmarked over 3 passes
+  const replay::StepBench ev = replay::bench_open_loop(*net, rows, snn::StepMode::event, 3);
+  const replay::StepBench de = replay::bench_open_loop(*net, rows, snn::StepMode::dense, 3);
+  // THEN every flying row is timed in every pass, and only those
+  EXPECT_EQ(ev.steps, 280u * 3u);
+  EXPECT_EQ(de.steps, 280u * 3u);
+  EXPECT_GT(ev.mean_ns, 0.0);
+  EXPECT_LE(ev.p50_ns, ev.p99_ns);
+  EXPECT_LE(ev.p99_ns, ev.max_ns);
+  // AND its counts are the hand-stepped flight's: the same spikes on both paths, every weight on the dense
+  // one and fewer on the event-driven one
+  const snn::ActivityTotals he = by_hand(snn::StepMode::event), hd = by_hand(snn::StepMode::dense);
+  EXPECT_DOUBLE_EQ(ev.activity, he.activity());
+  EXPECT_DOUBLE_EQ(de.activity, hd.activity());
+  EXPECT_DOUBLE_EQ(ev.activity, de.activity);
+  EXPECT_GT(ev.activity, 0.0);
+  EXPECT_DOUBLE_EQ(ev.additions_per_step, he.ops_per_step());
+  EXPECT_DOUBLE_EQ(de.additions_per_step, hd.ops_per_step());
+  EXPECT_LT(ev.additions_per_step, de.additions_per_step);
+}
+
+TEST(Replay, BenchRefusesALogThatNeverFliesAndARepeatCountOutOfRange) {
+  snn::Rng rng(3);
+  const auto net = snn::CompiledNetwork::compile(snn::init_params(snn::NetworkKind::controller, rng));
+  std::vector<TrainingSample> rows;
+  for (int k = 0; k < 50; ++k) rows.push_back(row(k));
+  // GIVEN a log whose motors never run: nothing to step
+  for (auto& r : rows) r.controller_actuatorThrust = 0.0f;
+  try {
+    replay::bench_open_loop(*net, rows, snn::StepMode::event, 1);
+    ADD_FAILURE() << "a log without a flying row was benchmarked";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("none of the log's 50 rows flies"));
+  }
+  // AND a flying one with 0 passes: the allowed range is named
+  for (auto& r : rows) r.controller_actuatorThrust = 30000.0f;
+  try {
+    replay::bench_open_loop(*net, rows, snn::StepMode::event, 0);
+    ADD_FAILURE() << "0 repeats were accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("allowed [1, 10000]"));
+  }
+}
+
+TEST(Replay, CliBenchTimesBothPathsOnARecordedFlight) {
+  // GIVEN a fresh merged network and a short recorded dataset
+  const fs::path dir = build_path("cli_bench");
+  const std::string log = network_and_flight(dir, "merged");
+  ASSERT_FALSE(log.empty());
+  std::string out;
+  // WHEN `snnpilot bench --flight` times it, and without --flight (the expert's step-test flight)
+  const fs::path json = dir / "bench.json";
+  ASSERT_EQ(run_snnpilot("bench " + (dir / "net.snnw").string() + " --flight " + log + " --repeat 2 --json " +
+                             json.string(),
+                         &out),
+            0)
+      << out;
+  // THEN it prints a row per path and writes the same figures, the dense path adding every weight
+  EXPECT_THAT(out, HasSubstr("\n  event "));
+  EXPECT_THAT(out, HasSubstr("\n  dense "));
+  const auto j = nlohmann::json::parse(std::ifstream(json));
+  const auto flying = static_cast<long long>(recorder::read_flight_csv(log).size());
+  EXPECT_LE(j.at("event").at("steps").get<long long>(), 2 * flying);
+  EXPECT_GT(j.at("event").at("steps").get<long long>(), 0);
+  EXPECT_LT(j.at("event").at("additions_per_step").get<double>(),
+            j.at("dense").at("additions_per_step").get<double>());
+  ASSERT_EQ(run_snnpilot("bench " + (dir / "net.snnw").string() + " --mode event --repeat 1", &out), 0)
+      << out;
+  EXPECT_THAT(out, HasSubstr("3750 rows of the expert's step-test flight, seed 30001"));
+  EXPECT_THAT(out, Not(HasSubstr("\n  dense ")));
+  // AND a bad repeat count is refused by the option parser with its range
+  EXPECT_NE(run_snnpilot("bench " + (dir / "net.snnw").string() + " --repeat 0", &out), 0);
+  EXPECT_THAT(out, HasSubstr("--repeat"));
 }

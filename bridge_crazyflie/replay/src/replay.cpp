@@ -1,6 +1,7 @@
 #include "snnpilot/replay/replay.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -183,6 +184,84 @@ std::string DelayAnalysis::table() const {
     t.add_row(std::move(cells));
   }
   return t.markdown();
+}
+
+StepBench bench_open_loop(const snn::CompiledNetwork& net, const std::vector<TrainingSample>& rows,
+                          snn::StepMode mode, int repeats) {
+  if (repeats < 1 || repeats > 10000)
+    throw Error(fmt::format("bench: {} repeats; allowed [1, 10000]", repeats));
+  const auto flying = static_cast<std::size_t>(std::count_if(
+      rows.begin(), rows.end(), [](const TrainingSample& r) { return r.controller_actuatorThrust > 0.0f; }));
+  if (flying == 0)
+    throw Error(
+        fmt::format("bench: none of the log's {} rows flies (controller.actuatorThrust > 0); a "
+                    "network is stepped only where the deck would step it",
+                    rows.size()));
+  const snn::Matrix in = logged_inputs(net.params().spec(), rows);
+  snn::NetworkState st = net.make_state();
+  std::vector<float> y(static_cast<std::size_t>(net.n_outputs()));
+  const auto n_in = static_cast<std::size_t>(net.n_inputs());
+  const auto input = [&](std::size_t t) {
+    return std::span<const float>(in.col(static_cast<Eigen::Index>(t)).data(), n_in);
+  };
+  const auto step = [&](std::size_t t) {
+    if (mode == snn::StepMode::dense)
+      net.step_dense(st, input(t), y);
+    else
+      net.step_event(st, input(t), y);
+  };
+  using Clock = std::chrono::steady_clock;
+  // One pass over the log; `each` receives the nanoseconds of every step when given, else the time of
+  // every flying segment is added to `total_ns`.
+  const auto pass = [&](double& total_ns, std::vector<double>* each) {
+    st.reset();
+    bool primed = false;
+    Clock::time_point seg{};
+    for (std::size_t t = 0; t < rows.size(); ++t) {
+      if (!(rows[t].controller_actuatorThrust > 0.0f)) {
+        if (primed && !each) total_ns += std::chrono::duration<double, std::nano>(Clock::now() - seg).count();
+        st.reset();
+        primed = false;
+        continue;
+      }
+      if (!primed) {
+        net.prime(st, input(t), y, snn::kTakeoffPrimeSteps);
+        primed = true;
+        if (!each) seg = Clock::now();
+      }
+      if (each) {
+        const auto a = Clock::now();
+        step(t);
+        each->push_back(std::chrono::duration<double, std::nano>(Clock::now() - a).count());
+      } else {
+        step(t);
+      }
+    }
+    if (primed && !each) total_ns += std::chrono::duration<double, std::nano>(Clock::now() - seg).count();
+  };
+  double unused = 0;
+  pass(unused, nullptr);  // warm-up: caches, branch predictors, the first page touches
+  st.reset_totals();
+  double total_ns = 0;
+  for (int r = 0; r < repeats; ++r) pass(total_ns, nullptr);
+  StepBench b;
+  b.mode = mode;
+  b.steps = flying * static_cast<std::size_t>(repeats);
+  b.mean_ns = total_ns / double(b.steps);
+  b.activity = st.totals.activity();
+  b.additions_per_step = st.totals.ops_per_step();
+  std::vector<double> each;
+  each.reserve(flying);
+  pass(unused, &each);
+  const auto at = [&](double q) {
+    auto k = static_cast<std::size_t>(std::floor(q * double(each.size() - 1)));
+    std::nth_element(each.begin(), each.begin() + static_cast<std::ptrdiff_t>(k), each.end());
+    return each[k];
+  };
+  b.p50_ns = at(0.5);
+  b.p99_ns = at(0.99);
+  b.max_ns = *std::max_element(each.begin(), each.end());
+  return b;
 }
 
 }  // namespace snnpilot::replay

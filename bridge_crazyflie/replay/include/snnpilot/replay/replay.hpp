@@ -62,4 +62,22 @@ DelayAnalysis delay_analysis(const snn::Matrix& outputs, const snn::Matrix& targ
                              const std::vector<TrainingSample>& rows, const std::vector<std::string>& names,
                              int max_shift = 12);
 
+/// What stepping a network over a log's inputs costs (bench_open_loop).
+struct StepBench {
+  snn::StepMode mode = snn::StepMode::event;
+  std::size_t steps = 0;  ///< steps timed: the log's flying rows × repeats
+  double mean_ns = 0;     ///< wall time of the timed passes per step (the clock read per flight segment)
+  double p50_ns = 0, p99_ns = 0;  ///< per step, from one more pass that reads the clock around every step
+  double max_ns = 0;              ///< (so they include one clock read, some 20 ns)
+  double activity = 0;            ///< fraction of the hidden neurons spiking per step
+  double additions_per_step = 0;  ///< synaptic additions per step (dense: every weight)
+};
+
+/// Steps `net` over the log's rows as run_open_loop does (state reset on rows with thrust 0, take-off
+/// priming after each, neither timed): one untimed warm-up pass, `repeats` timed passes, then one pass
+/// timed step by step for the percentiles. Activity and additions are the timed passes' totals. Throws
+/// Error for repeats outside [1, 10000], a log without a flying row, or inputs the log cannot give.
+StepBench bench_open_loop(const snn::CompiledNetwork& net, const std::vector<TrainingSample>& rows,
+                          snn::StepMode mode, int repeats);
+
 }  // namespace snnpilot::replay
