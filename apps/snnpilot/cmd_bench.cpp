@@ -8,12 +8,9 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
-#include "snnpilot/commander/commander.hpp"
 #include "snnpilot/common/error.hpp"
 #include "snnpilot/common/table.hpp"
-#include "snnpilot/expert/expert.hpp"
 #include "snnpilot/flight/json.hpp"
-#include "snnpilot/flight/sim_loop.hpp"
 #include "snnpilot/pipeline/flights.hpp"
 #include "snnpilot/recorder/dataset.hpp"
 #include "snnpilot/replay/replay.hpp"
@@ -32,26 +29,6 @@ struct BenchOptions {
   std::string json;
 };
 
-// The expert flying the step test's profile on the nominal airframe: the rows a log of it would hold.
-std::vector<TrainingSample> expert_step_flight(std::uint64_t seed) {
-  pipeline::SimSetup s;
-  s.seed = seed;
-  s.seed_given = true;
-  const sim::Simulator sim(pipeline::load_sim(s));
-  const auto cp = commander::default_commander_params();
-  const commander::Commander cmd(cp, commander::make_profile("step", cp), sim.hover_command());
-  expert::ExpertController pid;
-  flight::SimLoop loop(sim, cmd, pid, seed, flight::SimLoopOptions{});
-  std::vector<TrainingSample> rows;
-  const auto steps = static_cast<std::size_t>(std::llround(cmd.duration_s() / 0.002));
-  rows.reserve(steps);
-  for (std::size_t k = 0; k < steps; ++k) {
-    const auto& r = loop.step();
-    if (r.has_target) rows.push_back(r.target);
-  }
-  return rows;
-}
-
 void run_bench(const BenchOptions& o) {
   const snn::BlobReport b = snn::validate_blob(snn::read_file_bytes(o.model));
   if (!b.ok() || !b.params) {
@@ -63,7 +40,7 @@ void run_bench(const BenchOptions& o) {
   std::vector<TrainingSample> rows;
   std::string source;
   if (o.flight.empty()) {
-    rows = expert_step_flight(o.seed);
+    rows = pipeline::expert_flight("step", o.seed);
     source = fmt::format("the expert's step-test flight, seed {}", o.seed);
   } else {
     rows = recorder::read_flight_csv(o.flight);

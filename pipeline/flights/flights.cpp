@@ -166,6 +166,25 @@ commander::CommanderParams commander_params_with(const std::vector<std::string>&
       resolve_params(commander::commander_param_table(), raw, "commander"));
 }
 
+std::vector<TrainingSample> expert_flight(const std::string& profile, std::uint64_t seed) {
+  SimSetup s;
+  s.seed = seed;
+  s.seed_given = true;
+  const sim::Simulator sim(load_sim(s));
+  const auto cp = commander::default_commander_params();
+  const commander::Commander cmd(cp, commander::make_profile(profile, cp), sim.hover_command());
+  expert::ExpertController pid;
+  flight::SimLoop loop(sim, cmd, pid, seed, flight::SimLoopOptions{});
+  std::vector<TrainingSample> rows;
+  const auto steps = static_cast<std::size_t>(std::llround(cmd.duration_s() / 0.002));
+  rows.reserve(steps);
+  for (std::size_t k = 0; k < steps; ++k) {
+    const auto& r = loop.step();
+    if (r.has_target) rows.push_back(r.target);
+  }
+  return rows;
+}
+
 RecordResult record_dataset(Controller& flying, const RecordOptions& o) {
   RecordResult res;
   const auto cp = commander_params_with(o.commander_sets);

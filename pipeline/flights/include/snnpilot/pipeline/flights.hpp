@@ -103,6 +103,11 @@ inline constexpr int kMinRecordFlights = 3;
 /// seed and the drawn value of every randomised parameter (columns in the randomisation file's order).
 RecordResult record_dataset(Controller& flying, const RecordOptions& o);
 
+/// The rows a log of the expert flying `profile` (commander::make_profile: a name or a CSV file) for its
+/// whole length would hold, on the nominal airframe with sensor noise and biases from `seed`, without
+/// disturbances: realistic inputs for a network run open loop (`snnpilot bench`, snnpilot_bench).
+std::vector<TrainingSample> expert_flight(const std::string& profile, std::uint64_t seed);
+
 // ---- step tests ----------------------------------------------------------------------------------------
 
 struct StepTestOptions {
