@@ -111,6 +111,18 @@ int run_snnpilot(const std::string& args, std::string* out) {
   return WEXITSTATUS(::pclose(p));
 }
 
+// 300 rows with the motors off for rows 100-119, gyro.x a sine of `amplitude` deg/s and `w` rad per step.
+std::vector<TrainingSample> flight_with_motors_off(double amplitude, double w) {
+  std::vector<TrainingSample> rows;
+  for (int k = 0; k < 300; ++k) {
+    TrainingSample s = row(k);
+    s.gyro_x = static_cast<float>(amplitude * std::sin(w * k));
+    s.controller_actuatorThrust = (k >= 100 && k < 120) ? 0.0f : 30000.0f;
+    rows.push_back(s);
+  }
+  return rows;
+}
+
 // A fresh folder under the build tree holding a `weights init --kind KIND` network (net.snnw) and a short
 // recorded dataset (the expert flying the simulator); returns one of its flight logs ("" on failure).
 std::string network_and_flight(const fs::path& dir, const std::string& kind) {
@@ -235,13 +247,7 @@ TEST(Replay, OpenLoopRunResetsAtZeroThrustLikeTheDeck) {
   // GIVEN a merged network and a flight with the motors off in the middle
   snn::Rng rng(1);
   const auto net = snn::CompiledNetwork::compile(snn::init_params(snn::NetworkKind::merged, rng));
-  std::vector<TrainingSample> rows;
-  for (int k = 0; k < 300; ++k) {
-    TrainingSample s = row(k);
-    s.gyro_x = static_cast<float>(50 * std::sin(0.05 * k));
-    s.controller_actuatorThrust = (k >= 100 && k < 120) ? 0.0f : 30000.0f;
-    rows.push_back(s);
-  }
+  const std::vector<TrainingSample> rows = flight_with_motors_off(50, 0.05);
   // WHEN it runs open loop
   const snn::Matrix out = replay::run_open_loop(*net, rows);
   // THEN the output is 0 while the motors are off, and afterwards equals a run that starts there
@@ -314,14 +320,7 @@ TEST(Replay, BenchStepsEveryFlyingRowAndCountsWhatEachPathDoes) {
   // GIVEN a merged network and a flight of 300 rows with the motors off for 20 of them
   snn::Rng rng(2);
   const auto net = snn::CompiledNetwork::compile(snn::init_params(snn::NetworkKind::merged, rng));
-  std::vector<TrainingSample> rows;
-  for (int k = 0; k < 300; ++k) {
-    TrainingSample s = row(k);
-    s.gyro_x = static_cast<float>(80 * std::sin(0.07 * k));
-    s.gyro_y = static_cast<float>(60 * std::cos(0.05 * k));
-    s.controller_actuatorThrust = (k >= 100 && k < 120) ? 0.0f : 30000.0f;
-    rows.push_back(s);
-  }
+  const std::vector<TrainingSample> rows = flight_with_motors_off(80, 0.07);
   // AND the activity and additions of the same flight stepped by hand as the deck steps it
   const auto by_hand = [&](snn::StepMode mode) {
     const snn::Matrix in = replay::logged_inputs(net->params().spec(), rows);
