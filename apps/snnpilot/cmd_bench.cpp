@@ -2,19 +2,17 @@
 // and dense, with its activity and synaptic additions (replay::bench_open_loop). Without --flight the expert
 // flies the step test's profile in the simulator first and its rows are the inputs.
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 
 #include <fmt/format.h>
 
 #include "cli.hpp"
-#include "snnpilot/common/error.hpp"
 #include "snnpilot/common/table.hpp"
 #include "snnpilot/flight/json.hpp"
 #include "snnpilot/pipeline/flights.hpp"
+#include "snnpilot/pipeline/learn.hpp"
 #include "snnpilot/recorder/dataset.hpp"
 #include "snnpilot/replay/replay.hpp"
-#include "snnpilot/snn/blob.hpp"
 
 namespace {
 
@@ -30,13 +28,7 @@ struct BenchOptions {
 };
 
 void run_bench(const BenchOptions& o) {
-  const snn::BlobReport b = snn::validate_blob(snn::read_file_bytes(o.model));
-  if (!b.ok() || !b.params) {
-    std::string m = "`" + o.model + "` is not a valid parameter blob:";
-    for (auto& p : b.problems) m += "\n  " + std::string(snn::to_string(p.issue)) + ": " + p.message;
-    throw Error(m);
-  }
-  const auto net = snn::CompiledNetwork::compile(*b.params);
+  const auto net = snn::CompiledNetwork::compile(pipeline::load_blob_or_explain(o.model));
   std::vector<TrainingSample> rows;
   std::string source;
   if (o.flight.empty()) {

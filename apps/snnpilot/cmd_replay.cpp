@@ -5,11 +5,10 @@
 #include <sstream>
 
 #include "cli.hpp"
-#include "snnpilot/common/error.hpp"
 #include "snnpilot/common/file.hpp"
+#include "snnpilot/pipeline/learn.hpp"
 #include "snnpilot/recorder/dataset.hpp"
 #include "snnpilot/replay/replay.hpp"
-#include "snnpilot/snn/blob.hpp"
 
 namespace {
 
@@ -40,14 +39,7 @@ void write_outputs_csv(const std::string& path, const std::vector<TrainingSample
 }
 
 void run_replay(const ReplayOptions& o) {
-  const snn::BlobReport b = snn::validate_blob(snn::read_file_bytes(o.model));
-  if (!b.ok() || !b.params) {
-    std::ostringstream m;
-    m << "`" << o.model << "` is not a valid parameter blob:";
-    for (auto& p : b.problems) m << "\n  " << snn::to_string(p.issue) << ": " << p.message;
-    throw Error(m.str());
-  }
-  const auto net = snn::CompiledNetwork::compile(*b.params);
+  const auto net = snn::CompiledNetwork::compile(pipeline::load_blob_or_explain(o.model));
   const auto& spec = net->params().spec();
   if (spec.kind == snn::NetworkKind::estimator)
     std::cout << "replay: an estimator: correlating with the logged stateEstimate.* instead of PID outputs\n";

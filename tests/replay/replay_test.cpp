@@ -2,6 +2,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -402,9 +403,12 @@ TEST(Replay, CliBenchTimesBothPathsOnARecordedFlight) {
   EXPECT_THAT(out, HasSubstr("\n  event "));
   EXPECT_THAT(out, HasSubstr("\n  dense "));
   const auto j = nlohmann::json::parse(std::ifstream(json));
-  const auto flying = static_cast<long long>(recorder::read_flight_csv(log).size());
-  EXPECT_LE(j.at("event").at("steps").get<long long>(), 2 * flying);
-  EXPECT_GT(j.at("event").at("steps").get<long long>(), 0);
+  const auto rows = recorder::read_flight_csv(log);
+  const auto flying = std::count_if(
+      rows.begin(), rows.end(), [](const TrainingSample& r) { return r.controller_actuatorThrust > 0.0f; });
+  ASSERT_GT(flying, 0);
+  EXPECT_EQ(j.at("event").at("steps").get<long long>(), 2 * flying);
+  EXPECT_EQ(j.at("dense").at("steps").get<long long>(), 2 * flying);
   EXPECT_LT(j.at("event").at("additions_per_step").get<double>(),
             j.at("dense").at("additions_per_step").get<double>());
   ASSERT_EQ(run_snnpilot("bench " + (dir / "net.snnw").string() + " --mode event --repeat 1", &out), 0)

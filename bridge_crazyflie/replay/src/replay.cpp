@@ -110,27 +110,51 @@ snn::Matrix logged_targets(const snn::NetworkSpec& spec, const std::vector<Train
   return y;
 }
 
+namespace {
+
+// One pass over the rows as the deck steps a network: from a reset state; on a row with thrust 0 (motors
+// off) the state is reset and nothing is stepped; on the first flying row after that the network is primed
+// on its input (take-off, as snn_control's stages). `step(t, x)` steps row t; `flight(true)` is called
+// when a flight starts (after the priming) and `flight(false)` when it ends (motors off or the last row).
+template <class Step, class Flight>
+void deck_pass(const snn::CompiledNetwork& net, snn::NetworkState& st, const snn::Matrix& in,
+               const std::vector<TrainingSample>& rows, std::span<float> y, Step&& step, Flight&& flight) {
+  const auto n_in = static_cast<std::size_t>(net.n_inputs());
+  st.reset();
+  bool flying = false;
+  for (std::size_t t = 0; t < rows.size(); ++t) {
+    const std::span<const float> x(in.col(static_cast<Eigen::Index>(t)).data(), n_in);
+    if (!(rows[t].controller_actuatorThrust > 0.0f)) {
+      if (flying) flight(false);
+      st.reset();
+      flying = false;
+      continue;
+    }
+    if (!flying) {
+      net.prime(st, x, y, snn::kTakeoffPrimeSteps);
+      flying = true;
+      flight(true);
+    }
+    step(t, x);
+  }
+  if (flying) flight(false);
+}
+
+}  // namespace
+
 snn::Matrix run_open_loop(const snn::CompiledNetwork& net, const std::vector<TrainingSample>& rows) {
   const snn::Matrix in = logged_inputs(net.params().spec(), rows);
   snn::Matrix out = snn::Matrix::Zero(net.n_outputs(), static_cast<Eigen::Index>(rows.size()));
   snn::NetworkState st = net.make_state();
-  std::vector<float> x(static_cast<std::size_t>(net.n_inputs())),
-      y(static_cast<std::size_t>(net.n_outputs()));
-  bool primed = false;
-  for (std::size_t t = 0; t < rows.size(); ++t) {
-    if (!(rows[t].controller_actuatorThrust > 0.0f)) {  // the deck: motors off → reset, reply 0
-      st.reset();
-      primed = false;
-      continue;
-    }
-    for (std::size_t k = 0; k < x.size(); ++k)
-      x[k] = in(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(t));
-    if (!primed) net.prime(st, x, y, snn::kTakeoffPrimeSteps);  // take-off, as snn_control's stages
-    primed = true;
-    net.step_event(st, x, y);
-    for (std::size_t k = 0; k < y.size(); ++k)
-      out(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(t)) = y[k];
-  }
+  std::vector<float> y(static_cast<std::size_t>(net.n_outputs()));
+  deck_pass(
+      net, st, in, rows, y,
+      [&](std::size_t t, std::span<const float> x) {
+        net.step_event(st, x, y);
+        for (std::size_t k = 0; k < y.size(); ++k)
+          out(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(t)) = y[k];
+      },
+      [](bool) {});
   return out;
 }
 
@@ -200,61 +224,46 @@ StepBench bench_open_loop(const snn::CompiledNetwork& net, const std::vector<Tra
   const snn::Matrix in = logged_inputs(net.params().spec(), rows);
   snn::NetworkState st = net.make_state();
   std::vector<float> y(static_cast<std::size_t>(net.n_outputs()));
-  const auto n_in = static_cast<std::size_t>(net.n_inputs());
-  const auto input = [&](std::size_t t) {
-    return std::span<const float>(in.col(static_cast<Eigen::Index>(t)).data(), n_in);
-  };
-  const auto step = [&](std::size_t t) {
+  const auto step = [&](std::size_t, std::span<const float> x) {
     if (mode == snn::StepMode::dense)
-      net.step_dense(st, input(t), y);
+      net.step_dense(st, x, y);
     else
-      net.step_event(st, input(t), y);
+      net.step_event(st, x, y);
   };
   using Clock = std::chrono::steady_clock;
-  // One pass over the log; `each` receives the nanoseconds of every step when given, else the time of
-  // every flying segment is added to `total_ns`.
-  const auto pass = [&](double& total_ns, std::vector<double>* each) {
-    st.reset();
-    bool primed = false;
-    Clock::time_point seg{};
-    for (std::size_t t = 0; t < rows.size(); ++t) {
-      if (!(rows[t].controller_actuatorThrust > 0.0f)) {
-        if (primed && !each) total_ns += std::chrono::duration<double, std::nano>(Clock::now() - seg).count();
-        st.reset();
-        primed = false;
-        continue;
-      }
-      if (!primed) {
-        net.prime(st, input(t), y, snn::kTakeoffPrimeSteps);
-        primed = true;
-        if (!each) seg = Clock::now();
-      }
-      if (each) {
-        const auto a = Clock::now();
-        step(t);
-        each->push_back(std::chrono::duration<double, std::nano>(Clock::now() - a).count());
-      } else {
-        step(t);
-      }
-    }
-    if (primed && !each) total_ns += std::chrono::duration<double, std::nano>(Clock::now() - seg).count();
+  const auto ns_since = [](Clock::time_point a) {
+    return std::chrono::duration<double, std::nano>(Clock::now() - a).count();
   };
-  double unused = 0;
-  pass(unused, nullptr);  // warm-up: caches, branch predictors, the first page touches
-  st.reset_totals();
+  // The timed passes read the clock once per flight, so the steps in between carry no clock read.
   double total_ns = 0;
-  for (int r = 0; r < repeats; ++r) pass(total_ns, nullptr);
+  Clock::time_point start{};
+  const auto time_flight = [&](bool starts) {
+    if (starts)
+      start = Clock::now();
+    else
+      total_ns += ns_since(start);
+  };
+  deck_pass(net, st, in, rows, y, step, [](bool) {});  // warm-up: caches, branch predictors, first touches
+  st.reset_totals();
+  for (int r = 0; r < repeats; ++r) deck_pass(net, st, in, rows, y, step, time_flight);
   StepBench b;
-  b.mode = mode;
   b.steps = flying * static_cast<std::size_t>(repeats);
   b.mean_ns = total_ns / double(b.steps);
   b.activity = st.totals.activity();
   b.additions_per_step = st.totals.ops_per_step();
+  // One more pass timed step by step, for the percentiles.
   std::vector<double> each;
   each.reserve(flying);
-  pass(unused, &each);
+  deck_pass(
+      net, st, in, rows, y,
+      [&](std::size_t t, std::span<const float> x) {
+        const auto a = Clock::now();
+        step(t, x);
+        each.push_back(ns_since(a));
+      },
+      [](bool) {});
   const auto at = [&](double q) {
-    auto k = static_cast<std::size_t>(std::floor(q * double(each.size() - 1)));
+    const auto k = static_cast<std::size_t>(std::floor(q * double(each.size() - 1)));
     std::nth_element(each.begin(), each.begin() + static_cast<std::ptrdiff_t>(k), each.end());
     return each[k];
   };

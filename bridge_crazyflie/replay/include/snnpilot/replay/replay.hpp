@@ -64,11 +64,10 @@ DelayAnalysis delay_analysis(const snn::Matrix& outputs, const snn::Matrix& targ
 
 /// What stepping a network over a log's inputs costs (bench_open_loop).
 struct StepBench {
-  snn::StepMode mode = snn::StepMode::event;
-  std::size_t steps = 0;  ///< steps timed: the log's flying rows × repeats
-  double mean_ns = 0;     ///< wall time of the timed passes per step (the clock read per flight segment)
+  std::size_t steps = 0;          ///< steps timed: the log's flying rows × repeats
+  double mean_ns = 0;             ///< wall time of the timed passes per step (one clock read per flight)
   double p50_ns = 0, p99_ns = 0;  ///< per step, from one more pass that reads the clock around every step
-  double max_ns = 0;              ///< (so they include one clock read, some 20 ns)
+  double max_ns = 0;              ///< (so these include a clock read)
   double activity = 0;            ///< fraction of the hidden neurons spiking per step
   double additions_per_step = 0;  ///< synaptic additions per step (dense: every weight)
 };
